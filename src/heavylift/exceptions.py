@@ -1,0 +1,30 @@
+"""The project's error types.
+
+Every error a user can cause (a bad file, field, argument or value) is a subclass of
+:class:`HeavyliftError`; the CLI prints its message on one line and exits with code 2.
+"""
+
+from __future__ import annotations
+
+
+class HeavyliftError(Exception):
+    """Base class of every error heavylift raises on purpose."""
+
+
+class ConfigError(HeavyliftError, ValueError):
+    """A scenario or sweep file, or a ``--set`` override, is malformed.
+
+    The message names the file and the dotted key (``object.mass``) at fault.
+    """
+
+
+class ModelError(HeavyliftError):
+    """A robot model file is missing, unreadable or rejected by MuJoCo."""
+
+
+class ParameterError(HeavyliftError, ValueError):
+    """A numerical parameter is out of its valid range (e.g. ``k_x <= 0``)."""
+
+
+class RenderError(HeavyliftError):
+    """Offscreen rendering is unavailable (no GL backend)."""

@@ -1,0 +1,1 @@
+"""Plots and reports drawn from planner curves and run logs."""
