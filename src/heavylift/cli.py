@@ -26,6 +26,34 @@ def _cmd_plot_planner(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _cmd_model(args: argparse.Namespace) -> int:
+    from heavylift.model import RobotModel
+
+    robot = RobotModel(args.model) if args.model else RobotModel()
+    print(robot_table(robot))
+    print(f"total mass above the base F/T sensor: {robot.mass:.2f} kg")
+    return EXIT_OK
+
+
+def robot_table(robot: "RobotModel") -> str:  # noqa: F821
+    """Markdown table of the joints in paper order: range, torque limit, damping, child mass."""
+    import mujoco
+    import numpy as np
+
+    from heavylift.model import JOINT_NAMES
+
+    m = robot.model
+    rows = ["| # | joint | range [deg] | torque limit [N·m] | damping [N·m·s/rad] | link mass [kg] |",
+            "|---|---|---|---|---|---|"]
+    for i, name in enumerate(JOINT_NAMES):
+        jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)
+        lo, hi = np.degrees(m.jnt_range[jid])
+        dof = m.jnt_dofadr[jid]
+        rows.append(f"| {i} | {name} | {lo:.0f} … {hi:.0f} | {robot.torque_limit[i]:.0f} | "
+                    f"{m.dof_damping[dof]:.1f} | {m.body_mass[m.jnt_bodyid[jid]]:.2f} |")
+    return "\n".join(rows)
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
     print(f"heavylift: scenario '{args.scenario}' is not built yet", file=sys.stderr)
     return EXIT_TASK_FAILED
@@ -47,6 +75,10 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                      help="override a scenario field, e.g. object.mass=25 (repeatable)")
     run.set_defaults(func=_cmd_run)
+
+    model = sub.add_parser("model", help="print the robot's joints, limits and masses")
+    model.add_argument("--model", default=None, help="robot MJCF file [default: the shipped robot]")
+    model.set_defaults(func=_cmd_model)
 
     plot = sub.add_parser("plot", help="draw figures that need no simulation")
     plot_sub = plot.add_subparsers(dest="what", required=True, metavar="WHAT")
