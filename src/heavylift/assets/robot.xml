@@ -21,25 +21,25 @@
   </default>
   <worldbody>
     <body name="base">
-      <inertial pos="-0.0800 0.0000 0.0700" mass="11.0000" diaginertia="0.100467 0.100467 0.165000"/>
+      <inertial pos="-0.0500 0.0000 0.0700" mass="6.0000" diaginertia="0.054800 0.054800 0.090000"/>
       <site name="ft_sensor" size="0.02" rgba="0.9 0.8 0.1 1"/>
       <geom class="visual" type="cylinder" size="0.13 0.06" pos="-0.03 0 0.06"/>
-      <body name="waist_yaw_link" pos="0 0 0.120">
+      <body name="waist_yaw_link" pos="0 0 0.140">
         <joint name="waist_yaw" class="trunk_yaw" axis="0 0 1" range="-1.0 1.0"/>
-        <inertial pos="0.0000 0.0000 0.0250" mass="2.0000" diaginertia="0.005417 0.005417 0.010000"/>
+        <inertial pos="0.0000 0.0000 0.0300" mass="2.0000" diaginertia="0.005417 0.005417 0.010000"/>
         <geom class="visual" type="cylinder" size="0.10 0.025" pos="0 0 0.025"/>
-        <body name="lower_torso" pos="0 0 0.050">
+        <body name="lower_torso" pos="0 0 0.060">
           <joint name="waist_pitch" class="trunk_pitch" axis="0 1 0" range="-1.4 1.4"/>
-          <inertial pos="0.0000 0.0000 0.1400" mass="16.0000" diaginertia="0.210133 0.173333 0.143467"/>
-          <geom class="link" type="capsule" fromto="0 -0.07 0.150 0 0.07 0.150" size="0.10"/>
-          <body name="chest" pos="0 0 0.300">
+          <inertial pos="0.0000 0.0000 0.1700" mass="12.0000" diaginertia="0.183200 0.155600 0.107600"/>
+          <geom class="link" type="capsule" fromto="0 -0.07 0.170 0 0.07 0.170" size="0.10"/>
+          <body name="chest" pos="0 0 0.340">
             <joint name="chest_pitch" class="trunk_pitch" axis="0 1 0" range="-0.6 2.3"/>
-            <inertial pos="-0.0500 0.0000 0.1400" mass="14.4000" diaginertia="0.347520 0.261120 0.224640"/>
+            <inertial pos="-0.0500 0.0000 0.2000" mass="23.4000" diaginertia="0.564720 0.424320 0.365040"/>
             <geom class="link" type="box" size="0.10 0.17 0.14" pos="-0.02 0 0.17"/>
-            <geom class="visual" type="sphere" size="0.09" pos="0 0 0.420"/>
+            <geom class="visual" type="sphere" size="0.09" pos="0 0 0.410"/>
             <geom class="visual" type="box" size="0.06 0.12 0.12" pos="-0.15 0 0.18" rgba="0.2 0.3 0.5 1"/>
 
-        <body name="left_girdle" pos="0 0.100 0.300">
+        <body name="left_girdle" pos="0 0.100 0.320">
           <joint name="left_shoulder_girdle" class="girdle" axis="0 0 1" range="-1.0 1.0"/>
           <inertial pos="0.0000 0.0750 0.0000" mass="0.6000" diaginertia="0.001365 0.001365 0.000480"/>
           <geom class="link" type="capsule" fromto="0 0 0 0 0.150 0" size="0.045"/>
@@ -80,7 +80,7 @@
           </body>
         </body>
 
-        <body name="right_girdle" pos="0 -0.100 0.300">
+        <body name="right_girdle" pos="0 -0.100 0.320">
           <joint name="right_shoulder_girdle" class="girdle" axis="0 0 1" range="-1.0 1.0"/>
           <inertial pos="0.0000 -0.0750 0.0000" mass="0.6000" diaginertia="0.001365 0.001365 0.000480"/>
           <geom class="link" type="capsule" fromto="0 0 0 0 -0.150 0" size="0.045"/>
@@ -155,7 +155,7 @@
     <torque name="ft_torque" site="ft_sensor"/>
   </sensor>
   <keyframe>
-    <!-- job pose: palms at (0.30, +-0.20, 0.45) m in the world (plate 0.02 m thick), fingers forward, CoM x ~ 0.005 m -->
-    <key name="home" qpos="0.0000 0.1136 0.1018 0.2182 0.0670 0.3938 -0.6592 -1.9876 0.1586 -0.0762 0.5227 -0.2182 0.0670 -0.3938 0.6592 -1.9876 -0.1586 -0.0762 -0.5227"/>
+    <!-- job pose: palms at (0.30, +-0.20, 0.45) m in the world (plate 0.02 m thick), fingers forward, CoM x ~ 0.006 m -->
+    <key name="home" qpos="-0.0000 0.0487 0.1008 0.1687 0.0806 0.2910 -0.5865 -1.6386 0.1338 -0.2967 0.4344 -0.1687 0.0806 -0.2910 0.5865 -1.6386 -0.1338 -0.2967 -0.4344"/>
   </keyframe>
 </mujoco>
