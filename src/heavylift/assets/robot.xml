@@ -3,14 +3,14 @@
        Frame: origin at the base F/T sensor (top face of the base plate), x forward, y left, z up.
        Every body carries an explicit <inertial>; geoms are collision/visual shapes with no mass. -->
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.001" integrator="implicitfast" cone="elliptic" impratio="10"/>
+  <option timestep="0.001" integrator="implicitfast" cone="elliptic" impratio="100"/>
   <default>
     <geom density="0" rgba="0.75 0.77 0.8 1" contype="0" conaffinity="0"/>
     <joint damping="1.0" armature="0.05" limited="true"/>
     <motor ctrllimited="true"/>
     <default class="visual"><geom contype="0" conaffinity="0" rgba="0.35 0.38 0.42 1"/></default>
     <default class="link"><geom rgba="0.75 0.77 0.8 1"/></default>
-    <default class="palm"><geom contype="1" conaffinity="1" condim="6" friction="1.0 0.02 0.002" rgba="0.2 0.2 0.22 1" solref="0.004 1"/></default>
+    <default class="palm"><geom contype="1" conaffinity="1" condim="6" friction="1.0 0.02 0.002" rgba="0.2 0.2 0.22 1" solref="0.002 1" solimp="0.99 0.999 0.001"/></default>
     <default class="trunk_yaw"><joint damping="4" armature="0.2"/></default>
     <default class="trunk_pitch"><joint damping="6" armature="0.3"/></default>
     <default class="girdle"><joint damping="2" armature="0.1"/></default>
@@ -130,22 +130,22 @@
     <exclude body1="left_palm" body2="right_palm"/>
   </contact>
   <actuator>
-    <motor name="left_shoulder_girdle" joint="left_shoulder_girdle" ctrlrange="-150 150"/>
-    <motor name="left_shoulder_pitch" joint="left_shoulder_pitch" ctrlrange="-200 200"/>
-    <motor name="left_shoulder_roll" joint="left_shoulder_roll" ctrlrange="-150 150"/>
-    <motor name="left_shoulder_yaw" joint="left_shoulder_yaw" ctrlrange="-80 80"/>
-    <motor name="left_elbow" joint="left_elbow" ctrlrange="-120 120"/>
-    <motor name="left_wrist_yaw" joint="left_wrist_yaw" ctrlrange="-40 40"/>
-    <motor name="left_wrist_pitch" joint="left_wrist_pitch" ctrlrange="-40 40"/>
-    <motor name="left_wrist_roll" joint="left_wrist_roll" ctrlrange="-40 40"/>
-    <motor name="right_shoulder_girdle" joint="right_shoulder_girdle" ctrlrange="-150 150"/>
-    <motor name="right_shoulder_pitch" joint="right_shoulder_pitch" ctrlrange="-200 200"/>
-    <motor name="right_shoulder_roll" joint="right_shoulder_roll" ctrlrange="-150 150"/>
-    <motor name="right_shoulder_yaw" joint="right_shoulder_yaw" ctrlrange="-80 80"/>
-    <motor name="right_elbow" joint="right_elbow" ctrlrange="-120 120"/>
-    <motor name="right_wrist_yaw" joint="right_wrist_yaw" ctrlrange="-40 40"/>
-    <motor name="right_wrist_pitch" joint="right_wrist_pitch" ctrlrange="-40 40"/>
-    <motor name="right_wrist_roll" joint="right_wrist_roll" ctrlrange="-40 40"/>
+    <motor name="left_shoulder_girdle" joint="left_shoulder_girdle" ctrlrange="-200 200"/>
+    <motor name="left_shoulder_pitch" joint="left_shoulder_pitch" ctrlrange="-300 300"/>
+    <motor name="left_shoulder_roll" joint="left_shoulder_roll" ctrlrange="-250 250"/>
+    <motor name="left_shoulder_yaw" joint="left_shoulder_yaw" ctrlrange="-120 120"/>
+    <motor name="left_elbow" joint="left_elbow" ctrlrange="-200 200"/>
+    <motor name="left_wrist_yaw" joint="left_wrist_yaw" ctrlrange="-60 60"/>
+    <motor name="left_wrist_pitch" joint="left_wrist_pitch" ctrlrange="-60 60"/>
+    <motor name="left_wrist_roll" joint="left_wrist_roll" ctrlrange="-60 60"/>
+    <motor name="right_shoulder_girdle" joint="right_shoulder_girdle" ctrlrange="-200 200"/>
+    <motor name="right_shoulder_pitch" joint="right_shoulder_pitch" ctrlrange="-300 300"/>
+    <motor name="right_shoulder_roll" joint="right_shoulder_roll" ctrlrange="-250 250"/>
+    <motor name="right_shoulder_yaw" joint="right_shoulder_yaw" ctrlrange="-120 120"/>
+    <motor name="right_elbow" joint="right_elbow" ctrlrange="-200 200"/>
+    <motor name="right_wrist_yaw" joint="right_wrist_yaw" ctrlrange="-60 60"/>
+    <motor name="right_wrist_pitch" joint="right_wrist_pitch" ctrlrange="-60 60"/>
+    <motor name="right_wrist_roll" joint="right_wrist_roll" ctrlrange="-60 60"/>
     <motor name="waist_yaw" joint="waist_yaw" ctrlrange="-150 150"/>
     <motor name="waist_pitch" joint="waist_pitch" ctrlrange="-500 500"/>
     <motor name="chest_pitch" joint="chest_pitch" ctrlrange="-400 400"/>

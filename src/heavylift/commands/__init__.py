@@ -1,0 +1,6 @@
+"""The CLI's commands, one module each: every module has ``register(subparsers)``.
+
+Add a command by writing a module here and naming it in :data:`COMMANDS`.
+"""
+
+COMMANDS: tuple[str, ...] = ("run", "plot", "model")

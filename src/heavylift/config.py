@@ -1,0 +1,287 @@
+"""Scenario files: YAML data validated at load against a schema, with ``--set`` overrides.
+
+The schema is :data:`SCHEMA`: every key a scenario may hold, its type and its valid range, and
+its default. A scenario file gives any subset of it; :func:`load_scenario` merges the file over
+the defaults, applies ``--set KEY=VALUE`` overrides (YAML-typed values), and checks every field,
+so a mistake is one line that names the file and the dotted key. YAML is read with
+``yaml.safe_load``: a scenario file is data and can never run code.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any, Callable
+
+import yaml
+
+from heavylift.exceptions import ConfigError
+
+Check = Callable[[Any], bool]
+
+
+@dataclass(frozen=True)
+class Field:
+    """One leaf of the schema: a default, the accepted type, a range check and its wording."""
+
+    default: Any
+    kind: type | tuple[type, ...]
+    check: Check | None = None
+    rule: str = ""
+    length: int | None = None  # for fixed-length numeric lists
+
+
+def _num(default: float, check: Check | None = None, rule: str = "") -> Field:
+    return Field(float(default), (int, float), check, rule)
+
+
+def positive(default: float) -> Field:
+    return _num(default, lambda v: v > 0, "> 0")
+
+
+def non_negative(default: float) -> Field:
+    return _num(default, lambda v: v >= 0, ">= 0")
+
+
+def vector(default: list[float], length: int, check: Check | None = None, rule: str = "") -> Field:
+    return Field([float(v) for v in default], list, check, rule, length)
+
+
+PLANNER_KINDS = ("bpb", "bp", "fixed", "none")
+
+SCHEMA: dict[str, Any] = {
+    "name": Field("pickup", str),
+    "description": Field("", str),
+    "seed": Field(0, int, lambda v: v >= 0, ">= 0"),
+    "robot": {
+        "model": Field("", str),  # empty: the shipped robot
+        "mass_error_kg": _num(0.0, lambda v: abs(v) < 20, "between -20 and 20"),
+    },
+    "plate": {
+        "radius": positive(0.25),
+        "thickness": positive(0.02),
+        "mass": positive(10.0),
+        "rim_contacts": Field(48, int, lambda v: v >= 8, ">= 8"),
+        "friction": positive(0.8),
+    },
+    "object": {
+        "present": Field(True, bool),
+        "mass": positive(20.0),
+        "size": vector([0.20, 0.30, 0.20], 3, lambda v: min(v) > 0, "all > 0"),
+        "x": _num(0.60),
+        "y": _num(0.0),
+        "z": positive(0.20),
+        "friction": positive(0.6),
+    },
+    "planner": {
+        "kind": Field("bpb", str, lambda v: v in PLANNER_KINDS, f"one of {', '.join(PLANNER_KINDS)}"),
+        "u_x": positive(0.25),
+        "s_x": _num(0.56),
+        "k_x": positive(0.14),
+        "p": positive(0.30),
+        "n": positive(20.0),
+        "x_fixed": _num(0.0),
+        "u_z": _num(0.70),
+        "l_z": _num(0.30),
+        "s_z": _num(0.40),
+        "k_z": positive(0.40),
+        "tau": non_negative(0.5),
+        "mass_compensation": Field(True, bool),
+    },
+    "estimator": {
+        "cutoff_hz": positive(2.0),
+        "tare_s": positive(0.5),
+    },
+    "sensor": {
+        "ft_noise_std": non_negative(0.0),
+        "ft_bias_z": _num(0.0),
+    },
+    "controller": {
+        "hand_stiffness": vector([3000, 1000, 3000, 150, 150, 150], 6, lambda v: min(v) >= 0, "all >= 0"),
+        "hand_damping": vector([150, 80, 150, 6, 6, 6], 6, lambda v: min(v) >= 0, "all >= 0"),
+        "com_stiffness": vector([6000, 1000, 1500], 3, lambda v: min(v) >= 0, "all >= 0"),
+        "com_damping": vector([600, 150, 200], 3, lambda v: min(v) >= 0, "all >= 0"),
+        "joint_damping": non_negative(2.0),
+        "posture_stiffness": non_negative(5.0),
+        "feedforward_ramp_s": non_negative(1.0),
+    },
+    "simulation": {
+        "timestep": _num(0.001, lambda v: 0 < v <= 0.005, "in (0, 0.005] s"),
+        "log_every": Field(1, int, lambda v: v >= 1, ">= 1"),
+    },
+    "success": {
+        "min_lift_m": non_negative(0.30),
+        "max_tilt_deg": positive(2.0),
+    },
+    "tasks": Field([], list),
+    "source": Field("", str),  # filled in by load_scenario: where the scenario came from
+}
+
+SEGMENT_KEYS = {"phase", "left", "right", "frame", "move", "hold", "raise", "circle", "feedforward"}
+
+
+def shipped_scenarios() -> dict[str, Path]:
+    """Names and paths of the scenarios shipped inside the package."""
+    folder = Path(str(resources.files("heavylift") / "scenarios"))
+    return {p.stem: p for p in sorted(folder.glob("*.yaml"))}
+
+
+def _defaults(schema: dict[str, Any]) -> dict[str, Any]:
+    return {k: (_defaults(v) if isinstance(v, dict) else copy.deepcopy(v.default)) for k, v in schema.items()}
+
+
+def _check_leaf(where: str, key: str, spec: Field, value: Any) -> Any:
+    def fail(why: str) -> ConfigError:
+        return ConfigError(f"{where}: {key}: {why}, got {value!r}")
+
+    if spec.kind == (int, float):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise fail("must be a number")
+        value = float(value)
+        if not math.isfinite(value):
+            raise fail("must be finite")
+    elif spec.kind is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise fail("must be a whole number")
+    elif spec.kind is bool:
+        if not isinstance(value, bool):
+            raise fail("must be true or false")
+    elif spec.kind is str:
+        if not isinstance(value, str):
+            raise fail("must be a string")
+    elif spec.kind is list and spec.length is not None:
+        if (not isinstance(value, list) or len(value) != spec.length
+                or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value)):
+            raise fail(f"must be a list of {spec.length} numbers")
+        value = [float(v) for v in value]
+        if not all(math.isfinite(v) for v in value):
+            raise fail("must be finite")
+    elif spec.kind is list and not isinstance(value, list):
+        raise fail("must be a list")
+    if spec.check is not None and not spec.check(value):
+        raise fail(f"must be {spec.rule}")
+    return value
+
+
+def _validate(where: str, schema: dict[str, Any], data: Any, prefix: str = "") -> dict[str, Any]:
+    if not isinstance(data, dict):
+        raise ConfigError(f"{where}: {prefix.rstrip('.') or 'the file'} must be a mapping of keys to values")
+    out: dict[str, Any] = {}
+    for key, value in data.items():
+        dotted = f"{prefix}{key}"
+        if key not in schema:
+            known = ", ".join(sorted(f"{prefix}{k}" for k in schema))
+            raise ConfigError(f"{where}: unknown key '{dotted}' (known here: {known})")
+        spec = schema[key]
+        if isinstance(spec, dict):
+            out[key] = _validate(where, spec, value, dotted + ".")
+        else:
+            out[key] = _check_leaf(where, dotted, spec, value)
+    return out
+
+
+def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
+    merged = copy.deepcopy(base)
+    for key, value in over.items():
+        if isinstance(value, dict) and isinstance(merged.get(key), dict):
+            merged[key] = _merge(merged[key], value)
+        else:
+            merged[key] = copy.deepcopy(value)
+    return merged
+
+
+def parse_override(text: str) -> tuple[list[str], Any]:
+    """Split ``KEY=VALUE`` into the dotted key path and the YAML-typed value."""
+    if "=" not in text:
+        raise ConfigError(f"--set {text!r}: expected KEY=VALUE, e.g. object.mass=25")
+    key, raw = text.split("=", 1)
+    key = key.strip()
+    if not key:
+        raise ConfigError(f"--set {text!r}: the key is empty")
+    try:
+        value = yaml.safe_load(raw) if raw.strip() else ""
+    except yaml.YAMLError:
+        raise ConfigError(f"--set {key}: cannot read the value {raw!r}") from None
+    return key.split("."), value
+
+
+def _nested(path: list[str], value: Any) -> dict[str, Any]:
+    out: dict[str, Any] = {path[-1]: value}
+    for part in reversed(path[:-1]):
+        out = {part: out}
+    return out
+
+
+def _check_tasks(where: str, tasks: list[Any]) -> None:
+    for i, seg in enumerate(tasks):
+        key = f"tasks[{i}]"
+        if not isinstance(seg, dict):
+            raise ConfigError(f"{where}: {key} must be a mapping (phase, left, right, move, hold, ...)")
+        unknown = set(seg) - SEGMENT_KEYS
+        if unknown:
+            raise ConfigError(f"{where}: unknown key '{key}.{sorted(unknown)[0]}' (known: {', '.join(sorted(SEGMENT_KEYS))})")
+        if not isinstance(seg.get("phase"), str):
+            raise ConfigError(f"{where}: {key}.phase must be a string")
+        for name in ("left", "right"):
+            if name in seg:
+                _check_leaf(where, f"{key}.{name}", vector([0, 0, 0], 3), seg[name])
+        for name in ("move", "hold", "raise"):
+            if name in seg:
+                _check_leaf(where, f"{key}.{name}", non_negative(0), seg[name])
+        if not isinstance(seg.get("feedforward", False), bool):
+            raise ConfigError(f"{where}: {key}.feedforward must be true or false")
+        if seg.get("frame", "world") not in ("world", "object"):
+            raise ConfigError(f"{where}: {key}.frame must be 'world' or 'object', got {seg['frame']!r}")
+        if "circle" in seg:
+            circle = seg["circle"]
+            if not isinstance(circle, dict) or set(circle) - {"x", "z", "diameter", "period", "turns", "y"}:
+                raise ConfigError(f"{where}: {key}.circle must map x, z, diameter, period, turns, y to numbers")
+            for name, value in circle.items():
+                _check_leaf(where, f"{key}.circle.{name}", _num(0), value)
+
+
+def load_scenario(
+    scenario: str | Path,
+    overrides: list[str] | tuple[str, ...] = (),
+    planner: str | None = None,
+    seed: int | None = None,
+) -> dict[str, Any]:
+    """Resolve a scenario (shipped name or YAML path) into a complete, validated config dict."""
+    shipped = shipped_scenarios()
+    path = shipped.get(str(scenario)) or Path(scenario)
+    if not path.is_file():
+        names = ", ".join(shipped) or "none"
+        raise ConfigError(f"{scenario}: no such scenario file and not a shipped scenario (shipped: {names})")
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as err:
+        raise ConfigError(f"{path}: cannot read: {err}") from None
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        raise ConfigError(f"{path}: not valid YAML{at}: {getattr(err, 'problem', err)}") from None
+    where = str(path)
+    config = _merge(_defaults(SCHEMA), _validate(where, SCHEMA, data if data is not None else {}))
+    for text in overrides:
+        keys, value = parse_override(text)
+        config = _merge(config, _validate(f"--set {'.'.join(keys)}", SCHEMA, _nested(keys, value)))
+    if planner is not None:
+        config = _merge(config, _validate("--planner", SCHEMA, {"planner": {"kind": planner}}))
+    if seed is not None:
+        config = _merge(config, _validate("--seed", SCHEMA, {"seed": seed}))
+    _check_tasks(where, config["tasks"])
+    if not config["tasks"]:
+        raise ConfigError(f"{where}: tasks: the scenario needs at least one task segment")
+    planner_cfg = config["planner"]
+    if planner_cfg["u_z"] <= planner_cfg["l_z"]:
+        raise ConfigError(f"{where}: planner.u_z must be > planner.l_z, got {planner_cfg['u_z']} <= {planner_cfg['l_z']}")
+    obj = config["object"]
+    if obj["present"] and obj["z"] <= obj["size"][2] / 2:
+        raise ConfigError(f"{where}: object.z must leave the box above the floor (> {obj['size'][2] / 2}), got {obj['z']}")
+    if config["plate"]["thickness"] >= config["plate"]["radius"]:
+        raise ConfigError(f"{where}: plate.thickness must be smaller than plate.radius")
+    config["source"] = str(path)
+    return config

@@ -1,0 +1,200 @@
+"""The whole-body controller of eq. 8: task-space springs at both palms and at the CoM.
+
+    τ = Σ_hands J_eᵀ(K_tp·Δx_e − K_td·Δẋ_e) − C·q̇ + g_rob(q) + ε·g_obj + J_comᵀ(K_cp·Δx_com − K_cd·ẋ_com)
+
+No inverse kinematics and no Jacobian inverse: only transposes. The controller's inputs are what a
+real robot has, joint encoders and the base F/T wrench; the CoM reference comes from the planner
+(eqs. 1–2), compensated for the estimated object mass (eq. 4) and smoothed (eq. 6).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from heavylift.estimation import MassEstimator
+from heavylift.exceptions import ParameterError
+from heavylift.model import NUM_JOINTS, RobotModel
+from heavylift.planning import ComPlanner, ZPlanner, compensated_reference
+from heavylift.smoothing import FirstOrderLag
+
+GRAVITY = 9.81
+SIDES = ("left", "right")
+
+
+def _diag(name: str, values: tuple[float, ...] | list[float], size: int) -> NDArray[np.float64]:
+    arr = np.asarray(values, dtype=float)
+    if arr.shape != (size,) or not np.all(np.isfinite(arr)) or np.any(arr < 0):
+        raise ParameterError(f"{name} must be {size} finite numbers >= 0, got {values!r}")
+    return arr
+
+
+@dataclass(frozen=True)
+class ControllerGains:
+    """Gains of eq. 8 (diagonals of the stiffness and damping matrices).
+
+    Attributes:
+        hand_stiffness: K_tp, position [N/m] x, y, z then orientation [N·m/rad] x, y, z.
+        hand_damping: K_td, [N·s/m] ×3 then [N·m·s/rad] ×3.
+        com_stiffness: K_cp [N/m] for CoM x, y, z.
+        com_damping: K_cd [N·s/m] for CoM x, y, z.
+        joint_damping: C [N·m·s/rad], one value for every joint.
+        posture_stiffness: a weak joint-space spring towards the home pose [N·m/rad] (not in
+            eq. 8: it picks one posture among the redundant ones, away from joint limits).
+    """
+
+    hand_stiffness: tuple[float, ...] = (3000.0, 1000.0, 3000.0, 150.0, 150.0, 150.0)
+    hand_damping: tuple[float, ...] = (150.0, 80.0, 150.0, 6.0, 6.0, 6.0)
+    com_stiffness: tuple[float, ...] = (6000.0, 1000.0, 1500.0)
+    com_damping: tuple[float, ...] = (600.0, 150.0, 200.0)
+    joint_damping: float = 2.0
+    posture_stiffness: float = 5.0
+
+    def __post_init__(self) -> None:
+        _diag("controller.hand_stiffness", self.hand_stiffness, 6)
+        _diag("controller.hand_damping", self.hand_damping, 6)
+        _diag("controller.com_stiffness", self.com_stiffness, 3)
+        _diag("controller.com_damping", self.com_damping, 3)
+        if not (np.isfinite(self.joint_damping) and self.joint_damping >= 0):
+            raise ParameterError(f"controller.joint_damping must be >= 0, got {self.joint_damping}")
+
+
+@dataclass
+class HandTargets:
+    """Desired palm poses and velocities, world frame, keyed by side."""
+
+    position: dict[str, NDArray[np.float64]] = field(default_factory=dict)
+    velocity: dict[str, NDArray[np.float64]] = field(default_factory=dict)
+    rotation: dict[str, NDArray[np.float64]] = field(default_factory=dict)
+
+
+def orientation_error(rotation: NDArray[np.float64], desired: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Rotation-vector-like error from ``rotation`` to ``desired`` (both 3x3, world frame) [rad].
+
+    ½ Σ_i r_i × r_d,i over the frame axes: equals axis·angle for small errors and keeps the
+    right sign up to 180°, without trigonometric functions.
+    """
+    return 0.5 * np.cross(rotation.T, desired.T).sum(axis=0)
+
+
+class WholeBodyController:
+    """Eq. 8 with the CoM reference chain of eqs. 1–7.
+
+    Args:
+        robot: the controller's own model (fixed base, encoders in, quantities out).
+        planner: the x planner (BPB, BP or fixed), or ``None`` for no CoM task at all.
+        z_planner: the z planner of eq. 2 (used unfiltered, eq. 7).
+        gains: the stiffness and damping diagonals.
+        estimator: the base-F/T mass estimator.
+        smoothing_tau: time constant τ of eq. 6 [s]; 0 feeds eq. 4 straight through.
+        mass_compensation: apply eq. 4 with the estimated mass (False: x_ref = x_t).
+        dt: control period [s].
+        soft_start_s: the CoM spring fades in over this time after the first tick [s], so a
+            robot switched on away from its CoM reference does not jolt its loose base.
+    """
+
+    def __init__(
+        self,
+        robot: RobotModel,
+        planner: ComPlanner | None,
+        z_planner: ZPlanner,
+        gains: ControllerGains,
+        estimator: MassEstimator,
+        smoothing_tau: float,
+        mass_compensation: bool = True,
+        dt: float = 0.001,
+        soft_start_s: float = 0.5,
+    ) -> None:
+        self.robot = robot
+        self.planner = planner
+        self.z_planner = z_planner
+        self.gains = gains
+        self.estimator = estimator
+        self.mass_compensation = mass_compensation
+        self.dt = dt
+        self._k_hand = np.asarray(gains.hand_stiffness)
+        self._d_hand = np.asarray(gains.hand_damping)
+        self._k_com = np.asarray(gains.com_stiffness)
+        self._d_com = np.asarray(gains.com_damping)
+        self._lag = FirstOrderLag(smoothing_tau, dt)
+        self._soft_start_ticks = max(1, int(round(soft_start_s / dt)))
+        self._tick = 0
+        self._started = False
+        #: Joint-space posture the posture spring pulls towards [rad] (default: the home pose).
+        self.posture = robot.home_pose()
+        self.tau = np.zeros(NUM_JOINTS)
+        self.tau_unsaturated = np.zeros(NUM_JOINTS)
+        #: Diagnostics of the last tick, for the log.
+        self.x_obj = 0.0
+        self.z_obj = 0.0
+        self.com_target = np.zeros(2)  # x_t, z_t (eqs. 1-2), total CoM
+        self.com_reference_x = 0.0  # eq. 4, robot CoM
+        self.com_desired = np.zeros(3)  # eqs. 6-7, robot CoM
+        self.mass_estimate = 0.0
+
+    def reset(self) -> None:
+        """Forget the smoothing state; the next tick starts the lag at the current reference."""
+        self._started = False
+        self._tick = 0
+
+    def step(
+        self,
+        q: NDArray[np.float64],
+        qdot: NDArray[np.float64],
+        ft_force_z: float,
+        targets: HandTargets,
+        epsilon: float,
+    ) -> NDArray[np.float64]:
+        """One control tick: encoders and base F_z [N] in, saturated joint torques [N·m] out.
+
+        ``epsilon`` is eq. 8's ε in [0, 1]: the share of the estimated object weight fed forward
+        through the palms (0 before the pick-up; the sequencer ramps it to 1).
+        """
+        robot = self.robot
+        robot.update(q, qdot)
+        m_obj = self.estimator.update(ft_force_z)
+        self.mass_estimate = m_obj
+
+        tau = robot.gravity - self.gains.joint_damping * qdot
+        if self.gains.posture_stiffness > 0:
+            tau += self.gains.posture_stiffness * (self.posture - q)
+        mid = 0.5 * (robot.palm_position("left") + robot.palm_position("right"))
+        self.x_obj, self.z_obj = float(mid[0]), float(mid[2])
+        for side in SIDES:
+            jac = robot.palm_jacobian[side]
+            error = np.empty(6)
+            error[:3] = targets.position[side] - robot.palm_position(side)
+            error[3:] = orientation_error(robot.palm_rotation(side), targets.rotation[side])
+            rate = jac @ qdot
+            rate[:3] -= targets.velocity[side]
+            wrench = self._k_hand * error - self._d_hand * rate
+            wrench[2] += 0.5 * epsilon * m_obj * GRAVITY  # ε·g_obj, shared by the palms
+            tau += jac.T @ wrench
+
+        if self.planner is not None:
+            x_t = float(self.planner.x_target(self.x_obj))
+            z_t = float(self.z_planner.z_target(self.z_obj))
+            x_ref = compensated_reference(x_t, self.x_obj, m_obj, robot.mass) if self.mass_compensation else x_t
+            if not self._started:
+                self._lag.reset(x_ref)
+                self._started = True
+            x_d = self._lag.step(x_ref)
+            self.com_target[:] = (x_t, z_t)
+            self.com_reference_x = x_ref
+            self.com_desired[:] = (x_d, 0.0, z_t)
+            force = self._k_com * (self.com_desired - robot.com) - self._d_com * robot.com_velocity
+            if self._tick < self._soft_start_ticks:
+                s = self._tick / self._soft_start_ticks
+                force *= s * s * (3.0 - 2.0 * s)
+            tau += robot.com_jacobian.T @ force
+        else:
+            self.com_target[:] = np.nan
+            self.com_reference_x = np.nan
+            self.com_desired[:] = np.nan
+
+        self._tick += 1
+        self.tau_unsaturated[:] = tau
+        np.clip(tau, -robot.torque_limit, robot.torque_limit, out=self.tau)
+        return self.tau

@@ -1,0 +1,113 @@
+"""Run folders: one closed-loop run written as log, resolved config, summary and plots.
+
+The folder is built under a temporary name beside its destination and renamed into place at the
+end, so an interrupted or failed run never leaves a half-written folder behind.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from heavylift.metrics import summarize, zmp_from_com_log
+from heavylift.simulation import RunResult, run_scenario
+
+LOG_FILE = "log.npz"
+CONFIG_FILE = "config.yaml"
+SUMMARY_FILE = "summary.json"
+SCENE_FILE = "scene.xml"
+
+
+def default_run_dir(config: dict[str, Any]) -> Path:
+    return Path("runs") / f"{config['name']}-{config['planner']['kind']}-seed{config['seed']}"
+
+
+def _json_safe(value: Any) -> Any:
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    if isinstance(value, (np.floating, np.integer, np.bool_)):
+        return _json_safe(value.item())
+    return value
+
+
+def write_run(result: RunResult, out_dir: Path, plots: bool = True) -> dict[str, Any]:
+    """Write ``result`` into ``out_dir`` atomically and return its summary."""
+    out_dir = Path(out_dir)
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    summary = summarize(result)
+    staging = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
+    try:
+        log = result.log.arrays()
+        dt = result.config["simulation"]["timestep"]
+        zmp_com = zmp_from_com_log(log, dt).astype(np.float32)
+        result.log.save(staging / LOG_FILE, extra={"zmp_com": zmp_com})
+        config = {k: v for k, v in result.config.items()}
+        (staging / CONFIG_FILE).write_text(yaml.safe_dump(config, sort_keys=False), encoding="utf-8")
+        (staging / SCENE_FILE).write_text(result.scene.xml, encoding="utf-8")
+        if plots:
+            from heavylift.reports.run_plots import write_run_figures
+
+            full = dict(log, zmp_com=zmp_com, phases=np.array(result.log.phases))
+            write_run_figures(staging, full, result.config, summary)
+        (staging / SUMMARY_FILE).write_text(json.dumps(_json_safe(summary), indent=2) + "\n", encoding="utf-8")
+        os.chmod(staging, 0o755)
+        if out_dir.exists():
+            trash = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.old.", dir=out_dir.parent))
+            os.replace(out_dir, trash / out_dir.name)
+            os.replace(staging, out_dir)
+            shutil.rmtree(trash, ignore_errors=True)
+        else:
+            os.replace(staging, out_dir)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    return summary
+
+
+def run_to_folder(config: dict[str, Any], out_dir: Path | None = None, progress: bool = False,
+                  plots: bool = True) -> tuple[dict[str, Any], Path]:
+    """Simulate ``config`` and write its run folder; returns (summary, folder)."""
+    out = Path(out_dir) if out_dir is not None else default_run_dir(config)
+    result = run_scenario(config, progress=progress)
+    return write_run(result, out, plots=plots), out
+
+
+SUMMARY_ROWS: list[tuple[str, str, str]] = [
+    ("success", "task succeeded", "{}"),
+    ("tipped", "plate tipped (tilt >= limit)", "{}"),
+    ("max_plate_tilt_deg", "max plate tilt [deg]", "{:.3f}"),
+    ("zmp_x_peak_m", "F/T ZMP x peak [m]", "{:.3f}"),
+    ("zmp_margin_min_m", "least ZMP margin inside the plate [m]", "{:.3f}"),
+    ("support_radius_m", "plate radius [m]", "{:.3f}"),
+    ("mass_true_kg", "object mass, true [kg]", "{:.2f}"),
+    ("mass_estimate_kg", "object mass, estimated at the end [kg]", "{:.2f}"),
+    ("object_lift_m", "object lift [m]", "{:.3f}"),
+    ("object_slip_m", "object slip in the palms [m]", "{:.4f}"),
+    ("com_x_final_m", "robot CoM x at the end [m]", "{:.3f}"),
+    ("sim_time_s", "simulated time [s]", "{:.1f}"),
+    ("wall_time_s", "wall time [s]", "{:.1f}"),
+    ("real_time_factor", "real-time factor", "{:.1f}"),
+]
+
+
+def summary_table(summary: dict[str, Any]) -> str:
+    """A short plain-text table of the main summary numbers."""
+    lines = []
+    for key, label, fmt in SUMMARY_ROWS:
+        if key in summary and summary[key] is not None:
+            value = summary[key]
+            text = fmt.format(value) if not (isinstance(value, float) and not math.isfinite(value)) else "n/a"
+            lines.append(f"  {label:<40} {text}")
+    return "\n".join(lines)

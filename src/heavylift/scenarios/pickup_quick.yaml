@@ -1,0 +1,36 @@
+# Table 1 done as one quick lift (the regime of the paper's smoothing argument, Sec. 3.2).
+# Every key not given here takes the default of heavylift.config.SCHEMA.
+name: pickup_quick
+description: >-
+  Table 1 with a quick lift: the weight estimate is fed forward through the palms from the
+  start of the lift and the box comes up in 1 s, so the estimate, and the CoM reference of
+  eq. 4, change like a step: the regime in which the paper's smoothing (eq. 6) matters.
+  A 12 kg box: a 20 kg one taken this fast tips the 0.25 m plate whatever the smoothing.
+seed: 0
+plate:
+  radius: 0.25
+object:
+  mass: 12.0
+  size: [0.20, 0.30, 0.20]
+  x: 0.60
+  z: 0.20
+controller:
+  feedforward_ramp_s: 0.1
+planner:
+  kind: bpb
+  u_x: 0.25
+  s_x: 0.56
+  k_x: 0.14
+  tau: 0.5
+tasks:
+  - {phase: settle, hold: 1.0}
+  # Table 1 row 1 [cm]: Left(60, 20, 20) Right(60, -20, 20), relative to the box centre
+  - {phase: approach, frame: object, left: [0.0, 0.20, 0.0], right: [0.0, -0.20, 0.0], move: 3.0, hold: 1.0}
+  # row 2: Left(60, -15, 20) Right(60, 15, 20): past the far faces on purpose, the springs squeeze
+  - {phase: grasp, frame: object, left: [0.0, -0.15, 0.0], right: [0.0, 0.15, 0.0], move: 2.0, hold: 1.5}
+  # straight up first: a diagonal path would drag the box across its support
+  # eps of eq. 8 jumps to 1 (within 0.1 s) as the lift starts: the estimate closes a fast loop
+  - {phase: lift, raise: 0.08, move: 1.0, hold: 1.0, feedforward: true}
+  # row 3: Left(20, -20, 60) Right(20, 20, 60)
+  - {phase: lift, left: [0.20, -0.20, 0.60], right: [0.20, 0.20, 0.60], move: 5.0}
+  - {phase: hold, hold: 6.0}
