@@ -1,0 +1,127 @@
+"""The Table 1 pick-up end to end: the paper's Fig. 7 figures, and the planners that fail it.
+
+These are closed-loop simulations (about 5 s of wall time each); each is run once per session.
+"""
+
+import hashlib
+import json
+from functools import lru_cache
+
+import numpy as np
+import pytest
+
+from heavylift.cli import main
+from heavylift.config import load_scenario
+from heavylift.metrics import summarize
+from heavylift.runlog import load_log
+from heavylift.simulation import run_scenario
+
+
+@lru_cache(maxsize=None)
+def _summary(scenario: str, *overrides: str) -> dict:
+    return summarize(run_scenario(load_scenario(scenario, list(overrides))))
+
+
+@pytest.fixture(scope="module")
+def default_run(tmp_path_factory):
+    """`heavylift run pickup` through the CLI, as a user runs it."""
+    out = tmp_path_factory.mktemp("runs") / "pickup"
+    code = main(["run", "pickup", "--out", str(out), "--quiet"])
+    return code, out, json.loads((out / "summary.json").read_text()), load_log(out / "log.npz")
+
+
+def test_cli_run_writes_a_complete_run_folder(default_run):
+    code, out, summary, log = default_run
+    assert code == 0
+    for name in ("log.npz", "config.yaml", "summary.json", "scene.xml",
+                 "fig7_palms.png", "fig7_zmp_com.png", "fig8_com_vs_xobj.png"):
+        assert (out / name).is_file(), name
+    assert not [p for p in out.parent.iterdir() if p.name.startswith(".")]  # no staging left behind
+    required = {"scenario", "planner", "success", "tipped", "max_plate_tilt_deg", "support_radius_m",
+                "zmp_x_peak_m", "zmp_margin_min_m", "mass_true_kg", "mass_estimate_kg", "object_lift_m",
+                "object_slip_m", "com_x_final_m", "sim_time_s", "wall_time_s", "real_time_factor"}
+    assert required <= set(summary)
+    assert len(log["t"]) == round(summary["sim_time_s"] / 0.001) + 1
+
+
+def test_bpb_lifts_the_20kg_box_as_in_fig7(default_run):
+    _, _, s, log = default_run
+    assert s["success"] and not s["tipped"]
+    assert s["max_plate_tilt_deg"] < 1.0
+    assert 0 < s["zmp_margin_min_m"] and s["zmp_x_peak_m"] < 0.25  # paper: peak ~0.24 of 0.25
+    assert abs(s["mass_estimate_kg"] - 20.0) < 0.02 * 20.0
+    assert s["object_slip_m"] < 0.01
+    assert s["com_x_final_m"] == pytest.approx(-0.075, abs=0.015)  # Fig. 7 settles near -0.075
+    assert log["com"][:, 0].max() == pytest.approx(0.15, abs=0.03)  # reaching: ~0.15
+    # held at the Table 1 lift target for the last 3 s, box still between the palms
+    t = log["t"]
+    last = t >= t[-1] - 3.0
+    target = log["palm_target"][last]
+    assert np.allclose(target[:, 0], [0.20, -0.20, 0.60]) and np.allclose(target[:, 1], [0.20, 0.20, 0.60])
+    box = log["object_pos"][last]
+    assert np.all(np.abs(box[:, 0] - 0.20) < 0.03) and np.all(np.abs(box[:, 2] - 0.60) < 0.03)
+
+
+def test_measured_zmp_agrees_with_the_floor_contacts(default_run):
+    """The F/T ZMP is the robot's, the contact CoP adds the plate's weight at the centre."""
+    _, _, s, log = default_run
+    m_plate, g = 10.0, 9.81
+    fz = log["ft"][:, 2].astype(float)
+    predicted = log["zmp_ft"][:, 0] * fz / (fz + m_plate * g)
+    settled = log["t"] > 1.0
+    assert np.nanmax(np.abs(predicted[settled] - log["zmp_contact"][settled, 0])) < 0.01
+
+
+def test_without_a_com_task_the_robot_tips():
+    s = _summary("pickup", "planner.kind=none")
+    assert s["tipped"] and not s["success"]
+
+
+def test_a_box_the_fixed_planner_cannot_balance_bpb_lifts():
+    """x_t = 0 without mass compensation carries 20 kg (see README) but tips with 40 kg."""
+    fixed, bpb = _summary("pickup", "planner.kind=fixed", "object.mass=40"), _summary("pickup", "object.mass=40")
+    assert fixed["tipped"] and not fixed["success"]
+    assert bpb["success"] and not bpb["tipped"]
+
+
+def test_smoothing_keeps_a_quick_lift_on_the_plate():
+    """Eq. 6: when the estimate steps (quick lift), tau = 0 tips the plate, the default does not."""
+    sharp, smooth = _summary("pickup_quick", "planner.tau=0"), _summary("pickup_quick")
+    assert smooth["success"] and smooth["max_plate_tilt_deg"] < 1.0
+    assert sharp["tipped"] and sharp["max_plate_tilt_deg"] > 2 * smooth["max_plate_tilt_deg"]
+
+
+@pytest.mark.parametrize("override", ["sensor.ft_noise_std=2", "robot.mass_error_kg=1"])
+def test_still_succeeds_with_sensor_noise_and_a_model_off_by_1kg(override):
+    s = _summary("pickup", override)
+    assert s["success"] and s["max_plate_tilt_deg"] < 1.0
+    assert abs(s["mass_estimate_kg"] - 20.0) < 0.02 * 20.0
+
+
+def _short(tmp_path, name="short.yaml"):
+    path = tmp_path / name
+    path.write_text("name: short\nsensor: {ft_noise_std: 2.0}\ntasks:\n"
+                    "  - {phase: settle, hold: 0.6}\n"
+                    "  - {phase: approach, frame: object, left: [0, 0.2, 0], right: [0, -0.2, 0], move: 1.5}\n")
+    return path
+
+
+def test_same_config_and_seed_give_a_bit_identical_log(tmp_path):
+    digests = []
+    for i in range(2):
+        out = tmp_path / f"run{i}"
+        assert main(["run", str(_short(tmp_path)), "--out", str(out), "--quiet", "--no-plots", "--seed", "3",
+                     "--set", "object.present=false"]) == 0
+        digests.append(hashlib.sha256((out / "log.npz").read_bytes()).hexdigest())
+    assert digests[0] == digests[1]
+    other = tmp_path / "other"
+    main(["run", str(_short(tmp_path)), "--out", str(other), "--quiet", "--no-plots", "--seed", "4",
+          "--set", "object.present=false"])
+    assert hashlib.sha256((other / "log.npz").read_bytes()).hexdigest() != digests[0]  # the noise differs
+
+
+def test_the_controller_cannot_see_the_object_mass(tmp_path):
+    """Until the palms touch the box, the torques do not depend on its true mass."""
+    logs = [run_scenario(load_scenario(_short(tmp_path), [f"object.mass={m}", "sensor.ft_noise_std=0"])).log.arrays()
+            for m in (5.0, 30.0)]
+    assert np.array_equal(logs[0]["tau"], logs[1]["tau"])
