@@ -38,6 +38,7 @@ CHANNELS: dict[str, tuple[tuple[int, ...], str, str]] = {
     "zmp_contact": ((2,), "f4", "centre of pressure of the plate's floor contacts (ground truth) [m]"),
     "plate_tilt": ((), "f4", "angle of the plate's normal from vertical [deg]"),
     "plate_pos": ((3,), "f4", "plate centre position [m]"),
+    "plate_quat": ((4,), "f4", "plate orientation quaternion (w, x, y, z)"),
     "object_pos": ((3,), "f4", "object centre position [m]"),
     "object_quat": ((4,), "f4", "object orientation quaternion (w, x, y, z)"),
 }

@@ -261,6 +261,7 @@ def run_scenario(config: dict[str, Any], progress: bool = False) -> RunResult:
         tilt = math.degrees(math.acos(max(-1.0, min(1.0, data.xmat[plate, 8]))))
         cols["plate_tilt"][i] = tilt
         cols["plate_pos"][i] = data.xpos[plate]
+        cols["plate_quat"][i] = data.xquat[plate]
         if obj >= 0:
             cols["object_pos"][i] = data.xpos[obj]
             cols["object_quat"][i] = data.xquat[obj]
