@@ -16,11 +16,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 #: Channel name → (shape of one tick, dtype, meaning). Positions in the world frame [m].
+#: What the controller read (q, qdot, ft) is kept in float64 so a replay reproduces its
+#: commands exactly; the rest is float32, which keeps a minute of 1 kHz log near 40 MB.
 CHANNELS: dict[str, tuple[tuple[int, ...], str, str]] = {
     "t": ((), "f8", "time [s]"),
     "phase": ((), "i1", "index into the 'phases' list"),
-    "q": ((19,), "f4", "joint positions, paper order [rad]"),
-    "qdot": ((19,), "f4", "joint velocities [rad/s]"),
+    "q": ((19,), "f8", "joint positions, paper order [rad]"),
+    "qdot": ((19,), "f8", "joint velocities [rad/s]"),
     "tau": ((19,), "f4", "commanded (saturated) joint torques [N·m]"),
     "palm_target": ((2, 3), "f4", "desired palm positions, left/right [m]"),
     "palm": ((2, 3), "f4", "actual palm positions in the world (plant) [m]"),
@@ -33,7 +35,7 @@ CHANNELS: dict[str, tuple[tuple[int, ...], str, str]] = {
     "x_obj": ((), "f4", "planner input: x of the palms' midpoint [m]"),
     "z_obj": ((), "f4", "planner input: z of the palms' midpoint [m]"),
     "mass_estimate": ((), "f4", "estimated object mass [kg]"),
-    "ft": ((6,), "f4", "base F/T reading as the controller saw it (noise, bias): F [N], M [N·m]"),
+    "ft": ((6,), "f8", "base F/T reading as the controller saw it (noise, bias): F [N], M [N·m]"),
     "zmp_ft": ((2,), "f4", "ZMP x, y from the F/T wrench [m]"),
     "zmp_contact": ((2,), "f4", "centre of pressure of the plate's floor contacts (ground truth) [m]"),
     "plate_tilt": ((), "f4", "angle of the plate's normal from vertical [deg]"),

@@ -17,15 +17,15 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.controller import ControllerGains, HandTargets, WholeBodyController
+from heavylift.controller import ControllerGains, WholeBodyController
 from heavylift.estimation import MassEstimator
 from heavylift.exceptions import ConfigError
 from heavylift.model import PALM_SITES, RobotModel
 from heavylift.planning import ZPlanner, make_planner
+from heavylift.loop import ControlLoop
 from heavylift.runlog import RunLog
 from heavylift.scene import ObjectSpec, PlateSpec, Scene, SceneSpec, build_scene
-from heavylift.sequencer import SIDES, Segment, TaskSequencer, minimum_jerk
-from heavylift.zmp import zmp_from_wrench
+from heavylift.sequencer import SIDES, Segment, TaskSequencer
 
 #: Tilt at which a run is stopped early: the robot has fallen, nothing more to learn [deg].
 FALLEN_TILT_DEG = 30.0
@@ -70,7 +70,8 @@ def build_segments(config: dict[str, Any], start: dict[str, NDArray[np.float64]]
         moved = "left" in task or "right" in task or "raise" in task
         seg = Segment(phase=task["phase"], left=tuple(targets["left"]) if moved else None,
                       right=tuple(targets["right"]) if moved else None,
-                      move=float(task.get("move", 0.0)), hold=float(task.get("hold", 0.0)), circle=circle)
+                      move=float(task.get("move", 0.0)), hold=float(task.get("hold", 0.0)), circle=circle,
+                      ramp=float(task["circle"].get("ramp", 0.0)) if circle is not None else 0.0)
         if moved and seg.move == 0:
             raise ConfigError(f"{config['source']}: tasks[{i}] sets new targets but move is 0 s")
         segments.append(seg)
@@ -137,6 +138,55 @@ class FtSensor:
         return self.value
 
 
+class SimulatedRobot:
+    """The MuJoCo plant behind a :class:`~heavylift.robot_interface.RobotInterface`.
+
+    The controller gets encoders and the F/T wrench from here; :meth:`observe` reads the plant's
+    ground truth (palm sites, contacts, plate and object poses) for the log only.
+    """
+
+    def __init__(self, scene: Scene, data: mujoco.MjData, sensor: FtSensor) -> None:
+        self.scene = scene
+        self.model = scene.model
+        self.data = data
+        self.sensor = sensor
+        self.control_period = float(scene.model.opt.timestep)
+        self._palm_sites = [scene.model.site(PALM_SITES[s]).id for s in SIDES]
+        self._is_rim = np.zeros(scene.model.ngeom, dtype=bool)
+        self._is_rim[scene.rim_geoms] = True
+
+    def read_encoders(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        return self.data.qpos[self.scene.qpos_idx], self.data.qvel[self.scene.dof_idx]
+
+    def read_wrench(self) -> NDArray[np.float64]:
+        return self.sensor.read(self.data)
+
+    def write_torques(self, tau: NDArray[np.float64]) -> None:
+        self.data.ctrl[self.scene.actuator_idx] = tau
+
+    def wait_for_next_tick(self) -> float:
+        mujoco.mj_step(self.model, self.data)
+        return float(self.data.time)
+
+    def plate_tilt_deg(self) -> float:
+        """Angle of the plate's normal from vertical [deg] (ground truth, for the log)."""
+        return math.degrees(math.acos(max(-1.0, min(1.0, self.data.xmat[self.scene.plate_body, 8]))))
+
+    def observe(self, log: RunLog, i: int) -> float:
+        """Write the plant's ground truth into log row ``i``; returns the plate tilt [deg]."""
+        data, cols, scene = self.data, log.data, self.scene
+        cols["palm"][i] = data.site_xpos[self._palm_sites]
+        cols["zmp_contact"][i] = floor_centre_of_pressure(scene, data, self._is_rim)
+        tilt = self.plate_tilt_deg()
+        cols["plate_tilt"][i] = tilt
+        cols["plate_pos"][i] = data.xpos[scene.plate_body]
+        cols["plate_quat"][i] = data.xquat[scene.plate_body]
+        if scene.object_body >= 0:
+            cols["object_pos"][i] = data.xpos[scene.object_body]
+            cols["object_quat"][i] = data.xquat[scene.object_body]
+        return tilt
+
+
 def floor_centre_of_pressure(scene: Scene, data: mujoco.MjData, is_rim: NDArray[np.bool_]) -> tuple[float, float]:
     """Centre of pressure of the plate's floor contacts, from the solver's normal forces [m]."""
     n = data.ncon
@@ -175,6 +225,41 @@ def settle_plant(scene: Scene, data: mujoco.MjData, q: NDArray[np.float64], seco
     mujoco.mj_forward(model, data)
 
 
+@dataclass
+class Assembly:
+    """Everything a scenario config builds besides the plant: the controller side of a run."""
+
+    robot_model: RobotModel
+    loop: ControlLoop
+    sequencer: TaskSequencer
+    home: NDArray[np.float64]
+
+
+def build_control_loop(config: dict[str, Any], spec: SceneSpec | None = None) -> Assembly:
+    """The controller, sequencer and control loop of a resolved scenario config.
+
+    Used by the simulator and by every other :class:`~heavylift.robot_interface.RobotInterface`
+    (a replayed log, a hardware driver): one construction, one code path.
+    """
+    spec = spec or scene_spec(config)
+    dt = config["simulation"]["timestep"]
+    robot_model = RobotModel(spec.robot_path, base_height=spec.plate.thickness,
+                             mass_scale=(52.0 + config["robot"]["mass_error_kg"]) / 52.0)
+    controller = build_controller(config, robot_model)
+    home = robot_model.home_pose()
+    robot_model.update(home, np.zeros(len(home)))
+    start = {side: robot_model.palm_position(side).copy() for side in SIDES}
+    sequencer = TaskSequencer(build_segments(config, start), start)
+    starts = [t for t, _ in sequencer.phase_starts()]
+    ff_start = next((starts[i] for i, task in enumerate(config["tasks"]) if task.get("feedforward")), math.inf)
+    steps = int(round(sequencer.duration / dt)) + 1
+    log = RunLog(steps, list(dict.fromkeys(seg.phase for seg in sequencer.segments)))
+    loop = ControlLoop(controller, sequencer, log, sensor_height=spec.plate.thickness,
+                       tare_s=config["estimator"]["tare_s"], feedforward_start_s=ff_start,
+                       feedforward_ramp_s=config["controller"]["feedforward_ramp_s"])
+    return Assembly(robot_model, loop, sequencer, home)
+
+
 def run_scenario(config: dict[str, Any], progress: bool = False) -> RunResult:
     """Simulate a resolved scenario config in closed loop and return its log."""
     spec = scene_spec(config)
@@ -183,36 +268,14 @@ def run_scenario(config: dict[str, Any], progress: bool = False) -> RunResult:
     dt = config["simulation"]["timestep"]
     model.opt.timestep = dt
     data = mujoco.MjData(model)
-    robot = RobotModel(spec.robot_path, base_height=spec.plate.thickness,
-                       mass_scale=(52.0 + config["robot"]["mass_error_kg"]) / 52.0)
-    controller = build_controller(config, robot)
-    q_home = robot.home_pose()
-    robot.update(q_home, np.zeros(len(q_home)))
-    start = {side: robot.palm_position(side).copy() for side in SIDES}
-    sequencer = TaskSequencer(build_segments(config, start), start)
-    phases = list(dict.fromkeys(seg.phase for seg in sequencer.segments))
-    phase_index = {name: i for i, name in enumerate(phases)}
-    starts = [t for t, _ in sequencer.phase_starts()]
-    ff_start = next((starts[i] for i, task in enumerate(config["tasks"]) if task.get("feedforward")), math.inf)
-    ff_ramp = config["controller"]["feedforward_ramp_s"]
-
-    settle_plant(scene, data, q_home)
+    parts = build_control_loop(config, spec)
+    loop, log, sequencer = parts.loop, parts.loop.log, parts.sequencer
+    settle_plant(scene, data, parts.home)
     rng = np.random.default_rng(config["seed"])
-    sensor = FtSensor(scene, config["sensor"]["ft_noise_std"], config["sensor"]["ft_bias_z"], rng)
-    steps = int(round(sequencer.duration / dt)) + 1
-    log = RunLog(steps, phases)
-    targets = HandTargets(rotation=sequencer.rotation)
-    tare_ticks = int(round(config["estimator"]["tare_s"] / dt))
-    tare_samples = np.zeros(tare_ticks)
-    palm_sites = [model.site(PALM_SITES[s]).id for s in SIDES]
-    is_rim = np.zeros(model.ngeom, dtype=bool)
-    is_rim[scene.rim_geoms] = True
-    qidx, didx, aidx = scene.qpos_idx, scene.dof_idx, scene.actuator_idx
-    plate, obj = scene.plate_body, scene.object_body
-    sensor_height = spec.plate.thickness
-    cols = log.data
+    robot = SimulatedRobot(scene, data, FtSensor(scene, config["sensor"]["ft_noise_std"],
+                                                 config["sensor"]["ft_bias_z"], rng))
+    steps = log.capacity
     stopped_early = False
-
     bar = None
     if progress:
         from tqdm import tqdm
@@ -222,57 +285,14 @@ def run_scenario(config: dict[str, Any], progress: bool = False) -> RunResult:
                    bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed}<{remaining}")
     wall = time.perf_counter()
     for k in range(steps):
-        t = k * dt
-        phase, pos_d, vel_d = sequencer.sample(t)
-        targets.position, targets.velocity = pos_d, vel_d
-        q = data.qpos[qidx]
-        qdot = data.qvel[didx]
-        ft = sensor.read(data)
-        if k < tare_ticks:
-            tare_samples[k] = ft[2]
-        elif k == tare_ticks and tare_ticks > 0:
-            controller.estimator.tare(tare_samples)
-        epsilon = 0.0 if t < ff_start else (1.0 if ff_ramp == 0 else minimum_jerk((t - ff_start) / ff_ramp)[0])
-        tau = controller.step(q, qdot, ft[2], targets, epsilon)
-        data.ctrl[aidx] = tau
-
-        i = log.row()
-        cols["t"][i] = t
-        cols["phase"][i] = phase_index[phase]
-        cols["q"][i] = q
-        cols["qdot"][i] = qdot
-        cols["tau"][i] = tau
-        cols["palm_target"][i, 0] = pos_d["left"]
-        cols["palm_target"][i, 1] = pos_d["right"]
-        cols["palm"][i] = data.site_xpos[palm_sites]
-        cols["palm_model"][i, 0] = robot.palm_position("left")
-        cols["palm_model"][i, 1] = robot.palm_position("right")
-        cols["com_target"][i] = controller.com_target
-        cols["com_reference_x"][i] = controller.com_reference_x
-        cols["com_desired"][i] = controller.com_desired
-        cols["com"][i] = robot.com
-        cols["com_velocity"][i] = robot.com_velocity
-        cols["x_obj"][i] = controller.x_obj
-        cols["z_obj"][i] = controller.z_obj
-        cols["mass_estimate"][i] = controller.mass_estimate
-        cols["ft"][i] = ft
-        cols["zmp_ft"][i] = zmp_from_wrench(ft[:3], ft[3:], sensor_height)
-        cols["zmp_contact"][i] = floor_centre_of_pressure(scene, data, is_rim)
-        tilt = math.degrees(math.acos(max(-1.0, min(1.0, data.xmat[plate, 8]))))
-        cols["plate_tilt"][i] = tilt
-        cols["plate_pos"][i] = data.xpos[plate]
-        cols["plate_quat"][i] = data.xquat[plate]
-        if obj >= 0:
-            cols["object_pos"][i] = data.xpos[obj]
-            cols["object_quat"][i] = data.xquat[obj]
-
-        if tilt > FALLEN_TILT_DEG:
+        i = loop.step(robot, k * dt)
+        if robot.observe(log, i) > FALLEN_TILT_DEG:
             stopped_early = True
             break
-        mujoco.mj_step(model, data)
+        robot.wait_for_next_tick()
         if bar is not None and k % 100 == 99:
             bar.update(1)
     wall = time.perf_counter() - wall
     if bar is not None:
         bar.close()
-    return RunResult(config, log, scene, sequencer.phase_starts(), wall, stopped_early, ff_start)
+    return RunResult(config, log, scene, sequencer.phase_starts(), wall, stopped_early, loop.feedforward_start_s)

@@ -1,0 +1,113 @@
+"""The control loop: sequencer targets, sensors in, eq. 8 torques out, one tick at a time.
+
+The loop only talks to a :class:`~heavylift.robot_interface.RobotInterface`, so the code path is
+the same for the simulator, a replayed log and a hardware driver.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Callable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from heavylift.controller import HandTargets, WholeBodyController
+from heavylift.robot_interface import RobotInterface
+from heavylift.runlog import RunLog
+from heavylift.sequencer import TaskSequencer, minimum_jerk
+from heavylift.zmp import zmp_from_wrench
+
+#: Optional hook between the controller and the actuators: (time [s], q, qdot, wrench, tau) →
+#: the torques to send. The safety monitor plugs in here.
+TorqueFilter = Callable[[float, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]],
+                        NDArray[np.float64]]
+
+
+class ControlLoop:
+    """Runs the controller against a robot and logs what the controller saw and did.
+
+    Args:
+        controller: the eq. 8 controller.
+        sequencer: palm targets against time.
+        log: where every tick goes (controller-side channels).
+        sensor_height: height of the base F/T sensor above the floor [m], for the measured ZMP.
+        tare_s: time at the start spent capturing the F/T bias while nothing is held [s].
+        feedforward_start_s: time from which ε of eq. 8 ramps in [s] (``inf``: never).
+        feedforward_ramp_s: duration of that ramp [s].
+        torque_filter: optional hook applied to the torques before they are sent.
+    """
+
+    def __init__(
+        self,
+        controller: WholeBodyController,
+        sequencer: TaskSequencer,
+        log: RunLog,
+        sensor_height: float,
+        tare_s: float,
+        feedforward_start_s: float = math.inf,
+        feedforward_ramp_s: float = 1.0,
+        torque_filter: TorqueFilter | None = None,
+    ) -> None:
+        self.controller = controller
+        self.sequencer = sequencer
+        self.log = log
+        self.sensor_height = sensor_height
+        self.feedforward_start_s = feedforward_start_s
+        self.feedforward_ramp_s = feedforward_ramp_s
+        self.torque_filter = torque_filter
+        self._dt = controller.dt
+        self._tare = np.zeros(int(round(tare_s / self._dt)))
+        self._phase_index = {name: i for i, name in enumerate(log.phases)}
+        self._targets = HandTargets(rotation=sequencer.rotation)
+        self.tick = 0
+
+    def epsilon(self, t: float) -> float:
+        """ε of eq. 8 at time ``t`` [s]: 0, then a minimum-jerk ramp to 1."""
+        if t < self.feedforward_start_s:
+            return 0.0
+        if self.feedforward_ramp_s <= 0:
+            return 1.0
+        return minimum_jerk((t - self.feedforward_start_s) / self.feedforward_ramp_s)[0]
+
+    def step(self, robot: RobotInterface, t: float) -> int:
+        """One tick at time ``t`` [s]: read sensors, compute and send torques; returns the log row."""
+        k = self.tick
+        phase, pos_d, vel_d = self.sequencer.sample(t)
+        self._targets.position, self._targets.velocity = pos_d, vel_d
+        q, qdot = robot.read_encoders()
+        wrench = robot.read_wrench()
+        n_tare = len(self._tare)
+        if k < n_tare:
+            self._tare[k] = wrench[2]
+        elif k == n_tare and n_tare > 0:
+            self.controller.estimator.tare(self._tare)
+        ctrl = self.controller
+        tau = ctrl.step(q, qdot, wrench[2], self._targets, self.epsilon(t))
+        if self.torque_filter is not None:
+            tau = self.torque_filter(t, q, qdot, wrench, tau)
+        robot.write_torques(tau)
+
+        i = self.log.row()
+        cols = self.log.data
+        cols["t"][i] = t
+        cols["phase"][i] = self._phase_index[phase]
+        cols["q"][i] = q
+        cols["qdot"][i] = qdot
+        cols["tau"][i] = tau
+        cols["palm_target"][i, 0] = pos_d["left"]
+        cols["palm_target"][i, 1] = pos_d["right"]
+        cols["palm_model"][i, 0] = ctrl.robot.palm_position("left")
+        cols["palm_model"][i, 1] = ctrl.robot.palm_position("right")
+        cols["com_target"][i] = ctrl.com_target
+        cols["com_reference_x"][i] = ctrl.com_reference_x
+        cols["com_desired"][i] = ctrl.com_desired
+        cols["com"][i] = ctrl.robot.com
+        cols["com_velocity"][i] = ctrl.robot.com_velocity
+        cols["x_obj"][i] = ctrl.x_obj
+        cols["z_obj"][i] = ctrl.z_obj
+        cols["mass_estimate"][i] = ctrl.mass_estimate
+        cols["ft"][i] = wrench
+        cols["zmp_ft"][i] = zmp_from_wrench(wrench[:3], wrench[3:], self.sensor_height)
+        self.tick += 1
+        return i

@@ -1,0 +1,90 @@
+"""The boundary between the controller and a robot: what a hardware driver implements.
+
+The control loop (:mod:`heavylift.loop`) talks to a robot only through :class:`RobotInterface`:
+it reads the joint encoders and the base F/T wrench, writes joint torques and waits for the next
+control tick. :class:`heavylift.simulation.SimulatedRobot` implements it on the MuJoCo plant,
+:class:`ReplayRobot` on a recorded log, and a real robot's driver implements it on hardware, so
+the same loop runs unchanged against all three.
+
+A minimal driver (see ``examples/minimal_driver.py``)::
+
+    class MyRobot:
+        control_period = 0.001
+        def read_encoders(self):        # (q [rad], qdot [rad/s]), paper joint order
+            ...
+        def read_wrench(self):          # base F/T: (F_x, F_y, F_z [N], M_x, M_y, M_z [N·m])
+            ...
+        def write_torques(self, tau):   # [N·m], paper joint order, already saturated
+            ...
+        def wait_for_next_tick(self):   # block until the next period; return the time [s]
+            ...
+"""
+
+from __future__ import annotations
+
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from heavylift.exceptions import HeavyliftError
+
+
+@runtime_checkable
+class RobotInterface(Protocol):
+    """What the control loop needs from a robot, simulated or real."""
+
+    #: Control period [s].
+    control_period: float
+
+    def read_encoders(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """Joint positions [rad] and velocities [rad/s], in the paper's order [left 8, right 8, trunk 3]."""
+        ...
+
+    def read_wrench(self) -> NDArray[np.float64]:
+        """The base F/T sensor: force on the robot [N] then torque [N·m], sensor frame."""
+        ...
+
+    def write_torques(self, tau: NDArray[np.float64]) -> None:
+        """Command joint torques [N·m], paper order."""
+        ...
+
+    def wait_for_next_tick(self) -> float:
+        """Let one control period pass (step the plant, or block on a real clock); return the time [s]."""
+        ...
+
+
+class ReplayRobot:
+    """A test driver that replays a recorded log's encoder and F/T readings.
+
+    It ignores the physics of the torques it is sent (it records them in :attr:`torques`), so it
+    checks that a controller fed the same sensor stream computes the same commands.
+    """
+
+    def __init__(self, log: dict[str, NDArray[Any]], control_period: float = 0.001) -> None:
+        for channel in ("q", "qdot", "ft"):
+            if channel not in log:
+                raise HeavyliftError(f"replay log lacks the '{channel}' channel")
+        self.control_period = control_period
+        self._q = np.asarray(log["q"], dtype=float)
+        self._qdot = np.asarray(log["qdot"], dtype=float)
+        self._ft = np.asarray(log["ft"], dtype=float)
+        self._tick = 0
+        self.torques: list[NDArray[np.float64]] = []
+
+    @property
+    def ticks(self) -> int:
+        return len(self._q)
+
+    def read_encoders(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        return self._q[self._tick], self._qdot[self._tick]
+
+    def read_wrench(self) -> NDArray[np.float64]:
+        return self._ft[self._tick]
+
+    def write_torques(self, tau: NDArray[np.float64]) -> None:
+        self.torques.append(np.array(tau, dtype=float))
+
+    def wait_for_next_tick(self) -> float:
+        self._tick = min(self._tick + 1, len(self._q) - 1)
+        return self._tick * self.control_period
