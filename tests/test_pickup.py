@@ -100,7 +100,7 @@ def test_still_succeeds_with_sensor_noise_and_a_model_off_by_1kg(override):
 
 def _short(tmp_path, name="short.yaml"):
     path = tmp_path / name
-    path.write_text("name: short\nsensor: {ft_noise_std: 2.0}\ntasks:\n"
+    path.write_text("name: short\nsensor: {ft_noise_std: 2.0}\nestimator: {tare_s: 0.5}\ntasks:\n"
                     "  - {phase: settle, hold: 0.6}\n"
                     "  - {phase: approach, frame: object, left: [0, 0.2, 0], right: [0, -0.2, 0], move: 1.5}\n")
     return path

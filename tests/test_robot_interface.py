@@ -11,7 +11,7 @@ from heavylift.simulation import FtSensor, SimulatedRobot, build_control_loop, r
 
 def _short(tmp_path):
     path = tmp_path / "short.yaml"
-    path.write_text("name: short\nsensor: {ft_noise_std: 1.0}\ntasks:\n"
+    path.write_text("name: short\nsensor: {ft_noise_std: 1.0}\nestimator: {tare_s: 0.5}\ntasks:\n"
                     "  - {phase: settle, hold: 0.6}\n"
                     "  - {phase: approach, frame: object, left: [0, 0.2, 0], right: [0, -0.2, 0], move: 1.0}\n")
     return path

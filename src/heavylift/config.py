@@ -93,7 +93,7 @@ SCHEMA: dict[str, Any] = {
     },
     "estimator": {
         "cutoff_hz": positive(2.0),
-        "tare_s": positive(0.5),
+        "tare_s": positive(1.0),
     },
     "sensor": {
         "ft_noise_std": non_negative(0.0),
@@ -237,10 +237,10 @@ def _check_tasks(where: str, tasks: list[Any]) -> None:
             raise ConfigError(f"{where}: {key}.frame must be 'world' or 'object', got {seg['frame']!r}")
         if "circle" in seg:
             circle = seg["circle"]
-            if not isinstance(circle, dict) or set(circle) - {"x", "z", "diameter", "period", "turns", "y"}:
-                raise ConfigError(f"{where}: {key}.circle must map x, z, diameter, period, turns, y to numbers")
+            if not isinstance(circle, dict) or set(circle) - {"x", "z", "diameter", "period", "turns", "y", "ramp"}:
+                raise ConfigError(f"{where}: {key}.circle must map x, z, diameter, period, turns, y (and optional ramp) to numbers")
             for name, value in circle.items():
-                _check_leaf(where, f"{key}.circle.{name}", _num(0), value)
+                _check_leaf(where, f"{key}.circle.{name}", non_negative(0) if name == "ramp" else _num(0), value)
 
 
 def load_scenario(

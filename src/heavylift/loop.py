@@ -60,6 +60,7 @@ class ControlLoop:
         self._tare = np.zeros(int(round(tare_s / self._dt)))
         self._phase_index = {name: i for i, name in enumerate(log.phases)}
         self._targets = HandTargets(rotation=sequencer.rotation)
+        self._tare_vz0 = 0.0
         self.tick = 0
 
     def epsilon(self, t: float) -> float:
@@ -70,6 +71,17 @@ class ControlLoop:
             return 1.0
         return minimum_jerk((t - self.feedforward_start_s) / self.feedforward_ramp_s)[0]
 
+    def _apply_tare(self) -> None:
+        """Capture the F/T bias from the window's mean F_z, minus the robot's own momentum change.
+
+        Over a window of length T the sensor carries m·g plus m·Δż_com/T (momentum theorem), so
+        a robot still settling into its first posture does not pollute the bias.
+        """
+        robot = self.controller.robot
+        span = len(self._tare) * self._dt
+        momentum = robot.mass * (float(robot.com_velocity[2]) - self._tare_vz0) / span
+        self.controller.estimator.tare(self._tare - momentum)
+
     def step(self, robot: RobotInterface, t: float) -> int:
         """One tick at time ``t`` [s]: read sensors, compute and send torques; returns the log row."""
         k = self.tick
@@ -77,13 +89,15 @@ class ControlLoop:
         self._targets.position, self._targets.velocity = pos_d, vel_d
         q, qdot = robot.read_encoders()
         wrench = robot.read_wrench()
+        ctrl = self.controller
         n_tare = len(self._tare)
         if k < n_tare:
             self._tare[k] = wrench[2]
         elif k == n_tare and n_tare > 0:
-            self.controller.estimator.tare(self._tare)
-        ctrl = self.controller
+            self._apply_tare()
         tau = ctrl.step(q, qdot, wrench[2], self._targets, self.epsilon(t))
+        if k == 0:
+            self._tare_vz0 = float(ctrl.robot.com_velocity[2])
         if self.torque_filter is not None:
             tau = self.torque_filter(t, q, qdot, wrench, tau)
         robot.write_torques(tau)

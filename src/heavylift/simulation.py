@@ -250,6 +250,10 @@ def build_control_loop(config: dict[str, Any], spec: SceneSpec | None = None) ->
     robot_model.update(home, np.zeros(len(home)))
     start = {side: robot_model.palm_position(side).copy() for side in SIDES}
     sequencer = TaskSequencer(build_segments(config, start), start)
+    first = sequencer.segments[0]
+    if first.move > 0 or first.circle is not None or first.hold < config["estimator"]["tare_s"] - 1e-9:
+        raise ConfigError(f"{config['source']}: estimator.tare_s ({config['estimator']['tare_s']} s) must fit in "
+                          f"the first task segment, a hold with nothing in the palms (tasks[0] holds {first.hold} s)")
     starts = [t for t, _ in sequencer.phase_starts()]
     ff_start = next((starts[i] for i, task in enumerate(config["tasks"]) if task.get("feedforward")), math.inf)
     steps = int(round(sequencer.duration / dt)) + 1
