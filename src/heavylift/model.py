@@ -131,22 +131,31 @@ class RobotModel:
         act = actuator_indices(self.model)
         self.torque_limit: NDArray[np.float64] = np.abs(self.model.actuator_ctrlrange[act]).max(axis=1)
         nv = self.model.nv
-        self._jac_p = np.zeros((3, nv))
-        self._jac_r = np.zeros((3, nv))
-        self._jac_c = np.zeros((3, nv))
+        # MuJoCo writes Jacobians in its tree order (trunk first); they are stacked here so one
+        # column permutation per tick gives them all in the paper's order.
+        self._jac_tree = np.zeros((15, nv))
         self._bias = np.zeros(nv)
         self.q = np.zeros(NUM_JOINTS)
         self.qdot = np.zeros(NUM_JOINTS)
-        #: Palm Jacobians 6x19 (rows: linear [m/s], angular [rad/s]) at the palm-centre sites.
+        #: All task Jacobians stacked, 15x19: left palm (linear, angular), right palm, CoM.
+        self.jacobian = np.zeros((15, NUM_JOINTS))
+        #: Palm Jacobians 6x19 (rows: linear [m/s], angular [rad/s]) at the palm-centre sites
+        #: (views into :attr:`jacobian`).
         self.palm_jacobian: dict[Side, NDArray[np.float64]] = {
-            s: np.zeros((6, NUM_JOINTS)) for s in PALM_SITES
+            "left": self.jacobian[0:6], "right": self.jacobian[6:12],
         }
-        #: Robot CoM Jacobian, 3x19 [m/rad].
-        self.com_jacobian = np.zeros((3, NUM_JOINTS))
+        #: Robot CoM Jacobian, 3x19 [m/rad] (a view into :attr:`jacobian`).
+        self.com_jacobian = self.jacobian[12:15]
         #: Gravity torques g(q) of the robot alone [N·m] (eq. 8's g_rob).
         self.gravity = np.zeros(NUM_JOINTS)
         self.com = np.zeros(3)
         self.com_velocity = np.zeros(3)
+        # MjData's arrays are persistent buffers: holding views saves a wrapper per access
+        self._qpos = self.data.qpos
+        self._subtree_com = self.data.subtree_com[self._base]
+        j = self._jac_tree
+        self._jac_views = ((j[0:3], j[3:6], self._palm["left"]), (j[6:9], j[9:12], self._palm["right"]))
+        self._jac_com = j[12:15]
 
     def _site(self, name: str) -> int:
         sid = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, name)
@@ -166,20 +175,17 @@ class RobotModel:
         m, d = self.model, self.data
         self.q[:] = q
         self.qdot[:] = qdot
-        d.qpos[self._qadr] = q
+        self._qpos[self._qadr] = q
         # qvel stays zero in this MjData so that mj_rne returns pure gravity torques.
         mujoco.mj_kinematics(m, d)
-        mujoco.mj_comPos(m, d)  # mj_jac* read cdof/subtree com from here
-        for side, sid in self._palm.items():
-            mujoco.mj_jacSite(m, d, self._jac_p, self._jac_r, sid)
-            jac = self.palm_jacobian[side]
-            jac[:3] = self._jac_p[:, self._dadr]
-            jac[3:] = self._jac_r[:, self._dadr]
-        mujoco.mj_jacSubtreeCom(m, d, self._jac_c, self._base)
-        self.com_jacobian[:] = self._jac_c[:, self._dadr]
+        mujoco.mj_comPos(m, d)  # mj_jac* read cdof and subtree_com from here
+        for jac_p, jac_r, sid in self._jac_views:
+            mujoco.mj_jacSite(m, d, jac_p, jac_r, sid)
+        mujoco.mj_jacSubtreeCom(m, d, self._jac_com, self._base)
+        np.take(self._jac_tree, self._dadr, axis=1, out=self.jacobian)
         mujoco.mj_rne(m, d, 0, self._bias)
-        self.gravity[:] = self._bias[self._dadr]
-        self.com[:] = d.subtree_com[self._base]
+        np.take(self._bias, self._dadr, out=self.gravity)
+        self.com[:] = self._subtree_com
         np.dot(self.com_jacobian, qdot, out=self.com_velocity)
 
     def palm_position(self, side: Side) -> NDArray[np.float64]:
