@@ -72,7 +72,7 @@ def test_torques_equal_eq8_written_out():
     expected += robot.com_jacobian.T @ (np.array(gains.com_stiffness) * (com_d - robot.com)
                                         - np.array(gains.com_damping) * robot.com_velocity)
     expected = np.clip(expected, -robot.torque_limit, robot.torque_limit)
-    assert np.allclose(tau, expected, rtol=0, atol=1e-9)
+    assert np.abs(tau - expected).max() < 1e-12 * max(1.0, np.abs(expected).max())
 
 
 def test_torques_saturate_at_the_actuator_limits():

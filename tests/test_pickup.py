@@ -72,14 +72,27 @@ def test_measured_zmp_agrees_with_the_floor_contacts(default_run):
     assert np.nanmax(np.abs(predicted[settled] - log["zmp_contact"][settled, 0])) < 0.01
 
 
+def test_the_default_pickup_raises_no_fault(default_run):
+    """The safety layer (heavylift.safety) stays silent on the Table 1 lift: no fault, no abort."""
+    _, _, s, log = default_run
+    assert s["faults"] == [] and s["reason"] is None and not s["aborted"]
+    assert not log["fault_count"].any() and not log["safety_mode"].any()
+    assert s["object_drop_m"] == 0.0 and s["guard_margin_min_m"] > 0.05
+
+
+#: The planner alone, as the paper compares them: without the balance guard of heavylift.safety,
+#: which refuses or aborts these lifts before the plate tips (tests/test_safety.py).
+NO_GUARD = "safety.balance.enabled=false"
+
+
 def test_without_a_com_task_the_robot_tips():
-    s = _summary("pickup", "planner.kind=none")
+    s = _summary("pickup", "planner.kind=none", NO_GUARD)
     assert s["tipped"] and not s["success"]
 
 
 def test_a_box_the_fixed_planner_cannot_balance_bpb_lifts():
     """x_t = 0 without mass compensation carries 20 kg (see README) but tips with 40 kg."""
-    fixed, bpb = _summary("pickup", "planner.kind=fixed", "object.mass=40"), _summary("pickup", "object.mass=40")
+    fixed, bpb = _summary("pickup", "planner.kind=fixed", "object.mass=40", NO_GUARD), _summary("pickup", "object.mass=40")
     assert fixed["tipped"] and not fixed["success"]
     assert bpb["success"] and not bpb["tipped"]
 

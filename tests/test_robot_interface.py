@@ -2,8 +2,10 @@
 
 import mujoco
 import numpy as np
+import pytest
 
 from heavylift.config import load_scenario
+from heavylift.exceptions import HeavyliftError
 from heavylift.robot_interface import ReplayRobot, RobotInterface
 from heavylift.scene import build_scene
 from heavylift.simulation import FtSensor, SimulatedRobot, build_control_loop, run_scenario
@@ -45,3 +47,58 @@ def test_replaying_a_simulated_run_reproduces_its_torques(tmp_path):
         loop2.step(replay2, t)
         t = replay2.wait_for_next_tick()
     assert not np.allclose(np.array(replay2.torques), torques)
+
+
+def _replay(config, recorded):
+    """Run the scenario's own control loop against a ReplayRobot of ``recorded``."""
+    replay = ReplayRobot(recorded, control_period=config["simulation"]["timestep"])
+    loop = build_control_loop(config).loop
+    t = 0.0
+    for _ in range(replay.ticks):
+        loop.step(replay, t)
+        t = replay.wait_for_next_tick()
+    return replay
+
+
+def test_the_experiment_loop_replays_with_friction_compensation_and_gripper_commands():
+    """Table 2's set-up (gripper robot, plant friction, compensator): the replayed loop sends the
+    same torques and the same gripper commands, at the same ticks, as it did in the simulator."""
+    config = load_scenario("experiment", ["sensor.ft_noise_std=1.0"])
+    config["tasks"] = config["tasks"][:2] + [{"phase": "grasp", "grip": "close", "hold": 0.3},
+                                             {"phase": "grasp", "grip": "open", "hold": 0.2}]
+    assert config["friction"]["enabled"] and config["friction_compensation"]["enabled"]
+    recorded = run_scenario(config).log.arrays()
+    replay = _replay(config, recorded)
+    assert np.array_equal(np.array(replay.torques).astype(np.float32), recorded["tau"])
+    sent = recorded["grip"]
+    changes = [0] + list(np.flatnonzero(np.diff(sent) != 0) + 1)
+    assert replay.grips == [(int(i), bool(sent[i])) for i in changes]
+    assert [closed for _, closed in replay.grips] == [False, True, False]
+    # the compensator is in that loop: without it the same sensor stream gives other torques
+    plain = _replay(load_scenario("experiment", ["friction_compensation.enabled=false"]) | {"tasks": config["tasks"]},
+                    recorded)
+    assert not np.allclose(np.array(plain.torques), np.array(replay.torques))
+
+
+def test_a_robot_without_a_gripper_interface_is_refused_in_one_line():
+    class NoGripper:  # a RobotInterface, but no write_grip
+        control_period = 0.001
+
+        def read_encoders(self):
+            return np.zeros(19), np.zeros(19)
+
+        def read_wrench(self):
+            return np.array([0.0, 0.0, 52.0 * 9.81, 0.0, 0.0, 0.0])
+
+        def write_torques(self, tau):
+            pass
+
+        def wait_for_next_tick(self):
+            return 0.0
+
+    config = load_scenario("experiment")
+    config["tasks"] = config["tasks"][:1]  # the settle, which commands the grippers open
+    robot = NoGripper()
+    assert isinstance(robot, RobotInterface)
+    with pytest.raises(HeavyliftError, match="NoGripper has no write_grip"):
+        build_control_loop(config).loop.step(robot, 0.0)

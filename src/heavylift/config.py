@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import copy
 import math
+import re
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -19,6 +20,7 @@ from typing import Any, Callable
 import yaml
 
 from heavylift.exceptions import ConfigError
+from heavylift.faults import check_faults
 
 Check = Callable[[Any], bool]
 
@@ -57,7 +59,7 @@ SCHEMA: dict[str, Any] = {
     "description": Field("", str),
     "seed": Field(0, int, lambda v: v >= 0, ">= 0"),
     "robot": {
-        "model": Field("", str),  # empty: the shipped robot
+        "model": Field("", str),  # empty: the shipped robot; robot_gripper: its Table 2 gripper variant; or an MJCF path
         "mass_error_kg": _num(0.0, lambda v: abs(v) < 20, "between -20 and 20"),
     },
     "plate": {
@@ -112,15 +114,77 @@ SCHEMA: dict[str, Any] = {
         "timestep": _num(0.001, lambda v: 0 < v <= 0.005, "in (0, 0.005] s"),
         "log_every": Field(1, int, lambda v: v >= 1, ">= 1"),
     },
+    # joint friction of the plant and the controller's compensator (heavylift.friction)
+    "friction": {
+        "enabled": Field(False, bool),
+        "static_pct": _num(3.0, lambda v: 0 <= v < 100, "in [0, 100) % of the torque limit"),
+        "coulomb_pct": _num(2.0, lambda v: 0 <= v < 100, "in [0, 100) % of the torque limit"),
+        "viscous_pct": _num(1.0, lambda v: 0 <= v < 100, "in [0, 100) % of the torque limit per rad/s"),
+        "stribeck_velocity": positive(0.02),
+    },
+    "friction_compensation": {
+        "enabled": Field(False, bool),
+        "scale": _num(0.9, lambda v: 0 <= v <= 1, "in [0, 1]"),
+        "velocity_band": positive(0.005),
+        "torque_band": positive(0.1),
+        "viscous": Field(True, bool),
+    },
     "success": {
         "min_lift_m": non_negative(0.30),
         "max_tilt_deg": positive(2.0),
     },
     "tasks": Field([], list),
+    # the safety layer between controller and actuators (heavylift.safety); units in SafetySettings
+    "safety": {
+        "enabled": Field(True, bool),
+        "hold_after_fault_s": positive(3.0),
+        "holding_kg": positive(2.0),
+        "limits": {
+            "joint_overtravel_rad": non_negative(0.05),
+            "joint_velocity": positive(5.0),
+            "torque_rate": positive(40.0),
+            "safe_damping": non_negative(3.0),
+        },
+        "encoder": {
+            "range_tolerance_rad": non_negative(0.3),
+            "rate_max": positive(20.0),
+        },
+        "ft": {
+            "force_range_n": positive(2500.0),
+            "torque_range_nm": positive(400.0),
+            "step_force_n": positive(40.0),
+            "step_torque_nm": positive(20.0),
+            "step_flat_force_n": positive(20.0),
+            "step_flat_torque_nm": positive(10.0),
+            "step_ticks": Field(10, int, lambda v: v >= 2, ">= 2"),
+            "dropout_ticks": Field(5, int, lambda v: v >= 1, ">= 1"),
+            "stuck_ticks": Field(50, int, lambda v: v >= 2, ">= 2"),
+        },
+        "balance": {
+            "enabled": Field(True, bool),
+            "min_margin_m": non_negative(0.03),
+            "com_x_min": _num(-0.12),
+            "persist_s": positive(0.25),
+        },
+        "slip": {
+            "enabled": Field(True, bool),
+            "change_fraction": _num(0.15, lambda v: 0 < v < 1, "in (0, 1)"),
+            "settle_s": positive(0.5),
+            "persist_s": positive(0.25),
+        },
+        "abort": {
+            "min_move_s": positive(1.0),
+            "pause_s": non_negative(0.5),
+        },
+    },
+    # sensor faults injected into the plant (heavylift.faults): a list of mappings
+    "faults": Field([], list),
     "source": Field("", str),  # filled in by load_scenario: where the scenario came from
 }
 
-SEGMENT_KEYS = {"phase", "left", "right", "frame", "move", "hold", "raise", "circle", "feedforward"}
+SEGMENT_KEYS = {"phase", "left", "right", "frame", "move", "hold", "raise", "circle", "feedforward", "grip"}
+#: Values of a task segment's ``grip`` key: the gripper command from the segment's start on.
+GRIP_COMMANDS = ("open", "close")
 
 
 def shipped_scenarios() -> dict[str, Path]:
@@ -133,10 +197,23 @@ def _defaults(schema: dict[str, Any]) -> dict[str, Any]:
     return {k: (_defaults(v) if isinstance(v, dict) else copy.deepcopy(v.default)) for k, v in schema.items()}
 
 
+#: A number in scientific notation that YAML 1.1 (PyYAML) reads as text: 1e6, 2.5E-3 (no dot or no sign).
+_SCIENTIFIC = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
+
+
+def _as_number(value: Any) -> Any:
+    """``value``, or the float it spells if it is scientific notation that YAML left as a string."""
+    if isinstance(value, str) and _SCIENTIFIC.fullmatch(value.strip()):
+        return float(value)
+    return value
+
+
 def _check_leaf(where: str, key: str, spec: Field, value: Any) -> Any:
     def fail(why: str) -> ConfigError:
         return ConfigError(f"{where}: {key}: {why}, got {value!r}")
 
+    if spec.kind == (int, float) or (spec.kind is list and spec.length is not None):
+        value = [_as_number(v) for v in value] if isinstance(value, list) else _as_number(value)
     if spec.kind == (int, float):
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise fail("must be a number")
@@ -243,6 +320,17 @@ def _check_tasks(where: str, tasks: list[Any]) -> None:
                 _check_leaf(where, f"{key}.circle.{name}", non_negative(0) if name == "ramp" else _num(0), value)
 
 
+def _check_grip_and_friction(where: str, config: dict[str, Any]) -> None:
+    """The gripper commands of the task list and the friction section's cross-field rule."""
+    for i, seg in enumerate(config["tasks"]):
+        if "grip" in seg and seg["grip"] not in GRIP_COMMANDS:
+            raise ConfigError(f"{where}: tasks[{i}].grip must be one of {', '.join(GRIP_COMMANDS)}, got {seg['grip']!r}")
+    friction = config["friction"]
+    if friction["coulomb_pct"] > friction["static_pct"]:
+        raise ConfigError(f"{where}: friction.coulomb_pct ({friction['coulomb_pct']}) must not exceed "
+                          f"friction.static_pct ({friction['static_pct']}): a joint cannot slip harder than it sticks")
+
+
 def load_scenario(
     scenario: str | Path,
     overrides: list[str] | tuple[str, ...] = (),
@@ -268,11 +356,17 @@ def load_scenario(
     for text in overrides:
         keys, value = parse_override(text)
         config = _merge(config, _validate(f"--set {'.'.join(keys)}", SCHEMA, _nested(keys, value)))
+        if keys == ["faults"]:  # name the override, not the file, when its list is wrong
+            check_faults("--set faults", value)
+        elif keys == ["tasks"]:
+            _check_tasks("--set tasks", value)
     if planner is not None:
         config = _merge(config, _validate("--planner", SCHEMA, {"planner": {"kind": planner}}))
     if seed is not None:
         config = _merge(config, _validate("--seed", SCHEMA, {"seed": seed}))
     _check_tasks(where, config["tasks"])
+    check_faults(where, config["faults"])
+    _check_grip_and_friction(where, config)
     if not config["tasks"]:
         raise ConfigError(f"{where}: tasks: the scenario needs at least one task segment")
     planner_cfg = config["planner"]

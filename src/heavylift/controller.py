@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from heavylift.estimation import MassEstimator
+from heavylift.friction import FrictionCompensator
 from heavylift.exceptions import ParameterError
 from heavylift.model import NUM_JOINTS, RobotModel
 from heavylift.planning import ComPlanner, ZPlanner, compensated_reference
@@ -93,6 +94,8 @@ class WholeBodyController:
         dt: control period [s].
         soft_start_s: the CoM spring fades in over this time after the first tick [s], so a
             robot switched on away from its CoM reference does not jolt its loose base.
+        friction_compensator: the "friction compensator" of the paper's Sec. 3.3
+            (:class:`heavylift.friction.FrictionCompensator`), added before saturation; None: off.
     """
 
     def __init__(
@@ -106,6 +109,7 @@ class WholeBodyController:
         mass_compensation: bool = True,
         dt: float = 0.001,
         soft_start_s: float = 0.5,
+        friction_compensator: FrictionCompensator | None = None,
     ) -> None:
         self.robot = robot
         self.planner = planner
@@ -114,10 +118,16 @@ class WholeBodyController:
         self.estimator = estimator
         self.mass_compensation = mass_compensation
         self.dt = dt
-        self._k_hand = np.asarray(gains.hand_stiffness)
-        self._d_hand = np.asarray(gains.hand_damping)
-        self._k_com = np.asarray(gains.com_stiffness)
-        self._d_com = np.asarray(gains.com_damping)
+        self.friction_compensator = friction_compensator
+        self._stiffness = np.concatenate([gains.hand_stiffness, gains.hand_stiffness, gains.com_stiffness])
+        self._damping = np.concatenate([gains.hand_damping, gains.hand_damping, gains.com_damping])
+        self._error = np.zeros(15)
+        self._rate = np.zeros(15)
+        self._rot_rows = np.array([[3, 4, 5], [9, 10, 11]])
+        self._vee_row, self._vee_col = np.array([2, 0, 1]), np.array([1, 2, 0])
+        self._rotation_key: tuple[int, int] | None = None
+        self._rotations = np.zeros((2, 3, 3))
+        self._torque_low = -robot.torque_limit
         self._lag = FirstOrderLag(smoothing_tau, dt)
         self._soft_start_ticks = max(1, int(round(soft_start_s / dt)))
         self._tick = 0
@@ -133,6 +143,15 @@ class WholeBodyController:
         self.com_reference_x = 0.0  # eq. 4, robot CoM
         self.com_desired = np.zeros(3)  # eqs. 6-7, robot CoM
         self.mass_estimate = 0.0
+
+    def _desired_rotations(self, targets: HandTargets) -> NDArray[np.float64]:
+        """The two desired palm rotations stacked (2x3x3), rebuilt only when the targets change."""
+        left, right = targets.rotation["left"], targets.rotation["right"]
+        key = (id(left), id(right))
+        if key != self._rotation_key:
+            self._rotations[0], self._rotations[1] = left, right
+            self._rotation_key = key
+        return self._rotations
 
     def reset(self) -> None:
         """Forget the smoothing state; the next tick starts the lag at the current reference."""
@@ -157,22 +176,25 @@ class WholeBodyController:
         m_obj = self.estimator.update(ft_force_z)
         self.mass_estimate = m_obj
 
-        tau = robot.gravity - self.gains.joint_damping * qdot
-        if self.gains.posture_stiffness > 0:
-            tau += self.gains.posture_stiffness * (self.posture - q)
-        mid = 0.5 * (robot.palm_position("left") + robot.palm_position("right"))
-        self.x_obj, self.z_obj = float(mid[0]), float(mid[2])
-        for side in SIDES:
-            jac = robot.palm_jacobian[side]
-            error = np.empty(6)
-            error[:3] = targets.position[side] - robot.palm_position(side)
-            error[3:] = orientation_error(robot.palm_rotation(side), targets.rotation[side])
-            rate = jac @ qdot
-            rate[:3] -= targets.velocity[side]
-            wrench = self._k_hand * error - self._d_hand * rate
-            wrench[2] += 0.5 * epsilon * m_obj * GRAVITY  # ε·g_obj, shared by the palms
-            tau += jac.T @ wrench
+        # All five task errors in one 15-vector [left palm 6, right palm 6, CoM 3], so the
+        # spring-dampers are one product with the stacked Jacobian: per-tick cost is NumPy call
+        # overhead, not arithmetic, so fewer, larger operations are what makes the loop fast.
+        err, rate = self._error, self._rate
+        palms = robot.palm_positions()
+        err[0:3] = targets.position["left"]
+        err[0:3] -= palms[0]
+        err[6:9] = targets.position["right"]
+        err[6:9] -= palms[1]
+        mixed = np.matmul(self._desired_rotations(targets), robot.palm_rotations().transpose(0, 2, 1))
+        mixed -= mixed.transpose(0, 2, 1)
+        err[self._rot_rows] = 0.5 * mixed[:, self._vee_row, self._vee_col]  # ½ vee(R_d Rᵀ − R R_dᵀ)
+        np.dot(robot.jacobian, qdot, out=rate)
+        rate[0:3] -= targets.velocity["left"]
+        rate[6:9] -= targets.velocity["right"]
 
+        mid = 0.5 * (palms[0] + palms[1])
+        self.x_obj, self.z_obj = float(mid[0]), float(mid[2])
+        com_gain = 0.0
         if self.planner is not None:
             x_t = float(self.planner.x_target(self.x_obj))
             z_t = float(self.z_planner.z_target(self.z_obj))
@@ -184,17 +206,33 @@ class WholeBodyController:
             self.com_target[:] = (x_t, z_t)
             self.com_reference_x = x_ref
             self.com_desired[:] = (x_d, 0.0, z_t)
-            force = self._k_com * (self.com_desired - robot.com) - self._d_com * robot.com_velocity
+            err[12:15] = self.com_desired
+            err[12:15] -= robot.com
+            rate[12:15] = robot.com_velocity  # the CoM damper acts on the CoM velocity itself
+            com_gain = 1.0
             if self._tick < self._soft_start_ticks:
                 s = self._tick / self._soft_start_ticks
-                force *= s * s * (3.0 - 2.0 * s)
-            tau += robot.com_jacobian.T @ force
+                com_gain = s * s * (3.0 - 2.0 * s)
         else:
             self.com_target[:] = np.nan
             self.com_reference_x = np.nan
             self.com_desired[:] = np.nan
 
+        force = self._stiffness * err
+        force -= self._damping * rate
+        force[12:15] *= com_gain
+        weight = 0.5 * epsilon * m_obj * GRAVITY  # ε·g_obj, shared by the palms
+        force[2] += weight
+        force[8] += weight
+        tau = robot.jacobian.T @ force
+        tau += robot.gravity
+        tau -= self.gains.joint_damping * qdot
+        if self.gains.posture_stiffness > 0:
+            tau += self.gains.posture_stiffness * (self.posture - q)
+
+        if self.friction_compensator is not None:  # friction compensation (heavylift.friction), Sec. 3.3
+            tau += self.friction_compensator.torque(qdot, tau, robot, 0.5 * m_obj * GRAVITY)
         self._tick += 1
         self.tau_unsaturated[:] = tau
-        np.clip(tau, -robot.torque_limit, robot.torque_limit, out=self.tau)
+        np.minimum(np.maximum(tau, self._torque_low, out=self.tau), robot.torque_limit, out=self.tau)
         return self.tau

@@ -111,8 +111,16 @@ class MassEstimator:
         self._estimate = filtered if filtered > 0.0 else 0.0
         return self._estimate
 
-    def freeze(self) -> None:
-        """Hold the estimate at its current value until :meth:`unfreeze`."""
+    def freeze(self, value: float | None = None) -> None:
+        """Hold the estimate until :meth:`unfreeze`: at its current value, or at ``value`` [kg].
+
+        A safety monitor that recognises a bad sensor stream only some ticks after it began
+        (a stuck reading) passes the estimate it had before, its last good value.
+        """
+        if value is not None:
+            if not math.isfinite(value) or value < 0:
+                raise ParameterError(f"a frozen mass estimate must be finite and >= 0, got {value}")
+            self._estimate = float(value)
         self._frozen = True
 
     def unfreeze(self) -> None:

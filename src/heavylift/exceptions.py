@@ -28,3 +28,7 @@ class ParameterError(HeavyliftError, ValueError):
 
 class RenderError(HeavyliftError):
     """Offscreen rendering is unavailable (no GL backend)."""
+
+
+class RunFolderError(HeavyliftError):
+    """A run folder is missing, or lacks a file (log, scene) that a command needs."""

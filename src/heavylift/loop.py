@@ -7,21 +7,42 @@ the same for the simulator, a replayed log and a hardware driver.
 from __future__ import annotations
 
 import math
-from typing import Callable
+from typing import Any, Callable, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
 from heavylift.controller import HandTargets, WholeBodyController
-from heavylift.robot_interface import RobotInterface
+from heavylift.robot_interface import RobotInterface, send_grip
 from heavylift.runlog import RunLog
 from heavylift.sequencer import TaskSequencer, minimum_jerk
 from heavylift.zmp import zmp_from_wrench
 
 #: Optional hook between the controller and the actuators: (time [s], q, qdot, wrench, tau) →
-#: the torques to send. The safety monitor plugs in here.
+#: the torques to send. (The safety layer has hooks of its own: :class:`Supervisor`.)
 TorqueFilter = Callable[[float, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]],
                         NDArray[np.float64]]
+
+
+class Supervisor(Protocol):
+    """The safety layer's hooks in a tick (:class:`heavylift.safety.SafetyMonitor`)."""
+
+    mode: int  # logged in the 'safety_mode' channel
+    fault_count: int  # logged in the 'fault_count' channel
+
+    def screen(self, tick: int, t: float, robot: Any, q: NDArray[np.float64], qdot: NDArray[np.float64],
+               wrench: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """The readings the controller may use."""
+        ...
+
+    def command(self, tick: int, t: float, phase: str, targets: HandTargets, epsilon: float) -> tuple[str, float]:
+        """Targets (in place), the phase label and ε."""
+        ...
+
+    def torques(self, tick: int, t: float, q: NDArray[np.float64], qdot: NDArray[np.float64],
+                tau: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The torques to send [N·m]."""
+        ...
 
 
 class ControlLoop:
@@ -36,6 +57,9 @@ class ControlLoop:
         feedforward_start_s: time from which ε of eq. 8 ramps in [s] (``inf``: never).
         feedforward_ramp_s: duration of that ramp [s].
         torque_filter: optional hook applied to the torques before they are sent.
+        supervisor: optional safety layer (:class:`heavylift.safety.SafetyMonitor`): it screens
+            the readings before the controller uses them, may hold or replace the targets and ε,
+            and checks and limits the torques. The log keeps the raw readings.
     """
 
     def __init__(
@@ -48,6 +72,7 @@ class ControlLoop:
         feedforward_start_s: float = math.inf,
         feedforward_ramp_s: float = 1.0,
         torque_filter: TorqueFilter | None = None,
+        supervisor: Supervisor | None = None,
     ) -> None:
         self.controller = controller
         self.sequencer = sequencer
@@ -56,11 +81,13 @@ class ControlLoop:
         self.feedforward_start_s = feedforward_start_s
         self.feedforward_ramp_s = feedforward_ramp_s
         self.torque_filter = torque_filter
+        self.supervisor = supervisor
         self._dt = controller.dt
         self._tare = np.zeros(int(round(tare_s / self._dt)))
         self._phase_index = {name: i for i, name in enumerate(log.phases)}
         self._targets = HandTargets(rotation=sequencer.rotation)
         self._tare_vz0 = 0.0
+        self._grip_sent: bool | None = None
         self.tick = 0
 
     def epsilon(self, t: float) -> float:
@@ -90,27 +117,41 @@ class ControlLoop:
         q, qdot = robot.read_encoders()
         wrench = robot.read_wrench()
         ctrl = self.controller
+        q_use, qdot_use, wrench_use, epsilon = q, qdot, wrench, self.epsilon(t)
+        supervisor = self.supervisor
+        if supervisor is not None:
+            q_use, qdot_use, wrench_use = supervisor.screen(k, t, robot, q, qdot, wrench)
+            phase, epsilon = supervisor.command(k, t, phase, self._targets, epsilon)
         n_tare = len(self._tare)
         if k < n_tare:
-            self._tare[k] = wrench[2]
+            self._tare[k] = wrench_use[2]
         elif k == n_tare and n_tare > 0:
             self._apply_tare()
-        tau = ctrl.step(q, qdot, wrench[2], self._targets, self.epsilon(t))
+        tau = ctrl.step(q_use, qdot_use, wrench_use[2], self._targets, epsilon)
+        if supervisor is not None:
+            tau = supervisor.torques(k, t, q_use, qdot_use, tau)
         if k == 0:
             self._tare_vz0 = float(ctrl.robot.com_velocity[2])
         if self.torque_filter is not None:
             tau = self.torque_filter(t, q, qdot, wrench, tau)
         robot.write_torques(tau)
+        grip = self.sequencer.grip_command(t)
+        if grip is not None and grip != self._grip_sent:  # the gripper, on a change of command only
+            send_grip(robot, grip)
+            self._grip_sent = grip
 
         i = self.log.row()
         cols = self.log.data
         cols["t"][i] = t
+        if phase not in self._phase_index:  # the safety layer's own phases (abort, safe)
+            self._phase_index[phase] = len(self.log.phases)
+            self.log.phases.append(phase)
         cols["phase"][i] = self._phase_index[phase]
         cols["q"][i] = q
         cols["qdot"][i] = qdot
         cols["tau"][i] = tau
-        cols["palm_target"][i, 0] = pos_d["left"]
-        cols["palm_target"][i, 1] = pos_d["right"]
+        cols["palm_target"][i, 0] = self._targets.position["left"]
+        cols["palm_target"][i, 1] = self._targets.position["right"]
         cols["palm_model"][i, 0] = ctrl.robot.palm_position("left")
         cols["palm_model"][i, 1] = ctrl.robot.palm_position("right")
         cols["com_target"][i] = ctrl.com_target
@@ -123,5 +164,9 @@ class ControlLoop:
         cols["mass_estimate"][i] = ctrl.mass_estimate
         cols["ft"][i] = wrench
         cols["zmp_ft"][i] = zmp_from_wrench(wrench[:3], wrench[3:], self.sensor_height)
+        cols["grip"][i] = -1 if grip is None else int(grip)
+        if supervisor is not None:
+            cols["safety_mode"][i] = supervisor.mode
+            cols["fault_count"][i] = supervisor.fault_count
         self.tick += 1
         return i

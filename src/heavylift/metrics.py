@@ -8,9 +8,15 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from heavylift.friction_metrics import friction_summary, is_friction_study
+from heavylift.model import JOINT_NAMES
+from heavylift.sequencer import Segment
 from heavylift.simulation import RunResult
 
 GRAVITY = 9.81
+#: The circle test's "near the origin" and "far side" (issue 5): palms' midpoint x below / above [m].
+NEAR_X_M = 0.35
+FAR_X_M = 0.65
 
 
 def zmp_from_com_log(log: dict[str, NDArray[Any]], dt: float, smoothing_s: float = 0.02) -> NDArray[np.float64]:
@@ -39,6 +45,86 @@ def zmp_from_com_log(log: dict[str, NDArray[Any]], dt: float, smoothing_s: float
 
 def _phase_start(result: RunResult, phase: str) -> float:
     return next((t for t, name in result.phase_starts if name == phase), math.nan)
+
+
+def task_start_times(config: dict[str, Any]) -> list[float]:
+    """Start time of every task of a resolved config [s], as the sequencer chains them."""
+    starts, t = [], 0.0
+    for task in config["tasks"]:
+        starts.append(t)
+        circle = task.get("circle")
+        t += Segment(
+            phase=task["phase"], move=float(task.get("move", 0.0)), hold=float(task.get("hold", 0.0)),
+            circle=None if circle is None else (circle["x"], circle["z"], circle["diameter"], circle["period"],
+                                                circle["turns"], circle["y"]),
+            ramp=0.0 if circle is None else float(circle.get("ramp", 0.0)),
+        ).duration
+    return starts
+
+
+def circle_windows(config: dict[str, Any], phase_starts: list[tuple[float, str]] | None = None) -> list[tuple[float, float]]:
+    """(start, end) [s] of the full-speed turns of every circle segment: after the smooth start,
+    before the smooth stop. ``phase_starts`` holds one entry per task, in the config's order
+    (default: :func:`task_start_times`)."""
+    if phase_starts is None:
+        phase_starts = [(t, task["phase"]) for t, task in zip(task_start_times(config), config["tasks"])]
+    windows = []
+    for task, (start, _) in zip(config["tasks"], phase_starts):
+        circle = task.get("circle")
+        if circle is not None:
+            begin = start + circle.get("ramp", 0.0)
+            windows.append((begin, begin + circle["period"] * circle["turns"]))
+    return windows
+
+
+def _mean(values: NDArray[np.float64]) -> float:
+    return float(np.mean(values)) if values.size else math.nan
+
+
+def circle_metrics(log: dict[str, NDArray[Any]], windows: list[tuple[float, float]]) -> dict[str, Any]:
+    """The circle test's numbers (paper Figs. 4 and 5), over the ticks inside ``windows``.
+
+    Consumed torque is Σ_i τ_i² over the 19 commanded (saturated) torques of a tick [N²·m²], as
+    in Fig. 5; "near" and "far" are the ticks whose actual palms' midpoint x (plant) is below
+    :data:`NEAR_X_M` or above :data:`FAR_X_M`. Tracking errors are RMS over ticks: the palm
+    error is the 3D distance between actual (plant) and desired palm, over both hands [m]; the
+    CoM error is the x–z distance between the desired (eqs. 6–7) and the actual robot CoM [m].
+    """
+    t = log["t"].astype(float)
+    inside = np.zeros(len(t), dtype=bool)
+    for begin, end in windows:
+        inside |= (t >= begin) & (t <= end)
+    tau = log["tau"][inside].astype(float)
+    tau2_joint = tau**2
+    tau2 = tau2_joint.sum(axis=1)
+    palm = log["palm"][inside].astype(float)
+    x_mid = palm[:, :, 0].mean(axis=1)
+    near, far = x_mid < NEAR_X_M, x_mid > FAR_X_M
+    palm_err = np.linalg.norm(palm - log["palm_target"][inside].astype(float), axis=2)
+    com = log["com"][inside].astype(float)
+    com_err = np.linalg.norm((log["com_desired"][inside].astype(float) - com)[:, [0, 2]], axis=1)
+    empty = not inside.any()
+
+    def by_joint(mask: NDArray[np.bool_]) -> dict[str, float]:
+        return {name: _mean(tau2_joint[mask, j]) for j, name in enumerate(JOINT_NAMES)}
+
+    return {
+        "circle_time_s": float(inside.sum() * np.median(np.diff(t))) if len(t) > 1 else 0.0,
+        "tau2_mean_Nm2": _mean(tau2),
+        "tau2_near_Nm2": _mean(tau2[near]),
+        "tau2_far_Nm2": _mean(tau2[far]),
+        "tau2_min_Nm2": math.nan if empty else float(tau2.min()),
+        "tau2_max_Nm2": math.nan if empty else float(tau2.max()),
+        "track_err_rms_m": math.nan if empty else float(np.sqrt(np.mean(palm_err**2))),
+        "track_err_max_m": math.nan if empty else float(palm_err.max()),
+        "com_err_rms_m": math.nan if empty else float(np.sqrt(np.mean(com_err**2))),
+        "circle_com_x_min_m": math.nan if empty else float(com[:, 0].min()),
+        "circle_com_x_max_m": math.nan if empty else float(com[:, 0].max()),
+        "circle_com_z_min_m": math.nan if empty else float(com[:, 2].min()),
+        "circle_com_z_max_m": math.nan if empty else float(com[:, 2].max()),
+        "tau2_near_by_joint_Nm2": by_joint(near),
+        "tau2_far_by_joint_Nm2": by_joint(far),
+    }
 
 
 def summarize(result: RunResult) -> dict[str, Any]:
@@ -99,4 +185,72 @@ def summarize(result: RunResult) -> dict[str, Any]:
         )
     else:
         summary["success"] = bool(not tipped and not result.stopped_early)
+    windows = circle_windows(config, result.phase_starts)
+    if windows:
+        summary.update(circle_metrics(log, windows))
+        # the circle's task is its turns: a run that ended before them (fall, safe state) failed
+        summary["circle_complete"] = bool(len(t) and t[-1] >= max(end for _, end in windows) - 1e-9)
+        summary["success"] = bool(summary["success"] and summary["circle_complete"])
+    if is_friction_study(config) and len(t):  # the Table 2 experiment: CoM lag where friction holds
+        summary.update(friction_summary(log, config, start_s=result.phase_starts[min(1, len(result.phase_starts) - 1)][0]))
+    add_safety_summary(summary, result, log)
     return summary
+
+
+#: Downward speed of the object that only a fall reaches (planned and abort moves stay below) [m/s].
+FALL_SPEED = 0.3
+#: A fall of the object's centre beyond this is a drop [m].
+DROP_HEIGHT = 0.05
+
+
+def object_drop(z: NDArray[np.float64], dt: float) -> float:
+    """Largest fall of the object [m]: the descent over each spell of downward motion that
+    reaches :data:`FALL_SPEED`, from where it began to move down (> 0.05 m/s) to where it stopped."""
+    if len(z) < 3:
+        return 0.0
+    v = np.gradient(z, dt)
+    moving = v < -0.05
+    worst = 0.0
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], moving.astype(np.int8), [0]))))
+    for begin, end in zip(edges[::2], edges[1::2]):
+        if np.min(v[begin:end]) < -FALL_SPEED:
+            worst = max(worst, float(z[begin] - z[end - 1]))
+    return worst
+
+
+def add_safety_summary(summary: dict[str, Any], result: RunResult, log: dict[str, NDArray[Any]]) -> None:
+    """The safety layer's keys (heavylift.safety): ``faults``, ``reason``, ``aborted``, drops.
+
+    Any fault or abort makes the run a failure; ``reason`` says why a run failed (None if it
+    succeeded): the first fault or the abort's cause, else what the task missed.
+    """
+    outcome = result.safety
+    faults = [f.as_dict() for f in outcome.faults] if outcome is not None else []
+    aborted = bool(outcome is not None and outcome.aborted)
+    summary["faults"] = faults
+    summary["faults_injected"] = [{"fault": f.label, "start_s": f.start, "detected_as": f.detected_as,
+                                   "description": f.describe()} for f in (outcome.injected if outcome else [])]
+    summary["aborted"] = aborted
+    if outcome is not None:
+        summary["torque_rate_limited_ticks"] = outcome.rate_limited_ticks
+        summary["guard_margin_min_m"] = outcome.guard_margin_min
+    if result.config["object"]["present"] and len(log["t"]):
+        drop = object_drop(log["object_pos"][:, 2].astype(float), result.config["simulation"]["timestep"])
+        summary["object_drop_m"] = drop
+        summary["dropped"] = bool(drop > DROP_HEIGHT)
+    summary["success"] = bool(summary["success"] and not faults and not aborted)
+    reason = outcome.reason if outcome is not None else None
+    if reason is None and not summary["success"]:
+        if summary["tipped"] or summary["stopped_early"]:
+            reason = f"the plate tipped (max tilt {summary['max_plate_tilt_deg']:.1f} deg)"
+        elif summary.get("dropped"):
+            reason = f"the object fell {summary['object_drop_m']:.2f} m"
+        elif summary.get("object_lift_m", math.inf) < result.config["success"]["min_lift_m"]:
+            reason = f"the object rose only {summary['object_lift_m']:.3f} m of {result.config['success']['min_lift_m']} m"
+        elif summary.get("held_at_end") is False:
+            reason = "the object was not held between the palms at the end"
+        elif summary.get("circle_complete") is False:
+            reason = "the circle was not completed"
+        else:
+            reason = "the task was not completed"
+    summary["reason"] = reason

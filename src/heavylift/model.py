@@ -152,6 +152,12 @@ class RobotModel:
         self.com_velocity = np.zeros(3)
         # MjData's arrays are persistent buffers: holding views saves a wrapper per access
         self._qpos = self.data.qpos
+        self._site_xpos = self.data.site_xpos
+        self._site_xmat = self.data.site_xmat
+        left, right = self._palm["left"], self._palm["right"]
+        # adjacent site ids (as in the shipped MJCF) give views, others a fancy-indexed copy
+        self._palm_ids: slice | NDArray[np.int_] = (
+            slice(left, left + 2) if right == left + 1 else np.array([left, right]))
         self._subtree_com = self.data.subtree_com[self._base]
         j = self._jac_tree
         self._jac_views = ((j[0:3], j[3:6], self._palm["left"]), (j[6:9], j[9:12], self._palm["right"]))
@@ -182,11 +188,19 @@ class RobotModel:
         for jac_p, jac_r, sid in self._jac_views:
             mujoco.mj_jacSite(m, d, jac_p, jac_r, sid)
         mujoco.mj_jacSubtreeCom(m, d, self._jac_com, self._base)
-        np.take(self._jac_tree, self._dadr, axis=1, out=self.jacobian)
+        self._jac_tree.take(self._dadr, axis=1, out=self.jacobian)
         mujoco.mj_rne(m, d, 0, self._bias)
-        np.take(self._bias, self._dadr, out=self.gravity)
+        self._bias.take(self._dadr, out=self.gravity)
         self.com[:] = self._subtree_com
         np.dot(self.com_jacobian, qdot, out=self.com_velocity)
+
+    def palm_positions(self) -> NDArray[np.float64]:
+        """Both palm-centre positions, rows left and right (2x3; do not modify) [m]."""
+        return self._site_xpos[self._palm_ids]
+
+    def palm_rotations(self) -> NDArray[np.float64]:
+        """Both palm rotation matrices (2x3x3; do not modify)."""
+        return self._site_xmat[self._palm_ids].reshape(2, 3, 3)
 
     def palm_position(self, side: Side) -> NDArray[np.float64]:
         """Palm-centre position in the world frame [m]."""

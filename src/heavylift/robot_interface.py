@@ -4,7 +4,8 @@ The control loop (:mod:`heavylift.loop`) talks to a robot only through :class:`R
 it reads the joint encoders and the base F/T wrench, writes joint torques and waits for the next
 control tick. :class:`heavylift.simulation.SimulatedRobot` implements it on the MuJoCo plant,
 :class:`ReplayRobot` on a recorded log, and a real robot's driver implements it on hardware, so
-the same loop runs unchanged against all three.
+the same loop runs unchanged against all three. A robot with grippers (the Table 2 experiment)
+also implements :class:`GripperInterface`; the loop sends it the sequencer's open/close commands.
 
 A minimal driver (see ``examples/minimal_driver.py``)::
 
@@ -18,6 +19,11 @@ A minimal driver (see ``examples/minimal_driver.py``)::
             ...
         def wait_for_next_tick(self):   # block until the next period; return the time [s]
             ...
+        def write_grip(self, closed):   # optional (GripperInterface): close or open both grippers
+            ...
+        wrench_sequence = 0             # optional: the F/T sensor's sample counter; a driver with no
+                                        # new sample re-delivers the last one and leaves it unchanged,
+                                        # which the safety layer (heavylift.safety) reads as a dropout
 """
 
 from __future__ import annotations
@@ -54,11 +60,29 @@ class RobotInterface(Protocol):
         ...
 
 
+@runtime_checkable
+class GripperInterface(Protocol):
+    """What the control loop needs from a robot's grippers (only scenarios with ``grip`` commands)."""
+
+    def write_grip(self, closed: bool) -> None:
+        """Command both grippers closed (True) or open (False); returns at once, the fingers follow."""
+        ...
+
+
+def send_grip(robot: RobotInterface, closed: bool) -> None:
+    """Send a gripper command, or say in one line that this robot cannot take one."""
+    if not isinstance(robot, GripperInterface):
+        raise HeavyliftError(f"the task list commands the gripper, but {type(robot).__name__} has no "
+                             "write_grip (GripperInterface)")
+    robot.write_grip(closed)
+
+
 class ReplayRobot:
     """A test driver that replays a recorded log's encoder and F/T readings.
 
-    It ignores the physics of the torques it is sent (it records them in :attr:`torques`), so it
-    checks that a controller fed the same sensor stream computes the same commands.
+    It ignores the physics of the torques it is sent (it records them in :attr:`torques`, and the
+    gripper commands with their tick in :attr:`grips`), so it checks that a controller fed the
+    same sensor stream computes the same commands.
     """
 
     def __init__(self, log: dict[str, NDArray[Any]], control_period: float = 0.001) -> None:
@@ -71,6 +95,7 @@ class ReplayRobot:
         self._ft = np.asarray(log["ft"], dtype=float)
         self._tick = 0
         self.torques: list[NDArray[np.float64]] = []
+        self.grips: list[tuple[int, bool]] = []
 
     @property
     def ticks(self) -> int:
@@ -84,6 +109,9 @@ class ReplayRobot:
 
     def write_torques(self, tau: NDArray[np.float64]) -> None:
         self.torques.append(np.array(tau, dtype=float))
+
+    def write_grip(self, closed: bool) -> None:
+        self.grips.append((self._tick, bool(closed)))
 
     def wait_for_next_tick(self) -> float:
         self._tick = min(self._tick + 1, len(self._q) - 1)

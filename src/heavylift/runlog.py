@@ -43,6 +43,10 @@ CHANNELS: dict[str, tuple[tuple[int, ...], str, str]] = {
     "plate_quat": ((4,), "f4", "plate orientation quaternion (w, x, y, z)"),
     "object_pos": ((3,), "f4", "object centre position [m]"),
     "object_quat": ((4,), "f4", "object orientation quaternion (w, x, y, z)"),
+    "grip": ((), "i1", "gripper command sent: -1 none yet, 0 open, 1 closed"),
+    "finger_travel": ((2,), "f4", "jaw travel from fully open, left/right gripper (plant) [m]"),
+    "safety_mode": ((), "i1", "safety layer: 0 normal, 1 aborting (way back), 2 safe state (heavylift.safety)"),
+    "fault_count": ((), "i2", "faults recorded so far (summary.json 'faults' lists them)"),
 }
 
 
@@ -57,6 +61,16 @@ class RunLog:
             name: np.full((capacity, *shape), np.nan if dtype.startswith("f") else 0, dtype=dtype)
             for name, (shape, dtype, _) in CHANNELS.items()
         }
+
+    def reserve(self, capacity: int) -> None:
+        """Grow to hold at least ``capacity`` ticks (a plan that got longer, e.g. an abort's way back)."""
+        if capacity <= self.capacity:
+            return
+        for name, arr in self.data.items():
+            grown = np.full((capacity, *arr.shape[1:]), np.nan if arr.dtype.kind == "f" else 0, dtype=arr.dtype)
+            grown[: self.capacity] = arr
+            self.data[name] = grown
+        self.capacity = capacity
 
     def row(self) -> int:
         """Claim the next tick's row index."""

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from heavylift.exceptions import HeavyliftError
 from heavylift.metrics import summarize, zmp_from_com_log
 from heavylift.simulation import RunResult, run_scenario
 
@@ -42,12 +43,19 @@ def _json_safe(value: Any) -> Any:
     return value
 
 
-def write_run(result: RunResult, out_dir: Path, plots: bool = True) -> dict[str, Any]:
-    """Write ``result`` into ``out_dir`` atomically and return its summary."""
+def write_run(result: RunResult, out_dir: Path, plots: bool = True, video: bool = False) -> dict[str, Any]:
+    """Write ``result`` into ``out_dir`` atomically and return its summary.
+
+    ``report.html`` is always written; ``video`` adds ``video.mp4`` and ``snapshots.png``
+    (replayed from the log, see :mod:`heavylift.render`).
+    """
     out_dir = Path(out_dir)
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
     summary = summarize(result)
-    staging = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
+    try:
+        out_dir.parent.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
+    except OSError as err:  # a bad --out is bad input: one line, not a traceback
+        raise HeavyliftError(f"{out_dir}: cannot create the run folder: {err.strerror or err}") from None
     try:
         log = result.log.arrays()
         dt = result.config["simulation"]["timestep"]
@@ -62,6 +70,13 @@ def write_run(result: RunResult, out_dir: Path, plots: bool = True) -> dict[str,
             full = dict(log, zmp_com=zmp_com, phases=np.array(result.log.phases))
             write_run_figures(staging, full, result.config, summary)
         (staging / SUMMARY_FILE).write_text(json.dumps(_json_safe(summary), indent=2) + "\n", encoding="utf-8")
+        if video:
+            from heavylift.render import render_run
+
+            render_run(staging)
+        from heavylift.reports.html import write_report
+
+        write_report(staging)
         os.chmod(staging, 0o755)
         if out_dir.exists():
             trash = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.old.", dir=out_dir.parent))
@@ -77,11 +92,15 @@ def write_run(result: RunResult, out_dir: Path, plots: bool = True) -> dict[str,
 
 
 def run_to_folder(config: dict[str, Any], out_dir: Path | None = None, progress: bool = False,
-                  plots: bool = True) -> tuple[dict[str, Any], Path]:
+                  plots: bool = True, video: bool = False) -> tuple[dict[str, Any], Path]:
     """Simulate ``config`` and write its run folder; returns (summary, folder)."""
     out = Path(out_dir) if out_dir is not None else default_run_dir(config)
+    if video:  # fail before the simulation, not after it
+        from heavylift.render import check_offscreen_gl
+
+        check_offscreen_gl()
     result = run_scenario(config, progress=progress)
-    return write_run(result, out, plots=plots), out
+    return write_run(result, out, plots=plots, video=video), out
 
 
 SUMMARY_ROWS: list[tuple[str, str, str]] = [
@@ -96,6 +115,9 @@ SUMMARY_ROWS: list[tuple[str, str, str]] = [
     ("object_lift_m", "object lift [m]", "{:.3f}"),
     ("object_slip_m", "object slip in the palms [m]", "{:.4f}"),
     ("com_x_final_m", "robot CoM x at the end [m]", "{:.3f}"),
+    ("friction_held_time_s", "trunk held still, CoM off reference [s]", "{:.1f}"),
+    ("friction_held_com_err_mean_m", "CoM x error while held, mean [m]", "{:.4f}"),
+    ("friction_held_com_err_max_m", "CoM x error while held, max [m]", "{:.4f}"),
     ("sim_time_s", "simulated time [s]", "{:.1f}"),
     ("wall_time_s", "wall time [s]", "{:.1f}"),
     ("real_time_factor", "real-time factor", "{:.1f}"),

@@ -18,7 +18,24 @@ import numpy as np
 from numpy.typing import NDArray
 
 from heavylift.exceptions import ModelError, ParameterError
-from heavylift.model import BASE_BODY, FT_SITE, actuated_indices, actuator_indices, default_robot_path
+from heavylift.friction import SOLIMP_FRICTION, SOLREF_FRICTION, JointFriction
+from heavylift.model import (BASE_BODY, FT_SITE, JOINT_NAMES, actuated_indices, actuator_indices, default_robot_path,
+                             load_mjcf)
+
+#: Robot models shipped in ``heavylift/assets``, by the name a scenario's ``robot.model`` may give.
+SHIPPED_ROBOTS = ("robot", "robot_gripper")
+#: The gripper variant's finger position servos (robot_gripper.xml), both hands.
+GRIPPER_ACTUATORS = ("left_finger_upper", "left_finger_lower", "right_finger_upper", "right_finger_lower")
+
+
+def robot_model_path(model: str) -> Path | None:
+    """The MJCF a scenario's ``robot.model`` names: ``""`` the default robot (None), a shipped
+    name (``robot_gripper``: the two-finger gripper variant of Table 2), or a file path."""
+    if not model:
+        return None
+    if model in SHIPPED_ROBOTS:
+        return default_robot_path().with_name(f"{model}.xml")
+    return Path(model)
 
 
 @dataclass(frozen=True)
@@ -84,6 +101,8 @@ class SceneSpec:
     plate: PlateSpec = field(default_factory=PlateSpec)
     object: ObjectSpec | None = field(default_factory=ObjectSpec)
     robot_path: Path | None = None
+    #: Joint friction of the plant (None: the MJCF's joint damping only).
+    friction: JointFriction | None = None
 
 
 def _positive(name: str, value: float) -> None:
@@ -152,6 +171,8 @@ def scene_xml(spec: SceneSpec) -> str:
                       contype="1", conaffinity="1", condim="3", rgba="0.3 0.25 0.2 1")
     robot_base = copy.deepcopy(base)
     robot_base.set("pos", _vec(0, 0, half_t))
+    if spec.friction is not None:
+        _write_joint_friction(robot_base, spec.friction, robot_path)
     body.append(robot_base)
 
     obj = spec.object
@@ -179,6 +200,26 @@ def scene_xml(spec: SceneSpec) -> str:
     return ET.tostring(root, encoding="unicode")
 
 
+def _write_joint_friction(robot_base: ET.Element, friction: JointFriction, robot_path: Path) -> None:
+    """Write the breakaway level and the viscous friction onto the 19 joints (heavylift.friction).
+
+    The damping written is the MJCF's own (resolved through its default classes by compiling
+    the robot alone) plus the friction's viscous coefficient, so ``scene.xml`` states the
+    plant as simulated; the per-tick Stribeck drop of ``frictionloss`` happens at run time.
+    """
+    alone = load_mjcf(robot_path)
+    joints = {j.get("name"): j for j in robot_base.iter("joint")}
+    for i, name in enumerate(JOINT_NAMES):
+        joint = joints.get(name)
+        if joint is None:
+            raise ModelError(f"{robot_path}: no joint named '{name}' under '{BASE_BODY}'")
+        dof = alone.jnt_dofadr[mujoco.mj_name2id(alone, mujoco.mjtObj.mjOBJ_JOINT, name)]
+        joint.set("frictionloss", _vec(friction.static[i]))
+        joint.set("damping", _vec(alone.dof_damping[dof] + friction.viscous[i]))
+        joint.set("solreffriction", _vec(*SOLREF_FRICTION))
+        joint.set("solimpfriction", _vec(*SOLIMP_FRICTION))
+
+
 @dataclass
 class Scene:
     """A compiled plant and the indices the simulation needs to read and drive it."""
@@ -197,6 +238,8 @@ class Scene:
     ft_torque_adr: int
     plate_qpos_adr: int
     object_qpos_adr: int
+    #: The gripper's finger servos (:data:`GRIPPER_ACTUATORS`), empty for the flat-palm robot.
+    gripper_actuators: NDArray[np.int_] = field(default_factory=lambda: np.zeros(0, dtype=int))
 
 
 def build_scene(spec: SceneSpec | None = None) -> Scene:
@@ -232,4 +275,13 @@ def build_scene(spec: SceneSpec | None = None) -> Scene:
         ft_torque_adr=int(model.sensor_adr[torque]),
         plate_qpos_adr=int(model.jnt_qposadr[name2id(mujoco.mjtObj.mjOBJ_JOINT, "plate_free")]),
         object_qpos_adr=int(model.jnt_qposadr[obj_joint]) if obj_joint >= 0 else -1,
+        gripper_actuators=_gripper_actuators(model),
     )
+
+
+def _gripper_actuators(model: mujoco.MjModel) -> NDArray[np.int_]:
+    ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name) for name in GRIPPER_ACTUATORS]
+    found = [i for i in ids if i >= 0]
+    if found and len(found) != len(ids):
+        raise ModelError(f"robot model has only some of the gripper actuators {', '.join(GRIPPER_ACTUATORS)}")
+    return np.asarray(found, dtype=int)

@@ -26,6 +26,13 @@ def minimum_jerk(s: float) -> tuple[float, float]:
     return s2 * s * (10.0 - 15.0 * s + 6.0 * s2), 30.0 * s2 * (1.0 - 2.0 * s + s2)
 
 
+def minimum_jerk_integral(s: float) -> float:
+    """∫₀ˢ of the minimum-jerk blend: 2.5s⁴ − 3s⁵ + s⁶, for s in [0, 1] (equals ½ at s = 1) [-]."""
+    s = min(max(s, 0.0), 1.0)
+    s4 = s ** 4
+    return s4 * (2.5 - 3.0 * s + s * s)
+
+
 def rotation_y(angle: float) -> NDArray[np.float64]:
     """Rotation matrix about the world y axis by ``angle`` [rad]."""
     c, s = math.cos(angle), math.sin(angle)
@@ -47,6 +54,11 @@ class Segment:
         move: duration of the minimum-jerk move [s] (0 for a pure hold).
         hold: time spent at the targets after the move [s].
         circle: for a circle segment, (x_c, z_c, diameter [m], period [s], turns, y [m]).
+        ramp: for a circle segment, the smooth start and stop [s]: the angular speed rises from
+            0 to 2π/period along a minimum-jerk profile over ``ramp`` before the turns, and
+            falls back to 0 the same way after them (each ramp covers ramp/(2·period) of a turn).
+        grip: gripper command from the segment's start on, ``"open"`` or ``"close"`` (None: keep
+            the last one); the fingers take the time the gripper needs, so close in a hold.
     """
 
     phase: str
@@ -55,19 +67,32 @@ class Segment:
     move: float = 0.0
     hold: float = 0.0
     circle: tuple[float, float, float, float, float, float] | None = None
+    ramp: float = 0.0
+    grip: str | None = None
 
     def __post_init__(self) -> None:
+        if self.grip not in (None, "open", "close"):
+            raise ParameterError(f"segment '{self.phase}': grip must be 'open' or 'close', got {self.grip!r}")
         if self.move < 0 or self.hold < 0 or not math.isfinite(self.move + self.hold):
             raise ParameterError(f"segment '{self.phase}': move and hold must be >= 0 s")
+        if self.ramp < 0 or not math.isfinite(self.ramp):
+            raise ParameterError(f"segment '{self.phase}': circle ramp must be >= 0 s")
         if self.circle is not None:
             _, _, diameter, period, turns, _ = self.circle
             if diameter <= 0 or period <= 0 or turns <= 0:
                 raise ParameterError(f"segment '{self.phase}': circle diameter, period and turns must be > 0")
 
     @property
+    def circle_span(self) -> float:
+        """Time the palms spend on the circle: ramp up, the turns, ramp down [s] (0 if no circle)."""
+        if self.circle is None:
+            return 0.0
+        return self.circle[3] * self.circle[4] + 2.0 * self.ramp
+
+    @property
     def duration(self) -> float:
         if self.circle is not None:
-            return self.circle[3] * self.circle[4] + self.hold
+            return self.circle_span + self.hold
         return self.move + self.hold
 
 
@@ -118,20 +143,50 @@ class TaskSequencer:
     def segments(self) -> list[Segment]:
         return [c.segment for c in self._segments]
 
+    def grip_command(self, t: float) -> bool | None:
+        """The gripper command in force at time ``t`` [s]: True closed, False open, None never given."""
+        closed = None
+        for compiled in self._segments:
+            if compiled.start_time > t:
+                break
+            if compiled.segment.grip is not None:
+                closed = compiled.segment.grip == "close"
+        return closed
+
     def phase_starts(self) -> list[tuple[float, str]]:
         """(start time [s], phase) of every segment."""
         return [(c.start_time, c.segment.phase) for c in self._segments]
 
     @staticmethod
+    def circle_progress(seg: Segment, t: float) -> tuple[float, float]:
+        """Angle travelled along the circle [rad] and its rate [rad/s], ``t`` [s] into the segment.
+
+        Full speed ω = 2π/period between the ramps; within a ramp the speed is ω times the
+        minimum-jerk blend, so the palms' target starts and stops with zero velocity and
+        acceleration, and its angle is ω times the blend's integral.
+        """
+        assert seg.circle is not None
+        period, turns = seg.circle[3], seg.circle[4]
+        w, ramp, cruise = 2 * math.pi / period, seg.ramp, period * turns
+        t = min(max(t, 0.0), seg.circle_span)
+        if ramp > 0 and t < ramp:
+            return w * ramp * minimum_jerk_integral(t / ramp), w * minimum_jerk(t / ramp)[0]
+        if ramp > 0 and t > ramp + cruise:
+            left = seg.circle_span - t  # time to the stop, mirrored ramp
+            return w * (ramp + cruise) - w * ramp * minimum_jerk_integral(left / ramp), w * minimum_jerk(left / ramp)[0]
+        return w * (t - ramp / 2), w
+
+    @staticmethod
     def _circle_point(seg: Segment, side: str, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         assert seg.circle is not None
-        xc, zc, diameter, period, _, y = seg.circle
-        r, w = diameter / 2, 2 * math.pi / period
+        xc, zc, diameter, _, _, y = seg.circle
+        r = diameter / 2
+        travelled, rate = TaskSequencer.circle_progress(seg, t)
         # start at the circle's near point (x_c - r) and go over the top, as a hand lifting away
-        angle = math.pi - w * t
+        angle = math.pi - travelled
         sign = 1.0 if side == "left" else -1.0
         pos = np.array([xc + r * math.cos(angle), sign * y, zc + r * math.sin(angle)])
-        vel = np.array([r * w * math.sin(angle), 0.0, -r * w * math.cos(angle)])
+        vel = np.array([r * rate * math.sin(angle), 0.0, -r * rate * math.cos(angle)])
         return pos, vel
 
     def segment_at(self, t: float) -> _Compiled:
@@ -146,7 +201,7 @@ class TaskSequencer:
         seg, local = compiled.segment, t - compiled.start_time
         for side in SIDES:
             if seg.circle is not None:
-                span = seg.circle[3] * seg.circle[4]
+                span = seg.circle_span
                 pos, vel = self._circle_point(seg, side, min(local, span))
                 if local > span:
                     vel = np.zeros(3)
@@ -160,3 +215,48 @@ class TaskSequencer:
             self._position[side][:] = pos
             self._velocity[side][:] = vel
         return seg.phase, self._position, self._velocity
+
+    def abort(self, t: float, min_move: float = 1.0, pause: float = 0.5, grip_time: float = 1.0,
+              final_hold: float = 1.0, phase: str = "abort") -> list[tuple[float, float, float, float]]:
+        """Replace the plan from time ``t`` [s] on by the way back: every move made so far, undone.
+
+        The moves are retraced in reverse order from the targets of time ``t``, each as a
+        minimum-jerk move as long as it took (at least ``min_move``) followed by ``pause``: for a
+        pick-up that lowers the object back onto its support, releases it (undoing the squeeze)
+        and retreats to the start pose. A gripper command met on the way back is undone too,
+        in a hold of ``grip_time``. A final hold of ``final_hold`` ends the new plan.
+
+        Returns:
+            Per move of the way back: (its start [s], its duration [s], the plan time it leaves
+            from [s], the plan time it returns to [s]), so a caller can retrace other schedules
+            of the plan (such as ε of eq. 8) along with it.
+        """
+        self.sample(t)
+        here = {side: self._position[side].copy() for side in SIDES}
+        done = [c for c in self._segments if c.start_time <= t]
+        way_back: list[_Compiled] = []
+        moves: list[tuple[float, float, float, float]] = []
+        clock = t
+        for index in range(len(done) - 1, -1, -1):
+            compiled = done[index]
+            seg = compiled.segment
+            if seg.grip is not None:
+                before = next((c.segment.grip for c in reversed(done[:index]) if c.segment.grip is not None), "open")
+                if before != seg.grip:
+                    way_back.append(_Compiled(clock, Segment(phase, hold=grip_time, grip=before), here, here))
+                    clock += grip_time
+            span = seg.circle_span if seg.circle is not None else seg.move
+            elapsed = min(t - compiled.start_time, span)
+            target = {side: compiled.start[side].copy() for side in SIDES}
+            if elapsed <= 0 or all(np.allclose(target[s], here[s], atol=1e-9) for s in SIDES):
+                continue
+            duration = max(min_move, elapsed)
+            back = Segment(phase, left=tuple(target["left"]), right=tuple(target["right"]), move=duration, hold=pause)
+            way_back.append(_Compiled(clock, back, here, target))
+            moves.append((clock, float(duration), compiled.start_time + elapsed, compiled.start_time))
+            clock += back.duration
+            here = target
+        way_back.append(_Compiled(clock, Segment(phase, hold=final_hold), here, here))
+        self._segments = done + way_back
+        self.duration = clock + final_hold
+        return moves

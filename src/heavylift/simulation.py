@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import math
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable, Iterator
 
 import mujoco
 import numpy as np
@@ -19,12 +20,15 @@ from numpy.typing import NDArray
 
 from heavylift.controller import ControllerGains, WholeBodyController
 from heavylift.estimation import MassEstimator
-from heavylift.exceptions import ConfigError
-from heavylift.model import PALM_SITES, RobotModel
+from heavylift.exceptions import ConfigError, ModelError
+from heavylift.friction import FrictionCompensator, FrictionSpec, JointFriction, PlantFriction
+from heavylift.model import PALM_SITES, RobotModel, actuator_indices, default_robot_path, load_mjcf
 from heavylift.planning import ZPlanner, make_planner
 from heavylift.loop import ControlLoop
+from heavylift.faults import FaultInjector, resolve_faults
 from heavylift.runlog import RunLog
-from heavylift.scene import ObjectSpec, PlateSpec, Scene, SceneSpec, build_scene
+from heavylift.safety import ABORTING, NORMAL, SafetyMonitor, SafetyOutcome, build_safety_monitor
+from heavylift.scene import ObjectSpec, PlateSpec, Scene, SceneSpec, build_scene, robot_model_path
 from heavylift.sequencer import SIDES, Segment, TaskSequencer
 
 #: Tilt at which a run is stopped early: the robot has fallen, nothing more to learn [deg].
@@ -40,8 +44,37 @@ def scene_spec(config: dict[str, Any]) -> SceneSpec:
                         rim_contacts=plate["rim_contacts"], friction=plate["friction"]),
         object=ObjectSpec(mass=obj["mass"], size=tuple(obj["size"]), x=obj["x"], y=obj["y"], z=obj["z"],
                           friction=obj["friction"]) if obj["present"] else None,
-        robot_path=Path(config["robot"]["model"]) if config["robot"]["model"] else None,
+        robot_path=robot_model_path(config["robot"]["model"]),
+        friction=plant_friction(config),
     )
+
+
+def friction_spec(config: dict[str, Any]) -> FrictionSpec:
+    """The scenario's ``friction`` section as a :class:`~heavylift.friction.FrictionSpec`."""
+    f = config["friction"]
+    return FrictionSpec(static_pct=f["static_pct"], coulomb_pct=f["coulomb_pct"], viscous_pct=f["viscous_pct"],
+                        stribeck_velocity=f["stribeck_velocity"])
+
+
+def plant_friction(config: dict[str, Any]) -> JointFriction | None:
+    """The plant's joint friction (None when ``friction.enabled`` is false), from its torque limits."""
+    if not config["friction"]["enabled"]:
+        return None
+    model = load_mjcf(robot_model_path(config["robot"]["model"]) or default_robot_path())
+    return friction_spec(config).per_joint(np.abs(model.actuator_ctrlrange[actuator_indices(model)]).max(axis=1))
+
+
+def friction_compensator(config: dict[str, Any], robot: RobotModel) -> FrictionCompensator | None:
+    """The controller's friction compensator (None when ``friction_compensation.enabled`` is false).
+
+    It uses the ``friction`` section as the identified model, enabled in the plant or not, so a
+    compensator for friction the plant lacks can be studied too.
+    """
+    c = config["friction_compensation"]
+    if not c["enabled"]:
+        return None
+    return FrictionCompensator(friction_spec(config).per_joint(robot.torque_limit), scale=c["scale"],
+                               velocity_band=c["velocity_band"], torque_band=c["torque_band"], viscous=c["viscous"])
 
 
 def build_segments(config: dict[str, Any], start: dict[str, NDArray[np.float64]]) -> list[Segment]:
@@ -71,7 +104,8 @@ def build_segments(config: dict[str, Any], start: dict[str, NDArray[np.float64]]
         seg = Segment(phase=task["phase"], left=tuple(targets["left"]) if moved else None,
                       right=tuple(targets["right"]) if moved else None,
                       move=float(task.get("move", 0.0)), hold=float(task.get("hold", 0.0)), circle=circle,
-                      ramp=float(task["circle"].get("ramp", 0.0)) if circle is not None else 0.0)
+                      ramp=float(task["circle"].get("ramp", 0.0)) if circle is not None else 0.0,
+                      grip=task.get("grip"))
         if moved and seg.move == 0:
             raise ConfigError(f"{config['source']}: tasks[{i}] sets new targets but move is 0 s")
         segments.append(seg)
@@ -104,6 +138,7 @@ def build_controller(config: dict[str, Any], robot: RobotModel) -> WholeBodyCont
     return WholeBodyController(
         robot, planner, ZPlanner(u_z=p["u_z"], l_z=p["l_z"], s_z=p["s_z"], k_z=p["k_z"]), gains, estimator,
         smoothing_tau=p["tau"], mass_compensation=p["mass_compensation"] and kind in ("bpb", "bp"), dt=dt,
+        friction_compensator=friction_compensator(config, robot),
     )
 
 
@@ -116,18 +151,28 @@ class RunResult:
     wall_time_s: float
     stopped_early: bool
     feedforward_start_s: float
+    #: what the safety layer saw and did (None with ``safety.enabled: false``)
+    safety: SafetyOutcome | None = None
 
 
 class FtSensor:
-    """The base F/T sensor as the controller sees it: the plant's reading plus noise and bias."""
+    """The base F/T sensor as the controller sees it: the plant's reading plus noise and bias.
 
-    def __init__(self, scene: Scene, noise_std: float, bias_z: float, rng: np.random.Generator) -> None:
+    :attr:`sequence` counts the samples delivered, as an F/T driver's packet counter does: a
+    dropout (injected by ``faults``, :class:`heavylift.faults.FaultInjector`) re-delivers the
+    last sample and leaves it unchanged.
+    """
+
+    def __init__(self, scene: Scene, noise_std: float, bias_z: float, rng: np.random.Generator,
+                 faults: FaultInjector | None = None) -> None:
         self._force = scene.ft_force_adr
         self._torque = scene.ft_torque_adr
         self._noise = noise_std
         self._bias = np.array([0.0, 0.0, bias_z, 0.0, 0.0, 0.0])
         self._rng = rng
+        self._faults = faults
         self.value = np.zeros(6)
+        self.sequence = 0
 
     def read(self, data: mujoco.MjData) -> NDArray[np.float64]:
         self.value[:3] = data.sensordata[self._force:self._force + 3]
@@ -135,36 +180,95 @@ class FtSensor:
         self.value += self._bias
         if self._noise > 0:
             self.value += self._rng.normal(0.0, self._noise, 6)
+        fresh = True
+        if self._faults is not None:
+            delivered, fresh = self._faults.wrench(float(data.time), self.value)
+            self.value[:] = delivered
+        self.sequence += fresh
         return self.value
+
+
+#: Finger speed of the simulated grippers [m/s]: fully open to closed (0.03 m) in 0.6 s.
+GRIPPER_SPEED = 0.05
+
+
+class GripperDrive:
+    """The plant's grippers: the finger servos' targets slew at :data:`GRIPPER_SPEED` to the command."""
+
+    def __init__(self, scene: Scene, data: mujoco.MjData) -> None:
+        self._act = scene.gripper_actuators
+        self._data = data
+        ranges = scene.model.actuator_ctrlrange[self._act]
+        self._open, self._closed = ranges[:, 0].copy(), ranges[:, 1].copy()
+        self._target = self._open.copy()
+        data.ctrl[self._act] = self._open
+        joints = scene.model.actuator_trnid[self._act, 0]
+        self._finger_qpos = scene.model.jnt_qposadr[joints].reshape(2, 2)  # (left, right) x (upper, lower)
+
+    def command(self, closed: bool) -> None:
+        self._target = self._closed.copy() if closed else self._open.copy()
+
+    def travel(self) -> NDArray[np.float64]:
+        """Jaw travel from fully open of the left and right gripper (mean of the two fingers) [m]."""
+        return self._data.qpos[self._finger_qpos].mean(axis=1)
+
+    def advance(self, dt: float) -> None:
+        """Move the servo targets one period ``dt`` [s] towards the command."""
+        ctrl = self._data.ctrl[self._act]
+        self._data.ctrl[self._act] = ctrl + np.clip(self._target - ctrl, -GRIPPER_SPEED * dt, GRIPPER_SPEED * dt)
 
 
 class SimulatedRobot:
     """The MuJoCo plant behind a :class:`~heavylift.robot_interface.RobotInterface`.
 
     The controller gets encoders and the F/T wrench from here; :meth:`observe` reads the plant's
-    ground truth (palm sites, contacts, plate and object poses) for the log only.
+    ground truth (palm sites, contacts, plate and object poses) for the log only. With a gripper
+    model it is also a :class:`~heavylift.robot_interface.GripperInterface`; with ``friction``
+    the joints' dry friction follows the Stribeck curve tick by tick.
     """
 
-    def __init__(self, scene: Scene, data: mujoco.MjData, sensor: FtSensor) -> None:
+    def __init__(self, scene: Scene, data: mujoco.MjData, sensor: FtSensor,
+                 friction: JointFriction | None = None, faults: FaultInjector | None = None) -> None:
         self.scene = scene
+        self.faults = faults
         self.model = scene.model
         self.data = data
         self.sensor = sensor
+        self.friction = PlantFriction(friction, scene.model, scene.dof_idx) if friction is not None else None
+        self.gripper = GripperDrive(scene, data) if len(scene.gripper_actuators) else None
         self.control_period = float(scene.model.opt.timestep)
         self._palm_sites = [scene.model.site(PALM_SITES[s]).id for s in SIDES]
         self._is_rim = np.zeros(scene.model.ngeom, dtype=bool)
         self._is_rim[scene.rim_geoms] = True
 
     def read_encoders(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        return self.data.qpos[self.scene.qpos_idx], self.data.qvel[self.scene.dof_idx]
+        q, qdot = self.data.qpos[self.scene.qpos_idx], self.data.qvel[self.scene.dof_idx]
+        if self.faults is not None:
+            return self.faults.encoders(float(self.data.time), q, qdot)
+        return q, qdot
 
     def read_wrench(self) -> NDArray[np.float64]:
         return self.sensor.read(self.data)
 
+    @property
+    def wrench_sequence(self) -> int:
+        """Samples the F/T sensor has delivered (unchanged while it drops out)."""
+        return self.sensor.sequence
+
     def write_torques(self, tau: NDArray[np.float64]) -> None:
         self.data.ctrl[self.scene.actuator_idx] = tau
 
+    def write_grip(self, closed: bool) -> None:
+        if self.gripper is None:
+            raise ConfigError("the task list commands the gripper, but the robot model has none "
+                              "(set robot.model: robot_gripper)")
+        self.gripper.command(closed)
+
     def wait_for_next_tick(self) -> float:
+        if self.friction is not None:
+            self.friction.update(self.data)
+        if self.gripper is not None:
+            self.gripper.advance(self.control_period)
         mujoco.mj_step(self.model, self.data)
         return float(self.data.time)
 
@@ -184,6 +288,8 @@ class SimulatedRobot:
         if scene.object_body >= 0:
             cols["object_pos"][i] = data.xpos[scene.object_body]
             cols["object_quat"][i] = data.xquat[scene.object_body]
+        if self.gripper is not None:
+            cols["finger_travel"][i] = self.gripper.travel()
         return tilt
 
 
@@ -225,6 +331,18 @@ def settle_plant(scene: Scene, data: mujoco.MjData, q: NDArray[np.float64], seco
     mujoco.mj_forward(model, data)
 
 
+@contextmanager
+def naming_the_model(config: dict[str, Any]) -> Iterator[None]:
+    """Make a model error that does not say which file it is about name the scenario's robot.model."""
+    try:
+        yield
+    except ModelError as err:
+        path = config["robot"]["model"]
+        if path and path in str(err):
+            raise
+        raise ModelError(f"{config['source']}: robot.model ({path or 'the shipped robot'}): {err}") from None
+
+
 @dataclass
 class Assembly:
     """Everything a scenario config builds besides the plant: the controller side of a run."""
@@ -233,6 +351,7 @@ class Assembly:
     loop: ControlLoop
     sequencer: TaskSequencer
     home: NDArray[np.float64]
+    monitor: SafetyMonitor | None = None
 
 
 def build_control_loop(config: dict[str, Any], spec: SceneSpec | None = None) -> Assembly:
@@ -241,10 +360,11 @@ def build_control_loop(config: dict[str, Any], spec: SceneSpec | None = None) ->
     Used by the simulator and by every other :class:`~heavylift.robot_interface.RobotInterface`
     (a replayed log, a hardware driver): one construction, one code path.
     """
-    spec = spec or scene_spec(config)
+    with naming_the_model(config):
+        spec = spec or scene_spec(config)
+        robot_model = RobotModel(spec.robot_path, base_height=spec.plate.thickness,
+                                 mass_scale=(52.0 + config["robot"]["mass_error_kg"]) / 52.0)
     dt = config["simulation"]["timestep"]
-    robot_model = RobotModel(spec.robot_path, base_height=spec.plate.thickness,
-                             mass_scale=(52.0 + config["robot"]["mass_error_kg"]) / 52.0)
     controller = build_controller(config, robot_model)
     home = robot_model.home_pose()
     robot_model.update(home, np.zeros(len(home)))
@@ -261,13 +381,20 @@ def build_control_loop(config: dict[str, Any], spec: SceneSpec | None = None) ->
     loop = ControlLoop(controller, sequencer, log, sensor_height=spec.plate.thickness,
                        tare_s=config["estimator"]["tare_s"], feedforward_start_s=ff_start,
                        feedforward_ramp_s=config["controller"]["feedforward_ramp_s"])
-    return Assembly(robot_model, loop, sequencer, home)
+    loop.supervisor = monitor = build_safety_monitor(config, controller, sequencer, loop.epsilon)
+    return Assembly(robot_model, loop, sequencer, home, monitor)
 
 
-def run_scenario(config: dict[str, Any], progress: bool = False) -> RunResult:
-    """Simulate a resolved scenario config in closed loop and return its log."""
-    spec = scene_spec(config)
-    scene = build_scene(spec)
+def run_scenario(config: dict[str, Any], progress: bool = False,
+                 on_step: Callable[[mujoco.MjModel, mujoco.MjData], bool] | None = None) -> RunResult:
+    """Simulate a resolved scenario config in closed loop and return its log.
+
+    ``on_step(model, data)``, if given, is called after every physics step (e.g. to draw the
+    plant in a viewer); the run ends early when it returns False.
+    """
+    with naming_the_model(config):
+        spec = scene_spec(config)
+        scene = build_scene(spec)
     model = scene.model
     dt = config["simulation"]["timestep"]
     model.opt.timestep = dt
@@ -276,8 +403,16 @@ def run_scenario(config: dict[str, Any], progress: bool = False) -> RunResult:
     loop, log, sequencer = parts.loop, parts.loop.log, parts.sequencer
     settle_plant(scene, data, parts.home)
     rng = np.random.default_rng(config["seed"])
+    injected = resolve_faults(config["faults"], config["seed"])
+    faults = FaultInjector(injected) if injected else None
     robot = SimulatedRobot(scene, data, FtSensor(scene, config["sensor"]["ft_noise_std"],
-                                                 config["sensor"]["ft_bias_z"], rng))
+                                                 config["sensor"]["ft_bias_z"], rng, faults=faults),
+                           friction=spec.friction, faults=faults)
+    monitor = parts.monitor
+    plan_starts = sequencer.phase_starts()
+    if any("grip" in task for task in config["tasks"]) and robot.gripper is None:
+        raise ConfigError(f"{config['source']}: the tasks command a gripper (grip), but the robot model has none "
+                          "(set robot.model: robot_gripper)")
     steps = log.capacity
     stopped_early = False
     bar = None
@@ -288,15 +423,26 @@ def run_scenario(config: dict[str, Any], progress: bool = False) -> RunResult:
         bar = tqdm(total=steps // 100, desc=config["name"], leave=False, disable=None, mininterval=0.25,
                    bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed}<{remaining}")
     wall = time.perf_counter()
-    for k in range(steps):
+    k = 0
+    while k < steps:
         i = loop.step(robot, k * dt)
         if robot.observe(log, i) > FALLEN_TILT_DEG:
             stopped_early = True
             break
+        if monitor is not None and monitor.mode != NORMAL:
+            if monitor.finished(k * dt):
+                break
+            if monitor.mode == ABORTING:  # the way back may outlast the plan
+                steps = max(steps, int(round(sequencer.duration / dt)) + 1)
+                log.reserve(steps)
         robot.wait_for_next_tick()
+        if on_step is not None and not on_step(model, data):
+            break
         if bar is not None and k % 100 == 99:
             bar.update(1)
+        k += 1
     wall = time.perf_counter() - wall
     if bar is not None:
         bar.close()
-    return RunResult(config, log, scene, sequencer.phase_starts(), wall, stopped_early, loop.feedforward_start_s)
+    return RunResult(config, log, scene, plan_starts, wall, stopped_early, loop.feedforward_start_s,
+                     safety=monitor.result(injected) if monitor is not None else None)

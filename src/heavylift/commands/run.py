@@ -23,11 +23,11 @@ def _run(args: argparse.Namespace) -> int:
 
     config = load_scenario(args.scenario, args.overrides, planner=args.planner, seed=args.seed)
     summary, folder = run_to_folder(config, Path(args.out) if args.out else None,
-                                    progress=not args.quiet, plots=not args.no_plots)
+                                    progress=not args.quiet, plots=not args.no_plots, video=args.video)
     print(f"{config['name']} with planner {config['planner']['kind']} -> {folder}")
     print(summary_table(summary))
     if not summary["success"]:
-        print("task failed", file=sys.stderr)
+        print(f"task failed: {summary.get('reason') or 'see summary.json'}", file=sys.stderr)
         return 1
     return 0
 
@@ -37,5 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_scenario_arguments(p)
     p.add_argument("--out", default=None, help="run folder [default: runs/SCENARIO-PLANNER-seedN]")
     p.add_argument("--no-plots", action="store_true", help="skip the figures (faster)")
+    p.add_argument("--video", action="store_true",
+                   help="also replay the log offscreen into video.mp4 and snapshots.png (needs EGL or OSMesa)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=_run)

@@ -510,11 +510,22 @@ def write_run_figures(
         summary: The run's summary numbers; shown in a text box if present, none required.
 
     Returns:
-        The paths written, in the order above.
+        The paths written, in the order above; a scenario with a circle segment also gets
+        ``fig4_circle_tracking.png`` and ``fig5_consumed_torque.png``
+        (:mod:`heavylift.reports.circle_plots`).
     """
     out_dir = Path(out_dir)
-    return [
+    written = [
         _save_atomically(_fig7_palms(log, config), out_dir / "fig7_palms.png"),
         _save_atomically(_fig7_zmp_com(log, config, summary), out_dir / "fig7_zmp_com.png"),
         _save_atomically(_fig8_com_vs_xobj(log, config), out_dir / "fig8_com_vs_xobj.png"),
     ]
+    from heavylift.reports.circle_plots import has_circle, write_circle_figures
+
+    if has_circle(config):  # circle runs also get the paper's Figs. 4 and 5
+        written += write_circle_figures(out_dir, log, config, summary)
+    from heavylift.reports.experiment_plots import is_friction_study, write_experiment_figures
+
+    if is_friction_study(config):  # the Table 2 experiment and its variants also get Figs. 10 and 11
+        written += write_experiment_figures(out_dir, log, config, summary)
+    return written

@@ -1,0 +1,140 @@
+"""The load chart's figures: a heat map per planner and plate, and capacity-against-reach curves.
+
+Both mark the paper's Table 1 pick-up (20 kg at x 0.60, z 0.20 m). Drawn with
+:class:`matplotlib.figure.Figure` on the Agg canvas: no pyplot state, no display.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+from matplotlib.colors import Normalize
+from matplotlib.figure import Figure
+
+from heavylift.reports.planner_plots import _save_atomically
+
+__all__ = ["ChartTable", "write_chart_figures"]
+
+TABLE1 = (0.60, 0.20, 20.0)
+"""Box centre x, z [m] and mass [kg] of the paper's Table 1 pick-up."""
+
+_PLANNER_COLOURS = {"bpb": "tab:red", "bp": "tab:blue", "none": "tab:gray", "fixed": "tab:green"}
+_LIMIT_MARKS = {"tipped": "T", "dropped": "D", "not lifted": "L"}
+_Z_STYLES = ("-", "--", ":", "-.")
+
+
+def _float(text: str) -> float:
+    try:
+        return float(text)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+class ChartTable:
+    """The rows of ``chart.csv`` as arrays: capacity [kg] on a (planner, radius, z, x) grid."""
+
+    def __init__(self, rows: Sequence[dict[str, str]]) -> None:
+        self.planners = list(dict.fromkeys(r["planner"] for r in rows))
+        self.radii = sorted({_float(r["plate.radius"]) for r in rows})
+        self.xs = sorted({_float(r["object.x"]) for r in rows})
+        self.zs = sorted({_float(r["object.z"]) for r in rows})
+        shape = (len(self.planners), len(self.radii), len(self.zs), len(self.xs))
+        self.mass = np.full(shape, np.nan)
+        self.limit = np.full(shape, "", dtype=object)
+        for r in rows:
+            i = (self.planners.index(r["planner"]), self.radii.index(_float(r["plate.radius"])),
+                 self.zs.index(_float(r["object.z"])), self.xs.index(_float(r["object.x"])))
+            self.mass[i] = _float(r["mass_max_kg"])
+            self.limit[i] = r.get("limited_by", "")
+
+
+def _edges(centres: Sequence[float], lo: float, hi: float) -> np.ndarray:
+    c = np.asarray(centres, dtype=float)
+    if len(c) == 1:
+        return np.array([lo, hi])
+    mid = (c[1:] + c[:-1]) / 2
+    return np.concatenate([[c[0] - (mid[0] - c[0])], mid, [c[-1] + (c[-1] - mid[-1])]])
+
+
+def _step(centres: Sequence[float]) -> float:
+    return float(np.min(np.diff(centres))) if len(centres) > 1 else 0.5
+
+
+def _heatmap(table: ChartTable) -> Figure:
+    n_rows, n_cols = len(table.radii), len(table.planners)
+    fig = Figure(figsize=(max(3.9 * n_cols + 1.2, 8.0), 3.5 * n_rows + 0.6), dpi=120, layout="constrained")
+    axes = np.atleast_2d(fig.subplots(n_rows, n_cols, squeeze=False))
+    finite = table.mass[np.isfinite(table.mass)]
+    norm = Normalize(0.0, max(float(finite.max()) if finite.size else 1.0, TABLE1[2]))
+    x_edges = _edges(table.xs, 0.25, 0.85)
+    z_edges = np.clip(_edges(table.zs, 0.05, 0.65), 0.0, None)  # nothing stands below the floor
+    mesh = None
+    for j, radius in enumerate(table.radii):
+        for i, planner in enumerate(table.planners):
+            ax = axes[j, i]
+            grid = table.mass[i, j]
+            ax.set_facecolor("0.85")
+            mesh = ax.pcolormesh(x_edges, z_edges, np.ma.masked_invalid(grid), cmap="viridis", norm=norm,
+                                 edgecolors="white", linewidth=1.0)
+            for zi, z in enumerate(table.zs):
+                for xi, x in enumerate(table.xs):
+                    mass, limit = grid[zi, xi], table.limit[i, j, zi, xi]
+                    if not math.isfinite(mass):
+                        if limit:  # charted, but the box would stand on the plate ("" : not charted)
+                            ax.text(x, z, "n/a", ha="center", va="center", fontsize=8, color="0.3")
+                        continue
+                    mark = _LIMIT_MARKS.get(limit, "≥" if limit.startswith("none") else "")
+                    text = f"≥{mass:.1f}" if mark == "≥" else f"{mass:.1f} {mark}"
+                    light = norm(mass) > 0.6
+                    # keep the number off the Table 1 star when the star falls near it: move it away
+                    near = abs(x - TABLE1[0]) < 0.08 and abs(z - TABLE1[1]) < 0.06  # [m]: a label's size
+                    away = -1.0 if TABLE1[0] > x else 1.0
+                    ax.text(x + (away * 0.3 * _step(table.xs) if near else 0.0), z, text, ha="center",
+                            va="center", fontsize=9, color="black" if light else "white")
+            ax.plot(TABLE1[0], TABLE1[1], marker="*", ms=14, mfc="none", mec="red", mew=1.8, ls="none",
+                    label="Table 1: 20 kg")
+            ax.set_title(f"{planner.upper()} planner, plate r = {radius:.2f} m", fontsize=10)
+            ax.set_xlabel("box centre x [m]")
+            ax.set_ylabel("box centre z [m]")
+            ax.set_xlim(x_edges[0], x_edges[-1])
+            ax.set_ylim(z_edges[0], z_edges[-1])
+    axes[0, 0].legend(loc="upper right", fontsize=8, framealpha=0.9)
+    if mesh is not None:
+        fig.colorbar(mesh, ax=axes, label="largest mass lifted [kg]", shrink=0.9)
+    fig.suptitle("Load chart: the largest box lifted without tipping or dropping it [kg]\n"
+                 "what failed at the next mass tried: T tipped, D dropped, L not lifted; ≥: none failed",
+                 fontsize=10)
+    return fig
+
+
+def _curves(table: ChartTable) -> Figure:
+    n = len(table.radii)
+    fig = Figure(figsize=(6.4 * n, 4.4), dpi=120, layout="constrained")
+    axes = np.atleast_1d(fig.subplots(1, n, squeeze=False)[0])
+    for j, radius in enumerate(table.radii):
+        ax = axes[j]
+        for i, planner in enumerate(table.planners):
+            for zi, z in enumerate(table.zs):
+                ax.plot(table.xs, table.mass[i, j, zi], color=_PLANNER_COLOURS.get(planner, f"C{i}"),
+                        ls=_Z_STYLES[zi % len(_Z_STYLES)], marker="o", ms=4,
+                        label=f"{planner.upper()}, z = {z:.2f} m")
+        ax.plot(TABLE1[0], TABLE1[2], marker="*", ms=15, color="red", ls="none", label="Table 1 (20 kg, z 0.20)")
+        ax.set_title(f"plate radius {radius:.2f} m", fontsize=10)
+        ax.set_xlabel("box centre x [m]")
+        ax.set_ylabel("largest mass lifted [kg]")
+        ax.set_ylim(bottom=0)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, ncol=2)
+    fig.suptitle("Load chart: capacity against reach, per planner and height", fontsize=10)
+    return fig
+
+
+def write_chart_figures(out_dir: Path, rows: Sequence[dict[str, str]]) -> list[Path]:
+    """Write ``load_chart_heatmap.png`` and ``load_chart_curves.png`` into ``out_dir``."""
+    out_dir = Path(out_dir)
+    table = ChartTable(rows)
+    return [_save_atomically(_heatmap(table), out_dir / "load_chart_heatmap.png"),
+            _save_atomically(_curves(table), out_dir / "load_chart_curves.png")]

@@ -1,0 +1,180 @@
+"""``report.html``: one self-contained page per run folder, readable offline.
+
+The page holds the run's summary table, the snapshot strip, the video and every other PNG of the
+folder, each embedded as a ``data:`` URI, and the resolved scenario; it loads nothing from
+anywhere (no scripts, fonts or style sheets from outside), so it can be mailed or archived alone.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import math
+import os
+import secrets
+from pathlib import Path
+from typing import Any
+
+__all__ = ["REPORT_FILE", "write_report", "report_html"]
+
+REPORT_FILE = "report.html"
+SUMMARY_FILE = "summary.json"
+CONFIG_FILE = "config.yaml"
+SNAPSHOTS_FILE = "snapshots.png"
+VIDEO_FILE = "video.mp4"
+
+#: Summary keys shown first, with their wording and format; the rest follow as they are.
+LABELS: dict[str, tuple[str, str]] = {
+    "success": ("task succeeded", "{}"),
+    "tipped": ("plate tipped", "{}"),
+    "stopped_early": ("stopped early (fallen)", "{}"),
+    "max_plate_tilt_deg": ("max plate tilt [deg]", "{:.3f}"),
+    "zmp_x_peak_m": ("F/T ZMP x peak [m]", "{:.3f}"),
+    "zmp_contact_x_peak_m": ("floor-contact ZMP x peak [m]", "{:.3f}"),
+    "zmp_margin_min_m": ("least ZMP margin inside the plate [m]", "{:.3f}"),
+    "support_radius_m": ("plate radius [m]", "{:.3f}"),
+    "mass_true_kg": ("object mass, true [kg]", "{:.2f}"),
+    "mass_estimate_kg": ("object mass, estimated at the end [kg]", "{:.2f}"),
+    "mass_error_pct": ("mass estimate error [%]", "{:.2f}"),
+    "object_lift_m": ("object lift [m]", "{:.3f}"),
+    "object_slip_m": ("object slip in the palms [m]", "{:.4f}"),
+    "held_at_end": ("object held at the end", "{}"),
+    "com_x_final_m": ("robot CoM x at the end [m]", "{:.3f}"),
+    "com_x_min_m": ("robot CoM x, least [m]", "{:.3f}"),
+    "com_x_max_m": ("robot CoM x, greatest [m]", "{:.3f}"),
+    "sim_time_s": ("simulated time [s]", "{:.1f}"),
+    "wall_time_s": ("wall time [s]", "{:.1f}"),
+    "real_time_factor": ("real-time factor", "{:.1f}"),
+}
+
+STYLE = """
+body { font: 15px/1.45 system-ui, sans-serif; margin: 1.5em auto; max-width: 1320px; padding: 0 1em; color: #222; }
+h1 { font-size: 1.5em; margin-bottom: 0.2em; } h2 { font-size: 1.15em; margin-top: 1.6em; }
+table { border-collapse: collapse; } td, th { padding: 0.15em 0.8em; border-bottom: 1px solid #e4e4e4; text-align: left; }
+td.value { font-family: ui-monospace, monospace; text-align: right; }
+.ok { color: #1a7f37; font-weight: 600; } .bad { color: #c62828; font-weight: 600; }
+img, video { max-width: 100%; height: auto; border: 1px solid #ddd; }
+figure { margin: 1em 0; } figcaption { color: #555; font-size: 0.9em; }
+pre { background: #f6f6f6; padding: 0.8em; overflow-x: auto; font-size: 0.85em; }
+.muted { color: #666; }
+.row { display: flex; flex-wrap: wrap; gap: 2.5em; align-items: flex-start; }
+.row > section { flex: 1 1 420px; min-width: 0; } .row > section.table { flex: 0 1 auto; }
+.plots { display: grid; grid-template-columns: repeat(auto-fit, minmax(520px, 1fr)); gap: 0 1.5em; }
+"""
+
+
+def _data_uri(path: Path, mime: str) -> str:
+    return f"data:{mime};base64," + base64.b64encode(path.read_bytes()).decode("ascii")
+
+
+def _format(key: str, value: Any) -> tuple[str, str]:
+    """(label, text) of one summary entry."""
+    label, fmt = LABELS.get(key, (key, "{:.4g}"))
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return label, "n/a"
+    if isinstance(value, (list, tuple)):
+        return label, ", ".join(map(str, value)) or "none"
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return label, str(value)
+    try:
+        return label, fmt.format(value)
+    except (ValueError, TypeError):
+        return label, str(value)
+
+
+def _summary_rows(summary: dict[str, Any]) -> str:
+    keys = [k for k in LABELS if k in summary] + [k for k in summary if k not in LABELS
+                                                  and k not in ("scenario", "planner", "seed")]
+    rows = []
+    for key in keys:
+        label, text = _format(key, summary[key])
+        css = ""
+        if key == "success":
+            css = " ok" if summary[key] else " bad"
+        elif key in ("tipped", "stopped_early") and summary[key]:
+            css = " bad"
+        rows.append(f'<tr><th scope="row">{html.escape(label)}</th>'
+                    f'<td class="value{css}">{html.escape(text)}</td></tr>')
+    return "\n".join(rows)
+
+
+def _figure(src: str, caption: str, alt: str) -> str:
+    return (f'<figure><img src="{src}" alt="{html.escape(alt)}">'
+            f"<figcaption>{html.escape(caption)}</figcaption></figure>")
+
+
+def report_html(run_dir: str | Path) -> str:
+    """The text of ``report.html`` for the run folder ``run_dir``."""
+    run_dir = Path(run_dir)
+    summary: dict[str, Any] = {}
+    if (run_dir / SUMMARY_FILE).is_file():
+        summary = json.loads((run_dir / SUMMARY_FILE).read_text(encoding="utf-8"))
+    config_text = (run_dir / CONFIG_FILE).read_text(encoding="utf-8") if (run_dir / CONFIG_FILE).is_file() else ""
+    description = ""
+    if config_text:
+        import yaml
+
+        config = yaml.safe_load(config_text) or {}
+        description = str(config.get("description", "") or "")
+    name = str(summary.get("scenario", run_dir.name))
+    planner = summary.get("planner")
+    title = f"{name} with planner {planner}" if planner else name
+    if "seed" in summary:
+        title += f", seed {summary['seed']}"
+
+    parts = [
+        "<!DOCTYPE html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        '<meta name="viewport" content="width=device-width, initial-scale=1">',
+        # nothing on this page may come from outside the file
+        "<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none'; img-src data:; "
+        "media-src data:; style-src 'unsafe-inline'\">",
+        f"<title>heavylift: {html.escape(title)}</title>",
+        f"<style>{STYLE}</style></head><body>",
+        f"<h1>{html.escape(title)}</h1>",
+    ]
+    if description:
+        parts.append(f"<p>{html.escape(description)}</p>")
+    parts.append(f'<p class="muted">run folder <code>{html.escape(run_dir.name)}</code></p>')
+    snapshots = run_dir / SNAPSHOTS_FILE
+    video = run_dir / VIDEO_FILE
+    row = []
+    if summary:
+        row.append(f'<section class="table"><h2>Summary</h2><table>{_summary_rows(summary)}</table></section>')
+    if video.is_file():
+        row.append(f'<section><h2>Replay</h2><figure><video controls muted loop playsinline preload="auto" '
+                   f'src="{_data_uri(video, "video/mp4")}"></video>'
+                   f"<figcaption>{VIDEO_FILE}: the run replayed from its log, in simulated time; measured ZMP "
+                   "red, robot CoM on the floor black, plate edge yellow.</figcaption></figure></section>")
+    if row:
+        parts.append(f'<div class="row">{"".join(row)}</div>')
+    if snapshots.is_file():
+        parts += ["<h2>Snapshots</h2>",
+                  _figure(_data_uri(snapshots, "image/png"),
+                          "At the phase changes and at the least ZMP margin (cf. the paper's Fig. 6).", SNAPSHOTS_FILE)]
+
+    plots = sorted(p for p in run_dir.glob("*.png") if p.name != SNAPSHOTS_FILE and not p.name.startswith("."))
+    if plots:
+        parts.append("<h2>Plots</h2>")
+        parts.append('<div class="plots">' + "".join(_figure(_data_uri(p, "image/png"), p.name, p.name)
+                                                      for p in plots) + "</div>")
+    if config_text:
+        parts += ["<h2>Scenario</h2>", f"<details><summary>{CONFIG_FILE} (resolved)</summary>"
+                  f"<pre>{html.escape(config_text)}</pre></details>"]
+    parts.append("</body></html>\n")
+    return "\n".join(parts)
+
+
+def write_report(run_dir: str | Path) -> Path:
+    """Write ``run_dir/report.html`` (under a temporary name first) and return its path."""
+    run_dir = Path(run_dir)
+    path = run_dir / REPORT_FILE
+    tmp = run_dir / f".{REPORT_FILE}.{os.getpid()}.{secrets.token_hex(4)}.tmp"
+    try:
+        tmp.write_text(report_html(run_dir), encoding="utf-8")
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return path

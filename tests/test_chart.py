@@ -1,0 +1,98 @@
+"""The load chart: its bisection, its pick-up, and the physics at the paper's Table 1 point."""
+
+import math
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from heavylift.chart import (CHART_BOX, TIPPED, ChartCell, box_fits, chart_cells, chart_jobs, chart_tasks,
+                             largest_mass, probe_overrides)
+from heavylift.config import load_scenario
+from heavylift.exceptions import ConfigError
+from heavylift.reports.chart_plots import ChartTable, write_chart_figures
+from heavylift.sweep import override_strings, run_config
+
+
+def threshold_lift(limit: float, calls: list[float]):
+    def lift(mass: float) -> dict:
+        calls.append(mass)
+        ok = mass <= limit
+        return {"success": ok, "tipped": not ok, "stopped_early": False, "held_at_end": True,
+                "zmp_margin_min_m": 0.1 - mass / 1000}
+    return lift
+
+
+@settings(max_examples=300, deadline=None)
+@given(limit=st.floats(0.0, 80.0), resolution=st.sampled_from([0.25, 0.5, 1.0, 2.0]))
+def test_bisection_brackets_the_limit_within_the_resolution(limit, resolution):
+    calls: list[float] = []
+    result = largest_mass(threshold_lift(limit, calls), mass_max=64.0, resolution=resolution)
+    if limit < resolution:
+        assert result.mass_max_kg == 0.0 and result.runs == 1 and result.limited_by == TIPPED
+    elif limit >= 64.0 - resolution:
+        assert result.mass_max_kg == 64.0 - resolution and math.isnan(result.mass_fail_kg)
+    else:
+        assert result.mass_max_kg <= limit < result.mass_fail_kg
+        assert result.mass_fail_kg - result.mass_max_kg <= resolution
+        assert result.limited_by == TIPPED
+    assert result.runs == len(calls) <= 1 + math.ceil(math.log2(64.0 / resolution))
+    assert len(set(calls)) == len(calls)  # no mass is probed twice
+    if result.mass_max_kg > 0:
+        assert result.zmp_margin_at_max_m == pytest.approx(0.1 - result.mass_max_kg / 1000)
+
+
+def test_chart_pickup_at_the_table1_height_is_table1():
+    """At z = 0.20 m the chart's task sequence is the shipped pick-up's, but for a shorter final hold."""
+    shipped = load_scenario("pickup")["tasks"]
+    ours = chart_tasks(0.20)
+    assert ours[:-1] == shipped[:-1]
+    assert ours[-1]["phase"] == shipped[-1]["phase"] == "hold" and ours[-1]["hold"] < shipped[-1]["hold"]
+    # higher boxes still go up at the end
+    assert chart_tasks(0.60)[-2]["left"][2] == pytest.approx(0.70)
+
+
+def test_a_box_that_would_overlap_the_plate_is_left_out():
+    assert box_fits(ChartCell("bpb", 0.25, 0.30, 0.2))  # near face at 0.25: just clear of a 0.25 m plate
+    assert not box_fits(ChartCell("bpb", 0.30, 0.30, 0.2))
+    assert not box_fits(ChartCell("bpb", 0.25, 0.30, 0.2), box=(0.20, 0.30, 0.20))  # the Table 1 box
+
+
+def test_every_cell_of_the_default_chart_is_a_valid_scenario():
+    cells = chart_cells([0.30, 0.55, 0.80], [0.10, 0.35, 0.60])
+    jobs = chart_jobs(cells)
+    assert len(jobs) == 27 and len({j.id for j in jobs}) == 27
+    with pytest.raises(ConfigError, match="object.z"):
+        chart_jobs(chart_cells([0.6], [0.05]))  # the box would sink into the floor
+    with pytest.raises(ConfigError, match="planner.kind"):
+        chart_jobs(cells[:1], base={"planner.kind": "bp"})  # the chart sets it itself
+
+
+def _probe(cell: ChartCell, mass: float) -> dict:
+    return run_config(load_scenario("pickup", override_strings(probe_overrides(cell, mass))))[0]
+
+
+def test_at_the_table1_point_bpb_lifts_20kg_and_no_com_task_tips():
+    """The chart's own pick-up reproduces Table 1 with BPB, and without a CoM task it tips."""
+    bpb = _probe(ChartCell("bpb", 0.25, 0.60, 0.20), 20.0)
+    assert bpb["success"] and not bpb["tipped"] and bpb["object_lift_m"] > 0.3
+    none = _probe(ChartCell("none", 0.25, 0.60, 0.20), 20.0)
+    assert none["tipped"] and not none["success"]
+
+
+def test_figures_are_written_from_a_table(tmp_path):
+    rows = []
+    for planner, scale in (("bpb", 1.0), ("bp", 0.8), ("none", 0.0)):
+        for z in (0.10, 0.35, 0.60):
+            for x in (0.30, 0.55, 0.80):
+                mass = scale * 40 * (0.9 - x)
+                rows.append({"planner": planner, "plate.radius": "0.25", "object.x": str(x), "object.z": str(z),
+                             "mass_max_kg": str(mass), "limited_by": "tipped" if mass < 20 else "dropped"})
+    rows[0]["mass_max_kg"], rows[0]["limited_by"] = "nan", "n/a"
+    table = ChartTable(rows)
+    assert table.mass.shape == (3, 1, 3, 3) and math.isnan(table.mass[0, 0, 0, 0])
+    assert table.mass[1, 0, 2, 1] == pytest.approx(0.8 * 40 * (0.9 - 0.55))
+    paths = write_chart_figures(tmp_path, rows)
+    assert [p.name for p in paths] == ["load_chart_heatmap.png", "load_chart_curves.png"]
+    assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in paths)
+    assert CHART_BOX[1] == 0.30  # the Table 1 squeeze needs the 0.30 m width

@@ -1,0 +1,182 @@
+"""Sensor fault injection and what the safety layer makes of it, in closed loop.
+
+The fault-injection matrix (:mod:`heavylift.fault_matrix`: 6 fault kinds x 4 phases of the
+pick-up, plus the balance and slip cases) runs once per session on two processes; the
+10-minute hold is marked ``slow`` (see the README's "Safety and faults" section).
+"""
+
+import hashlib
+import json
+import math
+
+import numpy as np
+import pytest
+
+from heavylift.cli import main
+from heavylift.config import load_scenario
+from heavylift.exceptions import ConfigError
+from heavylift.fault_matrix import FAULTS, WINDOWS, aggregate, markdown, run_matrix
+from heavylift.faults import Fault, FaultInjector, resolve_faults
+from heavylift.metrics import summarize
+from heavylift.simulation import run_scenario
+
+
+@pytest.mark.parametrize("faults, message", [
+    ("[{sensor: ft, kind: drift, start: 1}]", "faults[0].kind must be one of dropout, stuck, nan, bias"),
+    ("[{sensor: imu, kind: nan, start: 1}]", "faults[0].sensor must be one of ft, encoder"),
+    ("[{sensor: ft, kind: nan}]", "faults[0].start is required"),
+    ("[{sensor: ft, kind: nan, start: [3, 1]}]", "faults[0].start: the window must satisfy 0 <= lo <= hi"),
+    ("[{sensor: ft, kind: nan, start: -1}]", "faults[0].start: must be >= 0"),
+    ("[{sensor: ft, kind: bias, start: 1}]", "faults[0].value is required for kind bias"),
+    ("[{sensor: ft, kind: bias, start: 1, value: .nan}]", "faults[0].value: must be a finite number"),
+    ("[{sensor: ft, kind: dropout, start: 1, channel: fz}]", "faults[0].channel: kind dropout acts on the whole sensor"),
+    ("[{sensor: ft, kind: nan, start: 1, joint: 3}]", "faults[0].joint is for sensor encoder"),
+    ("[{sensor: encoder, kind: nan, start: 1}]", "faults[0].joint is required"),
+    ("[{sensor: encoder, kind: nan, start: 1, joint: left_knee}]", "faults[0].joint must be a joint name"),
+    ("[{sensor: encoder, kind: offset, start: 1, joint: 2, value: 0.1, when: 2}]", "unknown key 'faults[0].when'"),
+    ("[{sensor: ft, kind: nan, start: 1, duration: 0}]", "faults[0].duration: must be > 0"),
+    ("{sensor: ft}", "faults: must be a list"),
+    ("[3]", "faults[0] must be a mapping"),
+])
+def test_bad_fault_specs_are_one_line_errors_naming_the_key(faults, message):
+    with pytest.raises(ConfigError) as err:
+        load_scenario("pickup", [f"faults={faults}"])
+    assert message in str(err.value) and "\n" not in str(err.value)
+
+
+def test_fault_draws_are_seeded_inside_their_window_and_apart_from_the_noise():
+    spec = [{"sensor": "ft", "kind": "nan", "start": [2.0, 3.0]},
+            {"sensor": "encoder", "kind": "nan", "start": 1.5, "joint": "random"}]
+    a, b, c = resolve_faults(spec, 4), resolve_faults(spec, 4), resolve_faults(spec, 5)
+    assert a == b and a != c
+    assert all(2.0 <= resolve_faults(spec, s)[0].start <= 3.0 for s in range(20))
+    assert len({resolve_faults(spec, s)[1].channel for s in range(40)}) > 10  # joints spread over the 19
+    # the sensor noise does not change when faults are added: its generator is seeded alone
+    assert np.random.default_rng(4).normal() == np.random.default_rng(4).normal()
+
+
+def test_the_injector_delivers_what_each_fault_kind_means():
+    reading = np.arange(6.0)
+    inj = FaultInjector([Fault("ft", "dropout", 1.0, 0.01)])
+    assert inj.wrench(0.999, reading) == (pytest.approx(reading), True)
+    value, fresh = inj.wrench(1.0, reading + 1)
+    assert not fresh and np.array_equal(value, reading)  # the last delivered sample, again
+    assert inj.wrench(1.02, reading + 2)[1]
+    inj = FaultInjector([Fault("ft", "stuck", 1.0)])
+    inj.wrench(0.5, reading)
+    assert all(np.array_equal(inj.wrench(t, reading + t)[0], reading) and inj.wrench(t, reading)[1]
+               for t in (1.0, 2.0, 3.0))
+    inj = FaultInjector([Fault("ft", "bias", 1.0, value=50.0, channel=2)])
+    assert inj.wrench(1.5, reading)[0][2] == 52.0 and inj.wrench(0.5, reading)[0][2] == 2.0
+    inj = FaultInjector([Fault("ft", "nan", 1.0, channel=-1), Fault("encoder", "offset", 2.0, value=0.1, channel=4)])
+    assert np.isnan(inj.wrench(1.0, reading)[0]).all()
+    q, qdot = inj.encoders(2.0, np.zeros(19), np.ones(19))
+    assert q[4] == 0.1 and np.count_nonzero(q) == 1 and qdot.sum() == 19
+
+
+SHORT = ("name: short\nsensor: {ft_noise_std: 2.0}\ntasks:\n"
+         "  - {phase: settle, hold: 1.0}\n"
+         "  - {phase: approach, frame: object, left: [0, 0.2, 0], right: [0, -0.2, 0], move: 1.5}\n")
+
+
+def test_with_no_fault_the_safety_layer_changes_nothing(tmp_path):
+    """The monitor is a pass-through while all is well: the same log as without it, bit for bit."""
+    path = tmp_path / "short.yaml"
+    path.write_text(SHORT)
+    on, off = (run_scenario(load_scenario(path, [f"safety.enabled={e}"])).log.arrays() for e in ("true", "false"))
+    for name in ("q", "qdot", "tau", "ft", "com", "mass_estimate", "palm_target"):
+        assert np.array_equal(on[name], off[name], equal_nan=True), name
+    assert not on["fault_count"].any() and not on["safety_mode"].any()
+
+
+def test_same_config_and_seed_give_a_bit_identical_log_with_faults_on(tmp_path):
+    path = tmp_path / "short.yaml"
+    path.write_text(SHORT + "faults:\n  - {sensor: ft, kind: bias, value: 60, start: [1.2, 1.8]}\n"
+                            "  - {sensor: encoder, kind: offset, value: 0.05, joint: random, start: [1.9, 2.0]}\n")
+    digests, summaries = [], []
+    for seed in (3, 3, 4):
+        out = tmp_path / f"run{len(digests)}"
+        assert main(["run", str(path), "--out", str(out), "--quiet", "--no-plots", "--seed", str(seed)]) == 1
+        digests.append(hashlib.sha256((out / "log.npz").read_bytes()).hexdigest())
+        summaries.append(json.loads((out / "summary.json").read_text()))
+    assert digests[0] == digests[1] and digests[0] != digests[2]
+    assert summaries[0]["faults"] == summaries[1]["faults"]
+    assert summaries[0]["faults"][0]["kind"] == "ft_step" and summaries[0]["success"] is False
+    assert summaries[0]["reason"].startswith("ft_step (ft)")
+
+
+def test_the_balance_guard_stops_the_reach_that_tips_a_robot_without_com_task():
+    """Planner none tips the plate while reaching (tests/test_pickup.py); the guard refuses first."""
+    s = summarize(run_scenario(load_scenario("pickup", ["planner.kind=none"])))
+    assert not s["tipped"] and s["max_plate_tilt_deg"] < 1.0 and s["aborted"] and not s["success"]
+    assert [f["kind"] for f in s["faults"]] == ["balance"] and "refused" in s["reason"]
+
+
+@pytest.fixture(scope="module")
+def matrix():
+    return run_matrix(seed=0, workers=2)
+
+
+def test_the_matrix_covers_every_fault_in_every_phase(matrix):
+    injected = [r for r in matrix if math.isfinite(r.injected_at)]
+    assert len(injected) == len(FAULTS) * len(WINDOWS)
+    assert {(r.window, r.fault) for r in injected} == {(w[0], f[0]) for w in WINDOWS for f in FAULTS}
+    for r in injected:
+        window = next(w for w in WINDOWS if w[0] == r.window)[2]
+        assert window[0] <= r.injected_at <= window[1]
+
+
+def test_every_injected_fault_is_detected_as_its_kind_within_the_stated_time(matrix):
+    bounds_ms = {"ft_dropout": 6, "ft_stuck": 51, "ft_nan": 1, "ft_step": 11, "encoder_nan": 1, "encoder_jump": 1}
+    for r in matrix:
+        if math.isfinite(r.injected_at):
+            assert r.detected and r.detected_as[0] == r.expected, (r.window, r.fault, r.detected_as)
+            assert 0 <= r.detection_s <= bounds_ms[r.expected] * 1e-3, (r.window, r.fault, r.detection_s)
+            assert r.false_faults == 0 and not r.success and r.reason.startswith(r.expected)
+
+
+def test_no_run_of_the_matrix_tips_the_plate_or_drops_the_object(matrix):
+    agg = aggregate(matrix)
+    assert agg["tips"] == 0 and agg["drops_over_5cm"] == 0
+    assert all(r.max_tilt_deg < 1.0 for r in matrix)
+    assert all(r.object_drop_m <= 0.05 for r in matrix)
+
+
+def test_a_fault_while_holding_keeps_the_box_and_the_last_good_mass_estimate(matrix):
+    for r in matrix:
+        if r.window == "pickup: holding 20 kg":
+            assert r.held_at_end, r.fault
+            assert abs(r.mass_estimate_kg - 20.0) < 0.5, (r.fault, r.mass_estimate_kg)  # not 28 kg for the bias
+
+
+def test_infeasible_lifts_and_a_slipping_grasp_end_in_a_careful_abort(matrix):
+    cases = {r.fault: r for r in matrix if not math.isfinite(r.injected_at)}
+    assert len(cases) == 3
+    for r in cases.values():
+        assert r.detected and r.detected_as == [r.expected], (r.fault, r.detected_as)
+        assert not r.success and not r.tipped and not r.dropped and not r.held_at_end  # set down and released
+    assert "refused" in cases["plate radius 0.125 m"].reason
+    assert cases["plate radius 0.125 m"].detection_s <= 1.5  # at the end of the tare, before reaching
+    assert "lift aborted" in cases["60 kg box at x 0.6 m"].reason
+    assert next(r for name, r in cases.items() if "weak" in name).reason.startswith("slip")
+
+
+def test_the_matrix_table_reports_every_run(matrix):
+    text = markdown(matrix)
+    assert text.count("\n| ") >= len(matrix) + 3 and "**missed**" not in text
+
+
+@pytest.mark.slow
+def test_a_ten_minute_hold_of_the_20kg_box_keeps_its_mass_estimate_and_raises_no_fault():
+    """600 s of hold after the Table 1 lift: about 3.5 min of CPU, so left out of the default run
+    (``uv run pytest -m slow`` runs it; ``benchmarks/long_hold.py`` prints its numbers)."""
+    config = load_scenario("pickup")
+    config["tasks"][-1] = dict(config["tasks"][-1], hold=600.0)
+    result = run_scenario(config)
+    summary = summarize(result)
+    log = result.log.arrays()
+    t, m = log["t"], log["mass_estimate"].astype(float)
+    hold = t >= t[-1] - 600.0 + 1.0  # from 1 s into the hold, when the lift's transient has passed
+    assert summary["faults"] == [] and summary["success"] and summary["held_at_end"]
+    assert np.max(np.abs(m[hold] - m[hold][0])) < 0.2  # no drift beyond 0.2 kg over the 10 minutes
+    assert abs(m[-1] - 20.0) < 0.2

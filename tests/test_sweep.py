@@ -1,0 +1,269 @@
+"""Sweeps: spec validation before any run, identical tables on processes and Ray, kill and resume.
+
+The mechanics run on a tiny scenario (0.8 s of simulated reach, well under a second a point) so
+that whole sweeps are cheap; the points differ in planner, box position and noise seed, so a
+row filed under the wrong point would show.
+"""
+
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from heavylift.cli import main
+from heavylift.exceptions import ConfigError
+from heavylift.sweep import (RESULTS_FILE, TIMINGS_FILE, ProcessBackend, RayBackend, SweepError, load_sweep,
+                             point_id, read_table, run_point, run_sweep, yaml_text)
+
+TINY = {
+    "name": "tiny",
+    "object": {"present": True, "mass": 5.0},
+    "estimator": {"tare_s": 0.1},
+    "tasks": [
+        {"phase": "settle", "hold": 0.2},
+        {"phase": "approach", "frame": "object", "left": [0.0, 0.20, 0.0], "right": [0.0, -0.20, 0.0], "move": 0.6},
+    ],
+}
+
+SPEC = {
+    "scenario": "tiny.yaml",
+    "base": {"sensor.ft_noise_std": 2.0},
+    "grid": {"planner.kind": ["bpb", "bp"], "object.x": [0.5, 0.6], "seed": [0, 1]},
+}
+
+
+def write_spec(folder: Path, spec: dict, name: str = "spec.yaml") -> Path:
+    (folder / "tiny.yaml").write_text(yaml.safe_dump(TINY), encoding="utf-8")
+    path = folder / name
+    path.write_text(yaml.safe_dump(spec, sort_keys=False), encoding="utf-8")
+    return path
+
+
+@pytest.fixture(scope="module")
+def spec_path(tmp_path_factory) -> Path:
+    return write_spec(tmp_path_factory.mktemp("spec"), SPEC)
+
+
+@pytest.fixture(scope="module")
+def reference(spec_path, tmp_path_factory) -> Path:
+    """The sweep on two local worker processes, uninterrupted."""
+    out = tmp_path_factory.mktemp("ref") / "sweep"
+    run_sweep(load_sweep(spec_path), out, ProcessBackend(2), progress=False)
+    return out / RESULTS_FILE
+
+
+# ----------------------------------------------------------------------- validation, before any run
+
+
+@pytest.mark.parametrize("spec, named", [
+    ({"scenario": "pickup", "grid": {"object.mas": [10]}}, "object.mas"),
+    ({"scenario": "pickup", "grid": {"object.mass": []}}, "grid.object.mass"),
+    ({"scenario": "pickup", "grid": {"object.mass": [10, -5]}}, "object.mass"),
+    ({"scenario": "pickup", "random": {"n": 3, "ranges": {"object.mass": [-5, 30]}}}, "object.mass"),
+    ({"scenario": "pickup", "random": {"n": 3, "ranges": {"object.mass": []}}}, "random.ranges.object.mass"),
+    ({"scenario": "pickup", "random": {"n": 3, "ranges": {"object.mass": [30, 5]}}}, "random.ranges.object.mass"),
+    ({"scenario": "pickup", "random": {"n": 0, "ranges": {"object.mass": [5, 30]}}}, "random.n"),
+    ({"scenario": "pickup", "random": {"n": 3, "sed": 1, "ranges": {"object.mass": [5, 30]}}}, "random.sed"),
+    ({"scenario": "pickup", "grid": {"planner.kind": ["bpb", "bbp"]}}, "planner.kind"),
+    ({"scenario": "pickup", "base": {"plate.radiu": 0.2}, "grid": {"seed": [0]}}, "plate.radiu"),
+    ({"scenario": "pickup", "grdi": {"seed": [0]}}, "grdi"),
+    ({"scenario": "pickup", "grid": {"seed": [0]}, "random": {"n": 1, "ranges": {"seed": [0, 3]}}}, "grid: or random:"),
+    ({"scenario": "pickup", "base": {"seed": 1}, "grid": {"seed": [0]}}, "seed"),
+    ({"scenario": "nosuch", "grid": {"seed": [0]}}, "scenario"),
+    # each value is fine alone, the combination is not: the box would sink into the floor
+    ({"scenario": "pickup", "grid": {"object.z": [0.15, 0.3], "object.size": [[0.2, 0.3, 0.36]]}}, "point 0"),
+])
+def test_a_bad_spec_fails_before_any_run_naming_the_key(tmp_path, monkeypatch, capsys, spec, named):
+    import heavylift.sweep as sweep_module
+
+    def no_runs(*_):
+        raise AssertionError("a run started")
+
+    monkeypatch.setattr(sweep_module, "run_config", no_runs)
+    path = write_spec(tmp_path, spec)
+    out = tmp_path / "out"
+    assert main(["sweep", str(path), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and named in err and str(path) in err, err
+    assert not out.exists()
+
+
+def test_random_draws_are_reproducible_and_inside_their_ranges(tmp_path):
+    spec = {"scenario": "pickup", "random": {"n": 40, "seed": 3, "ranges": {
+        "object.mass": [5, 30], "seed": [0, 1000], "planner.kind": ["bpb", "bp"]}}}
+    a = load_sweep(write_spec(tmp_path, spec, "a.yaml"))
+    b = load_sweep(write_spec(tmp_path, spec, "b.yaml"))
+    assert [p.id for p in a.points] == [p.id for p in b.points]
+    masses = [p.config["object"]["mass"] for p in a.points]
+    assert all(5 <= m <= 30 for m in masses) and len(set(masses)) == 40
+    assert {p.config["planner"]["kind"] for p in a.points} == {"bpb", "bp"}
+    assert all(isinstance(p.config["seed"], int) for p in a.points)
+
+
+def test_grid_is_the_product_with_base_applied(spec_path):
+    sweep = load_sweep(spec_path)
+    assert len(sweep.points) == 8
+    assert {(p.config["planner"]["kind"], p.config["object"]["x"], p.config["seed"]) for p in sweep.points} == {
+        (k, x, s) for k in ("bpb", "bp") for x in (0.5, 0.6) for s in (0, 1)}
+    assert all(p.config["sensor"]["ft_noise_std"] == 2.0 for p in sweep.points)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.one_of(st.floats(allow_nan=False), st.integers(-10**9, 10**9), st.booleans(), st.text(max_size=12),
+                 st.lists(st.floats(allow_nan=False, allow_infinity=False), max_size=4)))
+def test_override_values_read_back_as_written(value):
+    assert yaml.safe_load(yaml_text(value)) == value
+
+
+def test_point_ids_ignore_key_order_but_not_values():
+    assert point_id({"a": 1.0, "b": "x"}) == point_id({"b": "x", "a": 1.0})
+    assert point_id({"a": 1.0}) != point_id({"a": 1.0000001})
+
+
+# ----------------------------------------------------------------------- running
+
+
+def test_the_table_has_every_point_once_in_spec_order(spec_path, reference):
+    rows = read_table(reference)
+    sweep = load_sweep(spec_path)
+    assert [r["point_id"] for r in rows] == [p.id for p in sweep.points]
+    assert [int(r["index"]) for r in rows] == list(range(8))
+    for row, point in zip(rows, sweep.points):
+        assert row["planner.kind"] == point.config["planner"]["kind"] == row["planner"]
+        assert float(row["object.x"]) == point.config["object"]["x"]
+        assert int(row["seed"]) == point.config["seed"]
+    assert not {"wall_time_s", "real_time_factor"} & set(rows[0])  # machine-dependent: in timings.csv
+    assert len(read_table(reference.parent / TIMINGS_FILE)) == 8
+    # the points differ physically: planner, reach and noise seed all show in the numbers
+    assert len({r["torque_sq_mean"] for r in rows}) == 8
+    by_seed = {}
+    for r in rows:  # the noise seed alone changes the measured ZMP
+        by_seed.setdefault((r["planner.kind"], r["object.x"]), set()).add(r["zmp_x_peak_m"])
+    assert all(len(peaks) == 2 for peaks in by_seed.values())
+
+
+def test_a_worker_gives_what_an_in_process_run_gives(spec_path, reference):
+    row = read_table(reference)[5]
+    summary = run_point({"sensor.ft_noise_std": 2.0, "planner.kind": row["planner.kind"],
+                         "object.x": float(row["object.x"]), "seed": int(row["seed"])},
+                        str(spec_path.parent / "tiny.yaml"))
+    assert summary["torque_sq_mean"] == float(row["torque_sq_mean"])
+    assert summary["zmp_margin_min_m"] == float(row["zmp_margin_min_m"])
+
+
+def test_ray_cluster_gives_the_identical_table(spec_path, reference, tmp_path):
+    from heavylift.sweep import import_ray
+
+    ray = import_ray()  # the optional extra heavylift[ray]: CI installs it (uv sync --extra ray)
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level="ERROR")
+    try:
+        backend = RayBackend()
+        run_sweep(load_sweep(spec_path), tmp_path / "ray", backend, progress=False)
+    finally:
+        ray.shutdown()
+    assert (tmp_path / "ray" / RESULTS_FILE).read_bytes() == reference.read_bytes()
+
+
+def test_a_killed_sweep_resumed_has_every_point_exactly_once(spec_path, reference, tmp_path):
+    out = tmp_path / "killed"
+    table = out / RESULTS_FILE
+    proc = subprocess.Popen([sys.executable, "-m", "heavylift.cli", "sweep", str(spec_path), "--out", str(out),
+                             "--workers", "1", "--quiet"], start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    rows = 0
+    while time.monotonic() < deadline and proc.poll() is None:
+        rows = max(0, len(table.read_text().splitlines()) - 1) if table.exists() else 0
+        if rows >= 3:
+            break
+        time.sleep(0.005)
+    assert proc.poll() is None, "the sweep ended before it could be killed"
+    os.killpg(proc.pid, signal.SIGKILL)  # the driver and its worker, mid-run, no clean-up
+    proc.wait()
+    done_before = read_table(table)
+    assert 3 <= len(done_before) < 8
+
+    with pytest.raises(SweepError, match="--resume"):
+        run_sweep(load_sweep(spec_path), out, ProcessBackend(2), progress=False)
+    rows_after = run_sweep(load_sweep(spec_path), out, ProcessBackend(2), resume=True, progress=False)
+    ids = [r["point_id"] for r in rows_after]
+    assert len(ids) == len(set(ids)) == 8
+    # the finished points were kept, not redone: their timing rows are the first session's
+    timings = {r["point_id"]: r for r in read_table(out / TIMINGS_FILE)}
+    assert len(timings) == 8
+    first_session = {r["point_id"] for r in done_before}
+    stamp = max(float(timings[i]["finished_unix_s"]) for i in first_session)
+    assert all(float(timings[i]["finished_unix_s"]) > stamp for i in set(ids) - first_session)
+    assert table.read_bytes() == reference.read_bytes()
+
+
+def test_a_row_torn_by_a_kill_is_run_again(spec_path, reference, tmp_path):
+    out = tmp_path / "torn"
+    out.mkdir()
+    text = reference.read_text()
+    lines = text.splitlines(keepends=True)
+    (out / RESULTS_FILE).write_text("".join(lines[:4]) + lines[4][: len(lines[4]) // 2])  # 3 rows, 1 torn
+    (out / "sweep.json").write_text((reference.parent / "sweep.json").read_text())
+    rows = run_sweep(load_sweep(spec_path), out, ProcessBackend(2), resume=True, progress=False)
+    assert len(rows) == 8
+    assert (out / RESULTS_FILE).read_bytes() == reference.read_bytes()
+
+
+def test_resume_refuses_a_folder_of_another_sweep(spec_path, reference, tmp_path):
+    import shutil
+
+    folder = shutil.copytree(reference.parent, tmp_path / "copy")
+    other = dict(SPEC, base={"sensor.ft_noise_std": 1.0})
+    path = write_spec(spec_path.parent, other, "other.yaml")
+    with pytest.raises(SweepError, match="different sweep"):
+        run_sweep(load_sweep(path), folder, ProcessBackend(1), resume=True, progress=False)
+    assert (folder / RESULTS_FILE).read_bytes() == reference.read_bytes()
+
+
+def test_cli_sweep_prints_the_table_path(spec_path, tmp_path, capsys):
+    spec = {"scenario": "tiny.yaml", "grid": {"planner.tau": [0.2, 0.8]}}
+    path = write_spec(tmp_path, spec)
+    assert main(["sweep", str(path), "--out", str(tmp_path / "o"), "--workers", "2", "--quiet"]) == 0
+    assert str(tmp_path / "o" / RESULTS_FILE) in capsys.readouterr().out
+    rows = read_table(tmp_path / "o" / RESULTS_FILE)
+    assert [float(r["planner.tau"]) for r in rows] == [0.2, 0.8]
+    assert all(math.isfinite(float(r["torque_sq_mean"])) for r in rows)
+
+
+def test_ray_missing_is_one_clear_line(monkeypatch, tmp_path, capsys):
+    import builtins
+
+    real_import = builtins.__import__
+
+    def no_ray(name, *args, **kwargs):
+        if name == "ray" or name.startswith("ray."):
+            raise ImportError("No module named 'ray'")
+        return real_import(name, *args, **kwargs)
+
+    monkeypatch.setattr(builtins, "__import__", no_ray)
+    path = write_spec(tmp_path, {"scenario": "tiny.yaml", "grid": {"seed": [0]}})
+    assert main(["sweep", str(path), "--out", str(tmp_path / "o"), "--ray", "auto", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "heavylift[ray]" in err and len(err.strip().splitlines()) == 1
+
+
+def test_bad_override_in_a_point_names_the_point(tmp_path):
+    with pytest.raises(ConfigError, match="object.z"):
+        load_sweep(write_spec(tmp_path, {"scenario": "pickup", "grid": {"object.z": [0.05]}}))
+
+
+def test_a_run_that_raises_stops_the_sweep_with_one_line_naming_the_point(tmp_path, capsys):
+    bad_robot = tmp_path / "robot.xml"
+    bad_robot.write_text("<mujoco><worldbody><body></mujoco>", encoding="utf-8")  # loads as a path, breaks in the run
+    path = write_spec(tmp_path, {"scenario": "tiny.yaml", "grid": {"robot.model": [str(bad_robot)]}})
+    assert main(["sweep", str(path), "--out", str(tmp_path / "o"), "--workers", "1", "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "robot.model=" in err and "--resume" in err, err
