@@ -239,6 +239,7 @@ class SimulatedRobot:
         self.control_period = float(scene.model.opt.timestep)
         self._palm_sites = [scene.model.site(PALM_SITES[s]).id for s in SIDES]
         self._is_rim = np.zeros(scene.model.ngeom, dtype=bool)
+        self._pending_row: tuple[NDArray[np.float32], int] | None = None
         self._is_rim[scene.rim_geoms] = True
 
     def read_encoders(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -269,7 +270,14 @@ class SimulatedRobot:
             self.friction.update(self.data)
         if self.gripper is not None:
             self.gripper.advance(self.control_period)
-        mujoco.mj_step(self.model, self.data)
+        # mj_step split in two (bit-identical physics): finishing with mj_step1 leaves the body
+        # poses computed at the new state, so the ground truth logged next tick matches its q.
+        mujoco.mj_step2(self.model, self.data)
+        if self._pending_row is not None:
+            column, row = self._pending_row
+            column[row] = floor_centre_of_pressure(self.scene, self.data, self._is_rim)
+            self._pending_row = None
+        mujoco.mj_step1(self.model, self.data)
         return float(self.data.time)
 
     def plate_tilt_deg(self) -> float:
@@ -280,7 +288,8 @@ class SimulatedRobot:
         """Write the plant's ground truth into log row ``i``; returns the plate tilt [deg]."""
         data, cols, scene = self.data, log.data, self.scene
         cols["palm"][i] = data.site_xpos[self._palm_sites]
-        cols["zmp_contact"][i] = floor_centre_of_pressure(scene, data, self._is_rim)
+        # the contact forces of this state are solved in the next mj_step2: written there
+        self._pending_row = (cols["zmp_contact"], i)
         tilt = self.plate_tilt_deg()
         cols["plate_tilt"][i] = tilt
         cols["plate_pos"][i] = data.xpos[scene.plate_body]

@@ -48,7 +48,7 @@ PAPER_DEFAULTS: dict[str, float] = {name: float(SCHEMA["planner"][name].default)
 
 DEFAULT_PICKUPS: tuple[dict[str, Any], ...] = (
     {},  # Table 1: 20 kg at x 0.60, z 0.20
-    {"object.mass": 10.0, "object.x": 0.45, "object.z": 0.30},  # lighter and nearer
+    {"object.mass": 10.0, "object.x": 0.45},  # lighter and nearer
     {"object.mass": 25.0, "object.x": 0.55},  # heavier
 )
 """The pick-ups every trial runs: overrides of the ``pickup`` scenario."""
