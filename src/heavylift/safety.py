@@ -354,6 +354,7 @@ class SafetyMonitor:
         # encoders
         n = len(self._lo)
         self._enc_failed = np.zeros(n, dtype=bool)
+        self._enc_failed_any = False
         self._q_good = np.zeros(n)
         self._q_prev: NDArray[np.float64] | None = None
         self._zeros = np.zeros(n)
@@ -437,6 +438,12 @@ class SafetyMonitor:
     def _screen_encoders(self, tick: int, t: float, q: NDArray[np.float64],
                          qdot: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         s = self.settings
+        if self._q_prev is not None and self._fast_encoders_ok(q, qdot):
+            # the common tick: every reading plausible and no joint failed before; the same
+            # outcome as the full screen below, in a handful of vector operations
+            self._q_prev[:] = q
+            self._q_good[:] = q
+            return q, qdot
         finite = np.isfinite(q) & np.isfinite(qdot)
         qz = np.where(finite, q, 0.0)
         qdz = np.where(finite, qdot, 0.0)
@@ -460,6 +467,7 @@ class SafetyMonitor:
                 self.fault(tick, t, "encoder_jump", f"encoder:{name}",
                            f"{name} jumped {change[j]:+.4f} rad in one tick (faster than {s.encoder_rate} rad/s)")
         self._enc_failed |= bad
+        self._enc_failed_any = bool(self._enc_failed.any())
         good = ~self._enc_failed
         self._q_good[good] = q[good]
         if self.mode != SAFE:
@@ -467,6 +475,19 @@ class SafetyMonitor:
         if not self._enc_failed.any():
             return q, qdot
         return np.where(self._enc_failed, self._q_good, q), np.where(self._enc_failed, self._zeros, qdot)
+
+    def _fast_encoders_ok(self, q: NDArray[np.float64], qdot: NDArray[np.float64]) -> bool:
+        """True when the full encoder screen would find nothing (a NaN makes every test fail)."""
+        s = self.settings
+        if self._enc_failed_any:
+            return False
+        # joint_overtravel is the tighter of the two range tests, the speed limit the tighter of two
+        past = max(float((self._lo - q).max()), float((q - self._hi).max()))
+        speed = float(np.abs(qdot).max())
+        jump = float(np.abs(q - self._q_prev).max())
+        return (past <= min(s.joint_overtravel, s.encoder_tolerance)
+                and speed <= min(s.joint_velocity, s.encoder_rate)
+                and jump <= s.encoder_rate * self._dt)
 
     def _check_motion(self, tick: int, t: float, q: NDArray[np.float64], qdot: NDArray[np.float64],
                       good: NDArray[np.bool_]) -> None:
@@ -602,23 +623,26 @@ class SafetyMonitor:
         """Check, limit and return the torques to send [N·m]; then watch balance and grasp."""
         s = self.settings
         out = np.array(tau, dtype=float)
-        finite = np.isfinite(out)
-        if not finite.all():
+        # one test for the common tick: finite and within the limits (NaN fails the comparison)
+        plain = bool((np.abs(out) <= self._limit * (1.0 + 1e-9)).all())
+        finite = np.isfinite(out) if not plain else None
+        if finite is not None and not finite.all():
             j = int(np.flatnonzero(~finite)[0])
             self.fault(tick, t, "command_nonfinite", "command", f"{JOINT_NAMES[j]} commanded {out[j]} N·m")
             gravity = self.controller.robot.gravity
             out[~finite] = np.where(np.isfinite(gravity), gravity, 0.0)[~finite]
-        over = np.abs(out) > self._limit * (1.0 + 1e-9)
-        if over.any():
+        over = np.abs(out) > self._limit * (1.0 + 1e-9) if not plain else None
+        if over is not None and over.any():
             j = int(np.flatnonzero(over)[0])
             self.fault(tick, t, "command_range", "command",
                        f"{JOINT_NAMES[j]} commanded {out[j]:.1f} N·m, beyond its {self._limit[j]:.0f} N·m limit")
         if self.mode == SAFE and s.safe_damping > 0:
             out -= s.safe_damping * qdot
-        if self._enc_failed.any() and self._tau_prev is not None:
+        if self._enc_failed_any and self._tau_prev is not None:
             # feedback on a reading that no longer moves means nothing: keep the joint's last torque
             out[self._enc_failed] = self._tau_prev[self._enc_failed]
-        np.clip(out, -self._limit, self._limit, out=out)
+        if not plain or self.mode == SAFE:
+            np.clip(out, -self._limit, self._limit, out=out)
         if self._tau_prev is not None:
             delta = out - self._tau_prev
             if (np.abs(delta) > self._rate_step).any():
