@@ -6,8 +6,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from heavylift.chart import (CHART_BOX, TIPPED, ChartCell, box_fits, chart_cells, chart_jobs, chart_tasks,
-                             largest_mass, probe_overrides)
+from heavylift.chart import (CHART_BOX, DEFAULT_X, DEFAULT_Z, TIPPED, ChartCell, box_fits, chart_cells, chart_jobs,
+                             chart_tasks, largest_mass, probe_overrides)
 from heavylift.config import load_scenario
 from heavylift.exceptions import ConfigError
 from heavylift.reports.chart_plots import ChartTable, write_chart_figures
@@ -59,9 +59,11 @@ def test_a_box_that_would_overlap_the_plate_is_left_out():
 
 
 def test_every_cell_of_the_default_chart_is_a_valid_scenario():
-    cells = chart_cells([0.30, 0.55, 0.80], [0.10, 0.35, 0.60])
+    cells = chart_cells(DEFAULT_X, DEFAULT_Z)
     jobs = chart_jobs(cells)
-    assert len(jobs) == 27 and len({j.id for j in jobs}) == 27
+    n = len(DEFAULT_X) * len(DEFAULT_Z) * 3
+    assert len(jobs) == n and len({j.id for j in jobs}) == n
+    assert min(DEFAULT_X) == 0.30 and max(DEFAULT_X) == 0.80 and min(DEFAULT_Z) == 0.10 and max(DEFAULT_Z) == 0.60
     with pytest.raises(ConfigError, match="object.z"):
         chart_jobs(chart_cells([0.6], [0.05]))  # the box would sink into the floor
     with pytest.raises(ConfigError, match="planner.kind"):

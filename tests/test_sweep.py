@@ -163,7 +163,8 @@ def test_ray_cluster_gives_the_identical_table(spec_path, reference, tmp_path):
     from heavylift.sweep import import_ray
 
     ray = import_ray()  # the optional extra heavylift[ray]: CI installs it (uv sync --extra ray)
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level="ERROR")
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level="ERROR",
+             _node_ip_address="127.0.0.1")  # the test's cluster stays on loopback
     try:
         backend = RayBackend()
         run_sweep(load_sweep(spec_path), tmp_path / "ray", backend, progress=False)

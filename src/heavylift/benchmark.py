@@ -23,7 +23,7 @@ from heavylift.simulation import FALLEN_TILT_DEG, FtSensor, SimulatedRobot, buil
 from heavylift.scene import build_scene
 from heavylift.simulation import run_scenario, scene_spec
 
-#: Simulated time at which the timed state is taken: the weight is on the palms [s].
+#: Simulated time at which the timing starts: the weight is on the palms, the lift under way [s].
 STATE_TIME_S = 12.0
 
 
@@ -80,33 +80,37 @@ def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup
         i = loop.step(robot, k * dt)
         robot.observe(log, i)
         robot.wait_for_next_tick()
-    state_size = mujoco.mj_stateSize(scene.model, mujoco.mjtState.mjSTATE_INTEGRATION)
-    state = np.empty(state_size)
-    mujoco.mj_getState(scene.model, data, state, mujoco.mjtState.mjSTATE_INTEGRATION)
-    restore = lambda: mujoco.mj_setState(scene.model, data, state, mujoco.mjtState.mjSTATE_INTEGRATION)  # noqa: E731
-
+    # The closed loop runs on from the timed state (a monitor that saw time jump back would
+    # rightly call it an encoder fault); each round the bare step is timed on a copy of the
+    # live state, so both see the same physics.
+    spec_state = mujoco.mjtState.mjSTATE_INTEGRATION
+    state = np.empty(mujoco.mj_stateSize(scene.model, spec_state))
+    bare_data = mujoco.MjData(scene.model)
     controller, targets = loop.controller, loop._targets
-    q, qdot = robot.read_encoders()
-    q, qdot = q.copy(), qdot.copy()
-    fz = float(robot.read_wrench()[2])
-    t_state = ticks * dt
     bare: list[float] = []
     tick: list[float] = []
     closed: list[float] = []
     model = scene.model
+    k_now = [ticks]
 
     def closed_tick() -> None:
-        i = loop.step(robot, t_state)
+        i = loop.step(robot, k_now[0] * dt)
         if robot.observe(log, i) > FALLEN_TILT_DEG:
             raise RuntimeError("the benchmark state fell over")
         robot.wait_for_next_tick()
+        k_now[0] += 1
 
     for _ in range(rounds):
-        restore()
-        _time_calls(lambda: mujoco.mj_step(model, data), per_round, bare)
-        _time_calls(lambda: controller.step(q, qdot, fz, targets, 1.0), per_round, tick)
-        restore()
+        mujoco.mj_getState(model, data, state, spec_state)
+        mujoco.mj_setState(model, bare_data, state, spec_state)
+        mujoco.mj_forward(model, bare_data)
+        _time_calls(lambda: mujoco.mj_step(model, bare_data), per_round, bare)
+        q, qdot = (a.copy() for a in robot.read_encoders())
+        fz = float(robot.read_wrench()[2])
+        eps = loop.epsilon(k_now[0] * dt)
+        _time_calls(lambda: controller.step(q, qdot, fz, targets, eps), per_round, tick)
         _time_calls(closed_tick, per_round, closed)
+    faults = len(loop.supervisor.outcome.faults) if loop.supervisor is not None else 0
 
     wall = time.perf_counter()
     full = run_scenario(config)
@@ -127,5 +131,6 @@ def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup
         "real_time_factor": sim_time / wall,
         "pickup_wall_time_s": wall,
         "log_mb_per_sim_minute": log_bytes_per_min / 1e6,
+        "faults_during_timing": faults,
         "machine": _machine(),
     }

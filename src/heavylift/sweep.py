@@ -636,9 +636,11 @@ class RayBackend:
         if ray.is_initialized():
             return
         address = None if self.address in (None, "local") else self.address
+        # a private cluster binds to loopback: nothing of it is reachable from, or sent to, the network
+        local = {"_node_ip_address": "127.0.0.1"} if address is None else {}
         try:
             ray.init(address=address, include_dashboard=False, log_to_driver=False,
-                     logging_level="ERROR", runtime_env={"env_vars": _SINGLE_THREAD_ENV})
+                     logging_level="ERROR", runtime_env={"env_vars": _SINGLE_THREAD_ENV}, **local)
         except (ConnectionError, RuntimeError, ValueError) as err:
             first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
             raise SweepError(f"--ray {self.address}: cannot connect to a Ray cluster ({first}); "
