@@ -18,18 +18,16 @@ PNG written under a temporary name and renamed.
 from __future__ import annotations
 
 import math
-import os
-import secrets
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from matplotlib.axes import Axes
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
 from heavylift.metrics import FAR_X_M, NEAR_X_M, circle_windows
+from heavylift.reports.figures import save_atomically
 
 __all__ = ["has_circle", "tau2", "turns_mask", "write_circle_figures", "TAU2_UNIT"]
 
@@ -98,17 +96,6 @@ def shade_mask(ax: Axes, t: NDArray[np.float64], mask: NDArray[np.bool_], **styl
         ax.axvspan(t[a], t[b - 1], label=label if k == 0 else None, **style)
 
 
-def save_atomically(fig: Figure, path: Path) -> Path:
-    """Write ``fig`` as PNG at ``path`` through a temporary file in the same folder."""
-    tmp_path = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
-    try:
-        with open(tmp_path, "xb") as tmp:
-            FigureCanvasAgg(fig).print_png(tmp)
-        os.replace(tmp_path, path)
-    except BaseException:
-        tmp_path.unlink(missing_ok=True)
-        raise
-    return path
 
 
 def run_title(config: dict[str, Any]) -> str:

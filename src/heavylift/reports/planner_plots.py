@@ -6,15 +6,13 @@ state is touched and no display is needed.
 
 from __future__ import annotations
 
-import os
-import secrets
 from pathlib import Path
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from heavylift.planning import BpbPlanner, BpPlanner, ZPlanner, compensated_reference
+from heavylift.reports.figures import save_atomically as _save_atomically
 
 __all__ = ["write_planner_figures"]
 
@@ -28,18 +26,6 @@ _X_OBJ = np.linspace(0.0, 1.2, 1201)
 """Object positions the curves are drawn over [m] (1 mm steps, as Fig. 2's axis)."""
 
 
-def _save_atomically(fig: Figure, path: Path) -> Path:
-    # A crash mid-write must not leave a truncated PNG under the final name. The temporary
-    # is opened with plain ``open`` (not mkstemp) so the PNG gets the usual umask permissions.
-    tmp_path = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
-    try:
-        with open(tmp_path, "xb") as tmp:
-            FigureCanvasAgg(fig).print_png(tmp)
-        os.replace(tmp_path, path)
-    except BaseException:
-        tmp_path.unlink(missing_ok=True)
-        raise
-    return path
 
 
 def _fig2_planners() -> Figure:

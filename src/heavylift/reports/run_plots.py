@@ -27,19 +27,17 @@ so a crash never leaves a half-written file under the final name.
 from __future__ import annotations
 
 import math
-import os
-import secrets
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from matplotlib.axes import Axes
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.transforms import blended_transform_factory
 from numpy.typing import NDArray
 
 from heavylift.planning import BpbPlanner, BpPlanner, FixedPlanner, compensated_reference
+from heavylift.reports.figures import save_atomically as _save_atomically
 
 __all__ = ["write_run_figures"]
 
@@ -71,16 +69,6 @@ MINUS = "\N{MINUS SIGN}"
 # --------------------------------------------------------------------------- helpers
 
 
-def _save_atomically(fig: Figure, path: Path) -> Path:
-    tmp_path = path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
-    try:
-        with open(tmp_path, "xb") as tmp:
-            FigureCanvasAgg(fig).print_png(tmp)
-        os.replace(tmp_path, path)
-    except BaseException:
-        tmp_path.unlink(missing_ok=True)
-        raise
-    return path
 
 
 def _channel(log: dict[str, NDArray[Any]], name: str, n: int, *index: int) -> NDArray[np.float64]:
