@@ -331,6 +331,20 @@ def _check_grip_and_friction(where: str, config: dict[str, Any]) -> None:
                           f"friction.static_pct ({friction['static_pct']}): a joint cannot slip harder than it sticks")
 
 
+def read_yaml_file(path: Path, what: str = "file") -> Any:
+    """Safe-load a YAML file; every failure is one :class:`ConfigError` line naming the file."""
+    try:
+        return yaml.safe_load(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: no such {what}") from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise ConfigError(f"{path}: cannot read: {err}") from None
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        raise ConfigError(f"{path}: not valid YAML{at}: {getattr(err, 'problem', err)}") from None
+
+
 def load_scenario(
     scenario: str | Path,
     overrides: list[str] | tuple[str, ...] = (),
@@ -343,14 +357,7 @@ def load_scenario(
     if not path.is_file():
         names = ", ".join(shipped) or "none"
         raise ConfigError(f"{scenario}: no such scenario file and not a shipped scenario (shipped: {names})")
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as err:
-        raise ConfigError(f"{path}: cannot read: {err}") from None
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        raise ConfigError(f"{path}: not valid YAML{at}: {getattr(err, 'problem', err)}") from None
+    data = read_yaml_file(path, "scenario file")
     where = str(path)
     config = _merge(_defaults(SCHEMA), _validate(where, SCHEMA, data if data is not None else {}))
     for text in overrides:

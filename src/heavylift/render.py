@@ -475,7 +475,7 @@ def write_video(view: OffscreenView, path: Path, settings: RenderSettings,
 
 def write_snapshots(view: OffscreenView, path: Path, settings: RenderSettings) -> Path:
     """The Fig. 6-like strip of :func:`snapshot_ticks`, captioned, with a legend of the marks."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from heavylift.reports.figures import save_atomically
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
 
@@ -499,15 +499,7 @@ def write_snapshots(view: OffscreenView, path: Path, settings: RenderSettings) -
                Line2D([], [], color=EDGE_RGBA[:3], lw=3, label="plate edge (support boundary)")]
     fig.legend(handles=handles, loc="lower center", ncol=3, frameon=False, fontsize=font,
                borderaxespad=0.2, handletextpad=0.3, columnspacing=2.0)
-    tmp = _temporary(path)
-    try:
-        with open(tmp, "xb") as out:
-            FigureCanvasAgg(fig).print_png(out)
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    return path
+    return save_atomically(fig, path)
 
 
 def render_run(run_dir: str | Path, settings: RenderSettings | None = None, video: bool = True,

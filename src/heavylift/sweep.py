@@ -47,7 +47,7 @@ from typing import Any, Protocol
 import numpy as np
 import yaml
 
-from heavylift.config import SCHEMA, Field, load_scenario, shipped_scenarios
+from heavylift.config import SCHEMA, Field, load_scenario, read_yaml_file, shipped_scenarios
 from heavylift.exceptions import ConfigError, HeavyliftError
 
 RESULTS_FILE = "results.csv"
@@ -344,16 +344,7 @@ def _random_points(where: str, scenario: str, spec: Any) -> list[dict[str, Any]]
 def load_sweep(path: str | Path) -> Sweep:
     """Read, check and resolve a sweep spec file; nothing runs (see the module docstring)."""
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise ConfigError(f"{path}: no such sweep spec file") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise ConfigError(f"{path}: cannot read: {err}") from None
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        raise ConfigError(f"{path}: not valid YAML{at}: {getattr(err, 'problem', err)}") from None
+    data = read_yaml_file(path, "sweep spec file")
     where = str(path)
     if not isinstance(data, dict):
         raise ConfigError(f"{where}: must be a mapping with scenario and grid: or random:")
