@@ -104,9 +104,16 @@ def test_without_a_planner_there_is_no_com_task():
     assert np.isnan(with_none.com_desired).all()
 
 
-def test_smoothing_lags_the_reference_by_tau():
+@pytest.mark.parametrize("tau", [0.0, 0.05, 0.5])
+def test_smoothing_lags_the_reference_by_tau(tau):
+    """Eq. 6 delays the eq. 4 reference by τ: the mean delays of cascaded lags add up.
+
+    A 20 kg step on the sensor reaches eq. 4 through the mass estimator's own low-pass, then
+    eq. 6's lag. The mean delay of a step response, ∫(1 − s(t)) dt for the normalised response
+    s, is τ for a first-order lag, so the desired CoM's mean delay exceeds the reference's by τ.
+    """
     robot = RobotModel()
-    ctrl, _ = _controller(robot, tau=0.5)
+    ctrl, _ = _controller(robot, tau=tau)
     q = robot.home_pose()
     robot.update(q, np.zeros(19))
     hold = {s: robot.palm_position(s).copy() for s in ("left", "right")}
@@ -115,11 +122,19 @@ def test_smoothing_lags_the_reference_by_tau():
     ctrl.step(q, np.zeros(19), robot.mass * G, targets, 0.0)
     start = ctrl.com_desired[0]
     heavy = (robot.mass + 20) * G  # a 20 kg step on the sensor
-    for _ in range(3000):
+    n, dt = 8000, 1e-3
+    reference, desired = np.empty(n), np.empty(n)
+    for k in range(n):
         ctrl.step(q, np.zeros(19), heavy, targets, 0.0)
-    final = ctrl.com_reference_x
+        reference[k], desired[k] = ctrl.com_reference_x, ctrl.com_desired[0]
+    final = reference[-1]
     assert final < start - 0.05  # eq. 4 moves the robot CoM back for the heavier total
-    assert ctrl.com_desired[0] == pytest.approx(final, abs=2e-3)
+    assert desired[-1] == pytest.approx(final, abs=1e-6)  # settled after 8 s
+
+    def mean_delay(signal):
+        return float(np.sum(1.0 - (signal - start) / (final - start)) * dt)
+
+    assert mean_delay(desired) - mean_delay(reference) == pytest.approx(tau, abs=1.5e-3)
 
 
 def test_bad_gains_name_the_field():
