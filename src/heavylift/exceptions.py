@@ -32,3 +32,10 @@ class RenderError(HeavyliftError):
 
 class RunFolderError(HeavyliftError):
     """A run folder is missing, or lacks a file (log, scene) that a command needs."""
+
+
+class RobotSpecError(ConfigError):
+    """A robot mapping file (``robots/NAME.yaml``) is malformed or does not fit its model.
+
+    The message is one line naming the YAML file and the dotted key (``palms.left.body``).
+    """
