@@ -188,3 +188,14 @@ def test_feet_support_region_is_the_soles_hull_at_the_floor():
     assert region.front_edge_x == pytest.approx(region.polygon[:, 0].max())
     assert region.margin(np.array([region.front_edge_x + 0.01, 0.0])) < 0
     assert len(built.ft_sites) == 2
+
+
+def test_ankle_sensors_carry_the_robot_less_its_feet():
+    """Feet: each ankle F/T carries everything but the foot below it; a plate sensor carries all."""
+    talos = build_robot(load_robot_spec("talos"))
+    m = talos.model
+    feet = sum(m.body_subtreemass[m.site_bodyid[s]] for s in talos.ft_sites)
+    assert 0 < feet < 0.1 * talos.mass
+    assert talos.mass_above_ft == pytest.approx(talos.mass - feet, abs=1e-12)
+    g1 = build_robot(load_robot_spec("g1"))
+    assert g1.mass_above_ft == g1.mass and m.site_bodyid[talos.ft_sites[0]] != talos.base_body

@@ -64,7 +64,8 @@ class BuiltRobot:
     torque_limit: NDArray[np.float64]  #: [N·m]
     joint_range: NDArray[np.float64]  #: (dof, 2) [rad]; ±inf where unlimited
     home: NDArray[np.float64]  #: [rad]
-    mass: float  #: mass above the base F/T sensor: the base body's subtree [kg]
+    mass: float  #: the robot's mass: the base body's subtree [kg]
+    mass_above_ft: float  #: mass the F/T sensors carry: ``mass`` less the bodies below them [kg]
     support: SupportRegion
 
     @property
@@ -208,6 +209,13 @@ def _compile(mj: mujoco.MjSpec, spec: RobotSpec) -> mujoco.MjModel:
                              f"'{spec.model.file.name}': {' '.join(str(err).split())}") from None
 
 
+def _mass_above(model: mujoco.MjModel, base: int, ft_sites: tuple[int, ...]) -> float:
+    """Robot mass less the subtrees hanging under each F/T site's body (the feet under ankle sensors)."""
+    below = sum(float(model.body_subtreemass[model.site_bodyid[s]]) for s in ft_sites
+                if model.site_bodyid[s] != base)
+    return float(model.body_subtreemass[base]) - below
+
+
 def build_robot(spec: RobotSpec) -> BuiltRobot:
     """Compile ``spec`` into a fixed-base :class:`BuiltRobot` (see the module docstring)."""
     def fail(key: str, why: str) -> RobotSpecError:
@@ -259,5 +267,6 @@ def build_robot(spec: RobotSpec) -> BuiltRobot:
         ft_sensors=tuple((f"{PREFIX}ft_force_{i}", f"{PREFIX}ft_torque_{i}") for i in range(len(ft_sites))),
         torque_limit=np.array([spec.torque_limits[n] for n in spec.joint_names]),
         joint_range=rng, home=home, mass=float(model.body_subtreemass[base_id]),
+        mass_above_ft=_mass_above(model, base_id, ft_sites),
         support=region,
     )
