@@ -199,3 +199,20 @@ def test_ankle_sensors_carry_the_robot_less_its_feet():
     assert talos.mass_above_ft == pytest.approx(talos.mass - feet, abs=1e-12)
     g1 = build_robot(load_robot_spec("g1"))
     assert g1.mass_above_ft == g1.mass and m.site_bodyid[talos.ft_sites[0]] != talos.base_body
+
+
+@pytest.mark.parametrize("name", ["kist19", "g1", "talos"])
+def test_no_self_contact_at_home(name):
+    """Overlapping link meshes at the home pose are excluded, and only robot-internal pairs."""
+    built = build_robot(load_robot_spec(name))
+    m = built.model
+    d = mujoco.MjData(m)
+    d.qpos[:] = m.key_qpos[0]
+    mujoco.mj_forward(m, d)
+    assert d.ncon == 0
+    assert m.nexclude >= len(built.excluded_pairs)
+    for a, b in built.excluded_pairs:  # a pair is excluded only where it touches at home
+        ga = [g for g in range(m.ngeom) if mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, m.geom_bodyid[g]) == a]
+        gb = [g for g in range(m.ngeom) if mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, m.geom_bodyid[g]) == b]
+        gap = min(mujoco.mj_geomDistance(m, d, i, j, 0.01, None) for i in ga for j in gb)
+        assert gap <= 0, (a, b, gap)

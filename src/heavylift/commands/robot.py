@@ -26,7 +26,7 @@ def check_report(built: BuiltRobot) -> str:
     lines += ["", f"mapped DOF: {built.dof}",
               f"robot mass (base {spec.base} and below it in the tree): {built.mass:.3f} kg",
               f"mass above the F/T sensor(s): {built.mass_above_ft:.3f} kg",
-              f"palms: " + ", ".join(f"{s} on {spec.palms[s].body} at {list(spec.palms[s].pos)}"
+              "palms: " + ", ".join(f"{s} on {spec.palms[s].body} at {list(spec.palms[s].pos)}"
                                      + (" with a pad" if spec.palms[s].pad else "") for s in ("left", "right"))]
     region = built.support
     if region.polygon is None:

@@ -8,7 +8,14 @@
 
 from heavylift.robots.build import BuiltRobot, build_robot
 from heavylift.robots.spec import (
-    FeetSupport, FtMount, ModelSource, Palm, PlateSupport, RobotSpec, Sole, load_robot_spec,
+    FeetSupport,
+    FtMount,
+    ModelSource,
+    Palm,
+    PlateSupport,
+    RobotSpec,
+    Sole,
+    load_robot_spec,
     shipped_profiles,
 )
 from heavylift.robots.support import SupportRegion

@@ -21,8 +21,8 @@ Nothing about a particular robot is written here: names, masses and limits come 
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Mapping
 
 import mujoco
 import numpy as np
@@ -37,8 +37,10 @@ from heavylift.robots.support import SupportRegion, support_region
 PREFIX = "hl_"
 #: Contact parameters of an added palm pad: those of the shipped robot's flat palms (robot.xml's
 #: ``palm`` class): soft-contact torsional/rolling friction for a squeeze grasp (condim 6).
-PAD_CONTACT = {"condim": 6, "friction": (1.0, 0.02, 0.002), "solref": (0.002, 1.0),
-               "solimp": (0.99, 0.999, 0.001, 0.5, 2.0)}
+PAD_CONDIM = 6
+PAD_FRICTION = [1.0, 0.02, 0.002]
+PAD_SOLREF = [0.002, 1.0]
+PAD_SOLIMP = [0.99, 0.999, 0.001, 0.5, 2.0]
 
 
 @dataclass(frozen=True)
@@ -67,6 +69,9 @@ class BuiltRobot:
     mass: float  #: the robot's mass: the base body's subtree [kg]
     mass_above_ft: float  #: mass the F/T sensors carry: ``mass`` less the bodies below them [kg]
     support: SupportRegion
+    #: body pairs whose collision geoms touch at the home pose (overlapping link meshes, rigid
+    #: locked clusters), excluded from contact so the robot does not push itself apart
+    excluded_pairs: tuple[tuple[str, str], ...] = ()
 
     @property
     def dof(self) -> int:
@@ -165,10 +170,10 @@ def _add_palm(mj: mujoco.MjSpec, side: Side, palm: Palm) -> None:
                          pos=list(np.asarray(palm.pos) - normal * thickness / 2),
                          quat=list(_pad_quat(normal)), density=0.0, contype=1, conaffinity=1,
                          rgba=[0.2, 0.2, 0.22, 1.0])
-    geom.condim = PAD_CONTACT["condim"]
-    geom.friction = list(PAD_CONTACT["friction"])
-    geom.solref = list(PAD_CONTACT["solref"])
-    geom.solimp = list(PAD_CONTACT["solimp"])
+    geom.condim = PAD_CONDIM
+    geom.friction = PAD_FRICTION
+    geom.solref = PAD_SOLREF
+    geom.solimp = PAD_SOLIMP
 
 
 def _add_ft(spec: RobotSpec, mj: mujoco.MjSpec) -> list[str]:
@@ -209,6 +214,21 @@ def _compile(mj: mujoco.MjSpec, spec: RobotSpec) -> mujoco.MjModel:
                              f"'{spec.model.file.name}': {' '.join(str(err).split())}") from None
 
 
+def _exclude_touching(mj: mujoco.MjSpec, model: mujoco.MjModel, qpos: NDArray[np.float64]) -> tuple[tuple[str, str], ...]:
+    """Add a contact exclude for each body pair in contact at ``qpos``; return the pairs."""
+    data = mujoco.MjData(model)
+    data.qpos[:] = qpos
+    mujoco.mj_forward(model, data)
+    pairs = set()
+    for c in data.contact[: data.ncon]:
+        names = sorted(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, model.geom_bodyid[g])
+                       for g in (c.geom1, c.geom2))
+        pairs.add((names[0], names[1]))
+    for a, b in sorted(pairs):
+        mj.add_exclude(bodyname1=a, bodyname2=b)
+    return tuple(sorted(pairs))
+
+
 def _mass_above(model: mujoco.MjModel, base: int, ft_sites: tuple[int, ...]) -> float:
     """Robot mass less the subtrees hanging under each F/T site's body (the feet under ankle sensors)."""
     below = sum(float(model.body_subtreemass[model.site_bodyid[s]]) for s in ft_sites
@@ -237,7 +257,7 @@ def build_robot(spec: RobotSpec) -> BuiltRobot:
         mj.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT,
                         ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE, ctrlrange=[-lim, lim])
     key = mj.add_key(name="home", qpos=[0.0] * len(spec.joint_names))
-    model = _compile(mj, spec)
+    model = _compile(mj, spec)  # MuJoCo caches the meshes: the compiles below are fast
 
     obj = mujoco.mjtObj
     jids = np.array([mujoco.mj_name2id(model, obj.mjOBJ_JOINT, n) for n in spec.joint_names])
@@ -250,6 +270,9 @@ def build_robot(spec: RobotSpec) -> BuiltRobot:
     rng = np.where(model.jnt_limited[jids, None].astype(bool), model.jnt_range[jids], [-np.inf, np.inf])
     base_id = mujoco.mj_name2id(model, obj.mjOBJ_BODY, spec.base)
     ft_sites = tuple(mujoco.mj_name2id(model, obj.mjOBJ_SITE, s) for s in ft_site_names)
+    excluded = _exclude_touching(mj, model, qpos)
+    if excluded:
+        model = _compile(mj, spec)
     data = mujoco.MjData(model)
     data.qpos[:] = qpos
     mujoco.mj_kinematics(model, data)
@@ -268,5 +291,5 @@ def build_robot(spec: RobotSpec) -> BuiltRobot:
         torque_limit=np.array([spec.torque_limits[n] for n in spec.joint_names]),
         joint_range=rng, home=home, mass=float(model.body_subtreemass[base_id]),
         mass_above_ft=_mass_above(model, base_id, ft_sites),
-        support=region,
+        support=region, excluded_pairs=excluded,
     )

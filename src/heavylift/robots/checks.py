@@ -8,8 +8,8 @@ joint's range, or a mapped joint without any torque limit.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import mujoco
 
@@ -31,7 +31,7 @@ class Tree:
 
     def ancestors(self, body: str) -> list[str]:
         out = []
-        while body in self.parent and self.parent[body]:
+        while self.parent.get(body):
             body = self.parent[body]
             out.append(body)
         return out
@@ -48,7 +48,7 @@ def tree_of(spec: mujoco.MjSpec) -> Tree:
     joint_body: dict[str, str] = {}
     joint_type: dict[str, int] = {}
     joint_range: dict[str, tuple[float, float] | None] = {}
-    sites: set[str] = set(s.name for s in spec.sites)
+    sites: set[str] = {s.name for s in spec.sites}
 
     def walk(body: mujoco.MjsBody, up: str) -> None:
         parent[body.name] = up

@@ -18,11 +18,11 @@ extension element that keeps what the importer would otherwise change:
 
 from __future__ import annotations
 
-import importlib.metadata as metadata
 import xml.etree.ElementTree as ET
-from functools import lru_cache
+from collections.abc import Callable, Mapping, Sequence
+from functools import cache
+from importlib import metadata
 from pathlib import Path, PurePosixPath
-from typing import Callable, Mapping
 
 import mujoco
 
@@ -39,7 +39,7 @@ URDF_COMPILER = {
 Fail = Callable[[str, str], Exception]
 
 
-@lru_cache(maxsize=None)
+@cache
 def _distribution_files(name: str) -> tuple[tuple[str, Path], ...] | None:
     """(posix path inside the distribution, absolute path) of each file, or None if not installed."""
     try:
@@ -83,8 +83,7 @@ def resolve_uri(uri: str, base_dir: Path, packages: Mapping[str, Path]) -> Path 
             return f"'{uri}': installed package '{name}' has no file '{rest}'"
         return (f"'{uri}': package '{name}' is neither under model.packages nor an installed "
                 f"distribution")
-    if uri.startswith("file://"):
-        uri = uri[len("file://"):]
+    uri = uri.removeprefix("file://")
     path = Path(uri)
     return path if path.is_absolute() else base_dir / path
 
@@ -159,8 +158,8 @@ def angle_scale(spec: mujoco.MjSpec) -> float:
     return float(mujoco.mjPI / 180.0) if spec.compiler.degree else 1.0
 
 
-def _limited(flag: int, rng: object) -> bool:
-    lo, hi = rng  # type: ignore[misc]
+def _limited(flag: int, rng: Sequence[float]) -> bool:
+    lo, hi = float(rng[0]), float(rng[1])
     if flag == mujoco.mjtLimited.mjLIMITED_FALSE:
         return False
     return flag == mujoco.mjtLimited.mjLIMITED_TRUE or (lo, hi) != (0.0, 0.0)

@@ -11,11 +11,12 @@ each as listed in the mapping (:attr:`RobotSpec.joint_names`).
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, Literal, Mapping, Union
+from typing import Any, Literal
 
 import mujoco
 
@@ -88,7 +89,7 @@ class FeetSupport:
     kind: Literal["feet"] = "feet"
 
 
-Support = Union[PlateSupport, FeetSupport]
+Support = PlateSupport | FeetSupport
 
 
 @dataclass(frozen=True)
@@ -134,7 +135,8 @@ class _Reader:
     def fail(self, key: str, why: str) -> RobotSpecError:
         return RobotSpecError(f"{self.where}: {key}: {why}")
 
-    def mapping(self, key: str, value: Any, allowed: set[str], required: set[str] = set()) -> dict[str, Any]:
+    def mapping(self, key: str, value: Any, allowed: set[str], required: frozenset[str] | set[str] = frozenset()
+                ) -> dict[str, Any]:
         if not isinstance(value, dict):
             raise self.fail(key, f"must be a mapping, got {type(value).__name__}")
         for k in value:
@@ -218,9 +220,8 @@ def _palm(r: _Reader, key: str, raw: Any) -> Palm:
     if length < 1e-9:
         raise r.fail(f"{key}.normal", "must not be the zero vector")
     unit = tuple(c / length for c in normal)
-    if abs(unit[0]) > 1 - 1e-9:
-        if p.get("pad") is not None:
-            raise r.fail(f"{key}.normal", "parallel to the body's x axis: the pad's length direction is undefined")
+    if abs(unit[0]) > 1 - 1e-9 and p.get("pad") is not None:
+        raise r.fail(f"{key}.normal", "parallel to the body's x axis: the pad's length direction is undefined")
     pad = r.vector(f"{key}.pad", p["pad"], 3, positive=True) if p.get("pad") is not None else None
     return Palm(r.text(f"{key}.body", p["body"]), r.vector(f"{key}.pos", p["pos"], 3),  # type: ignore[arg-type]
                 unit, pad)  # type: ignore[arg-type]
