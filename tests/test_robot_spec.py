@@ -218,3 +218,49 @@ def test_cli_robot_check_and_list(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and str(path) in err and "arms.left[0]" in err
     assert isinstance(RobotSpecError("x"), HeavyliftError)
+
+
+MJCF = """<mujoco model="tiny_mjcf">
+  <compiler angle="degree"/>
+  <asset><mesh name="tet" file="package://tiny_description/meshes/tet.stl"/></asset>
+  <worldbody>
+    <body name="torso" pos="0 0 1.0" euler="0 0 30">
+      <freejoint name="float"/>
+      <inertial pos="0 0 0.1" mass="5" diaginertia="0.1 0.1 0.1"/>
+      <geom type="mesh" mesh="tet"/>
+      <body name="l_link" pos="0 0.2 0.3"><joint name="l_j" axis="0 1 0" range="-90 90"/>
+        <inertial pos="0.1 0 0" mass="1" diaginertia="0.01 0.01 0.01"/></body>
+      <body name="r_link" pos="0 -0.2 0.3"><joint name="r_j" axis="0 1 0" range="-90 90"/>
+        <inertial pos="0.1 0 0" mass="1" diaginertia="0.01 0.01 0.01"/></body>
+    </body>
+  </worldbody>
+  <actuator>
+    <motor joint="l_j" gear="2" ctrlrange="-10 10"/>
+    <motor joint="r_j" forcerange="-7 7"/>
+  </actuator>
+</mujoco>
+"""
+
+
+def test_own_mjcf_floating_base_degrees_and_actuator_limits(tiny):
+    """An MJCF: the free joint removed (base at the origin), limits from ctrlrange×gear and forcerange,
+    ranges read in the file's degrees, a package:// mesh resolved."""
+    import numpy as np
+
+    (tiny / "tiny" / "tiny.xml").write_text(MJCF)
+    data = copy.deepcopy(TINY)
+    data["model"] = {"file": "tiny/tiny.xml", "packages": {"tiny_description": "tiny"}}
+    data["base"] = "torso"
+    data["palms"] = {s: {"body": f"{s[0]}_link", "pos": [0.2, 0, 0], "normal": [0, 1 if s == "right" else -1, 0]}
+                     for s in ("left", "right")}
+    data["locked"] = {}
+    data["torque_limits"] = {}
+    data["home"] = {"l_j": 1.5}  # [rad]: inside ±90°
+    spec = load_robot_spec(_write(tiny, data))
+    assert spec.torque_limits == {"l_j": 20.0, "r_j": 7.0}
+    built = build_robot(spec)
+    assert built.model.nq == 2 and built.model.nmesh == 1
+    np.testing.assert_allclose(built.joint_range, np.radians([[-90, 90], [-90, 90]]), atol=1e-12)
+    np.testing.assert_array_equal(built.model.body_pos[built.base_body], 0.0)
+    data["home"] = {"l_j": 2.0}  # 115°: outside
+    assert ": home.l_j: " in _error(_write(tiny, data))

@@ -126,8 +126,9 @@ def _urdf_text(path: Path, packages: Mapping[str, Path], fail: Fail) -> str:
 def _resolve_mjcf_meshes(spec: mujoco.MjSpec, path: Path, packages: Mapping[str, Path], fail: Fail) -> None:
     """Make ``package://`` mesh files of an MJCF absolute (other paths MuJoCo resolves itself)."""
     for mesh in spec.meshes:
-        if mesh.file.startswith("package://"):
-            resolved = resolve_uri(mesh.file, path.parent, packages)
+        if mesh.file.startswith("package:/"):  # MuJoCo's parser folds the URI's "//" into "/"
+            uri = "package://" + mesh.file[len("package:/"):].lstrip("/")
+            resolved = resolve_uri(uri, path.parent, packages)
             if isinstance(resolved, str):
                 raise fail("model.packages", f"mesh {resolved} in {path.name}")
             mesh.file = str(resolved)
