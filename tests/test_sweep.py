@@ -5,6 +5,7 @@ that whole sweeps are cheap; the points differ in planner, box position and nois
 row filed under the wrong point would show.
 """
 
+import json
 import math
 import os
 import signal
@@ -20,8 +21,9 @@ from hypothesis import strategies as st
 
 from heavylift.cli import main
 from heavylift.exceptions import ConfigError
-from heavylift.sweep import (RESULTS_FILE, TIMINGS_FILE, ProcessBackend, RayBackend, SweepError, load_sweep,
-                             point_id, read_table, run_point, run_sweep, yaml_text)
+from heavylift.results_table import parquet_path, table_metadata
+from heavylift.sweep import (RESULTS_FILE, TIMINGS_FILE, Job, ProcessBackend, RayBackend, SweepError, load_sweep,
+                             point_id, prepare_out_dir, read_table, run_jobs, run_point, run_sweep, yaml_text)
 
 TINY = {
     "name": "tiny",
@@ -150,6 +152,70 @@ def test_the_table_has_every_point_once_in_spec_order(spec_path, reference):
     assert all(len(peaks) == 2 for peaks in by_seed.values())
 
 
+def test_the_parquet_table_holds_the_csv_rows_typed_with_versions_and_spec(spec_path, reference):
+    import mujoco
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    import heavylift
+
+    csv_rows = read_table(reference)
+    table = pq.read_table(reference.parent / "results.parquet")
+    assert table.column_names == list(csv_rows[0])
+    assert table.num_rows == len(csv_rows) == 8
+    types = dict(zip(table.column_names, table.schema.types))
+    assert types["point_id"] == pa.string() and types["planner"] == pa.string()
+    assert types["index"] == pa.int64() and types["seed"] == pa.int64()
+    assert types["success"] == pa.bool_() and types["torque_sq_mean"] == pa.float64()
+    for i, row in enumerate(csv_rows):  # every cell: the same value, as its type reads the CSV text
+        for name, cell in row.items():
+            value = table.column(name)[i].as_py()
+            if cell == "":
+                assert value is None, name
+            elif types[name] == pa.float64():
+                assert value == float(cell) or (math.isnan(value) and cell == "nan"), name
+            elif types[name] == pa.int64():
+                assert value == int(cell), name
+            elif types[name] == pa.bool_():
+                assert value is (cell == "True"), name
+            else:
+                assert value == cell, name
+    meta = table_metadata(reference.parent / "results.parquet")
+    assert meta["heavylift.version"] == heavylift.__version__ and meta["mujoco.version"] == mujoco.__version__
+    assert meta["heavylift.spec"] == spec_path.read_text(encoding="utf-8")
+    assert json.loads(meta["heavylift.sweep"])["points"] == 8
+    # read back through heavylift's reader, the Parquet file gives the CSV's rows
+    assert read_table(reference.parent / "results.parquet") == csv_rows
+
+
+def _square(x):
+    return {"square": float(x * x), "big": bool(x > 1)}, {}
+
+
+def test_chart_and_tune_tables_resume_from_the_parquet_twin_alone(tmp_path):
+    """chart and tune go through run_jobs: with only NAME.parquet left, a resume reads it and runs nothing."""
+    jobs = [Job(f"p{i}", {"x": i}, i) for i in range(3)]
+    prepare_out_dir(tmp_path, {"what": "squares"}, resume=False, results_file="chart.csv")
+    first = run_jobs(jobs, _square, tmp_path, ProcessBackend(1), progress=False, results_file="chart.csv")
+    (tmp_path / "chart.csv").unlink()
+
+    def no_run(x):
+        raise AssertionError("a finished job ran again")
+
+    class Inline:
+        def map_unordered(self, work, items):
+            for i, item in enumerate(items):
+                yield i, work(item)
+
+        def close(self):
+            pass
+
+    again = run_jobs(jobs, no_run, tmp_path, Inline(), resume=True, progress=False, results_file="chart.csv")
+    assert [float(r["square"]) for r in again] == [0.0, 1.0, 4.0] == [float(r["square"]) for r in first]
+    assert [r["big"] for r in again] == ["False", "False", "True"]
+    assert read_table(tmp_path / "chart.csv") == read_table(tmp_path / "chart.parquet")
+
+
 def test_a_worker_gives_what_an_in_process_run_gives(spec_path, reference):
     row = read_table(reference)[5]
     summary = run_point({"sensor.ft_noise_std": 2.0, "planner.kind": row["planner.kind"],
@@ -171,6 +237,7 @@ def test_ray_cluster_gives_the_identical_table(spec_path, reference, tmp_path):
     finally:
         ray.shutdown()
     assert (tmp_path / "ray" / RESULTS_FILE).read_bytes() == reference.read_bytes()
+    assert (tmp_path / "ray" / "results.parquet").read_bytes() == parquet_path(reference).read_bytes()
 
 
 def test_a_killed_sweep_resumed_has_every_point_exactly_once(spec_path, reference, tmp_path):
@@ -204,6 +271,7 @@ def test_a_killed_sweep_resumed_has_every_point_exactly_once(spec_path, referenc
     stamp = max(float(timings[i]["finished_unix_s"]) for i in first_session)
     assert all(float(timings[i]["finished_unix_s"]) > stamp for i in set(ids) - first_session)
     assert table.read_bytes() == reference.read_bytes()
+    assert parquet_path(table).read_bytes() == parquet_path(reference).read_bytes()
 
 
 def test_a_row_torn_by_a_kill_is_run_again(spec_path, reference, tmp_path):

@@ -19,8 +19,9 @@ naming the spec file and the key. A point is identified by a hash of its resolve
 each missing point once and never repeats a finished one.
 
 Results go to one CSV table, one row per point (its swept keys, then its summary), appended and
-flushed as each point finishes, then sorted into spec order when the sweep completes: the table
-is a pure function of the spec (the same on every backend). Wall times, which are not, go to a
+flushed as each point finishes, then sorted into spec order when the sweep completes, and then
+written again with typed columns as ``results.parquet`` (:mod:`heavylift.results_table`): both
+are pure functions of the spec (the same on every backend). Wall times, which are not, go to a
 separate ``timings.csv``.
 """
 
@@ -49,6 +50,7 @@ import yaml
 
 from heavylift.config import SCHEMA, Field, load_scenario, read_yaml_file, shipped_scenarios
 from heavylift.exceptions import ConfigError, HeavyliftError
+from heavylift.results_table import parquet_path, read_rows, spec_metadata, write_parquet
 
 RESULTS_FILE = "results.csv"
 TIMINGS_FILE = "timings.csv"
@@ -429,7 +431,13 @@ class AppendTable:
         self.path = Path(path)
         self.columns: list[str] = list(first_columns)
         self.rows: list[dict[str, str]] = []
-        if resume and self.path.exists():
+        twin = parquet_path(self.path)
+        if resume and not self.path.exists() and twin.exists():  # only the Parquet table is left
+            rows = read_rows(twin)
+            self.columns += [name for name in (rows[0] if rows else {}) if name not in self.columns]
+            self.rows = rows
+            self._rewrite()
+        elif resume and self.path.exists():
             _complete_lines(self.path)
             with open(self.path, newline="", encoding="utf-8") as f:
                 reader = csv.DictReader(f)
@@ -497,9 +505,8 @@ def _write_atomically(path: Path, text: str) -> None:
 
 
 def read_table(path: str | Path) -> list[dict[str, str]]:
-    """The rows of a results table, as strings (as the CSV holds them)."""
-    with open(path, newline="", encoding="utf-8") as f:
-        return list(csv.DictReader(f))
+    """The rows of a results table, ``.csv`` or ``.parquet``, as strings (as the CSV holds them)."""
+    return read_rows(path)
 
 
 # --------------------------------------------------------------------------- backends
@@ -701,12 +708,14 @@ def prepare_out_dir(out_dir: Path, meta: dict[str, Any], resume: bool, results_f
 
 def run_jobs(jobs: Sequence[Job], work: Callable[[Any], tuple[dict[str, Any], dict[str, Any]]],
              out_dir: Path, backend: Backend, resume: bool = False, progress: bool = True,
-             desc: str = "sweep", results_file: str = RESULTS_FILE, strict: bool = True) -> list[dict[str, str]]:
+             desc: str = "sweep", results_file: str = RESULTS_FILE, strict: bool = True,
+             spec: str | None = None) -> list[dict[str, str]]:
     """Run every job not yet in ``out_dir``'s table; return the table's rows in job order.
 
     ``work(payload)`` returns (results, timings); the row is ``point_id``, the job's columns,
     then the results. Rows are appended as jobs finish; when all are done, the table is
-    rewritten in job order. With ``strict``, rows of jobs not in ``jobs`` are an error (the
+    rewritten in job order and written again, typed, as its Parquet twin (``spec``, the text of
+    what was asked for, goes into its metadata; :mod:`heavylift.results_table`). With ``strict``, rows of jobs not in ``jobs`` are an error (the
     folder holds another sweep); without, they are kept (a search that adds jobs in rounds).
     """
     out_dir = Path(out_dir)
@@ -748,7 +757,17 @@ def run_jobs(jobs: Sequence[Job], work: Callable[[Any], tuple[dict[str, Any], di
         raise
     table.finish(ids)
     timings.finish(ids)
+    write_parquet(table.path, table.columns, table.rows, spec_metadata(out_dir / META_FILE, spec))
     return [row for row in table.rows if row["point_id"] in known]
+
+
+def _spec_text(sweep: Sweep) -> str:
+    """The sweep's spec file as written, or (a sweep built in code) its points' overrides in YAML."""
+    try:
+        return Path(sweep.source).read_text(encoding="utf-8")
+    except (OSError, ValueError):
+        return yaml.safe_dump({"scenario": sweep.scenario, "points": [p.overrides for p in sweep.points]},
+                              sort_keys=False)
 
 
 def run_sweep(sweep: Sweep, out_dir: str | Path, backend: Backend | None = None, resume: bool = False,
@@ -760,7 +779,7 @@ def run_sweep(sweep: Sweep, out_dir: str | Path, backend: Backend | None = None,
     owned = backend is None
     backend = backend or ProcessBackend()
     try:
-        return run_jobs(jobs, run_config, out_dir, backend, resume, progress)
+        return run_jobs(jobs, run_config, out_dir, backend, resume, progress, spec=_spec_text(sweep))
     finally:
         if owned:
             backend.close()
