@@ -102,3 +102,33 @@ def test_a_robot_without_a_gripper_interface_is_refused_in_one_line():
     assert isinstance(robot, RobotInterface)
     with pytest.raises(HeavyliftError, match="NoGripper has no write_grip"):
         build_control_loop(config).loop.step(robot, 0.0)
+
+
+def test_a_replayed_ft_dropout_trips_the_dropout_check_at_the_recorded_tick(tmp_path):
+    """The log keeps the F/T sample counter; replayed, the safety layer sees the dropout as it did live."""
+    config = load_scenario(_short(tmp_path))
+    config["faults"] = [{"sensor": "ft", "kind": "dropout", "start": 1.0, "duration": 0.1}]
+    live = run_scenario(config)
+    recorded = live.log.arrays()
+    counter = recorded["ft_sequence"]
+    # the counter stood still during the dropout, and only then
+    assert np.count_nonzero(np.diff(counter) == 0) >= 90 and counter[-1] > 0
+    live_faults = [(f.kind, f.tick) for f in live.safety.faults]
+    assert live_faults and live_faults[0][0] == "ft_dropout"
+
+    def replayed_faults(log):
+        assembly = build_control_loop(config)
+        replay = ReplayRobot(log, control_period=config["simulation"]["timestep"])
+        t = 0.0
+        for _ in range(replay.ticks):
+            assembly.loop.step(replay, t)
+            t = replay.wait_for_next_tick()
+        return [(f.kind, f.tick) for f in assembly.monitor.outcome.faults], replay
+
+    faults, replay = replayed_faults(recorded)
+    assert faults == live_faults
+    assert np.array_equal(np.array(replay.torques).astype(np.float32), recorded["tau"])
+    # without the counter the replay cannot tell a re-delivered sample from a new one
+    no_counter = {k: v for k, v in recorded.items() if k != "ft_sequence"}
+    assert ReplayRobot(no_counter).wrench_sequence is None
+    assert "ft_dropout" not in [kind for kind, _ in replayed_faults(no_counter)[0]]

@@ -163,6 +163,8 @@ class ControlLoop:
         cols["z_obj"][i] = ctrl.z_obj
         cols["mass_estimate"][i] = ctrl.mass_estimate
         cols["ft"][i] = wrench
+        sequence = getattr(robot, "wrench_sequence", None)  # as the safety layer read it this tick
+        cols["ft_sequence"][i] = -1 if sequence is None else sequence
         cols["zmp_ft"][i] = zmp_from_wrench(wrench[:3], wrench[3:], self.sensor_height)
         cols["grip"][i] = -1 if grip is None else int(grip)
         if supervisor is not None:

@@ -80,6 +80,9 @@ def send_grip(robot: RobotInterface, closed: bool) -> None:
 class ReplayRobot:
     """A test driver that replays a recorded log's encoder and F/T readings.
 
+    With the log's ``ft_sequence`` channel (the F/T sample counter as the loop read it) it also
+    replays :attr:`wrench_sequence`, so the safety layer sees a recorded F/T dropout as it did
+    live; a log without it (or a robot that had no counter, -1) gives ``None``: no counter.
     It ignores the physics of the torques it is sent (it records them in :attr:`torques`, and the
     gripper commands with their tick in :attr:`grips`), so it checks that a controller fed the
     same sensor stream computes the same commands.
@@ -93,6 +96,8 @@ class ReplayRobot:
         self._q = np.asarray(log["q"], dtype=float)
         self._qdot = np.asarray(log["qdot"], dtype=float)
         self._ft = np.asarray(log["ft"], dtype=float)
+        sequence = log.get("ft_sequence")
+        self._sequence = None if sequence is None or np.any(np.asarray(sequence) < 0) else np.asarray(sequence)
         self._tick = 0
         self.torques: list[NDArray[np.float64]] = []
         self.grips: list[tuple[int, bool]] = []
@@ -106,6 +111,11 @@ class ReplayRobot:
 
     def read_wrench(self) -> NDArray[np.float64]:
         return self._ft[self._tick]
+
+    @property
+    def wrench_sequence(self) -> int | None:
+        """The F/T sample counter logged at the current tick (None: the log has no counter)."""
+        return None if self._sequence is None else int(self._sequence[self._tick])
 
     def write_torques(self, tau: NDArray[np.float64]) -> None:
         self.torques.append(np.array(tau, dtype=float))

@@ -45,6 +45,8 @@ CHANNELS: dict[str, tuple[tuple[int, ...], str, str]] = {
     "object_quat": ((4,), "f4", "object orientation quaternion (w, x, y, z)"),
     "grip": ((), "i1", "gripper command sent: -1 none yet, 0 open, 1 closed"),
     "finger_travel": ((2,), "f4", "jaw travel from fully open, left/right gripper (plant) [m]"),
+    "finger_q": ((2, 2), "f4", "gripper finger joint positions, left/right x upper/lower (plant) [m]"),
+    "ft_sequence": ((), "i8", "F/T sample counter read with 'ft' (robot.wrench_sequence; -1: the robot has none)"),
     "safety_mode": ((), "i1", "safety layer: 0 normal, 1 aborting (way back), 2 safe state (heavylift.safety)"),
     "fault_count": ((), "i2", "faults recorded so far (summary.json 'faults' lists them)"),
 }

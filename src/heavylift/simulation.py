@@ -208,6 +208,10 @@ class GripperDrive:
     def command(self, closed: bool) -> None:
         self._target = self._closed.copy() if closed else self._open.copy()
 
+    def positions(self) -> NDArray[np.float64]:
+        """Finger joint positions, (left, right) x (upper, lower) [m]: what a replay puts back."""
+        return self._data.qpos[self._finger_qpos]
+
     def travel(self) -> NDArray[np.float64]:
         """Jaw travel from fully open of the left and right gripper (mean of the two fingers) [m]."""
         return self._data.qpos[self._finger_qpos].mean(axis=1)
@@ -299,6 +303,7 @@ class SimulatedRobot:
             cols["object_quat"][i] = data.xquat[scene.object_body]
         if self.gripper is not None:
             cols["finger_travel"][i] = self.gripper.travel()
+            cols["finger_q"][i] = self.gripper.positions()
         return tilt
 
 
