@@ -101,3 +101,33 @@ def test_the_jaws_clamp_the_plate_and_close_fully_on_nothing(compensated):
     config["tasks"] = [config["tasks"][0], {"phase": "grasp", "grip": "close", "hold": 1.0}]
     empty = run_scenario(config).log.arrays()
     assert np.allclose(empty["finger_travel"][-1], 0.030, atol=1e-3)
+
+
+def test_the_replay_closes_the_fingers_as_logged(compensated):
+    """`heavylift render` puts the logged finger joints back: the replayed jaws close on the plate."""
+    import mujoco
+
+    from heavylift.render import Replay
+
+    replay = Replay(compensated[1])
+    log = load_log(compensated[1] / "log.npz")
+    model = replay.model
+    bodies = {}
+    for side in ("left", "right"):
+        ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"{side}_finger_{jaw}") for jaw in ("upper", "lower")]
+        bodies[side] = ids
+    grip = log["grip"]
+    closed_at = int(np.argmax(grip == 1))
+    ticks = [0, closed_at, *np.linspace(closed_at, replay.ticks - 1, 8).astype(int)]
+    gaps = []
+    for tick in ticks:
+        replay.set_tick(int(tick))
+        assert np.array_equal(replay.data.qpos[replay.finger_adr].astype(np.float32), log["finger_q"][tick])
+        gaps.append([np.linalg.norm(replay.data.xpos[a] - replay.data.xpos[b]) for a, b in bodies.values()])
+    gaps = np.array(gaps)
+    # the jaws' gap shrinks by the two fingers' logged travel (slides toward each other) ...
+    closing = log["finger_q"][ticks].astype(float).sum(axis=2)
+    assert np.allclose(gaps[0] - gaps, closing - closing[0], atol=1e-5)
+    # ... and they close on the 0.02 m plate: 2 x 0.020 m of travel once clamped
+    assert np.all(gaps[0] - gaps[-1] > 0.035)
+    assert np.allclose(log["finger_q"][ticks[-1]].mean(axis=1), log["finger_travel"][ticks[-1]], atol=1e-6)

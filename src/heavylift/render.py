@@ -2,8 +2,8 @@
 
 Nothing is simulated again. The plant is rebuilt from the run folder's ``scene.xml`` and, for
 every rendered instant, put into the logged state: the 19 joints from ``q`` (the paper's order),
-the loose plate from ``plate_pos``/``plate_quat`` and the object from ``object_pos``/
-``object_quat``; :func:`mujoco.mj_forward` then places every body. On the plate's top face the
+the loose plate from ``plate_pos``/``plate_quat``, the object from ``object_pos``/
+``object_quat`` and, with grippers, the four finger joints from ``finger_q``; :func:`mujoco.mj_forward` then places every body. On the plate's top face the
 frames show the measured ZMP (``zmp_ft``, red), the robot CoM projected to the floor (``com``,
 black) and the plate's edge, the support boundary (yellow).
 
@@ -36,8 +36,9 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.exceptions import ParameterError, RenderError, RunFolderError
+from heavylift.exceptions import ModelError, ParameterError, RenderError, RunFolderError
 from heavylift.model import BASE_BODY, actuated_indices
+from heavylift.scene import finger_qpos_addresses
 
 VIDEO_FILE = "video.mp4"
 SNAPSHOTS_FILE = "snapshots.png"
@@ -46,7 +47,9 @@ SCENE_FILE = "scene.xml"
 
 #: Log channels a replay reads (the rest of the log is never loaded).
 REPLAY_CHANNELS = ("t", "phase", "phases", "q", "palm", "plate_pos", "plate_quat", "object_pos",
-                   "object_quat", "zmp_ft", "com")
+                   "object_quat", "zmp_ft", "com", "finger_q")
+#: Of those, the ones a log may lack: no object, no gripper (or a log older than ``finger_q``).
+OPTIONAL_CHANNELS = ("object_pos", "object_quat", "finger_q")
 
 ZMP_RGBA = (0.85, 0.1, 0.1, 1.0)  # tab:red-like, as the F/T ZMP in the run plots
 COM_RGBA = (0.05, 0.05, 0.05, 1.0)  # black, as the actual CoM in the run plots
@@ -198,7 +201,7 @@ class Replay:
             raise RunFolderError(f"{scene_path}: MuJoCo could not load the scene: {' '.join(str(err).split())}") from None
         try:
             with np.load(log_path, allow_pickle=False) as npz:
-                missing = [c for c in REPLAY_CHANNELS if c not in npz.files and not c.startswith("object")]
+                missing = [c for c in REPLAY_CHANNELS if c not in npz.files and c not in OPTIONAL_CHANNELS]
                 if missing:
                     raise RunFolderError(f"{log_path}: log lacks the channel '{missing[0]}'")
                 self.log: dict[str, NDArray[Any]] = {c: npz[c] for c in REPLAY_CHANNELS if c in npz.files}
@@ -211,6 +214,10 @@ class Replay:
         self.plate_adr = self._free_joint_adr("plate_free")
         self.object_adr = self._free_joint_adr("object_free")
         self.object_body = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, "object")
+        try:
+            self.finger_adr = finger_qpos_addresses(self.model)
+        except ModelError as err:
+            raise RunFolderError(f"{scene_path}: {err}") from None
         try:
             self.plate = Plate.of(self.model)
         except RunFolderError as err:
@@ -241,6 +248,8 @@ class Replay:
         if self.object_adr >= 0 and "object_pos" in log and np.isfinite(log["object_pos"][i]).all():
             qpos[self.object_adr:self.object_adr + 3] = log["object_pos"][i]
             qpos[self.object_adr + 3:self.object_adr + 7] = _unit(log["object_quat"][i])
+        if len(self.finger_adr) and "finger_q" in log and np.isfinite(log["finger_q"][i]).all():
+            qpos[self.finger_adr] = log["finger_q"][i]  # the gripper's jaws, as they stood
         self.data.time = float(log["t"][i])
         mujoco.mj_forward(self.model, self.data)
 

@@ -285,3 +285,11 @@ def _gripper_actuators(model: mujoco.MjModel) -> NDArray[np.int_]:
     if found and len(found) != len(ids):
         raise ModelError(f"robot model has only some of the gripper actuators {', '.join(GRIPPER_ACTUATORS)}")
     return np.asarray(found, dtype=int)
+
+
+def finger_qpos_addresses(model: mujoco.MjModel) -> NDArray[np.int_]:
+    """qpos addresses of the finger joints the gripper actuators drive, (left, right) x (upper,
+    lower) as the log's ``finger_q`` holds them; an empty (0, 2) array for a robot without grippers."""
+    actuators = _gripper_actuators(model)
+    joints = model.actuator_trnid[actuators, 0]
+    return np.asarray(model.jnt_qposadr[joints], dtype=int).reshape(-1, 2)

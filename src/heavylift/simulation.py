@@ -28,7 +28,7 @@ from heavylift.loop import ControlLoop
 from heavylift.faults import FaultInjector, resolve_faults
 from heavylift.runlog import RunLog
 from heavylift.safety import ABORTING, NORMAL, SafetyMonitor, SafetyOutcome, build_safety_monitor
-from heavylift.scene import ObjectSpec, PlateSpec, Scene, SceneSpec, build_scene, robot_model_path
+from heavylift.scene import ObjectSpec, PlateSpec, Scene, SceneSpec, build_scene, finger_qpos_addresses, robot_model_path
 from heavylift.sequencer import SIDES, Segment, TaskSequencer
 
 #: Tilt at which a run is stopped early: the robot has fallen, nothing more to learn [deg].
@@ -202,8 +202,7 @@ class GripperDrive:
         self._open, self._closed = ranges[:, 0].copy(), ranges[:, 1].copy()
         self._target = self._open.copy()
         data.ctrl[self._act] = self._open
-        joints = scene.model.actuator_trnid[self._act, 0]
-        self._finger_qpos = scene.model.jnt_qposadr[joints].reshape(2, 2)  # (left, right) x (upper, lower)
+        self._finger_qpos = finger_qpos_addresses(scene.model)  # (left, right) x (upper, lower)
 
     def command(self, closed: bool) -> None:
         self._target = self._closed.copy() if closed else self._open.copy()
