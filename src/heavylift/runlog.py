@@ -1,8 +1,9 @@
 """The per-tick log of a run: preallocated arrays, saved as one ``.npz`` file.
 
 Open it with ``numpy.load("log.npz")`` (a mapping of channel name to array) or with
-:func:`load_log`; :func:`to_dataframe` flattens it for pandas. The file is written with fixed
-zip timestamps so the same run gives the same bytes.
+:func:`load_log`; :func:`heavylift.export.log_table` flattens it into a pyarrow table (one
+column per channel element, ``heavylift export`` writes it as Parquet or CSV). The file is
+written with fixed zip timestamps so the same run gives the same bytes.
 """
 
 from __future__ import annotations
@@ -108,25 +109,3 @@ def load_log(path: str | Path) -> dict[str, NDArray[Any]]:
     """Read a run log into a dict of arrays."""
     with np.load(path, allow_pickle=False) as npz:
         return {name: npz[name] for name in npz.files}
-
-
-def to_dataframe(log: dict[str, NDArray[Any]]) -> "Any":
-    """Flatten a log into a pandas DataFrame, one column per scalar (``q_0`` … ``palm_1_2``)."""
-    import pandas as pd  # optional: only needed by users who want a DataFrame
-
-    n = len(log["t"])
-    columns: dict[str, NDArray[Any]] = {}
-    for name, arr in log.items():
-        if arr.ndim == 0 or len(arr) != n:
-            continue
-        if arr.ndim == 1:
-            columns[name] = arr
-        else:
-            flat = arr.reshape(n, -1)
-            for j in range(flat.shape[1]):
-                idx = np.unravel_index(j, arr.shape[1:])
-                columns[f"{name}_{'_'.join(map(str, idx))}"] = flat[:, j]
-    frame = pd.DataFrame(columns)
-    if "phases" in log:
-        frame["phase_name"] = np.asarray(log["phases"])[log["phase"].astype(int)]
-    return frame

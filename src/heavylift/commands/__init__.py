@@ -3,4 +3,4 @@
 Add a command by writing a module here and naming it in :data:`COMMANDS`.
 """
 
-COMMANDS: tuple[str, ...] = ("run", "plot", "model", "compare", "bench", "sweep", "chart", "tune", "render", "view", "faults")
+COMMANDS: tuple[str, ...] = ("run", "plot", "model", "compare", "bench", "sweep", "chart", "tune", "render", "view", "faults", "export")
