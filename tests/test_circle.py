@@ -253,3 +253,29 @@ def test_compare_exits_1_when_a_run_fails_its_task(tmp_path, capsys):
     assert code == 1 and "task failed" in capsys.readouterr().err
     assert json.loads((out / "fixed" / "summary.json").read_text())["success"] is False
     assert (out / "compare_overlay.png").is_file() and not (out / "compare_fig5_consumed_torque.png").exists()
+
+
+def test_run_circle_prints_the_circle_rows_not_the_pickup_rows(tmp_path, capsys):
+    """`heavylift run circle` shows what the circle is judged by (one short turn here), each row the
+    summary's own number, and none of the pick-up's object rows."""
+    import yaml
+
+    scenario = yaml.safe_load(open(load_scenario("circle")["source"], encoding="utf-8"))
+    scenario["tasks"][2]["circle"].update(turns=1, ramp=0.0)
+    path = tmp_path / "one_turn.yaml"
+    path.write_text(yaml.safe_dump(scenario), encoding="utf-8")
+    assert main(["run", str(path), "--out", str(tmp_path / "run"), "--no-plots", "--quiet"]) == 0
+    out = capsys.readouterr().out
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    rows = {line[:42].strip(): line[42:].strip() for line in out.splitlines() if line.startswith("  ")}
+    assert rows["circle completed"] == "True"
+    assert rows["Στ² over the turns, mean [N²m²]"] == f"{summary['tau2_mean_Nm2']:.0f}"
+    assert rows[f"Στ² near, palms x < {NEAR_X_M} m [N²m²]"] == f"{summary['tau2_near_Nm2']:.0f}"
+    assert rows[f"Στ² far, palms x > {FAR_X_M} m [N²m²]"] == f"{summary['tau2_far_Nm2']:.0f}"
+    assert rows["palm tracking error, RMS [m]"] == f"{summary['track_err_rms_m']:.4f}"
+    assert rows["CoM error (x, z), RMS [m]"] == f"{summary['com_err_rms_m']:.4f}"
+    assert rows["robot CoM x over the turns [m]"] == (f"{summary['circle_com_x_min_m']:.3f} … "
+                                                      f"{summary['circle_com_x_max_m']:.3f}")
+    # one turn through near and far: both sides were visited, and the far side costs more torque
+    assert 0 < summary["tau2_near_Nm2"] < summary["tau2_far_Nm2"]
+    assert not [label for label in rows if label.startswith("object")]

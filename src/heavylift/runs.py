@@ -18,7 +18,7 @@ import numpy as np
 import yaml
 
 from heavylift.exceptions import HeavyliftError
-from heavylift.metrics import summarize, zmp_from_com_log
+from heavylift.metrics import FAR_X_M, NEAR_X_M, summarize, zmp_from_com_log
 from heavylift.simulation import RunResult, run_scenario
 
 LOG_FILE = "log.npz"
@@ -124,12 +124,49 @@ SUMMARY_ROWS: list[tuple[str, str, str]] = [
 ]
 
 
+def _pick(rows: list[tuple[str, str, str]], *keys: str) -> list[tuple[str, str, str]]:
+    by_key = {row[0]: row for row in rows}
+    return [by_key[k] for k in keys if k in by_key]
+
+
+#: A row's key may be a tuple: the values go into its format in that order (a range: min … max).
+SummaryRow = tuple["str | tuple[str, ...]", str, str]
+
+#: The circle of Sec. 4.2 (Figs. 4-5) is judged by its consumed torque and tracking, not a lift.
+CIRCLE_ROWS: list[SummaryRow] = [
+    *_pick(SUMMARY_ROWS, "success", "tipped", "max_plate_tilt_deg", "zmp_x_peak_m", "zmp_margin_min_m",
+           "support_radius_m"),
+    ("circle_complete", "circle completed", "{}"),
+    ("circle_time_s", "full-speed turns, time [s]", "{:.1f}"),
+    ("tau2_mean_Nm2", "Στ² over the turns, mean [N²m²]", "{:.0f}"),
+    ("tau2_near_Nm2", f"Στ² near, palms x < {NEAR_X_M} m [N²m²]", "{:.0f}"),
+    ("tau2_far_Nm2", f"Στ² far, palms x > {FAR_X_M} m [N²m²]", "{:.0f}"),
+    ("track_err_rms_m", "palm tracking error, RMS [m]", "{:.4f}"),
+    ("track_err_max_m", "palm tracking error, max [m]", "{:.4f}"),
+    ("com_err_rms_m", "CoM error (x, z), RMS [m]", "{:.4f}"),
+    (("circle_com_x_min_m", "circle_com_x_max_m"), "robot CoM x over the turns [m]", "{:.3f} … {:.3f}"),
+    (("circle_com_z_min_m", "circle_com_z_max_m"), "robot CoM z over the turns [m]", "{:.3f} … {:.3f}"),
+    *_pick(SUMMARY_ROWS, "sim_time_s", "wall_time_s", "real_time_factor"),
+]
+
+#: The rows each scenario kind shows (:func:`scenario_kind`); the experiment's friction rows
+#: are among the pick-up's, shown only when its summary has them.
+ROWS_BY_KIND: dict[str, list[SummaryRow]] = {"pickup": SUMMARY_ROWS, "circle": CIRCLE_ROWS}
+
+
+def scenario_kind(summary: dict[str, Any]) -> str:
+    """``circle`` for a run with circle turns (their metrics are in the summary), else ``pickup``."""
+    return "circle" if "tau2_mean_Nm2" in summary else "pickup"
+
+
 def summary_table(summary: dict[str, Any]) -> str:
-    """A short plain-text table of the main summary numbers."""
+    """A short plain-text table of the summary numbers its scenario kind is judged by."""
     lines = []
-    for key, label, fmt in SUMMARY_ROWS:
-        if key in summary and summary[key] is not None:
-            value = summary[key]
-            text = fmt.format(value) if not (isinstance(value, float) and not math.isfinite(value)) else "n/a"
-            lines.append(f"  {label:<40} {text}")
+    for key, label, fmt in ROWS_BY_KIND[scenario_kind(summary)]:
+        keys = key if isinstance(key, tuple) else (key,)
+        values = [summary.get(k) for k in keys]
+        if any(v is None for v in values):
+            continue
+        finite = all(not (isinstance(v, float) and not math.isfinite(v)) for v in values)
+        lines.append(f"  {label:<40} {fmt.format(*values) if finite else 'n/a'}")
     return "\n".join(lines)
