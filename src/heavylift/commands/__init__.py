@@ -3,4 +3,7 @@
 Add a command by writing a module here and naming it in :data:`COMMANDS`.
 """
 
-COMMANDS: tuple[str, ...] = ("run", "plot", "model", "compare", "bench", "sweep", "chart", "tune", "render", "view", "faults", "robots", "robot")
+COMMANDS: tuple[str, ...] = (
+    "run", "plot", "model", "compare", "bench", "sweep", "chart", "tune", "render", "view", "faults",
+    "export", "robots", "robot",
+)
