@@ -2,8 +2,9 @@
 
 For a box centred at (x, z) in front of the robot, :func:`largest_mass` bisects the object mass
 between 0 and ``mass_max`` [kg] down to ``resolution`` [kg], each probe a full closed-loop
-pick-up, and keeps the largest mass whose run succeeded (``summary["success"]``: lifted, held
-to the end, plate not tipped). That is done for every planner and plate radius asked for.
+pick-up, and keeps the largest mass whose run succeeded (``summary["success"]``: at its lift
+target, held to the end, plate not tipped) without rocking the plate (its rim left the floor by
+more than ``success.max_rim_lift_mm``). That is done for every planner and plate radius asked for.
 
 The pick-up is the paper's Table 1 sequence (approach and squeeze in the box's frame, raise it
 0.08 m, then bring it to the body at (0.20, ±0.20) m), with the final height
@@ -40,13 +41,15 @@ CHART_BOX = (0.10, 0.30, 0.18)
 TABLE1_POINT = (0.60, 0.20, 20.0)
 """The paper's Table 1 pick-up: box centre x, z [m] and mass [kg], marked on the chart."""
 
-DEFAULT_X = (0.30, 0.55, 0.80)
+DEFAULT_X = (0.30, 0.55, 0.60, 0.65, 0.70, 0.80)
+"""Box x of the default grid [m]: refined over 0.55-0.70, where reach makes the limit change fast
+(a 20.9 kg box tipped the plate at x 0.665 m that a 0.30/0.55/0.80 grid never probed)."""
 DEFAULT_Z = (0.10, 0.60)
 DEFAULT_MASS_MAX = 64.0
 DEFAULT_RESOLUTION = 0.5
 
 #: What ended the lift at the first mass that failed.
-TIPPED, DROPPED, NOT_LIFTED = "tipped", "dropped", "not lifted"
+TIPPED, ROCKED, DROPPED, NOT_LIFTED = "tipped", "rocked", "dropped", "not lifted"
 NONE_FOUND = "none up to mass_max"
 NO_ROOM = "n/a: the box would overlap the plate"
 
@@ -97,7 +100,6 @@ def probe_overrides(cell: ChartCell, mass: float, box: Sequence[float] = CHART_B
         "object.z": cell.z,
         "object.size": [float(v) for v in box],
         "object.mass": float(mass),
-        "success.min_lift_m": 0.08,
         "tasks": chart_tasks(cell.z),
         # the chart maps what each planner itself can balance: the safety layer (heavylift.safety)
         # would refuse or abort the heavy probes before they tip
@@ -109,6 +111,8 @@ def failure_mode(summary: dict[str, Any]) -> str:
     """Why a probe failed: the plate tipped, the box slipped out, or it never came up."""
     if summary.get("tipped") or summary.get("stopped_early"):
         return TIPPED
+    if summary.get("rocked"):
+        return ROCKED
     if not summary.get("held_at_end", True):
         return DROPPED
     return NOT_LIFTED
@@ -141,7 +145,8 @@ def largest_mass(lift: Callable[[float], dict[str, Any]], mass_max: float = DEFA
 
     def probe(mass: float) -> str:
         summary = lift(mass)
-        outcome = "ok" if summary["success"] else failure_mode(summary)
+        # balance is a limit once the plate's rim leaves the floor (rocked), before it tips over
+        outcome = "ok" if summary["success"] and not summary.get("rocked") else failure_mode(summary)
         log.append(f"{mass:g}:{outcome}")
         if outcome == "ok":
             best.clear()

@@ -80,7 +80,9 @@ SCHEMA: dict[str, Any] = {
     },
     "planner": {
         "kind": Field("bpb", str, lambda v: v in PLANNER_KINDS, f"one of {', '.join(PLANNER_KINDS)}"),
-        "u_x": positive(0.25),
+        # eq. 1's bound; omitted: the plate radius less planner.margin (resolved by load_scenario)
+        "u_x": Field(None, (int, float), lambda v: v > 0, "> 0"),
+        "margin": non_negative(0.02),
         "s_x": _num(0.56),
         "k_x": positive(0.14),
         "p": positive(0.30),
@@ -130,8 +132,10 @@ SCHEMA: dict[str, Any] = {
         "viscous": Field(True, bool),
     },
     "success": {
-        "min_lift_m": non_negative(0.30),
+        "target_tolerance_m": positive(0.05),  # the object's centre this close to its last lift target
+        "min_lift_m": non_negative(0.0),  # an optional extra rule (0: none): the object rose this much
         "max_tilt_deg": positive(2.0),
+        "max_rim_lift_mm": positive(1.0),  # the plate's rim left the floor by more: "rocked"
     },
     "tasks": Field([], list),
     # the safety layer between controller and actuators (heavylift.safety); units in SafetySettings
@@ -159,12 +163,22 @@ SCHEMA: dict[str, Any] = {
             "step_ticks": Field(10, int, lambda v: v >= 2, ">= 2"),
             "dropout_ticks": Field(5, int, lambda v: v >= 1, ">= 1"),
             "stuck_ticks": Field(50, int, lambda v: v >= 2, ">= 2"),
+            # a step while grasping or lifting that the palm spring forces follow is a load, not a bias
+            "step_load_window_s": positive(0.3),
+            "step_load_fraction": _num(0.5, lambda v: 0 < v <= 1, "in (0, 1]"),
         },
         "balance": {
             "enabled": Field(True, bool),
             "min_margin_m": non_negative(0.03),
             "com_x_min": _num(-0.12),
             "persist_s": positive(0.25),
+            # the measured (F/T) ZMP watched during the motion: slow, pause, resume, abort
+            "zmp_watch": Field(True, bool),
+            "zmp_filter_s": positive(0.02),
+            "zmp_slow_margin_m": non_negative(0.03),
+            "zmp_pause_margin_m": non_negative(0.015),
+            "zmp_abort_margin_m": _num(-0.01),
+            "pause_max_s": positive(3.0),
         },
         "slip": {
             "enabled": Field(True, bool),
@@ -377,6 +391,16 @@ def load_scenario(
     if not config["tasks"]:
         raise ConfigError(f"{where}: tasks: the scenario needs at least one task segment")
     planner_cfg = config["planner"]
+    if planner_cfg["u_x"] is None:  # the planner keeps planner.margin inside the plate (eq. 1's bound)
+        planner_cfg["u_x"] = config["plate"]["radius"] - planner_cfg["margin"]
+        if planner_cfg["u_x"] <= 0:
+            raise ConfigError(f"{where}: planner.margin ({planner_cfg['margin']} m) must be smaller than "
+                              f"plate.radius ({config['plate']['radius']} m)")
+    balance = config["safety"]["balance"]
+    if not balance["zmp_abort_margin_m"] < balance["zmp_pause_margin_m"] <= balance["zmp_slow_margin_m"]:
+        raise ConfigError(f"{where}: safety.balance needs zmp_abort_margin_m < zmp_pause_margin_m <= "
+                          f"zmp_slow_margin_m, got {balance['zmp_abort_margin_m']}, "
+                          f"{balance['zmp_pause_margin_m']}, {balance['zmp_slow_margin_m']}")
     if planner_cfg["u_z"] <= planner_cfg["l_z"]:
         raise ConfigError(f"{where}: planner.u_z must be > planner.l_z, got {planner_cfg['u_z']} <= {planner_cfg['l_z']}")
     obj = config["object"]

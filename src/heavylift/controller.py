@@ -143,6 +143,9 @@ class WholeBodyController:
         self.com_reference_x = 0.0  # eq. 4, robot CoM
         self.com_desired = np.zeros(3)  # eqs. 6-7, robot CoM
         self.mass_estimate = 0.0
+        #: vertical force of both palms' spring-dampers (eq. 8, without the ε·g_obj feed-forward),
+        #: summed: the share of the object's weight the palms carry, as the controller commands it [N]
+        self.palm_spring_z = 0.0
 
     def _desired_rotations(self, targets: HandTargets) -> NDArray[np.float64]:
         """The two desired palm rotations stacked (2x3x3), rebuilt only when the targets change."""
@@ -221,6 +224,7 @@ class WholeBodyController:
         force = self._stiffness * err
         force -= self._damping * rate
         force[12:15] *= com_gain
+        self.palm_spring_z = float(force[2] + force[8])
         weight = 0.5 * epsilon * m_obj * GRAVITY  # ε·g_obj, shared by the palms
         force[2] += weight
         force[8] += weight

@@ -44,6 +44,15 @@ class Supervisor(Protocol):
         """The torques to send [N·m]."""
         ...
 
+    def plan_time(self, t: float) -> float:
+        """The plan (sequencer) time of the tick at time ``t`` [s] (``t`` unless the task was slowed)."""
+        ...
+
+    @property
+    def plan_rate(self) -> float:
+        """Rate of the plan clock this tick [-]: the palm target velocities are scaled by it."""
+        ...
+
 
 class ControlLoop:
     """Runs the controller against a robot and logs what the controller saw and did.
@@ -112,13 +121,19 @@ class ControlLoop:
     def step(self, robot: RobotInterface, t: float) -> int:
         """One tick at time ``t`` [s]: read sensors, compute and send torques; returns the log row."""
         k = self.tick
-        phase, pos_d, vel_d = self.sequencer.sample(t)
+        supervisor = self.supervisor
+        # the plan's own clock: behind t while the safety layer slows or pauses the task
+        tp = supervisor.plan_time(t) if supervisor is not None else t
+        phase, pos_d, vel_d = self.sequencer.sample(tp)
+        if supervisor is not None and supervisor.plan_rate != 1.0:
+            rate = supervisor.plan_rate
+            for side in vel_d:
+                vel_d[side] *= rate
         self._targets.position, self._targets.velocity = pos_d, vel_d
         q, qdot = robot.read_encoders()
         wrench = robot.read_wrench()
         ctrl = self.controller
-        q_use, qdot_use, wrench_use, epsilon = q, qdot, wrench, self.epsilon(t)
-        supervisor = self.supervisor
+        q_use, qdot_use, wrench_use, epsilon = q, qdot, wrench, self.epsilon(tp)
         if supervisor is not None:
             q_use, qdot_use, wrench_use = supervisor.screen(k, t, robot, q, qdot, wrench)
             phase, epsilon = supervisor.command(k, t, phase, self._targets, epsilon)
@@ -135,7 +150,7 @@ class ControlLoop:
         if self.torque_filter is not None:
             tau = self.torque_filter(t, q, qdot, wrench, tau)
         robot.write_torques(tau)
-        grip = self.sequencer.grip_command(t)
+        grip = self.sequencer.grip_command(tp)
         if grip is not None and grip != self._grip_sent:  # the gripper, on a change of command only
             send_grip(robot, grip)
             self._grip_sent = grip
@@ -143,6 +158,7 @@ class ControlLoop:
         i = self.log.row()
         cols = self.log.data
         cols["t"][i] = t
+        cols["plan_time"][i] = tp
         if phase not in self._phase_index:  # the safety layer's own phases (abort, safe)
             self._phase_index[phase] = len(self.log.phases)
             self.log.phases.append(phase)

@@ -127,6 +127,53 @@ def circle_metrics(log: dict[str, NDArray[Any]], windows: list[tuple[float, floa
     }
 
 
+def rim_lift_mm(plate_pos: NDArray[Any], plate_quat: NDArray[Any], radius: float, thickness: float) -> NDArray[np.float64]:
+    """How far the plate's bottom edge rose above where it rested at the start, per tick [mm].
+
+    Ground truth from the simulated plate pose (for the log and the metrics only, never the
+    controller): the bottom face's rim point at angle φ is c + R·(r cos φ, r sin φ, −t/2), whose
+    height is highest at c_z − (t/2)·R_zz + r·√(R_zx² + R_zy²). Its rise over the first tick's
+    (the plate settled flat on the floor) is the rim lift; a plate rocking on its front edge
+    lifts its rear rim by 2r·sin(tilt).
+    """
+    pos = np.asarray(plate_pos, dtype=float)
+    quat = np.asarray(plate_quat, dtype=float)
+    if not len(pos):
+        return np.zeros(0)
+    w, x, y, z = quat[:, 0], quat[:, 1], quat[:, 2], quat[:, 3]
+    r_zx = 2.0 * (x * z - w * y)
+    r_zy = 2.0 * (y * z + w * x)
+    r_zz = 1.0 - 2.0 * (x * x + y * y)
+    top = pos[:, 2] - 0.5 * thickness * r_zz + radius * np.sqrt(r_zx**2 + r_zy**2)
+    rest = pos[0, 2] - 0.5 * thickness
+    return 1e3 * np.maximum(top - rest, 0.0)
+
+
+def lowpass(values: NDArray[np.float64], dt: float, time_constant: float) -> NDArray[np.float64]:
+    """First-order low-pass y += dt/(T + dt)·(x − y), started at the first sample (NaNs skipped) [same unit]."""
+    out = np.array(values, dtype=float)
+    alpha = dt / (time_constant + dt)
+    y = math.nan
+    for i, v in enumerate(out):
+        if math.isfinite(v):
+            y = v if math.isnan(y) else y + alpha * (v - y)
+        out[i] = y
+    return out
+
+
+def lift_target(config: dict[str, Any], start: dict[str, NDArray[np.float64]]) -> NDArray[np.float64] | None:
+    """Where the task takes the object: the palms' midpoint at the end of the last ``lift`` move [m]
+    (None when the task has no lift move). ``start``: the palm positions at t = 0 [m]."""
+    from heavylift.simulation import build_segments
+
+    segments = build_segments(config, start)
+    lifts = [seg for seg in segments if seg.phase == "lift" and seg.left is not None and seg.move > 0]
+    if not lifts:
+        return None
+    last = lifts[-1]
+    return 0.5 * (np.array(last.left) + np.array(last.right))
+
+
 def summarize(result: RunResult) -> dict[str, Any]:
     """The summary.json of a run (keys as in the pick-up issue, plus a few more)."""
     config = result.config
@@ -138,7 +185,12 @@ def summarize(result: RunResult) -> dict[str, Any]:
     tipped = bool(max_tilt >= config["success"]["max_tilt_deg"])
     zmp = log["zmp_ft"].astype(float)
     valid = np.isfinite(zmp).all(axis=1)
-    margin = radius - np.linalg.norm(zmp[valid], axis=1)
+    margin_raw = radius - np.linalg.norm(zmp[valid], axis=1)
+    # the balance guard's view: the F/T ZMP margin low-passed as it filters it (heavylift.zmp_watch);
+    # one sample of 3 N F/T noise moves the ZMP by ~4 mm
+    margin = lowpass(margin_raw, config["simulation"]["timestep"], config["safety"]["balance"]["zmp_filter_s"])
+    rim = rim_lift_mm(log["plate_pos"], log["plate_quat"], radius, config["plate"]["thickness"])
+    rim_max = float(np.nanmax(rim)) if len(rim) else math.nan
     summary: dict[str, Any] = {
         "scenario": config["name"],
         "planner": config["planner"]["kind"],
@@ -150,6 +202,9 @@ def summarize(result: RunResult) -> dict[str, Any]:
         "support_radius_m": radius,
         "zmp_x_peak_m": float(np.max(zmp[valid, 0])) if valid.any() else math.nan,
         "zmp_margin_min_m": float(np.min(margin)) if valid.any() else math.nan,
+        "zmp_margin_min_raw_m": float(np.min(margin_raw)) if valid.any() else math.nan,
+        "rim_lift_max_mm": rim_max,
+        "rocked": bool(rim_max > config["success"]["max_rim_lift_mm"]),
         "mass_true_kg": config["object"]["mass"] if config["object"]["present"] else 0.0,
         "mass_estimate_kg": float(log["mass_estimate"][-1]) if len(t) else math.nan,
         "com_x_final_m": float(log["com"][-1, 0]) if len(t) else math.nan,
@@ -162,6 +217,8 @@ def summarize(result: RunResult) -> dict[str, Any]:
     contact = log["zmp_contact"].astype(float)
     cvalid = np.isfinite(contact).all(axis=1)
     summary["zmp_contact_x_peak_m"] = float(np.max(contact[cvalid, 0])) if cvalid.any() else math.nan
+    summary["floor_cop_margin_min_m"] = (float(np.min(radius - np.linalg.norm(contact[cvalid], axis=1)))
+                                         if cvalid.any() else math.nan)
     if config["object"]["present"] and len(t):
         obj = log["object_pos"].astype(float)
         lift = float(obj[-1, 2] - obj[0, 2])
@@ -180,8 +237,17 @@ def summarize(result: RunResult) -> dict[str, Any]:
         held = bool(np.max(np.linalg.norm(rel[tail] - rel[-1], axis=1)) < 0.02 and abs(rel[-1, 2]) < 0.1)
         summary["held_at_end"] = held
         summary["mass_error_pct"] = 100.0 * (summary["mass_estimate_kg"] - summary["mass_true_kg"]) / summary["mass_true_kg"]
+        # the task's own goal: the object at the last lift target, whatever height it started from
+        target = lift_target(config, {side: log["palm_target"][0, i].astype(float) for i, side in enumerate(("left", "right"))})
+        reached = True
+        if target is not None:
+            error = float(np.linalg.norm(obj[-1] - target))
+            summary["object_target_m"] = [float(v) for v in target]
+            summary["object_target_error_m"] = error
+            reached = error <= config["success"]["target_tolerance_m"]
+        summary["object_at_target"] = reached
         summary["success"] = bool(
-            lift >= config["success"]["min_lift_m"] and held and not tipped and not result.stopped_early
+            reached and lift >= config["success"]["min_lift_m"] and held and not tipped and not result.stopped_early
         )
     else:
         summary["success"] = bool(not tipped and not result.stopped_early)
@@ -234,6 +300,11 @@ def add_safety_summary(summary: dict[str, Any], result: RunResult, log: dict[str
     if outcome is not None:
         summary["torque_rate_limited_ticks"] = outcome.rate_limited_ticks
         summary["guard_margin_min_m"] = outcome.guard_margin_min
+        summary["guard_zmp_margin_min_m"] = outcome.zmp_watch_margin_min
+        summary["guard_plan_lag_s"] = outcome.plan_lag_s
+        summary["guard_slowed_s"] = outcome.slowed_s
+        summary["guard_paused_s"] = outcome.paused_s
+        summary["ft_load_steps"] = outcome.load_steps
     if result.config["object"]["present"] and len(log["t"]):
         drop = object_drop(log["object_pos"][:, 2].astype(float), result.config["simulation"]["timestep"])
         summary["object_drop_m"] = drop
@@ -245,6 +316,9 @@ def add_safety_summary(summary: dict[str, Any], result: RunResult, log: dict[str
             reason = f"the plate tipped (max tilt {summary['max_plate_tilt_deg']:.1f} deg)"
         elif summary.get("dropped"):
             reason = f"the object fell {summary['object_drop_m']:.2f} m"
+        elif summary.get("object_at_target") is False:
+            reason = (f"the object ended {summary['object_target_error_m']:.3f} m from its lift target "
+                      f"(tolerance {result.config['success']['target_tolerance_m']} m)")
         elif summary.get("object_lift_m", math.inf) < result.config["success"]["min_lift_m"]:
             reason = f"the object rose only {summary['object_lift_m']:.3f} m of {result.config['success']['min_lift_m']} m"
         elif summary.get("held_at_end") is False:

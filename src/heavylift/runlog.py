@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 #: commands exactly; the rest is float32, which keeps a minute of 1 kHz log near 40 MB.
 CHANNELS: dict[str, tuple[tuple[int, ...], str, str]] = {
     "t": ((), "f8", "time [s]"),
+    "plan_time": ((), "f8", "plan (sequencer) time [s]: behind t while the balance guard slows or pauses the task"),
     "phase": ((), "i1", "index into the 'phases' list"),
     "q": ((19,), "f8", "joint positions, paper order [rad]"),
     "qdot": ((19,), "f8", "joint velocities [rad/s]"),

@@ -108,11 +108,16 @@ SUMMARY_ROWS: list[tuple[str, str, str]] = [
     ("tipped", "plate tipped (tilt >= limit)", "{}"),
     ("max_plate_tilt_deg", "max plate tilt [deg]", "{:.3f}"),
     ("zmp_x_peak_m", "F/T ZMP x peak [m]", "{:.3f}"),
-    ("zmp_margin_min_m", "least ZMP margin inside the plate [m]", "{:.3f}"),
+    ("zmp_margin_min_m", "least F/T ZMP margin (robot only), kept by the balance guard [m]", "{:.3f}"),
+    ("floor_cop_margin_min_m", "least floor-contact CoP margin (ground truth) [m]", "{:.3f}"),
+    ("rim_lift_max_mm", "plate rim lift off the floor, largest [mm]", "{:.2f}"),
+    ("rocked", "plate rocked (rim lift > limit)", "{}"),
     ("support_radius_m", "plate radius [m]", "{:.3f}"),
     ("mass_true_kg", "object mass, true [kg]", "{:.2f}"),
     ("mass_estimate_kg", "object mass, estimated at the end [kg]", "{:.2f}"),
     ("object_lift_m", "object lift [m]", "{:.3f}"),
+    ("object_target_error_m", "object off its lift target at the end [m]", "{:.3f}"),
+    ("guard_plan_lag_s", "task time lost to slowing / pausing [s]", "{:.2f}"),
     ("object_slip_m", "object slip in the palms [m]", "{:.4f}"),
     ("com_x_final_m", "robot CoM x at the end [m]", "{:.3f}"),
     ("friction_held_time_s", "trunk held still, CoM off reference [s]", "{:.1f}"),
@@ -124,6 +129,9 @@ SUMMARY_ROWS: list[tuple[str, str, str]] = [
 ]
 
 
+LABEL_WIDTH = max(len(label) for _, label, _ in SUMMARY_ROWS)
+
+
 def summary_table(summary: dict[str, Any]) -> str:
     """A short plain-text table of the main summary numbers."""
     lines = []
@@ -131,5 +139,5 @@ def summary_table(summary: dict[str, Any]) -> str:
         if key in summary and summary[key] is not None:
             value = summary[key]
             text = fmt.format(value) if not (isinstance(value, float) and not math.isfinite(value)) else "n/a"
-            lines.append(f"  {label:<40} {text}")
+            lines.append(f"  {label:<{LABEL_WIDTH}} {text}")
     return "\n".join(lines)

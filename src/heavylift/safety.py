@@ -39,12 +39,17 @@ from heavylift.faults import FT_CHANNELS, Fault
 from heavylift.model import JOINT_NAMES
 from heavylift.planning import compensated_reference
 from heavylift.sequencer import SIDES, TaskSequencer, minimum_jerk
+from heavylift.zmp_watch import ZmpWatch
 
 #: Modes, as logged in the ``safety_mode`` channel.
 NORMAL, ABORTING, SAFE = 0, 1, 2
 MODE_NAMES: tuple[str, ...] = ("normal", "aborting", "safe")
 #: Phase label logged while in the safe state.
 SAFE_PHASE = "safe"
+#: Sequencer phases in which the palms take an object's weight: an F_z step there may be a load.
+LOAD_PHASES = frozenset({"grasp", "lift"})
+#: Ticks before an F/T jump over which the palm springs' force trend is taken [-].
+LOAD_TREND_TICKS = 20
 
 #: Every kind of event the monitor records, and what it means.
 FAULT_KINDS: dict[str, str] = {
@@ -104,12 +109,23 @@ class SafetySettings:
             ``ft_step_force``/``ft_step_torque`` from the median of the 20 samples before the jump;
             an impact rings or decays back.
         ft_step_ticks: samples over which a step must hold its level [-].
+        ft_step_load_window_s: while grasping or lifting, an F_z step that raises the load is
+            watched this long before it counts as a bias: a load arriving through the palms
+            shows in the controller's own palm spring forces (eq. 8) too, a sensor bias does not [s].
+        ft_step_load_fraction: the share of the F_z step the palm spring forces must follow
+            (over their trend before the jump) for the step to be a load [-].
         ft_dropout_ticks: stale ticks in a row that make a dropout [-].
         ft_stuck_ticks: fresh samples in a row, each equal to the last, that make a stuck sensor [-].
         balance: whether the balance guard is on.
         balance_margin: ZMP margin the guard keeps inside the plate while holding [m].
         com_x_min: the farthest back the robot's own CoM gets with its palms forward [m].
         balance_persist_s: the prediction must stay past the limit this long [s].
+        zmp_watch: whether the guard also watches the measured (F/T) ZMP during the motion.
+        zmp_filter_s: time constant of the low-pass on the measured ZMP [s].
+        zmp_slow_margin_m: below this measured margin the task slows down [m] ...
+        zmp_pause_margin_m: ... in proportion, down to a pause at this margin [m].
+        zmp_abort_margin_m: a measured margin below this is unrecoverable: abort [m].
+        pause_max_s: a pause that lasts this long without the margin recovering aborts [s].
         slip: whether the slip detector is on.
         slip_fraction: relative change of the held mass estimate that counts as slip [-].
         slip_settle_s: the estimate must stay within 5 % for this long before it counts as held [s].
@@ -139,6 +155,14 @@ class SafetySettings:
     balance_margin: float = 0.03
     com_x_min: float = -0.12
     balance_persist_s: float = 0.25
+    zmp_watch: bool = True
+    zmp_filter_s: float = 0.02
+    zmp_slow_margin_m: float = 0.03
+    zmp_pause_margin_m: float = 0.015
+    zmp_abort_margin_m: float = -0.01
+    pause_max_s: float = 3.0
+    ft_step_load_window_s: float = 0.3
+    ft_step_load_fraction: float = 0.5
     slip: bool = True
     slip_fraction: float = 0.15
     slip_settle_s: float = 0.5
@@ -161,7 +185,10 @@ class SafetySettings:
             ft_step_ticks=ft["step_ticks"],
             ft_dropout_ticks=ft["dropout_ticks"], ft_stuck_ticks=ft["stuck_ticks"],
             balance=bal["enabled"], balance_margin=bal["min_margin_m"], com_x_min=bal["com_x_min"],
-            balance_persist_s=bal["persist_s"],
+            balance_persist_s=bal["persist_s"], zmp_watch=bal["zmp_watch"], zmp_filter_s=bal["zmp_filter_s"],
+            zmp_slow_margin_m=bal["zmp_slow_margin_m"], zmp_pause_margin_m=bal["zmp_pause_margin_m"],
+            zmp_abort_margin_m=bal["zmp_abort_margin_m"], pause_max_s=bal["pause_max_s"],
+            ft_step_load_window_s=ft["step_load_window_s"], ft_step_load_fraction=ft["step_load_fraction"],
             slip=slip["enabled"], slip_fraction=slip["change_fraction"], slip_settle_s=slip["settle_s"],
             slip_persist_s=slip["persist_s"],
             abort_min_move_s=abort["min_move_s"], abort_pause_s=abort["pause_s"],
@@ -177,6 +204,14 @@ class SafetyOutcome:
     aborted: bool = False
     rate_limited_ticks: int = 0
     guard_margin_min: float = math.nan  # [m]
+    #: least measured (F/T, low-passed) ZMP margin the watch saw [m]
+    zmp_watch_margin_min: float = math.nan
+    #: plan time lost to slowing down and pausing [s]; wall time spent slowed / paused [s]
+    plan_lag_s: float = 0.0
+    slowed_s: float = 0.0
+    paused_s: float = 0.0
+    #: F_z steps taken for a load arriving through the palms (not faults)
+    load_steps: int = 0
     injected: list[Fault] = field(default_factory=list)
 
 
@@ -332,7 +367,8 @@ class SafetyMonitor:
     """
 
     def __init__(self, settings: SafetySettings, controller: WholeBodyController, sequencer: TaskSequencer,
-                 epsilon: Callable[[float], float], radius: float, watch_from_s: float = 0.0) -> None:
+                 epsilon: Callable[[float], float], radius: float, watch_from_s: float = 0.0,
+                 sensor_height: float = 0.0) -> None:
         self.settings = settings
         self.watch_from_s = watch_from_s
         self.controller = controller
@@ -346,6 +382,12 @@ class SafetyMonitor:
         self.guard = (BalanceGuard(controller, sequencer, radius, settings.balance_margin, settings.com_x_min,
                                    settings.holding_kg, int(round(settings.balance_persist_s / self._dt)))
                       if settings.balance else None)
+        #: the measured-ZMP watch and the plan clock (heavylift.zmp_watch)
+        self.watch = (ZmpWatch(radius, sensor_height, self._dt, settings.zmp_filter_s, settings.zmp_slow_margin_m,
+                               settings.zmp_pause_margin_m, settings.zmp_abort_margin_m, settings.pause_max_s)
+                      if settings.balance and settings.zmp_watch else None)
+        self._tp = 0.0  # plan time of the tick [s]
+        self._phase = ""
         self.slip = (SlipDetector(settings.holding_kg, settings.slip_fraction, settings.slip_settle_s,
                                   settings.slip_persist_s, self._dt) if settings.slip else None)
         self.mode = NORMAL
@@ -373,7 +415,10 @@ class SafetyMonitor:
         self._step_channels = np.zeros(6, dtype=bool)
         self._step_jump = np.array((settings.ft_step_force,) * 3 + (settings.ft_step_torque,) * 3)
         self._step_flat = np.array((settings.ft_step_flat_force,) * 3 + (settings.ft_step_flat_torque,) * 3)
-        self._estimates = np.zeros(max(settings.ft_stuck_ticks, settings.ft_step_ticks) + 2)
+        self._load_ticks = int(round(settings.ft_step_load_window_s / self._dt))
+        self._estimates = np.zeros(max(settings.ft_stuck_ticks, settings.ft_step_ticks + self._load_ticks) + 2)
+        self._springs = np.zeros(len(self._estimates))  # the controller's palm spring F_z, per tick [N]
+        self._load_check: tuple[int, float, float, float, str, float] | None = None
         # safe state and abort
         self._safe_since = math.inf
         self._held: dict[str, NDArray[np.float64]] | None = None
@@ -409,8 +454,10 @@ class SafetyMonitor:
         self.outcome.reason = cause
         self.outcome.aborted = True
         self.mode = ABORTING
+        if self.watch is not None:
+            self.watch.release()
         s = self.settings
-        self._moves = self.sequencer.abort(t, min_move=s.abort_min_move_s, pause=s.abort_pause_s)
+        self._moves = self.sequencer.abort(self._tp, min_move=s.abort_min_move_s, pause=s.abort_pause_s)
         self._eps_abort = self._eps
 
     @property
@@ -423,8 +470,30 @@ class SafetyMonitor:
         if self.mode == SAFE:
             return t >= self._safe_since + self.settings.hold_after_fault_s
         if self.mode == ABORTING:
-            return t >= self.sequencer.duration
+            return self._tp >= self.sequencer.duration
         return False
+
+    def plan_time(self, t: float) -> float:
+        """The plan (sequencer) time of the tick at time ``t`` [s]: behind ``t`` by what slowing down
+        and pausing cost (:class:`heavylift.zmp_watch.ZmpWatch`); ``t`` itself if never slowed."""
+        watch = self.watch
+        if watch is None:
+            self._tp = t
+        elif self.mode == NORMAL:
+            self._tp = watch.plan_time(t)
+        else:
+            self._tp = t - watch.lag if watch.lag else t
+        return self._tp
+
+    @property
+    def plan_lag(self) -> float:
+        """Plan time lost so far to slowing down and pausing [s]."""
+        return self.watch.lag if self.watch is not None else 0.0
+
+    @property
+    def plan_rate(self) -> float:
+        """Rate of the plan clock this tick [-] (1: full speed, 0: paused)."""
+        return self.watch.rate if self.watch is not None and self.mode == NORMAL else 1.0
 
     # -- 1. sensors in --------------------------------------------------------------------------
 
@@ -433,6 +502,8 @@ class SafetyMonitor:
         """Check the tick's readings; returns the ones the controller may use."""
         q_use, qdot_use = self._screen_encoders(tick, t, q, qdot)
         wrench_use = self._screen_ft(tick, t, getattr(robot, "wrench_sequence", None), wrench)
+        if self.watch is not None and not self._ft_failed:
+            self.watch.measure(wrench_use)
         return q_use, qdot_use, wrench_use
 
     def _screen_encoders(self, tick: int, t: float, q: NDArray[np.float64],
@@ -521,6 +592,8 @@ class SafetyMonitor:
                                f"({self._stale * self._dt * 1e3:.0f} ms)")
             return self._ft_good
         self._stale = 0
+        if self._load_check is not None and self._follow_load(tick, t):
+            return self._ft_good
         finite = np.isfinite(wrench)
         if not finite.all():
             names = ", ".join(FT_CHANNELS[i] for i in np.flatnonzero(~finite))
@@ -540,11 +613,18 @@ class SafetyMonitor:
                 size = float(post[:, i].mean() - base[i])
                 # the estimator took the samples since the jump; go back to the estimate before it
                 before = self._estimates[(tick - len(post)) % len(self._estimates)] if tick >= len(post) else 0.0
-                self._ft_fault(tick, t, "ft_step", f"F/T {FT_CHANNELS[i]} jumped by {size:+.1f} {unit} and held it "
-                               f"for {len(post)} samples (a jump over {self._step_jump[i]:g} {unit} that stays within "
-                               f"{self._step_flat[i]:g} {unit}): a sudden bias, or a load that changed at once",
-                               frozen_at=before)
-                return self._ft_good
+                cause = (f"F/T {FT_CHANNELS[i]} jumped by {size:+.1f} {unit} and held it for {len(post)} samples (a jump "
+                         f"over {self._step_jump[i]:g} {unit} that stays within {self._step_flat[i]:g} {unit})")
+                fz_step = float(post[:, 2].mean() - base[2])
+                if (self._load_ticks > 0 and self._load_check is None and self._phase in LOAD_PHASES
+                        and channels[2] and fz_step > 0 and tick >= len(post) + LOAD_TREND_TICKS):
+                    # more load while grasping or lifting: through the palms, or a sensor bias?
+                    self._start_load_check(tick - len(post) + 1, fz_step, cause)
+                    self._step_base = None
+                else:
+                    self._ft_fault(tick, t, "ft_step", cause + ": a sudden bias, or a load that changed at once",
+                                   frozen_at=before)
+                    return self._ft_good
             self._same = self._same + 1 if np.array_equal(wrench, prev) else 0
             if self._same >= s.ft_stuck_ticks:
                 # the estimator already took the repeats; go back to the estimate before them
@@ -583,6 +663,42 @@ class SafetyMonitor:
             self._ft_count += 1
         return False
 
+    def _start_load_check(self, jump_tick: int, fz_step: float, cause: str) -> None:
+        """Watch the palm spring forces after an F_z step of ``fz_step`` [N] that began at ``jump_tick``."""
+        n = len(self._springs)
+        ref = float(self._springs[(jump_tick - 1) % n])
+        slope = (ref - float(self._springs[(jump_tick - 1 - LOAD_TREND_TICKS) % n])) / LOAD_TREND_TICKS
+        self._load_check = (jump_tick, ref, slope, fz_step, cause, 0.0)
+
+    def _follow_load(self, tick: int, t: float) -> bool:
+        """One tick of a load check; True if it ended in an ``ft_step`` fault.
+
+        A load that arrives through the palms (the object settling into them, breaking free of its
+        support) loads the palms' springs of eq. 8 as they give way under it: their vertical force,
+        which the controller computes from its own targets and encoders, rises with the F/T step
+        within a few tens of ms. A sensor bias moves the F/T reading alone. The springs' force is
+        compared with its trend over the 20 ticks before the jump, so the steady take-over of the
+        weight during a lift does not count.
+        """
+        assert self._load_check is not None
+        jump_tick, ref, slope, size, cause, best = self._load_check
+        elapsed = tick - jump_tick
+        followed = self.controller.palm_spring_z - (ref + slope * elapsed)
+        best = max(best, followed)
+        if followed >= self.settings.ft_step_load_fraction * size:
+            self._load_check = None
+            self.outcome.load_steps += 1
+            return False
+        if elapsed < self.settings.ft_step_ticks + self._load_ticks:
+            self._load_check = (jump_tick, ref, slope, size, cause, best)
+            return False
+        self._load_check = None
+        before = self._estimates[(jump_tick - 1) % len(self._estimates)] if jump_tick >= 1 else 0.0
+        self._ft_fault(tick, t, "ft_step", cause + f", while the palm spring forces (eq. 8) followed at most "
+                       f"{best:+.1f} N of it in {elapsed * self._dt * 1e3:.0f} ms: a sensor bias, not a load",
+                       frozen_at=before)
+        return True
+
     def _ft_fault(self, tick: int, t: float, kind: str, cause: str, frozen_at: float | None = None) -> None:
         self._ft_failed = True
         estimator = self.controller.estimator
@@ -594,6 +710,7 @@ class SafetyMonitor:
 
     def command(self, tick: int, t: float, phase: str, targets: HandTargets, epsilon: float) -> tuple[str, float]:
         """The tick's palm targets (changed in place) and ε; returns the phase label and ε."""
+        self._phase = phase
         if self.mode == SAFE:
             if self._held is None:
                 self._held = {side: np.array(targets.position[side], dtype=float) for side in SIDES}
@@ -602,7 +719,7 @@ class SafetyMonitor:
             targets.velocity = self._still
             return SAFE_PHASE, self._held_eps
         if self.mode == ABORTING:
-            epsilon = self._abort_epsilon(t)
+            epsilon = self._abort_epsilon(self._tp)
         self._eps = epsilon
         return phase, epsilon
 
@@ -651,14 +768,20 @@ class SafetyMonitor:
         self._tau_prev = out
         m_obj = self.controller.mass_estimate
         self._estimates[tick % len(self._estimates)] = m_obj
+        self._springs[tick % len(self._springs)] = self.controller.palm_spring_z
         if self.mode == NORMAL and t >= self.watch_from_s:
             self._watch(tick, t, m_obj)
         return out
 
     def _watch(self, tick: int, t: float, m_obj: float) -> None:
         ctrl = self.controller
+        if self.watch is not None:
+            why = self.watch.update(t)
+            if why is not None:
+                self.abort(tick, t, "balance", why)
+                return
         if self.guard is not None:
-            why = self.guard.check(t, m_obj, ctrl.x_obj, float(ctrl.robot.com[0]))
+            why = self.guard.check(self._tp, m_obj, ctrl.x_obj, float(ctrl.robot.com[0]))
             if why is not None:
                 self.abort(tick, t, "balance", why)
                 return
@@ -671,6 +794,10 @@ class SafetyMonitor:
         """The run's :class:`SafetyOutcome`."""
         if self.guard is not None and math.isfinite(self.guard.margin_min):
             self.outcome.guard_margin_min = self.guard.margin_min
+        if self.watch is not None:
+            w = self.watch
+            self.outcome.zmp_watch_margin_min = w.margin_min if math.isfinite(w.margin_min) else math.nan
+            self.outcome.plan_lag_s, self.outcome.slowed_s, self.outcome.paused_s = w.lag, w.slowed_s, w.paused_s
         self.outcome.injected = list(injected or [])
         return self.outcome
 
@@ -682,4 +809,5 @@ def build_safety_monitor(config: dict[str, Any], controller: WholeBodyController
     if not section["enabled"]:
         return None
     return SafetyMonitor(SafetySettings.from_config(section), controller, sequencer, epsilon,
-                         radius=config["plate"]["radius"], watch_from_s=config["estimator"]["tare_s"])
+                         radius=config["plate"]["radius"], watch_from_s=config["estimator"]["tare_s"],
+                         sensor_height=config["plate"]["thickness"])

@@ -116,6 +116,12 @@ def build_segments(config: dict[str, Any], start: dict[str, NDArray[np.float64]]
     return segments
 
 
+def planner_bound(config: dict[str, Any]) -> float:
+    """u_x of eq. 1 [m]: ``planner.u_x`` if given, else the plate radius less ``planner.margin``."""
+    p = config["planner"]
+    return float(p["u_x"]) if p["u_x"] is not None else float(config["plate"]["radius"] - p["margin"])
+
+
 def build_controller(config: dict[str, Any], robot: RobotModel) -> WholeBodyController:
     """The eq. 8 controller of a resolved scenario config."""
     p = config["planner"]
@@ -123,9 +129,9 @@ def build_controller(config: dict[str, Any], robot: RobotModel) -> WholeBodyCont
     kind = p["kind"]
     planner = None
     if kind == "bpb":
-        planner = make_planner("bpb", u_x=p["u_x"], s_x=p["s_x"], k_x=p["k_x"])
+        planner = make_planner("bpb", u_x=planner_bound(config), s_x=p["s_x"], k_x=p["k_x"])
     elif kind == "bp":
-        planner = make_planner("bp", u_x=p["u_x"], p=p["p"], n=p["n"])
+        planner = make_planner("bp", u_x=planner_bound(config), p=p["p"], n=p["n"])
     elif kind == "fixed":
         planner = make_planner("fixed", x=p["x_fixed"])
     c = config["controller"]
@@ -394,6 +400,18 @@ def build_control_loop(config: dict[str, Any], spec: SceneSpec | None = None) ->
     return Assembly(robot_model, loop, sequencer, home, monitor)
 
 
+def wall_clock_starts(plan_starts: list[tuple[float, str]], log: RunLog) -> list[tuple[float, str]]:
+    """The plan's (start [s], phase) rows on the run's own clock: each segment starts at the first
+    logged tick whose plan time reached its start (the balance guard slows the plan clock)."""
+    t = log.data["t"][: log.size]
+    plan = log.data["plan_time"][: log.size]
+    out = []
+    for start, phase in plan_starts:
+        i = int(np.searchsorted(plan, start - 1e-9, side="left"))  # the plan clock never runs back
+        out.append((float(t[i]) if i < len(t) else start + float(t[-1] - plan[-1]) if len(t) else start, phase))
+    return out
+
+
 def run_scenario(config: dict[str, Any], progress: bool = False,
                  on_step: Callable[[mujoco.MjModel, mujoco.MjData], bool] | None = None) -> RunResult:
     """Simulate a resolved scenario config in closed loop and return its log.
@@ -438,12 +456,16 @@ def run_scenario(config: dict[str, Any], progress: bool = False,
         if robot.observe(log, i) > FALLEN_TILT_DEG:
             stopped_early = True
             break
-        if monitor is not None and monitor.mode != NORMAL:
-            if monitor.finished(k * dt):
+        if monitor is not None:
+            if monitor.mode != NORMAL and monitor.finished(k * dt):
                 break
-            if monitor.mode == ABORTING:  # the way back may outlast the plan
-                steps = max(steps, int(round(sequencer.duration / dt)) + 1)
-                log.reserve(steps)
+            lag = monitor.plan_lag
+            if lag or monitor.mode == ABORTING:  # a slowed plan, or the way back, may outlast the plan
+                need = int(round((sequencer.duration + lag) / dt)) + 1
+                if need > steps:
+                    steps = need
+                    if steps > log.capacity:
+                        log.reserve(steps + 1000)
         robot.wait_for_next_tick()
         if on_step is not None and not on_step(model, data):
             break
@@ -453,5 +475,7 @@ def run_scenario(config: dict[str, Any], progress: bool = False,
     wall = time.perf_counter() - wall
     if bar is not None:
         bar.close()
+    if monitor is not None and monitor.plan_lag:
+        plan_starts = wall_clock_starts(plan_starts, log)
     return RunResult(config, log, scene, plan_starts, wall, stopped_early, loop.feedforward_start_s,
                      safety=monitor.result(injected) if monitor is not None else None)

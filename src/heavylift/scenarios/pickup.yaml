@@ -14,7 +14,7 @@ object:
   z: 0.20
 planner:
   kind: bpb
-  u_x: 0.25
+  # u_x (eq. 1's bound) left out: the plate radius less planner.margin (0.02 m), 0.23 m
   s_x: 0.56
   k_x: 0.14
   tau: 0.5
