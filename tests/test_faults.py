@@ -155,8 +155,8 @@ def test_infeasible_lifts_and_a_slipping_grasp_end_in_a_careful_abort(matrix):
     for r in cases.values():
         assert r.detected and r.detected_as == [r.expected], (r.fault, r.detected_as)
         assert not r.success and not r.tipped and not r.dropped and not r.held_at_end  # set down and released
-    assert "refused" in cases["plate radius 0.125 m"].reason
-    assert cases["plate radius 0.125 m"].detection_s <= 1.5  # at the end of the tare, before reaching
+    assert "refused" in cases["plate radius 0.125 m, u_x 0.25 m"].reason
+    assert cases["plate radius 0.125 m, u_x 0.25 m"].detection_s <= 1.5  # at the end of the tare, before reaching
     assert "lift aborted" in cases["60 kg box at x 0.6 m"].reason
     assert next(r for name, r in cases.items() if "weak" in name).reason.startswith("slip")
 

@@ -98,8 +98,12 @@ def test_a_box_the_fixed_planner_cannot_balance_bpb_lifts():
 
 
 def test_smoothing_keeps_a_quick_lift_on_the_plate():
-    """Eq. 6: when the estimate steps (quick lift), tau = 0 tips the plate, the default does not."""
-    sharp, smooth = _summary("pickup_quick", "planner.tau=0"), _summary("pickup_quick")
+    """Eq. 6: when the estimate steps (quick lift), tau = 0 tips the plate, the default does not.
+
+    The physics of eq. 6 alone, without the safety layer: its balance guard aborts this 1 s lift
+    when the measured ZMP reaches the plate's edge, whatever the smoothing."""
+    off = "safety.enabled=false"
+    sharp, smooth = _summary("pickup_quick", "planner.tau=0", off), _summary("pickup_quick", off)
     assert smooth["success"] and smooth["max_plate_tilt_deg"] < 1.0
     assert sharp["tipped"] and sharp["max_plate_tilt_deg"] > 2 * smooth["max_plate_tilt_deg"]
 

@@ -33,8 +33,10 @@ def rig():
     state = {"tick": 0, "robot": FakeRobot()}
     rng = np.random.default_rng(7)
 
-    def tick(q=q, qdot=qdot, wrench=wrench, fresh=True, tau=None, noise=2.0):
-        """One tick; a live sensor is never bit-identical twice, so the wrench gets noise [N]."""
+    def tick(q=q, qdot=qdot, wrench=wrench, fresh=True, tau=None, noise=2.0, phase="settle", dz=0.0):
+        """One tick; a live sensor is never bit-identical twice, so the wrench gets noise [N].
+        ``phase`` is the sequencer's label; ``dz`` raises both palm targets [m] (at the fixed
+        pose, the palm springs of eq. 8 then push up by 2·k_z·dz)."""
         k = state["tick"]
         robot = state["robot"]
         robot.wrench_sequence += fresh
@@ -42,8 +44,9 @@ def rig():
         q_use, qdot_use, w_use = monitor.screen(k, k * 0.001, robot, np.array(q), np.array(qdot), reading)
         targets = HandTargets(rotation=parts.sequencer.rotation)
         _, pos, vel = parts.sequencer.sample(k * 0.001)
-        targets.position, targets.velocity = pos, vel
-        monitor.command(k, k * 0.001, "settle", targets, 0.0)
+        targets.position = {side: p + np.array([0.0, 0.0, dz]) for side, p in pos.items()}
+        targets.velocity = vel
+        monitor.command(k, k * 0.001, phase, targets, 0.0)
         out = ctrl.step(q_use, qdot_use, w_use[2], targets, 0.0)
         out = monitor.torques(k, k * 0.001, q_use, qdot_use, out if tau is None else np.array(tau, dtype=float))
         state["tick"] += 1
@@ -119,6 +122,37 @@ def test_a_bias_step_is_caught_after_it_holds_and_the_estimate_keeps_its_value_f
         assert bool(monitor.outcome.faults) == (i == n - 1)
     assert kinds(monitor) == ["ft_step"] and "+8" in monitor.outcome.faults[0].cause
     assert ctrl.estimator.estimate == pytest.approx(before, abs=1e-12)
+
+
+def test_a_load_arriving_through_the_palms_while_lifting_is_not_a_bias(rig):
+    """The F/T steps +80 N and the palm springs (eq. 8, from the controller's own targets and
+    encoders) take up the same 80 N within 50 ms: the object's weight came onto the palms."""
+    monitor, ctrl, tick, q, wrench = rig
+    for _ in range(300):
+        tick(phase="lift")
+    k_z = ctrl.gains.hand_stiffness[2]
+    spring_before = ctrl.palm_spring_z
+    dz_full = 80.0 / (2.0 * k_z)
+    for i in range(400):
+        tick(wrench=wrench + [0, 0, 80.0, 0, 0, 0], phase="lift", dz=dz_full * min(1.0, i / 50.0))
+    assert ctrl.palm_spring_z - spring_before == pytest.approx(80.0, rel=0.02)
+    assert not monitor.outcome.faults and monitor.outcome.load_steps == 1
+    assert ctrl.estimator.estimate > 6.0  # the estimate took the new load (80 N ≈ 8.2 kg)
+
+
+def test_a_bias_step_while_lifting_is_caught_when_the_palm_springs_do_not_follow(rig):
+    monitor, ctrl, tick, q, wrench = rig
+    for _ in range(300):
+        tick(phase="lift")
+    before = ctrl.estimator.estimate
+    window = monitor.settings.ft_step_ticks + int(round(monitor.settings.ft_step_load_window_s / 0.001))
+    for i in range(window + 5):
+        tick(wrench=wrench + [0, 0, 80.0, 0, 0, 0], phase="lift")
+        if monitor.outcome.faults:
+            break
+    assert kinds(monitor) == ["ft_step"] and "sensor bias" in monitor.outcome.faults[0].cause
+    assert i == window  # decided at the end of the load window (counted from the jump), not before
+    assert ctrl.estimator.estimate == pytest.approx(before, abs=1e-12)  # set back to before the jump
 
 
 def test_an_impact_that_rings_down_is_not_a_bias(rig):
@@ -204,7 +238,9 @@ def test_balance_guard_arithmetic_follows_eqs_1_3_and_4():
     parts = build_control_loop(load_scenario("pickup"))
     guard = parts.monitor.guard
     ctrl = parts.loop.controller
-    x_t = 0.25 / 2 * (1 + math.tanh((0.6 - 0.56) / 0.14))  # eq. 1 at the grasp
+    u_x = 0.25 - 0.02  # no u_x in pickup.yaml: the plate radius less planner.margin
+    assert ctrl.planner.u_x == pytest.approx(u_x)
+    x_t = u_x / 2 * (1 + math.tanh((0.6 - 0.56) / 0.14))  # eq. 1 at the grasp
     assert guard.predicted_zmp(0.6, 0.0, 0.0) == pytest.approx(x_t)
     m_rob = ctrl.robot.mass
     # 20 kg: eq. 4's x_ref is reachable, the total CoM sits at the planner's target
@@ -225,7 +261,7 @@ def test_balance_guard_arithmetic_follows_eqs_1_3_and_4():
 
 
 def test_a_planner_made_for_a_larger_plate_is_refused_before_the_reach():
-    parts = build_control_loop(load_scenario("pickup", ["plate.radius=0.125"]))
+    parts = build_control_loop(load_scenario("pickup", ["plate.radius=0.125", "planner.u_x=0.25"]))
     guard = parts.monitor.guard
     assert guard.x_ahead(0.0) == pytest.approx(0.6, abs=0.01)  # the plan reaches the box
     why = None

@@ -175,9 +175,9 @@ SCHEMA: dict[str, Any] = {
             # the measured (F/T) ZMP watched during the motion: slow, pause, resume, abort
             "zmp_watch": Field(True, bool),
             "zmp_filter_s": positive(0.02),
-            "zmp_slow_margin_m": non_negative(0.03),
+            "zmp_slow_margin_m": non_negative(0.025),
             "zmp_pause_margin_m": non_negative(0.015),
-            "zmp_abort_margin_m": _num(-0.01),
+            "zmp_abort_margin_m": _num(0.0),
             "pause_max_s": positive(3.0),
         },
         "slip": {

@@ -46,7 +46,7 @@ FAULTS: tuple[tuple[str, dict[str, Any]], ...] = (
 #: Lifts the robot must refuse or abort: (label, scenario, overrides, expected event kind).
 GUARD_CASES: tuple[tuple[str, str, tuple[str, ...], str], ...] = (
     ("60 kg box at x 0.6 m", "pickup", ("object.mass=60",), "balance"),
-    ("plate radius 0.125 m", "pickup", ("plate.radius=0.125",), "balance"),
+    ("plate radius 0.125 m, u_x 0.25 m", "pickup", ("plate.radius=0.125", "planner.u_x=0.25"), "balance"),
     ("grasp too weak for 20 kg (squeeze 8 cm past the faces)", "pickup_weak_grasp", (), "slip"),
 )
 

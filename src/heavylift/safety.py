@@ -157,9 +157,9 @@ class SafetySettings:
     balance_persist_s: float = 0.25
     zmp_watch: bool = True
     zmp_filter_s: float = 0.02
-    zmp_slow_margin_m: float = 0.03
+    zmp_slow_margin_m: float = 0.025
     zmp_pause_margin_m: float = 0.015
-    zmp_abort_margin_m: float = -0.01
+    zmp_abort_margin_m: float = 0.0
     pause_max_s: float = 3.0
     ft_step_load_window_s: float = 0.3
     ft_step_load_fraction: float = 0.5
@@ -617,8 +617,8 @@ class SafetyMonitor:
                          f"over {self._step_jump[i]:g} {unit} that stays within {self._step_flat[i]:g} {unit})")
                 fz_step = float(post[:, 2].mean() - base[2])
                 if (self._load_ticks > 0 and self._load_check is None and self._phase in LOAD_PHASES
-                        and channels[2] and fz_step > 0 and tick >= len(post) + LOAD_TREND_TICKS):
-                    # more load while grasping or lifting: through the palms, or a sensor bias?
+                        and channels[2] and tick >= len(post) + LOAD_TREND_TICKS):
+                    # the load changed while grasping or lifting: through the palms, or a sensor bias?
                     self._start_load_check(tick - len(post) + 1, fz_step, cause)
                     self._step_base = None
                 else:
@@ -664,7 +664,8 @@ class SafetyMonitor:
         return False
 
     def _start_load_check(self, jump_tick: int, fz_step: float, cause: str) -> None:
-        """Watch the palm spring forces after an F_z step of ``fz_step`` [N] that began at ``jump_tick``."""
+        """Watch the palm spring forces after an F_z step of ``fz_step`` [N] (either sign) that began at
+        ``jump_tick``."""
         n = len(self._springs)
         ref = float(self._springs[(jump_tick - 1) % n])
         slope = (ref - float(self._springs[(jump_tick - 1 - LOAD_TREND_TICKS) % n])) / LOAD_TREND_TICKS
@@ -683,9 +684,10 @@ class SafetyMonitor:
         assert self._load_check is not None
         jump_tick, ref, slope, size, cause, best = self._load_check
         elapsed = tick - jump_tick
-        followed = self.controller.palm_spring_z - (ref + slope * elapsed)
+        # in the step's direction: a load arriving raises both, one leaving lowers both
+        followed = math.copysign(1.0, size) * (self.controller.palm_spring_z - (ref + slope * elapsed))
         best = max(best, followed)
-        if followed >= self.settings.ft_step_load_fraction * size:
+        if followed >= self.settings.ft_step_load_fraction * abs(size):
             self._load_check = None
             self.outcome.load_steps += 1
             return False
@@ -695,7 +697,7 @@ class SafetyMonitor:
         self._load_check = None
         before = self._estimates[(jump_tick - 1) % len(self._estimates)] if jump_tick >= 1 else 0.0
         self._ft_fault(tick, t, "ft_step", cause + f", while the palm spring forces (eq. 8) followed at most "
-                       f"{best:+.1f} N of it in {elapsed * self._dt * 1e3:.0f} ms: a sensor bias, not a load",
+                       f"{best:.1f} N of it in {elapsed * self._dt * 1e3:.0f} ms: a sensor bias, not a load",
                        frozen_at=before)
         return True
 

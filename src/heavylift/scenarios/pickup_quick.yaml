@@ -18,7 +18,7 @@ controller:
   feedforward_ramp_s: 0.1
 planner:
   kind: bpb
-  u_x: 0.25
+  # u_x left out: the plate radius less planner.margin
   s_x: 0.56
   k_x: 0.14
   tau: 0.5
