@@ -109,7 +109,9 @@ def test_the_balance_guard_stops_the_reach_that_tips_a_robot_without_com_task():
     """Planner none tips the plate while reaching (tests/test_pickup.py); the guard refuses first."""
     s = summarize(run_scenario(load_scenario("pickup", ["planner.kind=none"])))
     assert not s["tipped"] and s["max_plate_tilt_deg"] < 1.0 and s["aborted"] and not s["success"]
-    assert [f["kind"] for f in s["faults"]] == ["balance"] and "refused" in s["reason"]
+    # the static prediction refuses the plan, or the measured ZMP (heavylift.zmp_watch) stops it first
+    assert [f["kind"] for f in s["faults"]] == ["balance"]
+    assert "refused" in s["reason"] or "measured ZMP" in s["reason"]
 
 
 @pytest.fixture(scope="module")

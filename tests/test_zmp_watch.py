@@ -68,7 +68,7 @@ def test_a_pause_that_does_not_recover_and_a_zmp_at_the_edge_are_unrecoverable()
     assert 0.5 < t < 0.5 + 0.2 + 0.1  # the slew to 0 (0.2 s), then the 0.5 s pause
     w = watch()
     w.measure(wrench_at(0.251))
-    assert "edge" in (w.update(0.0) or "")
+    assert "fell to" in (w.update(0.0) or "")
 
 
 def test_rim_lift_of_a_plate_rocking_on_its_front_edge_is_2r_sin_tilt():

@@ -107,8 +107,8 @@ class ZmpWatch:
             return None
         self.margin_min = min(self.margin_min, m)
         if m < self.abort_margin:
-            return (f"balance guard: the measured ZMP came within {m:+.3f} m of the {self.radius} m plate's edge "
-                    f"(limit {self.abort_margin:+.3f} m): task aborted")
+            return (f"balance guard: the measured ZMP margin inside the {self.radius} m plate fell to {m:+.4f} m "
+                    f"(below {self.abort_margin:+.3f} m): task aborted")
         target = self.target_rate()
         if target < self.rate:
             self.rate = max(target, self.rate - self._down)
