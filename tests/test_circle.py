@@ -152,7 +152,8 @@ def test_compare_writes_both_run_folders_and_the_fig5_comparison(compared):
             assert (out / planner / name).is_file(), (planner, name)
         summary = runs[planner][0]
         assert summary["success"] and summary["circle_complete"] and CIRCLE_KEYS <= set(summary)
-        assert summary["sim_time_s"] == pytest.approx(28.0)  # all of the plan: no safe-state stop
+        # all of the plan, no safe-state stop; the balance guard may slow the plan clock a little
+        assert summary["sim_time_s"] == pytest.approx(28.0 + summary["guard_plan_lag_s"], abs=2e-3)
     for name in ("compare_overlay.png", "compare_fig5_consumed_torque.png", "compare_tau2_by_joint.png"):
         assert (out / name).read_bytes().startswith(b"\x89PNG")
     report = json.loads((out / "compare.json").read_text())

@@ -18,6 +18,7 @@ from heavylift.exceptions import ConfigError
 from heavylift.fault_matrix import FAULTS, WINDOWS, aggregate, markdown, run_matrix
 from heavylift.faults import Fault, FaultInjector, resolve_faults
 from heavylift.metrics import summarize
+from heavylift.safety import SafetySettings
 from heavylift.simulation import run_scenario
 
 
@@ -130,10 +131,16 @@ def test_the_matrix_covers_every_fault_in_every_phase(matrix):
 
 def test_every_injected_fault_is_detected_as_its_kind_within_the_stated_time(matrix):
     bounds_ms = {"ft_dropout": 6, "ft_stuck": 51, "ft_nan": 1, "ft_step": 11, "encoder_nan": 1, "encoder_jump": 1}
+    # while grasping or lifting an F_z step is watched for the load window (heavylift.safety): a load
+    # arriving through the palms moves the palm springs, a bias does not
+    settings = SafetySettings()
+    load_ms = settings.ft_step_ticks + 1e3 * settings.ft_step_load_window_s + 1
     for r in matrix:
         if math.isfinite(r.injected_at):
             assert r.detected and r.detected_as[0] == r.expected, (r.window, r.fault, r.detected_as)
-            assert 0 <= r.detection_s <= bounds_ms[r.expected] * 1e-3, (r.window, r.fault, r.detection_s)
+            lifting = r.window in ("pickup: taking the weight", "pickup_quick: quick lift")
+            bound = load_ms if r.expected == "ft_step" and lifting else bounds_ms[r.expected]
+            assert 0 <= r.detection_s <= bound * 1e-3, (r.window, r.fault, r.detection_s)
             assert r.false_faults == 0 and not r.success and r.reason.startswith(r.expected)
 
 

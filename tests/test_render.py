@@ -1,7 +1,7 @@
 """The offscreen replay: frames show the logged states (no second simulation), video and strip.
 
 One short closed-loop run (``tests/data/short_lift.yaml``: approach, squeeze, a quick 12 kg
-lift, 9.5 s simulated) is replayed at low resolution.
+lift, 11.5 s simulated) is replayed at low resolution.
 """
 
 from __future__ import annotations

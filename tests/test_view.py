@@ -108,7 +108,7 @@ def test_live_view_redraws_with_the_marks_and_stops_the_run_when_closed() -> Non
     result = run_scenario(config, on_step=live)
     (viewer,) = opened
     assert viewer.synced == live.frames == 6
-    # six redraws at 60 Hz of simulated time: the run stopped after about 0.1 s, not 9.5 s
+    # six redraws at 60 Hz of simulated time: the run stopped after about 0.1 s, not 11.5 s
     assert result.log.size * DT == pytest.approx(5 / 60, abs=0.01)
     assert clock.now - 100.0 == pytest.approx(5 / 60, abs=0.01)  # and it took that long on the wall clock
     assert viewer.user_scn.ngeom == EDGE_SEGMENTS + 2  # plate edge, ZMP and CoM

@@ -1,7 +1,9 @@
 # A short pick-up for the render and report tests: Table 1's approach, squeeze and a quick lift
-# of a 12 kg box, in under 9 s of simulated time (the quick lift of pickup_quick.yaml).
+# of a 12 kg box, in under 12 s of simulated time. (The 1 s raise with the weight fed forward at
+# once of pickup_quick.yaml takes the measured ZMP to the plate's edge: the balance guard aborts
+# it. Here the springs take the weight first, as in pickup.yaml.)
 name: short_lift
-description: Table 1 in under 9 s, a 12 kg box lifted quickly (render and report tests).
+description: Table 1 in under 12 s, a 12 kg box lifted quickly (render and report tests).
 seed: 0
 object:
   mass: 12.0
@@ -16,6 +18,6 @@ tasks:
   - {phase: settle, hold: 0.5}
   - {phase: approach, frame: object, left: [0.0, 0.20, 0.0], right: [0.0, -0.20, 0.0], move: 2.0, hold: 0.3}
   - {phase: grasp, frame: object, left: [0.0, -0.15, 0.0], right: [0.0, 0.15, 0.0], move: 1.5, hold: 0.8}
-  - {phase: lift, raise: 0.08, move: 1.0, hold: 0.4, feedforward: true}
-  - {phase: lift, left: [0.20, -0.20, 0.60], right: [0.20, 0.20, 0.60], move: 2.5}
+  - {phase: lift, raise: 0.08, move: 3.0, hold: 0.4}
+  - {phase: lift, left: [0.20, -0.20, 0.60], right: [0.20, 0.20, 0.60], move: 2.5, feedforward: true}
   - {phase: hold, hold: 0.5}

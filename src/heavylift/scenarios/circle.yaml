@@ -11,6 +11,9 @@ object:
   present: false
 planner:
   kind: bpb
+  # the paper's Fig. 2 bound for its Sec. 4.2 comparison (BPB and BP alike), not the pick-up's
+  # plate-radius-less-margin default: no object is held, and Figs. 4-5 are drawn with 0.25 m
+  u_x: 0.25
 tasks:
   - {phase: settle, hold: 1.0}
   # from the home pose palms (0.30, +/-0.20, 0.45) to the circle's near point (0.25, +/-0.20, 0.60)
