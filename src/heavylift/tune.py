@@ -43,8 +43,12 @@ DEFAULT_SPACE: dict[str, tuple[float, float]] = {
 }
 """Search box of each parameter [m, m, m, s]: u_x at most the 0.25 m plate radius."""
 
-PAPER_DEFAULTS: dict[str, float] = {name: float(SCHEMA["planner"][name].default) for name in PARAMETERS}
-"""The seed's Fig. 2 values (s_x 0.56, k_x 0.14, u_x 0.25) and our default tau (0.5 s)."""
+PAPER_DEFAULTS: dict[str, float] = {
+    name: float(SCHEMA["plate"]["radius"].default if name == "u_x" else SCHEMA["planner"][name].default)
+    for name in PARAMETERS
+}
+"""The seed's Fig. 2 values (s_x 0.56, k_x 0.14, u_x 0.25: the plate radius, the paper's bound; the
+schema's own u_x default follows the plate less planner.margin) and our default tau (0.5 s)."""
 
 DEFAULT_PICKUPS: tuple[dict[str, Any], ...] = (
     {},  # Table 1: 20 kg at x 0.60, z 0.20
