@@ -18,6 +18,7 @@ from heavylift.exceptions import ConfigError
 from heavylift.fault_matrix import FAULTS, WINDOWS, aggregate, markdown, run_matrix
 from heavylift.faults import Fault, FaultInjector, resolve_faults
 from heavylift.metrics import summarize
+from heavylift.safety import SafetySettings
 from heavylift.simulation import run_scenario
 
 
@@ -109,7 +110,9 @@ def test_the_balance_guard_stops_the_reach_that_tips_a_robot_without_com_task():
     """Planner none tips the plate while reaching (tests/test_pickup.py); the guard refuses first."""
     s = summarize(run_scenario(load_scenario("pickup", ["planner.kind=none"])))
     assert not s["tipped"] and s["max_plate_tilt_deg"] < 1.0 and s["aborted"] and not s["success"]
-    assert [f["kind"] for f in s["faults"]] == ["balance"] and "refused" in s["reason"]
+    # the static prediction refuses the plan, or the measured ZMP (heavylift.zmp_watch) stops it first
+    assert [f["kind"] for f in s["faults"]] == ["balance"]
+    assert "refused" in s["reason"] or "measured ZMP" in s["reason"]
 
 
 @pytest.fixture(scope="module")
@@ -128,10 +131,16 @@ def test_the_matrix_covers_every_fault_in_every_phase(matrix):
 
 def test_every_injected_fault_is_detected_as_its_kind_within_the_stated_time(matrix):
     bounds_ms = {"ft_dropout": 6, "ft_stuck": 51, "ft_nan": 1, "ft_step": 11, "encoder_nan": 1, "encoder_jump": 1}
+    # while grasping or lifting an F_z step is watched for the load window (heavylift.safety): a load
+    # arriving through the palms moves the palm springs, a bias does not
+    settings = SafetySettings()
+    load_ms = settings.ft_step_ticks + 1e3 * settings.ft_step_load_window_s + 1
     for r in matrix:
         if math.isfinite(r.injected_at):
             assert r.detected and r.detected_as[0] == r.expected, (r.window, r.fault, r.detected_as)
-            assert 0 <= r.detection_s <= bounds_ms[r.expected] * 1e-3, (r.window, r.fault, r.detection_s)
+            lifting = r.window in ("pickup: taking the weight", "pickup_quick: quick lift")
+            bound = load_ms if r.expected == "ft_step" and lifting else bounds_ms[r.expected]
+            assert 0 <= r.detection_s <= bound * 1e-3, (r.window, r.fault, r.detection_s)
             assert r.false_faults == 0 and not r.success and r.reason.startswith(r.expected)
 
 
@@ -155,8 +164,8 @@ def test_infeasible_lifts_and_a_slipping_grasp_end_in_a_careful_abort(matrix):
     for r in cases.values():
         assert r.detected and r.detected_as == [r.expected], (r.fault, r.detected_as)
         assert not r.success and not r.tipped and not r.dropped and not r.held_at_end  # set down and released
-    assert "refused" in cases["plate radius 0.125 m"].reason
-    assert cases["plate radius 0.125 m"].detection_s <= 1.5  # at the end of the tare, before reaching
+    assert "refused" in cases["plate radius 0.125 m, u_x 0.25 m"].reason
+    assert cases["plate radius 0.125 m, u_x 0.25 m"].detection_s <= 1.5  # at the end of the tare, before reaching
     assert "lift aborted" in cases["60 kg box at x 0.6 m"].reason
     assert next(r for name, r in cases.items() if "weak" in name).reason.startswith("slip")
 

@@ -32,7 +32,10 @@ WINDOWS: tuple[tuple[str, str, tuple[float, float], tuple[str, ...]], ...] = (
     ("pickup: reaching", "pickup", (2.0, 3.5), ()),
     ("pickup: taking the weight", "pickup", (9.8, 11.2), ()),
     ("pickup: holding 20 kg", "pickup", (20.0, 21.0), ()),
-    ("pickup_quick: quick lift", "pickup_quick", (8.8, 9.6), ()),
+    # the measured-ZMP watch of the balance guard aborts this 1 s lift by itself at ~8.75 s (the ZMP
+    # reaches the plate's edge), which would hide the sensor faults: off here, so that the matrix
+    # checks the sensor screens in the quick-lift regime
+    ("pickup_quick: quick lift", "pickup_quick", (8.8, 9.6), ("safety.balance.zmp_watch=false",)),
 )
 #: The injected faults: (label, fault mapping without its start).
 FAULTS: tuple[tuple[str, dict[str, Any]], ...] = (
@@ -46,7 +49,7 @@ FAULTS: tuple[tuple[str, dict[str, Any]], ...] = (
 #: Lifts the robot must refuse or abort: (label, scenario, overrides, expected event kind).
 GUARD_CASES: tuple[tuple[str, str, tuple[str, ...], str], ...] = (
     ("60 kg box at x 0.6 m", "pickup", ("object.mass=60",), "balance"),
-    ("plate radius 0.125 m", "pickup", ("plate.radius=0.125",), "balance"),
+    ("plate radius 0.125 m, u_x 0.25 m", "pickup", ("plate.radius=0.125", "planner.u_x=0.25"), "balance"),
     ("grasp too weak for 20 kg (squeeze 8 cm past the faces)", "pickup_weak_grasp", (), "slip"),
 )
 
