@@ -1,5 +1,6 @@
 """Scenario files and --set overrides: validated at load, one clear line per mistake."""
 
+import re
 import subprocess
 import sys
 
@@ -38,17 +39,17 @@ def test_planner_and_seed_arguments_override():
 @pytest.mark.parametrize("override, message", [
     ("object.mas=25", "unknown key 'object.mas'"),
     ("object.mass=heavy", "object.mass: must be a number"),
-    ("object.mass=-5", "object.mass: must be > 0"),
-    ("plate.radius=0", "plate.radius: must be > 0"),
+    ("object.mass=-5", "object.mass: must be in (0, 1000] kg"),
+    ("plate.radius=0", "plate.radius: must be in (0, 2] m"),
     ("planner.kind=magic", "planner.kind: must be one of"),
-    ("planner.tau=-1", "planner.tau: must be >= 0"),
+    ("planner.tau=-1", "planner.tau: must be in [0, 60] s"),
     ("object.size=[1,2]", "object.size: must be a list of 3 numbers"),
     ("seed=1.5", "seed: must be a whole number"),
     ("object.mass", "expected KEY=VALUE"),
     ("object.z=0.05", "object.z must leave the box above the floor"),
 ])
 def test_bad_overrides_name_the_key(override, message):
-    with pytest.raises(ConfigError, match=message.replace("[", r"\[").replace("]", r"\]")):
+    with pytest.raises(ConfigError, match=re.escape(message)):
         load_scenario("pickup", [override])
 
 

@@ -162,7 +162,7 @@ def test_a_worker_gives_what_an_in_process_run_gives(spec_path, reference):
 def test_ray_cluster_gives_the_identical_table(spec_path, reference, tmp_path):
     from heavylift.sweep import import_ray
 
-    ray = import_ray()  # the optional extra heavylift[ray]: CI installs it (uv sync --extra ray)
+    ray = import_ray()  # the optional extra heavylift[ray], also in the dev group: plain `uv run pytest` has it
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level="ERROR",
              _node_ip_address="127.0.0.1")  # the test's cluster stays on loopback
     try:

@@ -209,7 +209,12 @@ def chart_jobs(cells: Sequence[ChartCell], scenario: str = "pickup", base: dict[
     base = dict(base or {})
     if not resolution > 0 or not mass_max > resolution:
         raise ConfigError(f"chart: need 0 < --resolution < --mass-max, got {resolution} and {mass_max}")
-    box = base.pop("object.size", box)  # the one probe key a user may choose
+    if "object.size" in base:  # the one probe key a user may choose: checked as --set checks it
+        try:
+            load_scenario(scenario, override_strings({"object.size": base["object.size"]}))
+        except ConfigError as err:
+            raise ConfigError(f"chart: {err}") from None
+    box = base.pop("object.size", box)
     own = sorted(set(base) & set(probe_overrides(ChartCell("bpb", 0.25, 0.6, 0.2), 1.0)))
     if own:
         raise ConfigError(f"chart: --set {own[0]}: the chart sets this key itself (see --x, --z, --planners, --radii)")
@@ -238,7 +243,7 @@ def load_chart(cells: Sequence[ChartCell], out_dir: str | Path, backend: Backend
     jobs = chart_jobs(cells, scenario, base, box, mass_max, resolution)
     meta = {"chart_scenario": str(scenario), "base": sorted((k, str(v)) for k, v in (base or {}).items()),
             "box": list(box), "mass_max": mass_max, "resolution": resolution}
-    prepare_out_dir(out_dir, meta, resume, CHART_FILE)
+    prepare_out_dir(out_dir, meta, resume, CHART_FILE, kind="chart")
     owned = backend is None
     backend = backend or ProcessBackend()
     try:

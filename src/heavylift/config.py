@@ -17,10 +17,9 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Callable
 
-import yaml
-
-from heavylift.exceptions import ConfigError
+from heavylift.exceptions import ConfigError, excerpt
 from heavylift.faults import check_faults
+from heavylift.safe_yaml import MAX_DOCUMENT_BYTES, load_yaml
 
 Check = Callable[[Any], bool]
 
@@ -52,67 +51,89 @@ def vector(default: list[float], length: int, check: Check | None = None, rule: 
     return Field([float(v) for v in default], list, check, rule, length)
 
 
+def up_to(default: float, hi: float, unit: str = "") -> Field:
+    """A number in (0, hi]: the upper bound is what a physical run can have (README, "Bounds")."""
+    return _num(default, lambda v: 0 < v <= hi, f"in (0, {hi:g}]{unit}")
+
+
+def between(default: float, lo: float, hi: float, unit: str = "") -> Field:
+    return _num(default, lambda v: lo <= v <= hi, f"in [{lo:g}, {hi:g}]{unit}")
+
+
+def gains(default: list[float], hi: float) -> Field:
+    return vector(default, len(default), lambda v: min(v) >= 0 and max(v) <= hi, f"all in [0, {hi:g}]")
+
+
+#: A scenario name becomes a folder name (runs/NAME-PLANNER-seedN): one path component, no more.
+NAME_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}")
+
+
+def _single_folder_name(name: str) -> bool:
+    return bool(NAME_PATTERN.fullmatch(name)) and ".." not in name
+
+
 PLANNER_KINDS = ("bpb", "bp", "fixed", "none")
 
 SCHEMA: dict[str, Any] = {
-    "name": Field("pickup", str),
+    "name": Field("pickup", str, _single_folder_name,
+                  "a single folder name: 1-64 letters, digits, '.', '_' or '-' (no '/', no '..')"),
     "description": Field("", str),
-    "seed": Field(0, int, lambda v: v >= 0, ">= 0"),
+    "seed": Field(0, int, lambda v: 0 <= v < 2**32, "in [0, 2**32)"),
     "robot": {
         "model": Field("", str),  # empty: the shipped robot; robot_gripper: its Table 2 gripper variant; or an MJCF path
         "mass_error_kg": _num(0.0, lambda v: abs(v) < 20, "between -20 and 20"),
     },
     "plate": {
-        "radius": positive(0.25),
-        "thickness": positive(0.02),
-        "mass": positive(10.0),
-        "rim_contacts": Field(48, int, lambda v: v >= 8, ">= 8"),
-        "friction": positive(0.8),
+        "radius": up_to(0.25, 2.0, " m"),
+        "thickness": up_to(0.02, 0.5, " m"),
+        "mass": up_to(10.0, 1000.0, " kg"),
+        "rim_contacts": Field(48, int, lambda v: 8 <= v <= 512, "in [8, 512]"),
+        "friction": up_to(0.8, 10.0),
     },
     "object": {
         "present": Field(True, bool),
-        "mass": positive(20.0),
-        "size": vector([0.20, 0.30, 0.20], 3, lambda v: min(v) > 0, "all > 0"),
-        "x": _num(0.60),
-        "y": _num(0.0),
-        "z": positive(0.20),
-        "friction": positive(0.6),
+        "mass": up_to(20.0, 1000.0, " kg"),
+        "size": vector([0.20, 0.30, 0.20], 3, lambda v: min(v) > 0 and max(v) <= 2, "all in (0, 2] m"),
+        "x": between(0.60, -20.0, 20.0, " m (and within the arms' reach)"),
+        "y": between(0.0, -20.0, 20.0, " m (and within the arms' reach)"),
+        "z": up_to(0.20, 5.0, " m"),
+        "friction": up_to(0.6, 10.0),
     },
     "planner": {
         "kind": Field("bpb", str, lambda v: v in PLANNER_KINDS, f"one of {', '.join(PLANNER_KINDS)}"),
-        "u_x": positive(0.25),
-        "s_x": _num(0.56),
-        "k_x": positive(0.14),
-        "p": positive(0.30),
-        "n": positive(20.0),
-        "x_fixed": _num(0.0),
-        "u_z": _num(0.70),
-        "l_z": _num(0.30),
-        "s_z": _num(0.40),
-        "k_z": positive(0.40),
-        "tau": non_negative(0.5),
+        "u_x": up_to(0.25, 5.0, " m"),
+        "s_x": between(0.56, -5.0, 5.0, " m"),
+        "k_x": up_to(0.14, 5.0, " m"),
+        "p": up_to(0.30, 10.0),
+        "n": up_to(20.0, 1000.0),
+        "x_fixed": between(0.0, -5.0, 5.0, " m"),
+        "u_z": between(0.70, -5.0, 5.0, " m"),
+        "l_z": between(0.30, -5.0, 5.0, " m"),
+        "s_z": between(0.40, -5.0, 5.0, " m"),
+        "k_z": up_to(0.40, 5.0, " m"),
+        "tau": between(0.5, 0.0, 60.0, " s"),
         "mass_compensation": Field(True, bool),
     },
     "estimator": {
-        "cutoff_hz": positive(2.0),
-        "tare_s": positive(1.0),
+        "cutoff_hz": up_to(2.0, 500.0, " Hz (and below half the control rate)"),
+        "tare_s": up_to(1.0, 60.0, " s"),
     },
     "sensor": {
-        "ft_noise_std": non_negative(0.0),
-        "ft_bias_z": _num(0.0),
+        "ft_noise_std": between(0.0, 0.0, 1000.0, " N"),
+        "ft_bias_z": between(0.0, -10000.0, 10000.0, " N"),
     },
     "controller": {
-        "hand_stiffness": vector([3000, 1000, 3000, 150, 150, 150], 6, lambda v: min(v) >= 0, "all >= 0"),
-        "hand_damping": vector([150, 80, 150, 6, 6, 6], 6, lambda v: min(v) >= 0, "all >= 0"),
-        "com_stiffness": vector([6000, 1000, 1500], 3, lambda v: min(v) >= 0, "all >= 0"),
-        "com_damping": vector([600, 150, 200], 3, lambda v: min(v) >= 0, "all >= 0"),
-        "joint_damping": non_negative(2.0),
-        "posture_stiffness": non_negative(5.0),
-        "feedforward_ramp_s": non_negative(1.0),
+        "hand_stiffness": gains([3000, 1000, 3000, 150, 150, 150], 1e6),
+        "hand_damping": gains([150, 80, 150, 6, 6, 6], 1e5),
+        "com_stiffness": gains([6000, 1000, 1500], 1e6),
+        "com_damping": gains([600, 150, 200], 1e5),
+        "joint_damping": between(2.0, 0.0, 1000.0, " N·m·s/rad"),
+        "posture_stiffness": between(5.0, 0.0, 1e4, " N·m/rad"),
+        "feedforward_ramp_s": between(1.0, 0.0, 60.0, " s"),
     },
     "simulation": {
-        "timestep": _num(0.001, lambda v: 0 < v <= 0.005, "in (0, 0.005] s"),
-        "log_every": Field(1, int, lambda v: v >= 1, ">= 1"),
+        "timestep": between(0.001, 0.0001, 0.005, " s"),
+        "log_every": Field(1, int, lambda v: 1 <= v <= 1000, "in [1, 1000]"),
     },
     # joint friction of the plant and the controller's compensator (heavylift.friction)
     "friction": {
@@ -130,14 +151,14 @@ SCHEMA: dict[str, Any] = {
         "viscous": Field(True, bool),
     },
     "success": {
-        "min_lift_m": non_negative(0.30),
-        "max_tilt_deg": positive(2.0),
+        "min_lift_m": between(0.30, 0.0, 5.0, " m"),
+        "max_tilt_deg": up_to(2.0, 90.0, " deg"),
     },
     "tasks": Field([], list),
     # the safety layer between controller and actuators (heavylift.safety); units in SafetySettings
     "safety": {
         "enabled": Field(True, bool),
-        "hold_after_fault_s": positive(3.0),
+        "hold_after_fault_s": up_to(3.0, 600.0, " s"),
         "holding_kg": positive(2.0),
         "limits": {
             "joint_overtravel_rad": non_negative(0.05),
@@ -210,14 +231,17 @@ def _as_number(value: Any) -> Any:
 
 def _check_leaf(where: str, key: str, spec: Field, value: Any) -> Any:
     def fail(why: str) -> ConfigError:
-        return ConfigError(f"{where}: {key}: {why}, got {value!r}")
+        return ConfigError(f"{where}: {key}: {why}, got {excerpt(value)}")
 
     if spec.kind == (int, float) or (spec.kind is list and spec.length is not None):
         value = [_as_number(v) for v in value] if isinstance(value, list) else _as_number(value)
     if spec.kind == (int, float):
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise fail("must be a number")
-        value = float(value)
+        try:
+            value = float(value)
+        except OverflowError:
+            raise fail("must be finite") from None
         if not math.isfinite(value):
             raise fail("must be finite")
     elif spec.kind is int:
@@ -233,7 +257,10 @@ def _check_leaf(where: str, key: str, spec: Field, value: Any) -> Any:
         if (not isinstance(value, list) or len(value) != spec.length
                 or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value)):
             raise fail(f"must be a list of {spec.length} numbers")
-        value = [float(v) for v in value]
+        try:
+            value = [float(v) for v in value]
+        except OverflowError:
+            raise fail("must be finite") from None
         if not all(math.isfinite(v) for v in value):
             raise fail("must be finite")
     elif spec.kind is list and not isinstance(value, list):
@@ -270,18 +297,23 @@ def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
     return merged
 
 
+#: Longest ``--set`` value [characters]: a value, not a document.
+MAX_OVERRIDE_CHARS = 10_000
+
+
 def parse_override(text: str) -> tuple[list[str], Any]:
     """Split ``KEY=VALUE`` into the dotted key path and the YAML-typed value."""
     if "=" not in text:
-        raise ConfigError(f"--set {text!r}: expected KEY=VALUE, e.g. object.mass=25")
+        raise ConfigError(f"--set {excerpt(text)}: expected KEY=VALUE, e.g. object.mass=25")
     key, raw = text.split("=", 1)
     key = key.strip()
     if not key:
-        raise ConfigError(f"--set {text!r}: the key is empty")
-    try:
-        value = yaml.safe_load(raw) if raw.strip() else ""
-    except yaml.YAMLError:
-        raise ConfigError(f"--set {key}: cannot read the value {raw!r}") from None
+        raise ConfigError(f"--set {excerpt(text)}: the key is empty")
+    if len(key) > 200 or any(not part for part in key.split(".")):
+        raise ConfigError(f"--set {excerpt(key)}: not a dotted key of the scenario schema (e.g. object.mass)")
+    if len(raw) > MAX_OVERRIDE_CHARS:
+        raise ConfigError(f"--set {key}: the value is longer than {MAX_OVERRIDE_CHARS} characters")
+    value = load_yaml(raw, f"--set {key}") if raw.strip() else ""
     return key.split("."), value
 
 
@@ -299,7 +331,7 @@ def _check_tasks(where: str, tasks: list[Any]) -> None:
             raise ConfigError(f"{where}: {key} must be a mapping (phase, left, right, move, hold, ...)")
         unknown = set(seg) - SEGMENT_KEYS
         if unknown:
-            raise ConfigError(f"{where}: unknown key '{key}.{sorted(unknown)[0]}' (known: {', '.join(sorted(SEGMENT_KEYS))})")
+            raise ConfigError(f"{where}: unknown key '{key}.{sorted(map(str, unknown))[0]}' (known: {', '.join(sorted(SEGMENT_KEYS))})")
         if not isinstance(seg.get("phase"), str):
             raise ConfigError(f"{where}: {key}.phase must be a string")
         for name in ("left", "right"):
@@ -311,7 +343,7 @@ def _check_tasks(where: str, tasks: list[Any]) -> None:
         if not isinstance(seg.get("feedforward", False), bool):
             raise ConfigError(f"{where}: {key}.feedforward must be true or false")
         if seg.get("frame", "world") not in ("world", "object"):
-            raise ConfigError(f"{where}: {key}.frame must be 'world' or 'object', got {seg['frame']!r}")
+            raise ConfigError(f"{where}: {key}.frame must be 'world' or 'object', got {excerpt(seg['frame'])}")
         if "circle" in seg:
             circle = seg["circle"]
             if not isinstance(circle, dict) or set(circle) - {"x", "z", "diameter", "period", "turns", "y", "ramp"}:
@@ -324,7 +356,7 @@ def _check_grip_and_friction(where: str, config: dict[str, Any]) -> None:
     """The gripper commands of the task list and the friction section's cross-field rule."""
     for i, seg in enumerate(config["tasks"]):
         if "grip" in seg and seg["grip"] not in GRIP_COMMANDS:
-            raise ConfigError(f"{where}: tasks[{i}].grip must be one of {', '.join(GRIP_COMMANDS)}, got {seg['grip']!r}")
+            raise ConfigError(f"{where}: tasks[{i}].grip must be one of {', '.join(GRIP_COMMANDS)}, got {excerpt(seg['grip'])}")
     friction = config["friction"]
     if friction["coulomb_pct"] > friction["static_pct"]:
         raise ConfigError(f"{where}: friction.coulomb_pct ({friction['coulomb_pct']}) must not exceed "
@@ -332,17 +364,42 @@ def _check_grip_and_friction(where: str, config: dict[str, Any]) -> None:
 
 
 def read_yaml_file(path: Path, what: str = "file") -> Any:
-    """Safe-load a YAML file; every failure is one :class:`ConfigError` line naming the file."""
+    """Safe-load a YAML file within :mod:`heavylift.safe_yaml`'s bounds; every failure is one
+    :class:`ConfigError` line naming the file."""
+    path = Path(path)
     try:
-        return yaml.safe_load(path.read_text(encoding="utf-8"))
+        if not path.is_file():
+            raise FileNotFoundError
+        if path.stat().st_size > MAX_DOCUMENT_BYTES:
+            raise ConfigError(f"{path}: larger than {MAX_DOCUMENT_BYTES // 1000} kB: not a {what}")
+        text = path.read_bytes().decode("utf-8")
     except FileNotFoundError:
         raise ConfigError(f"{path}: no such {what}") from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise ConfigError(f"{path}: cannot read: {err}") from None
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        raise ConfigError(f"{path}: not valid YAML{at}: {getattr(err, 'problem', err)}") from None
+    except UnicodeDecodeError as err:
+        raise ConfigError(f"{path}: not UTF-8 text (byte {err.start}): not a {what}") from None
+    except OSError as err:
+        raise ConfigError(f"{path}: cannot read: {err.strerror or err}") from None
+    return load_yaml(text, str(path))
+
+
+def _check_whole(where: str, config: dict[str, Any]) -> None:
+    """The rules across fields of a merged config, and its physical bounds (:mod:`heavylift.bounds`)."""
+    from heavylift.bounds import check_physical
+
+    _check_tasks(where, config["tasks"])
+    check_faults(where, config["faults"])
+    _check_grip_and_friction(where, config)
+    if not config["tasks"]:
+        raise ConfigError(f"{where}: tasks: the scenario needs at least one task segment")
+    planner_cfg = config["planner"]
+    if planner_cfg["u_z"] <= planner_cfg["l_z"]:
+        raise ConfigError(f"{where}: planner.u_z must be > planner.l_z, got {planner_cfg['u_z']} <= {planner_cfg['l_z']}")
+    obj = config["object"]
+    if obj["present"] and obj["z"] <= obj["size"][2] / 2:
+        raise ConfigError(f"{where}: object.z must leave the box above the floor (> {obj['size'][2] / 2}), got {obj['z']}")
+    if config["plate"]["thickness"] >= config["plate"]["radius"]:
+        raise ConfigError(f"{where}: plate.thickness must be smaller than plate.radius")
+    check_physical(where, config)
 
 
 def load_scenario(
@@ -360,6 +417,7 @@ def load_scenario(
     data = read_yaml_file(path, "scenario file")
     where = str(path)
     config = _merge(_defaults(SCHEMA), _validate(where, SCHEMA, data if data is not None else {}))
+    steps: list[tuple[str, dict[str, Any]]] = [(where, config)]  # the config after each argument
     for text in overrides:
         keys, value = parse_override(text)
         config = _merge(config, _validate(f"--set {'.'.join(keys)}", SCHEMA, _nested(keys, value)))
@@ -367,22 +425,20 @@ def load_scenario(
             check_faults("--set faults", value)
         elif keys == ["tasks"]:
             _check_tasks("--set tasks", value)
+        steps.append((f"--set {text if len(text) <= 80 else text[:79] + '…'}", config))
     if planner is not None:
         config = _merge(config, _validate("--planner", SCHEMA, {"planner": {"kind": planner}}))
+        steps.append((f"--planner {planner}", config))
     if seed is not None:
         config = _merge(config, _validate("--seed", SCHEMA, {"seed": seed}))
-    _check_tasks(where, config["tasks"])
-    check_faults(where, config["faults"])
-    _check_grip_and_friction(where, config)
-    if not config["tasks"]:
-        raise ConfigError(f"{where}: tasks: the scenario needs at least one task segment")
-    planner_cfg = config["planner"]
-    if planner_cfg["u_z"] <= planner_cfg["l_z"]:
-        raise ConfigError(f"{where}: planner.u_z must be > planner.l_z, got {planner_cfg['u_z']} <= {planner_cfg['l_z']}")
-    obj = config["object"]
-    if obj["present"] and obj["z"] <= obj["size"][2] / 2:
-        raise ConfigError(f"{where}: object.z must leave the box above the floor (> {obj['size'][2] / 2}), got {obj['z']}")
-    if config["plate"]["thickness"] >= config["plate"]["radius"]:
-        raise ConfigError(f"{where}: plate.thickness must be smaller than plate.radius")
+        steps.append((f"--seed {seed}", config))
+    try:
+        _check_whole(where, config)
+    except ConfigError:
+        # a rule across fields: name the argument that broke it (the file, or the first --set after
+        # which the config no longer holds), not always the file
+        for culprit, partial in steps:
+            _check_whole(culprit, partial)
+        raise
     config["source"] = str(path)
     return config

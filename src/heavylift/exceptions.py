@@ -32,3 +32,22 @@ class RenderError(HeavyliftError):
 
 class RunFolderError(HeavyliftError):
     """A run folder is missing, or lacks a file (log, scene) that a command needs."""
+
+
+def excerpt(value: object, limit: int = 60) -> str:
+    """A short ``repr`` of a user's value for an error message: never more than ``limit`` characters.
+
+    A bad value can be a megabyte-long string or a deeply shared structure; the message quotes
+    only its start.
+    """
+    import reprlib
+
+    shortener = reprlib.Repr()
+    shortener.maxstring = shortener.maxother = shortener.maxlong = limit
+    shortener.maxlist = shortener.maxtuple = shortener.maxdict = shortener.maxset = 6
+    shortener.maxlevel = 3
+    try:
+        text = shortener.repr(value)
+    except (ValueError, RecursionError):  # e.g. an integer too long to print
+        text = f"<{type(value).__name__}>"
+    return text if len(text) <= limit else text[: limit - 1] + "…"

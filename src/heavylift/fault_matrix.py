@@ -13,9 +13,7 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import statistics
-import tempfile
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -179,11 +177,10 @@ def markdown(results: list[CaseResult]) -> str:
 
 def write_matrix(results: list[CaseResult], out_dir: Path) -> None:
     """Write ``fault_matrix.json`` and ``fault_matrix.md`` into ``out_dir`` (each file atomically)."""
-    out_dir.mkdir(parents=True, exist_ok=True)
+    from heavylift.outputs import check_output_dir, ensure_folder, write_atomically
+
+    out_dir = ensure_folder(check_output_dir(out_dir, "faults"), "faults")
     payload = {"summary": aggregate(results), "runs": [asdict(r) for r in results]}
     for name, text in (("fault_matrix.json", json.dumps(payload, indent=2, default=str) + "\n"),
                        ("fault_matrix.md", markdown(results))):
-        fd, tmp = tempfile.mkstemp(prefix=f".{name}.", dir=out_dir)
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
-        os.replace(tmp, out_dir / name)
+        write_atomically(out_dir / name, text)

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.exceptions import ConfigError
+from heavylift.exceptions import ConfigError, excerpt
 from heavylift.model import JOINT_NAMES
 
 FT_KINDS: tuple[str, ...] = ("dropout", "stuck", "nan", "bias")
@@ -99,40 +99,40 @@ class Fault:
 
 def _number(where: str, key: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ConfigError(f"{where}: {key}: must be a finite number, got {value!r}")
+        raise ConfigError(f"{where}: {key}: must be a finite number, got {excerpt(value)}")
     return float(value)
 
 
 def check_faults(where: str, faults: Any) -> None:
     """Validate a scenario's ``faults`` list; raises one :class:`ConfigError` line naming the key."""
     if not isinstance(faults, list):
-        raise ConfigError(f"{where}: faults: must be a list of fault mappings, got {faults!r}")
+        raise ConfigError(f"{where}: faults: must be a list of fault mappings, got {excerpt(faults)}")
     for i, item in enumerate(faults):
         key = f"faults[{i}]"
         if not isinstance(item, dict):
-            raise ConfigError(f"{where}: {key} must be a mapping (sensor, kind, start, ...), got {item!r}")
+            raise ConfigError(f"{where}: {key} must be a mapping (sensor, kind, start, ...), got {excerpt(item)}")
         unknown = set(item) - FAULT_KEYS
         if unknown:
-            raise ConfigError(f"{where}: unknown key '{key}.{sorted(unknown)[0]}' (known: {', '.join(sorted(FAULT_KEYS))})")
+            raise ConfigError(f"{where}: unknown key '{key}.{sorted(map(str, unknown))[0]}' (known: {', '.join(sorted(FAULT_KEYS))})")
         sensor = item.get("sensor")
-        if sensor not in KINDS:
-            raise ConfigError(f"{where}: {key}.sensor must be one of {', '.join(KINDS)}, got {sensor!r}")
+        if not isinstance(sensor, str) or sensor not in KINDS:
+            raise ConfigError(f"{where}: {key}.sensor must be one of {', '.join(KINDS)}, got {excerpt(sensor)}")
         kind = item.get("kind")
         if kind not in KINDS[sensor]:
-            raise ConfigError(f"{where}: {key}.kind must be one of {', '.join(KINDS[sensor])} for sensor {sensor}, got {kind!r}")
+            raise ConfigError(f"{where}: {key}.kind must be one of {', '.join(KINDS[sensor])} for sensor {sensor}, got {excerpt(kind)}")
         if "start" not in item:
             raise ConfigError(f"{where}: {key}.start is required (a time [s] or a [lo, hi] window)")
         start = item["start"]
         if isinstance(start, list):
             if len(start) != 2:
-                raise ConfigError(f"{where}: {key}.start: a window must be [lo, hi], got {start!r}")
+                raise ConfigError(f"{where}: {key}.start: a window must be [lo, hi], got {excerpt(start)}")
             lo, hi = (_number(where, f"{key}.start", v) for v in start)
             if not 0 <= lo <= hi:
-                raise ConfigError(f"{where}: {key}.start: the window must satisfy 0 <= lo <= hi, got {start!r}")
+                raise ConfigError(f"{where}: {key}.start: the window must satisfy 0 <= lo <= hi, got {excerpt(start)}")
         elif _number(where, f"{key}.start", start) < 0:
-            raise ConfigError(f"{where}: {key}.start: must be >= 0, got {start!r}")
+            raise ConfigError(f"{where}: {key}.start: must be >= 0, got {excerpt(start)}")
         if "duration" in item and _number(where, f"{key}.duration", item["duration"]) <= 0:
-            raise ConfigError(f"{where}: {key}.duration: must be > 0, got {item['duration']!r}")
+            raise ConfigError(f"{where}: {key}.duration: must be > 0, got {excerpt(item['duration'])}")
         needs_value = kind in ("bias", "offset")
         if needs_value and "value" not in item:
             raise ConfigError(f"{where}: {key}.value is required for kind {kind} ([N], [N·m] or [rad])")
@@ -148,7 +148,7 @@ def check_faults(where: str, faults: Any) -> None:
                 raise ConfigError(f"{where}: {key}.channel: kind {kind} acts on the whole sensor, it takes no channel")
             allowed = FT_CHANNELS + (("all",) if kind == "nan" else ())
             if item["channel"] not in allowed:
-                raise ConfigError(f"{where}: {key}.channel must be one of {', '.join(allowed)}, got {item['channel']!r}")
+                raise ConfigError(f"{where}: {key}.channel must be one of {', '.join(allowed)}, got {excerpt(item['channel'])}")
         if "joint" in item:
             if sensor != "encoder":
                 raise ConfigError(f"{where}: {key}.joint is for sensor encoder; the F/T sensor takes channel")
@@ -156,7 +156,7 @@ def check_faults(where: str, faults: Any) -> None:
             valid_index = isinstance(joint, int) and not isinstance(joint, bool) and 0 <= joint < len(JOINT_NAMES)
             if not (valid_index or joint == "random" or joint in JOINT_NAMES):
                 raise ConfigError(f"{where}: {key}.joint must be a joint name, an index 0-{len(JOINT_NAMES) - 1} "
-                                  f"or random, got {joint!r}")
+                                  f"or random, got {excerpt(joint)}")
         elif sensor == "encoder":
             raise ConfigError(f"{where}: {key}.joint is required for sensor encoder (a name, an index or random)")
 

@@ -122,7 +122,10 @@ class RobotModel:
         self.model.body_inertia[:] *= mass_scale
         mujoco.mj_setConst(self.model, self.data)
         self.base_height = float(base_height)
-        self._qadr, self._dadr = actuated_indices(self.model)
+        try:
+            self._qadr, self._dadr = actuated_indices(self.model)
+        except ModelError as err:  # name the file, as every other model error does
+            raise ModelError(f"{self.path}: {err}") from None
         self._palm = {s: self._site(n) for s, n in PALM_SITES.items()}
         self.mass: float = float(self.model.body_subtreemass[base])
         self.joint_range: NDArray[np.float64] = self.model.jnt_range[

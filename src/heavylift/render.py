@@ -114,8 +114,8 @@ class RenderSettings:
     def __post_init__(self) -> None:
         if self.width % 16 or self.height % 16 or self.width <= 0 or self.height <= 0:
             raise ParameterError(f"video size must be positive multiples of 16 pixels, got {self.width}x{self.height}")
-        if not self.fps > 0:
-            raise ParameterError(f"fps must be > 0, got {self.fps}")
+        if not 0 < self.fps <= 240:
+            raise ParameterError(f"fps must be in (0, 240] frames per simulated second, got {self.fps}")
         if self.snapshot_count < 1:
             raise ParameterError(f"snapshot_count must be >= 1, got {self.snapshot_count}")
 
@@ -504,15 +504,52 @@ def write_snapshots(view: OffscreenView, path: Path, settings: RenderSettings) -
 
 def render_run(run_dir: str | Path, settings: RenderSettings | None = None, video: bool = True,
                snapshots: bool = True, progress: Callable[[int, int], None] | None = None) -> list[Path]:
-    """Write ``video.mp4`` and/or ``snapshots.png`` into ``run_dir`` from its log; returns the paths."""
+    """Write ``video.mp4`` and/or ``snapshots.png`` into ``run_dir`` from its log; returns the paths.
+
+    All or nothing: the image sizes and the folder's writability are checked before anything is
+    drawn, both files are made under temporary names, and only when both are done are they
+    renamed into place (a failure or a signal leaves the folder as it was).
+    """
+    from heavylift.outputs import remove_quietly, signals_held
+    from heavylift.outputs import _probe_writable as probe_writable
+
     settings = settings or RenderSettings()
     replay = Replay(run_dir)
-    written = []
-    if snapshots:
-        with OffscreenView(replay, settings.snapshot_width, settings.snapshot_height,
-                           settings.snapshot_samples) as view:
-            written.append(write_snapshots(view, replay.run_dir / SNAPSHOTS_FILE, settings))
-    if video:
-        with OffscreenView(replay, settings.width, settings.height, settings.video_samples) as view:
-            written.append(write_video(view, replay.run_dir / VIDEO_FILE, settings, progress))
-    return written
+    buffer = (replay.model.vis.global_.offwidth, replay.model.vis.global_.offheight)
+    sizes = ([(settings.snapshot_width, settings.snapshot_height)] if snapshots else []) + \
+        ([(settings.width, settings.height)] if video else [])
+    for width, height in sizes:
+        if width > buffer[0] or height > buffer[1]:
+            raise ParameterError(f"image {width}x{height} is larger than the scene's offscreen buffer "
+                                 f"{buffer[0]}x{buffer[1]} (--width, --height)")
+    why = probe_writable(replay.run_dir)
+    if why is not None:
+        raise RunFolderError(f"{replay.run_dir}: cannot write into the run folder: {why}")
+    staged: list[tuple[Path, Path]] = []
+    try:
+        if snapshots:
+            final = replay.run_dir / SNAPSHOTS_FILE
+            staged.append((_temporary(final), final))
+            with OffscreenView(replay, settings.snapshot_width, settings.snapshot_height,
+                               settings.snapshot_samples) as view:
+                write_snapshots(view, staged[-1][0], settings)
+        if video:
+            final = replay.run_dir / VIDEO_FILE
+            staged.append((_temporary(final), final))
+            with OffscreenView(replay, settings.width, settings.height, settings.video_samples) as view:
+                write_video(view, staged[-1][0], settings, progress)
+        with signals_held():
+            for tmp, final in staged:
+                os.replace(tmp, final)
+    except OSError as err:
+        for tmp, _ in staged:
+            remove_quietly(tmp)
+        from heavylift.outputs import describe_os_error
+
+        raise RunFolderError(f"{replay.run_dir}: cannot write the render: {describe_os_error(err)} "
+                             "(nothing was kept)") from None
+    except BaseException:
+        for tmp, _ in staged:
+            remove_quietly(tmp)
+        raise
+    return [final for _, final in staged]

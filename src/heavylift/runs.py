@@ -8,17 +8,14 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import shutil
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import yaml
 
-from heavylift.exceptions import HeavyliftError
 from heavylift.metrics import summarize, zmp_from_com_log
+from heavylift.outputs import OutputError, check_output_dir, describe_os_error, make_staging, remove_quietly, replace_folder
 from heavylift.simulation import RunResult, run_scenario
 
 LOG_FILE = "log.npz"
@@ -49,13 +46,9 @@ def write_run(result: RunResult, out_dir: Path, plots: bool = True, video: bool 
     ``report.html`` is always written; ``video`` adds ``video.mp4`` and ``snapshots.png``
     (replayed from the log, see :mod:`heavylift.render`).
     """
-    out_dir = Path(out_dir)
+    out_dir = check_output_dir(out_dir, "run")
     summary = summarize(result)
-    try:
-        out_dir.parent.mkdir(parents=True, exist_ok=True)
-        staging = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
-    except OSError as err:  # a bad --out is bad input: one line, not a traceback
-        raise HeavyliftError(f"{out_dir}: cannot create the run folder: {err.strerror or err}") from None
+    staging = make_staging(out_dir)
     try:
         log = result.log.arrays()
         dt = result.config["simulation"]["timestep"]
@@ -77,16 +70,13 @@ def write_run(result: RunResult, out_dir: Path, plots: bool = True, video: bool 
         from heavylift.reports.html import write_report
 
         write_report(staging)
-        os.chmod(staging, 0o755)
-        if out_dir.exists():
-            trash = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.old.", dir=out_dir.parent))
-            os.replace(out_dir, trash / out_dir.name)
-            os.replace(staging, out_dir)
-            shutil.rmtree(trash, ignore_errors=True)
-        else:
-            os.replace(staging, out_dir)
+        replace_folder(staging, out_dir, "run")
+    except OSError as err:  # a full disk while writing: one line, and nothing left behind
+        remove_quietly(staging)
+        raise OutputError(f"{out_dir}: cannot write the run folder: {describe_os_error(err)} "
+                          "(nothing was kept)") from None
     except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
+        remove_quietly(staging)
         raise
     return summary
 
@@ -94,7 +84,10 @@ def write_run(result: RunResult, out_dir: Path, plots: bool = True, video: bool 
 def run_to_folder(config: dict[str, Any], out_dir: Path | None = None, progress: bool = False,
                   plots: bool = True, video: bool = False) -> tuple[dict[str, Any], Path]:
     """Simulate ``config`` and write its run folder; returns (summary, folder)."""
+    from heavylift.bounds import run_folder_bytes
+
     out = Path(out_dir) if out_dir is not None else default_run_dir(config)
+    check_output_dir(out, "run", need_bytes=run_folder_bytes(config, video=video))  # before the simulation
     if video:  # fail before the simulation, not after it
         from heavylift.render import check_offscreen_gl
 

@@ -243,8 +243,19 @@ class Scene:
 
 
 def build_scene(spec: SceneSpec | None = None) -> Scene:
-    """Compile the plant for ``spec`` (default: Table 1's 20 kg box on a 0.25 m plate)."""
+    """Compile the plant for ``spec`` (default: Table 1's 20 kg box on a 0.25 m plate).
+
+    Every :class:`ModelError` names the robot's MJCF file.
+    """
     spec = spec or SceneSpec()
+    try:
+        return _build_scene(spec)
+    except ModelError as err:
+        path = str(spec.robot_path or default_robot_path())
+        raise (err if str(err).startswith(path) else ModelError(f"{path}: {err}")) from None
+
+
+def _build_scene(spec: SceneSpec) -> Scene:
     xml = scene_xml(spec)
     try:
         model = mujoco.MjModel.from_xml_string(xml)

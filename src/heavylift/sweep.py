@@ -35,8 +35,8 @@ import json
 import math
 import os
 import signal
+import re
 import sys
-import tempfile
 import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
@@ -45,10 +45,10 @@ from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
-import yaml
 
-from heavylift.config import SCHEMA, Field, load_scenario, read_yaml_file, shipped_scenarios
-from heavylift.exceptions import ConfigError, HeavyliftError
+from heavylift.config import SCHEMA, Field, load_scenario, parse_override, read_yaml_file, shipped_scenarios
+from heavylift.exceptions import ConfigError, HeavyliftError, excerpt
+from heavylift.outputs import check_output_dir, mark_folder, write_atomically
 
 RESULTS_FILE = "results.csv"
 TIMINGS_FILE = "timings.csv"
@@ -62,6 +62,10 @@ TIMING_KEYS = ("wall_time_s", "real_time_factor")
 
 #: Keys a sweep may not set: filled in by the loader itself.
 UNSWEEPABLE = ("source",)
+
+#: Most points a sweep spec may name (grid product or random.n), and most worker processes.
+MAX_POINTS = 100_000
+MAX_WORKERS = 256
 
 
 class SweepError(HeavyliftError):
@@ -119,7 +123,7 @@ def yaml_text(value: Any) -> str:
         return "[" + ", ".join(yaml_text(v) for v in value) + "]"
     if isinstance(value, dict):
         return "{" + ", ".join(f"{json.dumps(str(k))}: {yaml_text(v)}" for k, v in value.items()) + "}"
-    raise ConfigError(f"cannot write {value!r} as a scenario value")
+    raise ConfigError(f"cannot write {excerpt(value)} as a scenario value")
 
 
 def _yaml_string(text: str) -> str:
@@ -216,7 +220,7 @@ def _validate_value(where: str, scenario: str, key: str, value: Any) -> None:
     try:
         load_scenario(scenario, override_strings({key: value}))
     except ConfigError as err:
-        raise ConfigError(f"{where}: {key} = {value!r} is invalid: {_strip_set_prefix(str(err))}") from None
+        raise ConfigError(f"{where}: {key} = {excerpt(value)} is invalid: {_strip_set_prefix(str(err))}") from None
 
 
 def build_sweep(scenario: str, points: Sequence[dict[str, Any]], base: dict[str, Any] | None = None,
@@ -241,12 +245,12 @@ def build_sweep(scenario: str, points: Sequence[dict[str, Any]], base: dict[str,
         try:
             config = load_scenario(scenario, override_strings(overrides))
         except ConfigError as err:
-            shown = ", ".join(f"{k}={v!r}" for k, v in point.items())
+            shown = ", ".join(f"{k}={excerpt(v)}" for k, v in point.items())
             raise ConfigError(f"{where}: point {i} ({shown}): {_strip_set_prefix(str(err))}") from None
         values = {key: _lookup(config, key) for key in overrides}
         pid = point_id(values)
         if pid in seen:
-            shown = ", ".join(f"{k}={v!r}" for k, v in point.items())
+            shown = ", ".join(f"{k}={excerpt(v)}" for k, v in point.items())
             raise ConfigError(f"{where}: points {seen[pid]} and {i} are the same run ({shown})")
         seen[pid] = i
         resolved.append(SweepPoint(i, pid, values, config))
@@ -269,9 +273,12 @@ def _base_of(where: str, raw: Any) -> dict[str, Any]:
         out: dict[str, Any] = {}
         for text in raw:
             if not isinstance(text, str) or "=" not in text:
-                raise ConfigError(f"{where}: base: entries must be KEY=VALUE strings, got {text!r}")
-            key, value = text.split("=", 1)
-            out[key.strip()] = yaml.safe_load(value) if value.strip() else ""
+                raise ConfigError(f"{where}: base: entries must be KEY=VALUE strings, got {excerpt(text)}")
+            try:
+                keys, value = parse_override(text)
+            except ConfigError as err:
+                raise ConfigError(f"{where}: base: {_strip_set_prefix(str(err))}") from None
+            out[".".join(keys)] = value
         raw = out
     if not isinstance(raw, dict):
         raise ConfigError(f"{where}: base: must map dotted keys to values (or list KEY=VALUE strings)")
@@ -284,7 +291,7 @@ def _grid_points(where: str, scenario: str, grid: Any) -> list[dict[str, Any]]:
     for key, values in grid.items():
         _check_key(f"{where}: grid", key)
         if not isinstance(values, list):
-            raise ConfigError(f"{where}: grid.{key}: must be a list of values, got {values!r}")
+            raise ConfigError(f"{where}: grid.{key}: must be a list of values, got {excerpt(values)}")
         if not values:
             raise ConfigError(f"{where}: grid.{key}: the list is empty")
         for value in values:
@@ -292,6 +299,8 @@ def _grid_points(where: str, scenario: str, grid: Any) -> list[dict[str, Any]]:
         if len({yaml_text(v) for v in values}) < len(values):
             raise ConfigError(f"{where}: grid.{key}: lists a value twice")
     keys = list(grid)
+    if math.prod(len(grid[k]) for k in keys) > MAX_POINTS:
+        raise ConfigError(f"{where}: grid: names more than {MAX_POINTS} points; split the sweep")
     return [dict(zip(keys, combo)) for combo in itertools.product(*(grid[k] for k in keys))]
 
 
@@ -302,24 +311,26 @@ def _random_points(where: str, scenario: str, spec: Any) -> list[dict[str, Any]]
         if key not in RANDOM_KEYS:
             raise ConfigError(f"{where}: unknown key 'random.{key}' (known: {', '.join(RANDOM_KEYS)})")
     n, seed, ranges = spec.get("n"), spec.get("seed", 0), spec.get("ranges")
-    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
-        raise ConfigError(f"{where}: random.n: must be a whole number >= 1, got {n!r}")
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_POINTS:
+        raise ConfigError(f"{where}: random.n: must be a whole number in [1, {MAX_POINTS}], got {excerpt(n)}")
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise ConfigError(f"{where}: random.seed: must be a whole number >= 0, got {seed!r}")
+        raise ConfigError(f"{where}: random.seed: must be a whole number >= 0, got {excerpt(seed)}")
     if not isinstance(ranges, dict) or not ranges:
         raise ConfigError(f"{where}: random.ranges: must map at least one dotted key to a range")
     draws: dict[str, Callable[[np.random.Generator], Any]] = {}
+    for key in ranges:  # every key a name of the schema before they are sorted
+        _check_key(f"{where}: random.ranges", key)
     for key in sorted(ranges):  # sorted: the draws do not depend on how the file orders its keys
         value = ranges[key]
         at = f"{where}: random.ranges.{key}"
         leaf = _check_key(f"{where}: random.ranges", key)
         if not isinstance(value, list):
-            raise ConfigError(f"{at}: must be a list ([lo, hi] for a number, choices otherwise), got {value!r}")
+            raise ConfigError(f"{at}: must be a list ([lo, hi] for a number, choices otherwise), got {excerpt(value)}")
         if not value:
             raise ConfigError(f"{at}: the range is empty")
         if leaf.kind in ((int, float), int):
             if len(value) != 2 or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value):
-                raise ConfigError(f"{at}: must be [lo, hi] (two numbers), got {value!r}")
+                raise ConfigError(f"{at}: must be [lo, hi] (two numbers), got {excerpt(value)}")
             lo, hi = value
             if lo > hi:
                 raise ConfigError(f"{at}: the range [{lo}, {hi}] is empty (lo > hi)")
@@ -327,7 +338,7 @@ def _random_points(where: str, scenario: str, spec: Any) -> list[dict[str, Any]]
                 _validate_value(at, scenario, key, end)
             if leaf.kind is int:
                 if not (isinstance(lo, int) and isinstance(hi, int)):
-                    raise ConfigError(f"{at}: {key} is a whole number: the range needs whole ends, got {value!r}")
+                    raise ConfigError(f"{at}: {key} is a whole number: the range needs whole ends, got {excerpt(value)}")
                 draws[key] = lambda rng, lo=lo, hi=hi: int(rng.integers(lo, hi, endpoint=True))
             else:
                 draws[key] = lambda rng, lo=float(lo), hi=float(hi): float(rng.uniform(lo, hi))
@@ -429,22 +440,41 @@ class AppendTable:
         self.path = Path(path)
         self.columns: list[str] = list(first_columns)
         self.rows: list[dict[str, str]] = []
+        self.dropped: list[str] = []  # why each unreadable row was dropped (it runs again)
         if resume and self.path.exists():
             _complete_lines(self.path)
-            with open(self.path, newline="", encoding="utf-8") as f:
-                reader = csv.DictReader(f)
-                for name in reader.fieldnames or []:
-                    if name not in self.columns:
-                        self.columns.append(name)
-                width = len(reader.fieldnames or [])
-                for row in reader:
-                    if None in row or None in row.values() or len(row) != width:  # torn: run it again
-                        continue
-                    self.rows.append(row)
+            reader = csv.DictReader(io.StringIO(self._readable_text(), newline=""))
+            for name in reader.fieldnames or []:
+                if name not in self.columns:
+                    self.columns.append(name)
+            width = len(reader.fieldnames or [])
+            for row in reader:
+                if None in row or None in row.values() or len(row) != width:  # torn: run it again
+                    self.dropped.append(f"{row.get('point_id') or 'a row'}: torn")
+                    continue
+                self.rows.append(row)
             self._rewrite()
         else:
             self._rewrite()
         self._file = open(self.path, "a", newline="", encoding="utf-8")
+
+    def _readable_text(self) -> str:
+        """The file's text, less the lines that are not UTF-8 (counted in :attr:`dropped`)."""
+        try:
+            raw = self.path.read_bytes()
+        except OSError as err:
+            raise SweepError(f"{self.path}: cannot read: {err.strerror or err}") from None
+        lines = raw.splitlines(keepends=True)
+        kept = []
+        for number, line in enumerate(lines):
+            try:
+                kept.append(line.decode("utf-8"))
+            except UnicodeDecodeError:
+                if number == 0:
+                    raise SweepError(f"{self.path}: the header is not UTF-8 text: not a heavylift table; "
+                                     "use another --out") from None
+                self.dropped.append(f"line {number + 1}: not UTF-8")
+        return "".join(kept)
 
     def _rewrite(self, rows: Sequence[dict[str, str]] | None = None) -> None:
         rows = self.rows if rows is None else rows
@@ -483,17 +513,7 @@ class AppendTable:
 
 
 def _write_atomically(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_atomically(path, text)
 
 
 def read_table(path: str | Path) -> list[dict[str, str]]:
@@ -563,8 +583,8 @@ class ProcessBackend:
     name: str = "processes"
 
     def __post_init__(self) -> None:
-        if self.workers < 1:
-            raise SweepError(f"--workers must be >= 1, got {self.workers}")
+        if not 1 <= self.workers <= MAX_WORKERS:
+            raise SweepError(f"--workers must be in [1, {MAX_WORKERS}], got {self.workers}")
 
     def map_unordered(self, work: Callable[[Any], Any], items: Sequence[Any]) -> Iterator[tuple[int, Any]]:
         import multiprocessing
@@ -680,9 +700,14 @@ class Job:
     payload: Any
 
 
-def prepare_out_dir(out_dir: Path, meta: dict[str, Any], resume: bool, results_file: str = RESULTS_FILE) -> None:
-    """Create ``out_dir`` for a new run, or check that it holds the same work to resume."""
-    out_dir = Path(out_dir)
+def prepare_out_dir(out_dir: Path, meta: dict[str, Any], resume: bool, results_file: str = RESULTS_FILE,
+                    kind: str = "sweep") -> None:
+    """Create ``out_dir`` for a new run, or check that it holds the same work to resume.
+
+    A folder that exists is used only if it is empty or a heavylift folder of ``kind``
+    (:func:`heavylift.outputs.check_output_dir`): a sweep never writes into a user's folder.
+    """
+    out_dir = check_output_dir(out_dir, kind)
     meta_path = out_dir / META_FILE
     if meta_path.exists() or (out_dir / results_file).exists():
         if not resume:
@@ -696,6 +721,7 @@ def prepare_out_dir(out_dir: Path, meta: dict[str, Any], resume: bool, results_f
                 raise SweepError(f"{out_dir}: holds a different sweep ({key} differs); use another --out")
         return
     out_dir.mkdir(parents=True, exist_ok=True)
+    mark_folder(out_dir, kind)
     _write_atomically(meta_path, json.dumps(meta, indent=2) + "\n")
 
 
@@ -718,6 +744,8 @@ def run_jobs(jobs: Sequence[Job], work: Callable[[Any], tuple[dict[str, Any], di
     timings = AppendTable(out_dir / TIMINGS_FILE, ["point_id", *TIMING_KEYS], resume)
     known = set(ids)
     try:
+        if resume:
+            _drop_corrupted_rows(table, {job.id: job for job in jobs}, desc)
         foreign = [row.get("point_id", "") for row in table.rows if row.get("point_id") not in known]
         if foreign and strict:
             raise SweepError(f"{out_dir / results_file}: holds points that are not in this sweep "
@@ -749,6 +777,75 @@ def run_jobs(jobs: Sequence[Job], work: Callable[[Any], tuple[dict[str, Any], di
     table.finish(ids)
     timings.finish(ids)
     return [row for row in table.rows if row["point_id"] in known]
+
+
+_POINT_ID = re.compile(r"[0-9a-f]{16}")
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def row_problem(row: dict[str, str], job: Job | None, kinds: dict[str, str]) -> str | None:
+    """Why a row read back from a table cannot be kept, or None.
+
+    A row is kept when its id is an id, its point's own columns are what that id names, and
+    every result cell parses as the kind its column holds (``kinds``: number or bool).
+    """
+    pid = row.get("point_id") or ""
+    if not _POINT_ID.fullmatch(pid):
+        return f"point_id {excerpt(pid)} is not a point id"
+    if job is None:
+        return None  # another sweep's point: the caller decides
+    for column, value in job.columns.items():
+        if row.get(column) != table_text(value):
+            return f"point {pid}: {column} is {excerpt(row.get(column))}, its id names {table_text(value)}"
+    for column, kind in kinds.items():
+        text = row.get(column) or ""
+        if column in job.columns or not text:
+            continue
+        if (kind == "number" and not _is_number(text)) or (kind == "bool" and text not in ("True", "False")):
+            return f"point {pid}: {column} {excerpt(text)} is not a {kind}"
+    return None
+
+
+def _column_kinds(rows: Sequence[dict[str, str]], columns: Sequence[str]) -> dict[str, str]:
+    """The kind of each column that most of its filled cells share: number, bool (or nothing)."""
+    kinds = {}
+    for column in columns:
+        cells = [row.get(column) or "" for row in rows]
+        cells = [c for c in cells if c]
+        if not cells:
+            continue
+        if sum(c in ("True", "False") for c in cells) * 2 > len(cells):
+            kinds[column] = "bool"
+        elif sum(_is_number(c) for c in cells) * 2 > len(cells):
+            kinds[column] = "number"
+    return kinds
+
+
+def _drop_corrupted_rows(table: AppendTable, jobs: dict[str, Job], desc: str) -> None:
+    """Drop the rows of a resumed table that cannot be trusted (they run again) and say how many."""
+    kinds = _column_kinds(table.rows, [c for c in table.columns if c != "point_id"])
+    kept, why = [], list(table.dropped)
+    for row in table.rows:
+        problem = row_problem(row, jobs.get(row.get("point_id") or ""), kinds)
+        if problem is None:
+            kept.append(row)
+        else:
+            why.append(problem)
+    if len(kept) < len(table.rows):
+        table.rows = kept
+        table._file.close()
+        table._rewrite()
+        table._file = open(table.path, "a", newline="", encoding="utf-8")
+    if why:
+        print(f"heavylift: {desc} --resume: {len(why)} corrupted row{'s' if len(why) > 1 else ''} of "
+              f"{table.path.name} will run again ({why[0]}{'; ...' if len(why) > 1 else ''})", file=sys.stderr)
 
 
 def run_sweep(sweep: Sweep, out_dir: str | Path, backend: Backend | None = None, resume: bool = False,

@@ -180,7 +180,7 @@ def tune(out_dir: str | Path, backend: Backend | None = None, trials: int = 16, 
     _jobs(first, scenario, pickups)  # every pick-up's config is checked before anything runs
     meta = {"tune_scenario": scenario, "pickups": [sorted((k, str(v)) for k, v in p.items()) for p in pickups],
             "space": {k: list(v) for k, v in space.items()}, "seed": seed, "min_margin": min_margin}
-    prepare_out_dir(out_dir, meta, resume)
+    prepare_out_dir(out_dir, meta, resume, kind="tune")
     owned = backend is None
     backend = backend or ProcessBackend()
     try:

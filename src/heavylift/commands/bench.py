@@ -4,14 +4,34 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import tempfile
 from pathlib import Path
+
+from heavylift.exceptions import ParameterError
+
+#: Bounds of the arguments: a benchmark of at most a few hours.
+MAX_ROUNDS = 100_000
+MAX_SWEEP_RUNS = 100
+
+
+def is_bench_json(path: Path) -> bool:
+    """Whether ``path`` is a JSON file ``heavylift bench`` wrote (the only kind ``--out`` replaces)."""
+    try:
+        data = json.loads(path.read_bytes()[:1_000_000].decode("utf-8"))
+    except (OSError, ValueError):
+        return False
+    return isinstance(data, dict) and "machine" in data and "closed_loop_tick_us" in data
 
 
 def _run(args: argparse.Namespace) -> int:
     from heavylift.benchmark import measure_loop
+    from heavylift.outputs import check_output_file, write_atomically
 
+    if not 1 <= args.rounds <= MAX_ROUNDS:
+        raise ParameterError(f"--rounds must be in [1, {MAX_ROUNDS}], got {args.rounds}")
+    if not 1 <= args.sweep_runs <= MAX_SWEEP_RUNS:
+        raise ParameterError(f"--sweep-runs must be in [1, {MAX_SWEEP_RUNS}], got {args.sweep_runs}")
+    if args.out:  # before a minute of timing, not after it
+        check_output_file(args.out, is_bench_json, "a heavylift bench JSON file")
     result = measure_loop(rounds=args.rounds)
     if args.sweep:
         from heavylift.throughput import throughput_report
@@ -22,10 +42,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.out:
         out = Path(args.out)
         out.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", dir=out.parent)
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text + "\n")
-        os.replace(tmp, out)
+        write_atomically(out, text + "\n")
     return 0
 
 

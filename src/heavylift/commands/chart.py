@@ -4,10 +4,15 @@ from __future__ import annotations
 
 import argparse
 import math
-from pathlib import Path
 
 from heavylift.commands.sweep import add_backend_arguments
 from heavylift.exceptions import ConfigError
+
+
+#: Bounds of the chart's arguments.
+MAX_CELLS = 10_000
+MAX_MASS_KG = 1000.0
+MAX_VALUES = 1000
 
 
 def parse_values(name: str, text: str) -> list[float]:
@@ -16,7 +21,7 @@ def parse_values(name: str, text: str) -> list[float]:
         if ":" in text:
             start, stop, count = text.split(":")
             n = int(count)
-            if n < 1:
+            if not 1 <= n <= MAX_VALUES:
                 raise ValueError
             if n == 1:
                 return [float(start)]
@@ -48,8 +53,16 @@ def _chart(args: argparse.Namespace) -> int:
     for text in args.overrides:
         keys, value = parse_override(text)
         base[".".join(keys)] = value
-    out = Path(args.out)
+    from heavylift.chart import chart_jobs
+    from heavylift.outputs import check_output_dir
+
+    if not (0 < args.mass_max <= MAX_MASS_KG and math.isfinite(args.mass_max)):
+        raise ConfigError(f"--mass-max must be in (0, {MAX_MASS_KG:g}] kg, got {args.mass_max}")
     cells = chart_cells(xs, zs, planners, radii)
+    if len(cells) > MAX_CELLS:
+        raise ConfigError(f"--x, --z, --planners, --radii: {len(cells)} cells, more than {MAX_CELLS}")
+    chart_jobs(cells, args.scenario, base, mass_max=args.mass_max, resolution=args.resolution)  # checked first
+    out = check_output_dir(args.out, "chart")
     backend = make_backend(args.workers, args.ray)
     try:
         rows = load_chart(cells, out, backend, scenario=args.scenario, base=base, mass_max=args.mass_max,

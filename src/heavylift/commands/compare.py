@@ -13,9 +13,7 @@ import argparse
 import json
 import math
 import multiprocessing
-import os
 import sys
-import tempfile
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
@@ -101,17 +99,10 @@ def format_table(summaries: dict[str, dict[str, Any]], planners: list[str]) -> s
 
 
 def _write_json(path: Path, data: dict[str, Any]) -> None:
+    from heavylift.outputs import write_atomically
     from heavylift.runs import _json_safe
 
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(json.dumps(_json_safe(data), indent=2) + "\n")
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_atomically(path, json.dumps(_json_safe(data), indent=2) + "\n")
 
 
 def _compare(args: argparse.Namespace) -> int:
@@ -121,9 +112,14 @@ def _compare(args: argparse.Namespace) -> int:
     planners = parse_planners(args.planners)
     configs = {p: load_scenario(args.scenario, args.overrides, planner=p, seed=args.seed) for p in planners}
     name = configs[planners[0]]["name"]
-    out = Path(args.out) if args.out else Path("runs") / f"compare-{name}"
-    out.mkdir(parents=True, exist_ok=True)
+    from heavylift.bounds import run_folder_bytes
+    from heavylift.outputs import check_output_dir, ensure_folder
+
+    out = check_output_dir(Path(args.out) if args.out else Path("runs") / f"compare-{name}", "compare")
     folders = {p: out / p for p in planners}
+    for p in planners:  # every run folder checked before any simulation
+        check_output_dir(folders[p], "run", need_bytes=run_folder_bytes(configs[p]))
+    ensure_folder(out, "compare")
     print(f"{name}: running planners {', '.join(planners)} -> {out}", flush=True)
     context = multiprocessing.get_context("spawn")  # no fork of a process holding MuJoCo state
     with ProcessPoolExecutor(max_workers=min(WORKERS, len(planners)), mp_context=context) as pool:

@@ -11,8 +11,14 @@ def _faults(args: argparse.Namespace) -> int:
     from heavylift.exceptions import ParameterError
     from heavylift.fault_matrix import aggregate, markdown, run_matrix, write_matrix
 
-    if args.workers < 1:
-        raise ParameterError(f"--workers must be >= 1, got {args.workers}")
+    from heavylift.outputs import check_output_dir
+    from heavylift.sweep import MAX_WORKERS
+
+    if not 1 <= args.workers <= MAX_WORKERS:
+        raise ParameterError(f"--workers must be in [1, {MAX_WORKERS}], got {args.workers}")
+    if not 0 <= args.seed < 2**32:
+        raise ParameterError(f"--seed must be in [0, 2**32), got {args.seed}")
+    check_output_dir(args.out, "faults")  # before the matrix's runs, not after them
     results = run_matrix(seed=args.seed, workers=args.workers)
     write_matrix(results, Path(args.out))
     print(markdown(results))

@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 
 def _planner(args: argparse.Namespace) -> int:
+    from heavylift.outputs import check_output_dir
     from heavylift.reports.planner_plots import write_planner_figures
 
-    for path in write_planner_figures(Path(args.out)):
+    for path in write_planner_figures(check_output_dir(args.out, "plot")):
         print(path)
     return 0
 

@@ -30,7 +30,7 @@ class _FrameBar:
 
 def _render(args: argparse.Namespace) -> int:
     from heavylift.render import RenderSettings, render_run
-    from heavylift.reports.html import write_report
+    from heavylift.reports.html import summary_missing, write_report
 
     settings = RenderSettings(width=args.width, height=args.height, fps=args.fps)
     bar = _FrameBar()
@@ -43,6 +43,9 @@ def _render(args: argparse.Namespace) -> int:
     paths.append(write_report(Path(args.run_dir)))
     for path in paths:
         print(path)
+    missing = summary_missing(Path(args.run_dir))
+    if missing is not None:
+        print(f"heavylift: warning: {args.run_dir}: {missing}: report.html has no summary", file=sys.stderr)
     print(f"rendered in {time.perf_counter() - start:.1f} s", file=sys.stderr)
     return 0
 

@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from heavylift.commands.sweep import add_backend_arguments
 from heavylift.exceptions import ConfigError
+
+
+#: Most trials a search may draw per round.
+MAX_TRIALS = 10_000
 
 
 def _parse_range(text: str) -> tuple[str, tuple[float, float]]:
@@ -28,7 +31,16 @@ def _tune(args: argparse.Namespace) -> int:
         if name not in space:
             raise ConfigError(f"--range {text!r}: unknown parameter {name!r} (known: {', '.join(space)})")
         space[name] = span
-    out = Path(args.out)
+    from heavylift.outputs import check_output_dir
+
+    for name in ("trials", "refine"):
+        if not 0 <= getattr(args, name) <= MAX_TRIALS:
+            raise ConfigError(f"--{name} must be in [0, {MAX_TRIALS}], got {getattr(args, name)}")
+    if not 0 <= args.seed < 2**32:
+        raise ConfigError(f"--seed must be in [0, 2**32), got {args.seed}")
+    if not 0 <= args.min_margin <= 1:
+        raise ConfigError(f"--min-margin must be in [0, 1] m, got {args.min_margin}")
+    out = check_output_dir(args.out, "tune")
     backend = make_backend(args.workers, args.ray)
     try:
         result = tune(out, backend, trials=args.trials, refine=args.refine, seed=args.seed, space=space,

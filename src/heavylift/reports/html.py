@@ -11,8 +11,6 @@ import base64
 import html
 import json
 import math
-import os
-import secrets
 from pathlib import Path
 from typing import Any
 
@@ -58,6 +56,7 @@ img, video { max-width: 100%; height: auto; border: 1px solid #ddd; }
 figure { margin: 1em 0; } figcaption { color: #555; font-size: 0.9em; }
 pre { background: #f6f6f6; padding: 0.8em; overflow-x: auto; font-size: 0.85em; }
 .muted { color: #666; }
+.warning { color: #a40000; }
 .row { display: flex; flex-wrap: wrap; gap: 2.5em; align-items: flex-start; }
 .row > section { flex: 1 1 420px; min-width: 0; } .row > section.table { flex: 0 1 auto; }
 .plots { display: grid; grid-template-columns: repeat(auto-fit, minmax(520px, 1fr)); gap: 0 1.5em; }
@@ -104,11 +103,24 @@ def _figure(src: str, caption: str, alt: str) -> str:
             f"<figcaption>{html.escape(caption)}</figcaption></figure>")
 
 
+def summary_missing(run_dir: str | Path) -> str | None:
+    """Why ``run_dir`` has no usable ``summary.json`` (missing, unreadable, not a mapping), or None."""
+    path = Path(run_dir) / SUMMARY_FILE
+    if not path.is_file():
+        return f"{SUMMARY_FILE} is missing"
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return f"{SUMMARY_FILE} cannot be read"
+    return None if isinstance(data, dict) else f"{SUMMARY_FILE} is not a mapping"
+
+
 def report_html(run_dir: str | Path) -> str:
     """The text of ``report.html`` for the run folder ``run_dir``."""
     run_dir = Path(run_dir)
     summary: dict[str, Any] = {}
-    if (run_dir / SUMMARY_FILE).is_file():
+    missing = summary_missing(run_dir)
+    if missing is None:
         summary = json.loads((run_dir / SUMMARY_FILE).read_text(encoding="utf-8"))
     config_text = (run_dir / CONFIG_FILE).read_text(encoding="utf-8") if (run_dir / CONFIG_FILE).is_file() else ""
     description = ""
@@ -137,6 +149,9 @@ def report_html(run_dir: str | Path) -> str:
     if description:
         parts.append(f"<p>{html.escape(description)}</p>")
     parts.append(f'<p class="muted">run folder <code>{html.escape(run_dir.name)}</code></p>')
+    if missing is not None:
+        parts.append(f'<p class="warning"><strong>No summary:</strong> {html.escape(missing)}; '
+                     "this page shows what the folder holds without it.</p>")
     snapshots = run_dir / SNAPSHOTS_FILE
     video = run_dir / VIDEO_FILE
     row = []
@@ -168,13 +183,7 @@ def report_html(run_dir: str | Path) -> str:
 
 def write_report(run_dir: str | Path) -> Path:
     """Write ``run_dir/report.html`` (under a temporary name first) and return its path."""
+    from heavylift.outputs import write_atomically
+
     run_dir = Path(run_dir)
-    path = run_dir / REPORT_FILE
-    tmp = run_dir / f".{REPORT_FILE}.{os.getpid()}.{secrets.token_hex(4)}.tmp"
-    try:
-        tmp.write_text(report_html(run_dir), encoding="utf-8")
-        os.replace(tmp, path)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
-    return path
+    return write_atomically(run_dir / REPORT_FILE, report_html(run_dir))

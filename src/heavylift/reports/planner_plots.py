@@ -104,8 +104,9 @@ def write_planner_figures(out_dir: Path) -> list[Path]:
     Returns:
         The paths written, in that order.
     """
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    from heavylift.outputs import check_output_dir, ensure_folder
+
+    out_dir = ensure_folder(check_output_dir(out_dir, "plot"), "plot")
     return [
         _save_atomically(_fig2_planners(), out_dir / "fig2_planners.png"),
         _save_atomically(_fig8_reference(), out_dir / "fig8_reference.png"),

@@ -1,0 +1,300 @@
+"""Where heavylift writes: output locations checked before the work, atomic files, staged folders.
+
+Every command that writes goes through this module, so that one rule holds everywhere:
+
+* **Nothing heavylift did not write is replaced or deleted.** A folder is replaced (``run``)
+  or written into (``sweep``, ``compare``, ``faults``, ``chart``, ``tune``, ``plot``) only if it
+  does not exist, is empty, or is a heavylift folder of the same kind: it holds the marker
+  file :data:`MARKER_FILE` (written into every folder heavylift creates) or, for folders made
+  before the marker existed, the files that kind always writes (:data:`LEGACY_FILES`). A single
+  output file (``bench --out``) is replaced only if it is a file of the kind heavylift writes.
+* **Locations are checked before the work** (:func:`check_output_dir`,
+  :func:`check_output_file`): the working folder itself, a parent that is a file, a folder that
+  cannot be written (read-only, ``/proc``) or a disk without room is one line and exit 2 before
+  a second of simulation is spent.
+* **Files appear whole or not at all** (:func:`write_atomically`, :func:`atomic_file`,
+  :func:`replace_folder`): written under a hidden temporary name beside the target, then
+  renamed; any failure (a full disk, a signal) removes the temporary.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import errno
+import json
+import os
+import secrets
+import shutil
+import signal
+import tempfile
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import IO, Any
+
+from heavylift.exceptions import HeavyliftError
+
+#: Written into every folder heavylift creates: ``{"heavylift": KIND}``.
+MARKER_FILE = ".heavylift.json"
+
+#: Files that identify a folder of each kind written before the marker existed (all must be present).
+LEGACY_FILES: dict[str, tuple[str, ...]] = {
+    "run": ("summary.json", "config.yaml"),
+    "sweep": ("sweep.json",),
+    "chart": ("sweep.json", "chart.csv"),
+    "tune": ("sweep.json", "tune.json"),
+    "compare": ("compare.json",),
+    "faults": ("fault_matrix.json",),
+    "plot": ("fig2_planners.png", "fig8_reference.png"),
+}
+
+#: Free space kept on a disk beyond what an output needs [bytes].
+DISK_RESERVE_BYTES = 16 * 2**20
+
+#: Signals during which a folder swap must not be cut in half.
+_SWAP_SIGNALS = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
+
+
+class OutputError(HeavyliftError):
+    """An output location cannot or may not be written (one line, exit 2)."""
+
+
+def describe_os_error(err: OSError) -> str:
+    """``err`` as a short phrase: 'No space left on device' rather than a traceback."""
+    if err.errno == errno.ENOSPC:
+        return "no space left on the disk"
+    return err.strerror or str(err) or type(err).__name__
+
+
+# --------------------------------------------------------------------------- what a folder is
+
+
+def read_marker(folder: Path) -> str | None:
+    """The kind named by ``folder``'s marker file, or None."""
+    try:
+        data = json.loads((Path(folder) / MARKER_FILE).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    kind = data.get("heavylift") if isinstance(data, dict) else None
+    return kind if isinstance(kind, str) else None
+
+
+def is_heavylift_folder(folder: Path, kind: str) -> bool:
+    """Whether ``folder`` is a heavylift folder of ``kind`` (its marker, or its legacy files)."""
+    folder = Path(folder)
+    if not folder.is_dir() or folder.is_symlink():
+        return False
+    marked = read_marker(folder)
+    if marked is not None:
+        return marked == kind
+    legacy = LEGACY_FILES.get(kind)
+    return bool(legacy) and all((folder / name).is_file() for name in legacy)
+
+
+def marker_text(kind: str) -> str:
+    return json.dumps({"heavylift": kind}) + "\n"
+
+
+def mark_folder(folder: Path, kind: str) -> None:
+    """Write the marker file of ``kind`` into ``folder`` (atomically)."""
+    write_atomically(Path(folder) / MARKER_FILE, marker_text(kind))
+
+
+# --------------------------------------------------------------------------- checks before the work
+
+
+def _nearest_existing(path: Path) -> Path:
+    for candidate in (path, *path.parents):
+        if os.path.lexists(candidate):
+            return candidate
+    return Path(path.anchor or ".")
+
+
+def _probe_writable(folder: Path) -> str | None:
+    """Why a file cannot be created in ``folder``, or None (tried for real: root ignores mode bits)."""
+    try:
+        probe = tempfile.mkdtemp(prefix=".heavylift-probe-", dir=folder)
+    except OSError as err:
+        return describe_os_error(err)
+    os.rmdir(probe)
+    return None
+
+
+def _check_disk(arg: str, path: Path, folder: Path, need_bytes: int) -> None:
+    try:
+        free = shutil.disk_usage(folder).free
+    except OSError:
+        return
+    need = max(int(need_bytes), 0) + DISK_RESERVE_BYTES
+    if free < need:
+        raise OutputError(f"{arg} {path}: only {free / 2**20:.0f} MiB free on its disk, the output needs "
+                          f"about {need / 2**20:.0f} MiB: free some space or choose another --out")
+
+
+def _check_parent(arg: str, path: Path, need_bytes: int) -> None:
+    """The folder that will hold ``path`` exists or can be made, is writable and has room."""
+    existing = _nearest_existing(path.parent if path.parent != path else path)
+    if not existing.is_dir():
+        raise OutputError(f"{arg} {path}: {existing} is a file, not a folder")
+    why = _probe_writable(existing)
+    if why is not None:
+        raise OutputError(f"{arg} {path}: cannot write in {existing}: {why}")
+    _check_disk(arg, path, existing, need_bytes)
+
+
+def _check_not_working_folder(arg: str, path: Path) -> None:
+    resolved, cwd = path.resolve(), Path.cwd().resolve()
+    if resolved == cwd or resolved in cwd.parents:
+        raise OutputError(f"{arg} {path}: is the working folder (or holds it); name a new folder, "
+                          f"e.g. {arg} out/NAME")
+
+
+def check_output_dir(path: str | Path, kind: str, arg: str = "--out", need_bytes: int = 0) -> Path:
+    """Check, before any work, that heavylift may create, fill or replace the folder ``path``.
+
+    Allowed: a folder that does not exist yet (its parents are made), an empty folder, or a
+    heavylift folder of ``kind``; anything else (a file, a user's folder, the working folder)
+    is an :class:`OutputError` naming ``arg``. The folder that will hold it must be writable
+    (tried for real) and its disk must have ``need_bytes`` free plus a reserve.
+
+    Returns:
+        ``path`` as a Path.
+    """
+    if not str(path).strip():
+        raise OutputError(f"{arg}: the path is empty")
+    path = Path(path)
+    _check_not_working_folder(arg, path)
+    if os.path.lexists(path):
+        if path.is_symlink() or not path.is_dir():
+            raise OutputError(f"{arg} {path}: exists and is not a folder: heavylift replaces only folders it wrote")
+        try:
+            empty = not any(path.iterdir())
+        except OSError as err:
+            raise OutputError(f"{arg} {path}: cannot read the folder: {describe_os_error(err)}") from None
+        if not empty and not is_heavylift_folder(path, kind):
+            raise OutputError(f"{arg} {path}: the folder exists and is not a heavylift {kind} folder "
+                              f"(no {MARKER_FILE}): heavylift does not touch it; choose a new --out")
+        why = _probe_writable(path)
+        if why is not None:
+            raise OutputError(f"{arg} {path}: cannot write in it: {why}")
+    _check_parent(arg, path, need_bytes)
+    return path
+
+
+def check_output_file(path: str | Path, recognise: Callable[[Path], bool], what: str, arg: str = "--out",
+                      need_bytes: int = 0) -> Path:
+    """As :func:`check_output_dir` for one file: an existing file is replaced only if ``recognise`` says
+    heavylift wrote it (``what`` names that kind of file in the message)."""
+    if not str(path).strip():
+        raise OutputError(f"{arg}: the path is empty")
+    path = Path(path)
+    if os.path.lexists(path):
+        if path.is_symlink() or not path.is_file():
+            raise OutputError(f"{arg} {path}: exists and is not a regular file: heavylift does not replace it")
+        if not recognise(path):
+            raise OutputError(f"{arg} {path}: exists and is not {what}: heavylift does not replace it; "
+                              "choose another --out")
+    _check_parent(arg, path, need_bytes)
+    return path
+
+
+# --------------------------------------------------------------------------- writing
+
+
+def temporary_name(path: Path) -> Path:
+    """A hidden name beside ``path`` for writing it: ``.NAME.PID.RANDOM.tmp``."""
+    return path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
+
+
+@contextlib.contextmanager
+def atomic_file(path: str | Path, binary: bool = False) -> Iterator[IO[Any]]:
+    """Open a temporary beside ``path`` for writing; on success it is synced and renamed to ``path``.
+
+    On any failure (an exception, a full disk, a signal) the temporary is removed and ``path``
+    is left as it was. The file gets the usual umask permissions.
+    """
+    path = Path(path)
+    tmp = temporary_name(path)
+    try:
+        with open(tmp, "xb" if binary else "x", **({} if binary else {"encoding": "utf-8", "newline": ""})) as f:
+            yield f
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        raise
+
+
+def write_atomically(path: str | Path, data: str | bytes) -> Path:
+    """Write ``data`` (text as UTF-8) to ``path`` through :func:`atomic_file`; returns the path."""
+    with atomic_file(path, binary=isinstance(data, bytes)) as f:
+        f.write(data)
+    return Path(path)
+
+
+@contextlib.contextmanager
+def signals_held() -> Iterator[None]:
+    """Hold SIGINT, SIGTERM and SIGHUP for a few system calls that must not be cut in half."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, _SWAP_SIGNALS)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def make_staging(out_dir: Path) -> Path:
+    """A hidden folder beside ``out_dir`` to build it in (removed by the caller on failure)."""
+    out_dir = Path(out_dir)
+    try:
+        out_dir.parent.mkdir(parents=True, exist_ok=True)
+        return Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
+    except OSError as err:
+        raise OutputError(f"{out_dir}: cannot create the folder: {describe_os_error(err)}") from None
+
+
+def replace_folder(staging: Path, out_dir: Path, kind: str) -> None:
+    """Move the finished ``staging`` folder to ``out_dir``, replacing a heavylift folder of ``kind``.
+
+    The swap runs with signals held, so a kill lands before it (nothing changed) or after it
+    (the new folder in place), never between the two renames.
+    """
+    staging, out_dir = Path(staging), Path(out_dir)
+    (staging / MARKER_FILE).write_text(marker_text(kind), encoding="utf-8")
+    os.chmod(staging, 0o755)
+    trash: Path | None = None
+    with signals_held():
+        if os.path.lexists(out_dir):
+            if not (is_heavylift_folder(out_dir, kind) or (out_dir.is_dir() and not any(out_dir.iterdir()))):
+                raise OutputError(f"{out_dir}: appeared while the run was made and is not a heavylift {kind} "
+                                  "folder: left alone")
+            trash = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.old.", dir=out_dir.parent))
+            os.replace(out_dir, trash / out_dir.name)
+        os.replace(staging, out_dir)
+    if trash is not None:
+        shutil.rmtree(trash, ignore_errors=True)
+
+
+def remove_quietly(path: Path) -> None:
+    """Remove a staging folder or temporary file, ignoring what is already gone."""
+    path = Path(path)
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path, ignore_errors=True)
+    else:
+        with contextlib.suppress(OSError):
+            path.unlink()
+
+
+def ensure_folder(path: Path, kind: str) -> Path:
+    """Create ``path`` (checked by :func:`check_output_dir`) and mark it as a heavylift folder of ``kind``."""
+    path = Path(path)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        if read_marker(path) != kind:
+            mark_folder(path, kind)
+    except OSError as err:
+        raise OutputError(f"{path}: cannot create the folder: {describe_os_error(err)}") from None
+    return path
