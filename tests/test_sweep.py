@@ -263,7 +263,12 @@ def test_bad_override_in_a_point_names_the_point(tmp_path):
 
 def test_a_run_that_raises_stops_the_sweep_with_one_line_naming_the_point(tmp_path, capsys):
     bad_robot = tmp_path / "robot.xml"
-    bad_robot.write_text("<mujoco><worldbody><body></mujoco>", encoding="utf-8")  # loads as a path, breaks in the run
+    # the shipped robot without its motors: the loader's checks (body, palms, reach) pass, the run breaks
+    from heavylift.model import default_robot_path
+
+    text = default_robot_path().read_text(encoding="utf-8")
+    bad_robot.write_text(text[: text.index("<actuator>")] + text[text.index("</actuator>") + len("</actuator>"):],
+                         encoding="utf-8")
     path = write_spec(tmp_path, {"scenario": "tiny.yaml", "grid": {"robot.model": [str(bad_robot)]}})
     assert main(["sweep", str(path), "--out", str(tmp_path / "o"), "--workers", "1", "--quiet"]) == 2
     err = capsys.readouterr().err.strip()

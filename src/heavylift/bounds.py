@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from heavylift.exceptions import ConfigError
+from heavylift.exceptions import ConfigError, ModelError
 
 #: Most log rows (control ticks) a run may preallocate: about 1.3 GB of log.
 MAX_LOG_ROWS = 2_000_000
@@ -81,8 +81,10 @@ def arm_reach(model: str, plate_thickness: float) -> dict[str, tuple[tuple[float
     out = {}
     for side, site_name in PALM_SITES.items():
         site = mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_SITE, site_name)
-        if site < 0 or base < 0:
-            continue  # the model loader names what is missing when the run starts
+        if base < 0:
+            raise ModelError(f"{path}: robot model has no body named '{BASE_BODY}'")
+        if site < 0:
+            raise ModelError(f"{path}: robot model has no site named '{site_name}'")
         joints: list[int] = []
         body = int(mj.site_bodyid[site])
         while body > 0 and body != base:

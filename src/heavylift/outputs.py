@@ -34,7 +34,7 @@ from typing import IO, Any
 from heavylift.exceptions import HeavyliftError
 
 #: Written into every folder heavylift creates: ``{"heavylift": KIND}``.
-MARKER_FILE = ".heavylift.json"
+MARKER_FILE = "heavylift.json"
 
 #: Files that identify a folder of each kind written before the marker existed (all must be present).
 LEGACY_FILES: dict[str, tuple[str, ...]] = {

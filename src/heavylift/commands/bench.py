@@ -30,7 +30,7 @@ def _run(args: argparse.Namespace) -> int:
         raise ParameterError(f"--rounds must be in [1, {MAX_ROUNDS}], got {args.rounds}")
     if not 1 <= args.sweep_runs <= MAX_SWEEP_RUNS:
         raise ParameterError(f"--sweep-runs must be in [1, {MAX_SWEEP_RUNS}], got {args.sweep_runs}")
-    if args.out:  # before a minute of timing, not after it
+    if args.out is not None:  # before a minute of timing, not after it
         check_output_file(args.out, is_bench_json, "a heavylift bench JSON file")
     result = measure_loop(rounds=args.rounds)
     if args.sweep:
@@ -39,7 +39,7 @@ def _run(args: argparse.Namespace) -> int:
         result["sweep_throughput"] = throughput_report("pickup", args.sweep_runs)
     text = json.dumps(result, indent=2)
     print(text)
-    if args.out:
+    if args.out is not None:
         out = Path(args.out)
         out.parent.mkdir(parents=True, exist_ok=True)
         write_atomically(out, text + "\n")

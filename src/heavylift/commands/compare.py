@@ -115,7 +115,7 @@ def _compare(args: argparse.Namespace) -> int:
     from heavylift.bounds import run_folder_bytes
     from heavylift.outputs import check_output_dir, ensure_folder
 
-    out = check_output_dir(Path(args.out) if args.out else Path("runs") / f"compare-{name}", "compare")
+    out = check_output_dir(args.out if args.out is not None else Path("runs") / f"compare-{name}", "compare")
     folders = {p: out / p for p in planners}
     for p in planners:  # every run folder checked before any simulation
         check_output_dir(folders[p], "run", need_bytes=run_folder_bytes(configs[p]))

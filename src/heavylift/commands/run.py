@@ -19,10 +19,13 @@ def add_scenario_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from heavylift.outputs import check_output_dir
     from heavylift.runs import run_to_folder, summary_table
 
+    if args.out is not None:
+        check_output_dir(args.out, "run")
     config = load_scenario(args.scenario, args.overrides, planner=args.planner, seed=args.seed)
-    summary, folder = run_to_folder(config, Path(args.out) if args.out else None,
+    summary, folder = run_to_folder(config, Path(args.out) if args.out is not None else None,
                                     progress=not args.quiet, plots=not args.no_plots, video=args.video)
     print(f"{config['name']} with planner {config['planner']['kind']} -> {folder}")
     print(summary_table(summary))

@@ -23,7 +23,7 @@ def _sweep(args: argparse.Namespace) -> int:
     from heavylift.sweep import RESULTS_FILE, load_sweep, make_backend, run_sweep
 
     sweep = load_sweep(args.spec)  # every point is checked before a worker starts
-    out = check_output_dir(Path(args.out) if args.out else Path("sweeps") / Path(args.spec).stem, "sweep")
+    out = check_output_dir(args.out if args.out is not None else Path("sweeps") / Path(args.spec).stem, "sweep")
     backend = make_backend(args.workers, args.ray)
     try:
         rows = run_sweep(sweep, out, backend, resume=args.resume, progress=not args.quiet)
