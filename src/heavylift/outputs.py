@@ -111,11 +111,14 @@ def _nearest_existing(path: Path) -> Path:
 
 def _probe_writable(folder: Path) -> str | None:
     """Why a file cannot be created in ``folder``, or None (tried for real: root ignores mode bits)."""
+    probe = Path(folder) / f".heavylift-probe-{os.getpid()}-{secrets.token_hex(8)}"
     try:
-        probe = tempfile.mkdtemp(prefix=".heavylift-probe-", dir=folder)
+        os.mkdir(probe, 0o700)
     except OSError as err:
         return describe_os_error(err)
-    os.rmdir(probe)
+    finally:  # a signal between the two calls must not leave the probe
+        with contextlib.suppress(OSError):
+            os.rmdir(probe)
     return None
 
 
@@ -246,14 +249,25 @@ def signals_held() -> Iterator[None]:
         signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
-def make_staging(out_dir: Path) -> Path:
-    """A hidden folder beside ``out_dir`` to build it in (removed by the caller on failure)."""
+def staging_name(out_dir: Path) -> Path:
+    """A fresh hidden name beside ``out_dir`` to build it under (see :func:`make_staging`)."""
     out_dir = Path(out_dir)
+    return out_dir.with_name(f".{out_dir.name}.{os.getpid()}.{secrets.token_hex(8)}")
+
+
+def make_staging(staging: Path, out_dir: Path) -> Path:
+    """Create the staging folder ``staging`` (a :func:`staging_name`) and its parents.
+
+    Call it inside the ``try`` whose cleanup removes ``staging``: the name is known before the
+    folder exists, so a signal landing just after the ``mkdir`` still finds it to remove.
+    """
+    staging = Path(staging)
     try:
-        out_dir.parent.mkdir(parents=True, exist_ok=True)
-        return Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
+        staging.parent.mkdir(parents=True, exist_ok=True)
+        os.mkdir(staging, 0o700)
     except OSError as err:
         raise OutputError(f"{out_dir}: cannot create the folder: {describe_os_error(err)}") from None
+    return staging
 
 
 def replace_folder(staging: Path, out_dir: Path, kind: str) -> None:

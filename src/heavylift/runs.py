@@ -15,7 +15,8 @@ import numpy as np
 import yaml
 
 from heavylift.metrics import summarize, zmp_from_com_log
-from heavylift.outputs import OutputError, check_output_dir, describe_os_error, make_staging, remove_quietly, replace_folder
+from heavylift.outputs import (OutputError, check_output_dir, describe_os_error, make_staging, remove_quietly,
+                               replace_folder, staging_name)
 from heavylift.simulation import RunResult, run_scenario
 
 LOG_FILE = "log.npz"
@@ -48,8 +49,9 @@ def write_run(result: RunResult, out_dir: Path, plots: bool = True, video: bool 
     """
     out_dir = check_output_dir(out_dir, "run")
     summary = summarize(result)
-    staging = make_staging(out_dir)
+    staging = staging_name(out_dir)
     try:
+        make_staging(staging, out_dir)
         log = result.log.arrays()
         dt = result.config["simulation"]["timestep"]
         zmp_com = zmp_from_com_log(log, dt).astype(np.float32)
