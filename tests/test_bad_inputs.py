@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from bad_inputs import CASES, FIXTURES, USER_FILES
+from bad_inputs import CASES, FIXTURES, TINY, USER_FILES
 from heavylift.cli import main
 
 
@@ -92,3 +92,125 @@ def test_a_bad_input_is_one_line_and_exit_2_and_touches_nothing(argv, fixtures, 
     assert "Traceback" not in err
     assert len(err) < 1000, "an error message echoes too much of a bad value"
     assert snapshot(tmp_path) == before, "a bad input created, changed or removed a file"
+
+
+# ----------------------------------------------------------------------- class 7: the listed cases, by name
+
+
+def _run_in(tmp_path, monkeypatch, capsys, argv, files=()):
+    _write(tmp_path, {name: FIXTURES[name] for name in files})
+    monkeypatch.chdir(tmp_path)
+    try:
+        code = main(argv)
+    except SystemExit as exit_:
+        code = exit_.code
+    return code, capsys.readouterr().err.strip()
+
+
+@pytest.mark.parametrize("argv, files, says", [
+    (["run", "faults_list_sensor.yaml"], ["faults_list_sensor.yaml"], "faults[0].sensor must be one of ft, encoder"),
+    (["run", "faults_dict_sensor.yaml"], ["faults_dict_sensor.yaml"], "faults[0].sensor must be one of ft, encoder"),
+    (["sweep", "s_ranges_nonstr.yaml"], ["s_ranges_nonstr.yaml", "tiny.yaml"], "random.ranges: unknown key '1'"),
+    (["sweep", "s_ranges_null.yaml"], ["s_ranges_null.yaml", "tiny.yaml"], "random.ranges: unknown key 'None'"),
+    (["sweep", "s_base_yaml.yaml"], ["s_base_yaml.yaml", "tiny.yaml"], "base: not valid YAML"),
+    (["bench", "--rounds", "0"], [], "--rounds must be in [1, 100000], got 0"),
+    (["bench", "--rounds", "-1"], [], "--rounds must be in [1, 100000], got -1"),
+    (["plot", "planner", "--out", "/proc/figures"], [], "--out /proc/figures: cannot write in /proc"),
+], ids=lambda v: "-".join(v) if isinstance(v, list) and v and isinstance(v[0], str) and v[0][0].isalpha() else None)
+def test_the_reported_crashes_are_one_line(argv, files, says, tmp_path, monkeypatch, capsys, tripwires):
+    code, err = _run_in(tmp_path, monkeypatch, capsys, argv, files)
+    assert code == 2 and len(err.splitlines()) == 1 and says in err, err
+
+
+def test_plot_into_a_read_only_folder_is_one_line(tmp_path):
+    import subprocess
+    import sys
+
+    from readonly import read_only_prefix
+
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    prefix = read_only_prefix(locked)
+    proc = subprocess.run([*prefix, sys.executable, "-m", "heavylift.cli", "plot", "planner", "--out", str(locked / "f")],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+    assert "cannot write in" in proc.stderr and "Traceback" not in proc.stderr
+
+
+# ----------------------------------------------------------------------- class 10: the messages name the culprit
+
+
+@pytest.mark.parametrize("overrides, named", [
+    (["planner.u_z=0.1"], "--set planner.u_z=0.1: planner.u_z must be > planner.l_z"),
+    (["object.z=0.05"], "--set object.z=0.05: object.z must leave the box above the floor"),
+    (["friction.coulomb_pct=10"], "--set friction.coulomb_pct=10: friction.coulomb_pct (10.0) must not exceed"),
+    (["estimator.cutoff_hz=150", "simulation.timestep=0.005"], "--set simulation.timestep=0.005: estimator.cutoff_hz"),
+    (["object.x=3"], "--set object.x=3: object.x, object.y, object.z: the box"),
+])
+def test_a_cross_field_error_caused_by_set_names_the_set(overrides, named):
+    from heavylift.config import load_scenario
+    from heavylift.exceptions import ConfigError
+
+    with pytest.raises(ConfigError) as info:
+        load_scenario("pickup", overrides)
+    assert str(info.value).startswith(named), str(info.value)
+
+
+def test_a_cross_field_error_of_the_file_names_the_file_and_a_set_may_mend_it(tmp_path):
+    import yaml
+
+    from heavylift.config import load_scenario
+    from heavylift.exceptions import ConfigError
+
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump({**TINY, "planner": {"u_z": 0.2}}))
+    with pytest.raises(ConfigError, match=f"^{path}: planner.u_z must be > planner.l_z"):
+        load_scenario(path)
+    with pytest.raises(ConfigError, match=f"^{path}: planner.u_z"):
+        load_scenario(path, ["object.mass=3"])  # an unrelated --set is not the culprit
+    assert load_scenario(path, ["planner.l_z=0.1"])["planner"]["l_z"] == 0.1
+
+
+@pytest.mark.parametrize("argv", [["run", "pickup", "--set", "robot.model=robot_bad.xml"],
+                                  ["model", "--model", "robot_bad.xml"],
+                                  ["model", "--model", "robot_garbage.xml"]])
+def test_a_model_error_names_the_file(argv, tmp_path, monkeypatch, capsys, tripwires):
+    code, err = _run_in(tmp_path, monkeypatch, capsys, argv, ["robot_bad.xml", "robot_garbage.xml"])
+    name = argv[-1].split("=")[-1]
+    assert code == 2 and len(err.splitlines()) == 1 and f"{name}: " in err, err
+
+
+@pytest.mark.parametrize("argv", [["run", "pickup", "--seed", "x"], ["run"], ["sweep"], ["nosuch"],
+                                  ["render", "r", "--width", "wide"], ["chart", "--mass-max"]])
+def test_an_argument_error_is_one_line_with_the_help_hint(argv):
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, "-m", "heavylift.cli", *argv], capture_output=True, text=True, timeout=60)
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2 and len(lines) == 1, proc.stderr
+    assert "usage:" not in proc.stderr and "--help'" in lines[0] and "error:" in lines[0]
+
+
+# ----------------------------------------------------------------------- class 1: the fresh clone's checks
+
+
+def test_ci_runs_the_readme_commands_with_nothing_extra():
+    import tomllib
+
+    root = Path(__file__).parent.parent
+    project = tomllib.loads((root / "pyproject.toml").read_text())
+    assert any(dep.startswith("ray") for dep in project["dependency-groups"]["dev"])  # the Ray test runs
+    assert any(dep.startswith("ray") for dep in project["project"]["optional-dependencies"]["ray"])  # users' extra
+    ci = [line.strip() for line in (root / ".ci" / "run").read_text().splitlines()]
+    commands = [line for line in ci if line.startswith("uv ")]
+    assert commands[:2] == ["uv run heavylift run pickup", "uv run pytest"]
+    assert not [c for c in commands if c.startswith("uv sync") or "--extra" in c or "--group" in c]
+    readme = (root / "README.md").read_text()
+    assert "```bash\nuv run heavylift run pickup\nuv run pytest\n```" in readme
+
+
+def test_the_ray_backend_is_importable_in_the_test_environment():
+    from heavylift.sweep import import_ray
+
+    assert import_ray().__version__

@@ -21,25 +21,10 @@ import pytest
 import yaml
 
 from bad_inputs import TINY
+from readonly import read_only_prefix
 from heavylift.cli import main
 from heavylift.outputs import (MARKER_FILE, OutputError, atomic_file, check_output_dir, check_output_file,
                                is_heavylift_folder, write_atomically)
-
-
-def read_only_prefix(folder: Path) -> list[str]:
-    """A command prefix under which ``folder`` cannot be written, even by root (who ignores mode bits).
-
-    Not root: the folder's mode is enough. Root: the folder gets a read-only tmpfs in a private
-    mount namespace (``unshare -m``), or the test is skipped where that is not allowed.
-    """
-    folder.chmod(0o555)
-    if os.geteuid() != 0:
-        return []
-    probe = subprocess.run(["unshare", "-m", "sh", "-c", f"mount -t tmpfs -o ro,size=1m none {folder}"],
-                           capture_output=True)
-    if shutil.which("unshare") is None or probe.returncode != 0:
-        pytest.skip("running as root without mount namespaces: a read-only folder cannot be made")
-    return ["unshare", "-m", "sh", "-c", f'mount -t tmpfs -o ro,size=1m none {folder} && exec "$0" "$@"']
 
 
 def heavylift(*args: str, cwd: Path, prefix: list[str] | None = None, **kw) -> subprocess.CompletedProcess:

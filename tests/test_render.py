@@ -128,3 +128,66 @@ def test_frame_ticks_are_the_nearest_logged_ticks(run_dir: Path) -> None:
     assert np.all(np.abs(replay.log["t"][ticks] - times) <= dt / 2 + 1e-9)
     assert times[-1] <= replay.duration < times[-1] + 1 / 30.0
     assert mujoco.mj_name2id(replay.model, mujoco.mjtObj.mjOBJ_JOINT, "object_free") >= 0
+
+
+# ----------------------------------------------------------------------- all or nothing (issue 13 class 11)
+
+
+def _copy(run_dir: Path, tmp_path: Path) -> Path:
+    import shutil
+
+    return Path(shutil.copytree(run_dir, tmp_path / "run"))
+
+
+def test_a_size_beyond_the_buffer_writes_nothing(run_dir: Path, tmp_path: Path,
+                                                 capsys: pytest.CaptureFixture[str]) -> None:
+    folder = _copy(run_dir, tmp_path)
+    before = sorted(p.name for p in folder.iterdir())
+    assert main(["render", str(folder), "--width", "100000", "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "100000x368" in err[0] and "offscreen buffer" in err[0]
+    assert sorted(p.name for p in folder.iterdir()) == before  # no snapshots.png, no temporaries
+
+
+def test_a_video_that_fails_takes_the_snapshots_with_it(run_dir: Path, tmp_path: Path,
+                                                        monkeypatch: pytest.MonkeyPatch) -> None:
+    folder = _copy(run_dir, tmp_path)
+    before = sorted(p.name for p in folder.iterdir())
+    drawn = []
+
+    def broken_video(view, path, settings, progress=None):
+        drawn.append(sorted(p.name for p in folder.iterdir()))  # the strip is done by now, under a temporary name
+        raise RenderError("the encoder died")
+
+    monkeypatch.setattr(render, "write_video", broken_video)
+    with pytest.raises(RenderError):
+        render_run(folder, SMALL)
+    assert any(name.startswith(".snapshots") for name in drawn[0])
+    assert sorted(p.name for p in folder.iterdir()) == before
+
+
+def test_a_run_folder_without_summary_says_so(run_dir: Path, tmp_path: Path,
+                                              capsys: pytest.CaptureFixture[str]) -> None:
+    folder = _copy(run_dir, tmp_path)
+    (folder / "summary.json").unlink()
+    assert main(["render", str(folder), "--no-video", "--quiet", "--width", "160", "--height", "96"]) == 0
+    err = capsys.readouterr().err
+    assert "summary.json is missing" in err and "warning" in err
+    page = (folder / "report.html").read_text(encoding="utf-8")
+    assert "No summary:" in page and "summary.json is missing" in page
+
+
+def test_a_read_only_run_folder_is_one_line(run_dir: Path, tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    from readonly import read_only_prefix
+
+    folder = _copy(run_dir, tmp_path)
+    before = sorted(p.name for p in folder.iterdir())
+    prefix = read_only_prefix(folder)
+    proc = subprocess.run([*prefix, sys.executable, "-m", "heavylift.cli", "render", str(folder), "--quiet"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+    assert "cannot write into the run folder" in proc.stderr
+    assert sorted(p.name for p in folder.iterdir()) == before

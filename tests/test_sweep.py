@@ -273,3 +273,53 @@ def test_a_run_that_raises_stops_the_sweep_with_one_line_naming_the_point(tmp_pa
     assert main(["sweep", str(path), "--out", str(tmp_path / "o"), "--workers", "1", "--quiet"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "robot.model=" in err and "--resume" in err, err
+
+
+# ----------------------------------------------------------------------- corrupted rows (issue 13 class 9)
+
+
+def _corrupt(table: Path, kind: str) -> list[str]:
+    """Spoil rows 2 and 5 of ``table`` in the way ``kind`` names; returns their point ids."""
+    import csv
+    import io
+
+    rows = list(csv.reader(io.StringIO(table.read_text(encoding="utf-8"))))
+    header = rows[0]
+    ids = [rows[2][0], rows[5][0]]
+    for r in (rows[2], rows[5]):
+        if kind == "unparsable":
+            r[header.index("torque_sq_mean")] = "12x!"
+        elif kind == "not-its-id":
+            r[header.index("object.x")] = "0.55"
+        elif kind == "bad-id":
+            r[0] = "zz" + r[0][2:]
+        elif kind == "not-utf8":
+            r[header.index("success")] = "\udcff"
+    buffer = io.StringIO()
+    csv.writer(buffer, lineterminator="\n").writerows(rows)
+    table.write_bytes(buffer.getvalue().encode("utf-8", "surrogateescape"))
+    return ids
+
+
+@pytest.mark.parametrize("kind", ["unparsable", "not-its-id", "bad-id", "not-utf8"])
+def test_resume_reruns_corrupted_rows_and_says_how_many(kind, spec_path, reference, tmp_path, capsys):
+    import shutil
+
+    out = shutil.copytree(reference.parent, tmp_path / "c")
+    ids = _corrupt(out / RESULTS_FILE, kind)
+    assert main(["sweep", str(spec_path), "--out", str(out), "--resume", "--workers", "1", "--quiet"]) == 0
+    err = capsys.readouterr().err
+    assert "2 corrupted rows of results.csv will run again" in err, err
+    if kind != "not-utf8":  # an undecodable line is named by its number
+        assert ids[0][2:] in err  # the message names the bad point
+    assert (out / RESULTS_FILE).read_bytes() == reference.read_bytes()
+
+
+def test_resume_of_a_table_whose_header_is_not_utf8_is_one_line(spec_path, reference, tmp_path, capsys):
+    import shutil
+
+    out = shutil.copytree(reference.parent, tmp_path / "h")
+    (out / RESULTS_FILE).write_bytes(b"\xff\xfe" + reference.read_bytes())
+    assert main(["sweep", str(spec_path), "--out", str(out), "--resume", "--workers", "1", "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "not UTF-8" in err[0] and "Traceback" not in err[0]
