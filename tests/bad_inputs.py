@@ -148,7 +148,8 @@ for key, value in [
     ("object.mass", "[" * 100 + "]" * 100), ("object.mass", _FLOW_LAUGHS), ("object.mass", "&a [*a]"),
     ("object.mass", _LONG), ("object.mass", "{"), ("object.mass", "'" + "q" * 5000 + "'"),
     ("robot.model", "nosuch.xml"), ("robot.model", "notes/t.txt"), ("robot.model", "robot_bad.xml"),
-    ("object", "5"), ("object.mass.x", "5"),
+    ("object", "5"), ("object.mass.x", "5"), ("object.mass", "1e-300"), ("object.size", "[1e-300,0.3,0.2]"),
+    ("plate.thickness", "1e-300"), ("plate.mass", "1e-300"), ("plate.friction", "1e-300"),
 ]:
     case(f"run-set-{key}={value[:24]}", ["run", "pickup", "--set", f"{key}={value}"], "robot_bad.xml")
 
@@ -217,7 +218,8 @@ for extra in [["--x", "abc"], ["--x", "0:1:0"], ["--x", "0:1:100000"], ["--plann
               ["--mass-max", "0"], ["--mass-max", "1e9"], ["--mass-max", "nan"], ["--resolution", "0"],
               ["--out", "notes"], ["--out", "notes/t.txt"], ["--out", "."], ["--set", "object.size=abc"],
               ["--set", "object.x=0.5"], ["--radii", "0"], ["--x", "nan"], ["--workers", "0"], ["--x", "10"],
-              ["--x", "0.3:0.8:100", "--z", "0.1:0.6:100", "--planners", "bpb,bp"], ["--scenario", "bomb9.yaml"]]:
+              ["--x", "0.3:0.8:100", "--z", "0.1:0.6:100", "--planners", "bpb,bp"], ["--scenario", "bomb9.yaml"],
+              ["--resolution", "1e-9"]]:
     case("chart-" + "-".join(extra)[:40], ["chart", "--quiet", *extra], "bomb9.yaml")
 
 # --------------------------------------------------------------- tune
@@ -241,5 +243,5 @@ for extra in [["--rounds", "0"], ["--rounds", "-1"], ["--rounds", "x"], ["--out"
 for argv in [["model", "--model", "nosuch.xml"], ["model", "--model", "notes/t.txt"], ["model", "--model", "notes"],
              ["model", "--model", "robot_bad.xml"], ["model", "--model", "robot_garbage.xml"],
              ["view", "nosuch"], ["view", "pickup", "--speed", "0"], ["view", "pickup", "--set", "object.mass=-1"],
-             ["view", "bomb9.yaml"], [], ["nosuch"], ["run", "pickup", "--nosuch"]]:
+             ["view", "bomb9.yaml"], ["view", "pickup", "--speed", "1e-9"], [], ["nosuch"], ["run", "pickup", "--nosuch"]]:
     case("top-" + "-".join(argv), argv, "robot_bad.xml", "robot_garbage.xml", "bomb9.yaml")

@@ -31,10 +31,13 @@ def test_plain_names_stay_accepted(name):
 
 @pytest.mark.parametrize("override, field, bound", [
     ("simulation.timestep=1e-7", "simulation.timestep", "[0.0001, 0.005] s"),
-    ("object.mass=1e9", "object.mass", "(0, 1000] kg"),
+    ("object.mass=1e9", "object.mass", "[0.01, 1000] kg"),
+    ("object.mass=1e-300", "object.mass", "[0.01, 1000] kg"),
+    ("object.size=[1e-300,0.3,0.2]", "object.size", "[0.01, 2] m"),
+    ("plate.thickness=1e-300", "plate.thickness", "[0.002, 0.5] m"),
     ("plate.rim_contacts=100000", "plate.rim_contacts", "[8, 512]"),
-    ("plate.radius=50", "plate.radius", "(0, 2] m"),
-    ("object.size=[0.2,0.3,9]", "object.size", "(0, 2] m"),
+    ("plate.radius=50", "plate.radius", "[0.05, 2] m"),
+    ("object.size=[0.2,0.3,9]", "object.size", "[0.01, 2] m"),
     ("sensor.ft_noise_std=1e6", "sensor.ft_noise_std", "[0, 1000] N"),
     ("controller.hand_stiffness=[1e9,1,1,1,1,1]", "controller.hand_stiffness", "[0, 1e+06]"),
     ("seed=4294967296", "seed", "[0, 2**32)"),

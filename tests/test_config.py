@@ -39,8 +39,8 @@ def test_planner_and_seed_arguments_override():
 @pytest.mark.parametrize("override, message", [
     ("object.mas=25", "unknown key 'object.mas'"),
     ("object.mass=heavy", "object.mass: must be a number"),
-    ("object.mass=-5", "object.mass: must be in (0, 1000] kg"),
-    ("plate.radius=0", "plate.radius: must be in (0, 2] m"),
+    ("object.mass=-5", "object.mass: must be in [0.01, 1000] kg"),
+    ("plate.radius=0", "plate.radius: must be in [0.05, 2] m"),
     ("planner.kind=magic", "planner.kind: must be one of"),
     ("planner.tau=-1", "planner.tau: must be in [0, 60] s"),
     ("object.size=[1,2]", "object.size: must be a list of 3 numbers"),

@@ -3,8 +3,9 @@
 The schema is :data:`SCHEMA`: every key a scenario may hold, its type and its valid range, and
 its default. A scenario file gives any subset of it; :func:`load_scenario` merges the file over
 the defaults, applies ``--set KEY=VALUE`` overrides (YAML-typed values), and checks every field,
-so a mistake is one line that names the file and the dotted key. YAML is read with
-``yaml.safe_load``: a scenario file is data and can never run code.
+so a mistake is one line that names the file (or the ``--set`` argument) and the dotted key.
+YAML is read with a bounded safe loader (:mod:`heavylift.safe_yaml`): a scenario file is data,
+can never run code, and cannot exhaust the machine.
 """
 
 from __future__ import annotations
@@ -84,20 +85,20 @@ SCHEMA: dict[str, Any] = {
         "mass_error_kg": _num(0.0, lambda v: abs(v) < 20, "between -20 and 20"),
     },
     "plate": {
-        "radius": up_to(0.25, 2.0, " m"),
-        "thickness": up_to(0.02, 0.5, " m"),
-        "mass": up_to(10.0, 1000.0, " kg"),
+        "radius": between(0.25, 0.05, 2.0, " m"),
+        "thickness": between(0.02, 0.002, 0.5, " m"),
+        "mass": between(10.0, 0.1, 1000.0, " kg"),
         "rim_contacts": Field(48, int, lambda v: 8 <= v <= 512, "in [8, 512]"),
-        "friction": up_to(0.8, 10.0),
+        "friction": between(0.8, 0.01, 10.0),
     },
     "object": {
         "present": Field(True, bool),
-        "mass": up_to(20.0, 1000.0, " kg"),
-        "size": vector([0.20, 0.30, 0.20], 3, lambda v: min(v) > 0 and max(v) <= 2, "all in (0, 2] m"),
+        "mass": between(20.0, 0.01, 1000.0, " kg"),
+        "size": vector([0.20, 0.30, 0.20], 3, lambda v: min(v) >= 0.01 and max(v) <= 2, "all in [0.01, 2] m"),
         "x": between(0.60, -20.0, 20.0, " m (and within the arms' reach)"),
         "y": between(0.0, -20.0, 20.0, " m (and within the arms' reach)"),
         "z": up_to(0.20, 5.0, " m"),
-        "friction": up_to(0.6, 10.0),
+        "friction": between(0.6, 0.01, 10.0),
     },
     "planner": {
         "kind": Field("bpb", str, lambda v: v in PLANNER_KINDS, f"one of {', '.join(PLANNER_KINDS)}"),

@@ -82,6 +82,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--scenario", default="pickup")
     parser.add_argument("--out", default=None, help="also write the numbers to this JSON file")
     args = parser.parse_args(argv)
+    if args.out is not None:  # checked before minutes of runs: replaces only a file this script wrote
+        from heavylift.outputs import check_output_file
+
+        check_output_file(args.out, lambda p: '"speedup_2_over_1"' in p.read_text(errors="replace")[:100_000],
+                          "a throughput JSON file")
     report = throughput_report(args.scenario, args.runs_per_worker)
     machine, results = report, report["results"]
     ratio, steady_ratio = report["speedup_2_over_1"], report["steady_speedup_2_over_1"]
@@ -94,8 +99,10 @@ def main(argv: list[str] | None = None) -> int:
               f"(a run takes {r['mean_run_wall_s']:.1f} s in its worker)")
     print(f"2 workers / 1 worker = {ratio:.2f}x overall, {steady_ratio:.2f}x steady "
           f"(target {TARGET}x: {'met' if ratio >= TARGET else 'NOT met'})")
-    if args.out:
-        Path(args.out).write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
+    if args.out is not None:
+        from heavylift.outputs import write_atomically
+
+        write_atomically(args.out, json.dumps(report, indent=2) + "\n")
     return 0
 
 

@@ -13,6 +13,7 @@ from heavylift.exceptions import ConfigError
 MAX_CELLS = 10_000
 MAX_MASS_KG = 1000.0
 MAX_VALUES = 1000
+MIN_RESOLUTION_KG = 0.01
 
 
 def parse_values(name: str, text: str) -> list[float]:
@@ -58,6 +59,8 @@ def _chart(args: argparse.Namespace) -> int:
 
     if not (0 < args.mass_max <= MAX_MASS_KG and math.isfinite(args.mass_max)):
         raise ConfigError(f"--mass-max must be in (0, {MAX_MASS_KG:g}] kg, got {args.mass_max}")
+    if not args.resolution >= MIN_RESOLUTION_KG:
+        raise ConfigError(f"--resolution must be >= {MIN_RESOLUTION_KG:g} kg, got {args.resolution}")
     cells = chart_cells(xs, zs, planners, radii)
     if len(cells) > MAX_CELLS:
         raise ConfigError(f"--x, --z, --planners, --radii: {len(cells)} cells, more than {MAX_CELLS}")

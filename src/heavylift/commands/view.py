@@ -171,8 +171,8 @@ def _view(args: argparse.Namespace) -> int:
     from heavylift.simulation import run_scenario
 
     config = load_scenario(args.scenario, args.overrides, planner=args.planner, seed=args.seed)
-    if not args.speed > 0:
-        raise ParameterError(f"--speed must be > 0 (simulated seconds per wall second), got {args.speed}")
+    if not 0.01 <= args.speed <= 100:
+        raise ParameterError(f"--speed must be in [0.01, 100] simulated seconds per wall second, got {args.speed}")
     pacer = RealTimePacer(speed=args.speed)
     if not has_display():
         raise RenderError("heavylift view needs a display (neither DISPLAY nor WAYLAND_DISPLAY is set); "
