@@ -14,7 +14,6 @@ from __future__ import annotations
 import json
 import math
 import statistics
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -122,7 +121,9 @@ def run_matrix(seed: int = 0, workers: int = 2) -> list[CaseResult]:
     cases = matrix_cases(seed)
     if workers <= 1:
         return [run_case(*case) for case in cases]
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    from heavylift.outputs import process_pool
+
+    with process_pool(workers) as pool:
         futures = [pool.submit(run_case, *case) for case in cases]
         return [f.result() for f in futures]
 

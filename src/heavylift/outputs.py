@@ -312,3 +312,24 @@ def ensure_folder(path: Path, kind: str) -> Path:
     except OSError as err:
         raise OutputError(f"{path}: cannot create the folder: {describe_os_error(err)}") from None
     return path
+
+
+@contextlib.contextmanager
+def process_pool(max_workers: int, mp_context: Any = None) -> Iterator[Any]:
+    """A ``ProcessPoolExecutor`` whose workers are stopped, not waited for, when the block fails.
+
+    A signal (or any error) in the parent would otherwise wait for every run in flight to end;
+    here the workers are terminated at once, so none outlives the command.
+    """
+    from concurrent.futures import ProcessPoolExecutor
+
+    pool = ProcessPoolExecutor(max_workers=max_workers, mp_context=mp_context)
+    try:
+        yield pool
+    except BaseException:
+        for process in list((getattr(pool, "_processes", None) or {}).values()):
+            with contextlib.suppress(Exception):
+                process.terminate()
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)

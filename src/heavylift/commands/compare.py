@@ -14,7 +14,6 @@ import json
 import math
 import multiprocessing
 import sys
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -113,26 +112,35 @@ def _compare(args: argparse.Namespace) -> int:
     configs = {p: load_scenario(args.scenario, args.overrides, planner=p, seed=args.seed) for p in planners}
     name = configs[planners[0]]["name"]
     from heavylift.bounds import run_folder_bytes
-    from heavylift.outputs import check_output_dir, ensure_folder
+    from heavylift.outputs import (check_output_dir, make_staging, process_pool, remove_quietly, replace_folder,
+                                   staging_name)
 
     out = check_output_dir(args.out if args.out is not None else Path("runs") / f"compare-{name}", "compare")
     folders = {p: out / p for p in planners}
-    for p in planners:  # every run folder checked before any simulation
-        check_output_dir(folders[p], "run", need_bytes=run_folder_bytes(configs[p]))
-    ensure_folder(out, "compare")
+    need = sum(run_folder_bytes(configs[p]) for p in planners)
+    check_output_dir(out, "compare", need_bytes=need)
     print(f"{name}: running planners {', '.join(planners)} -> {out}", flush=True)
-    context = multiprocessing.get_context("spawn")  # no fork of a process holding MuJoCo state
-    with ProcessPoolExecutor(max_workers=min(WORKERS, len(planners)), mp_context=context) as pool:
-        futures = {p: pool.submit(_run_one, configs[p], str(folders[p])) for p in planners}
-        summaries = {p: futures[p].result() for p in planners}
-    runs = [ComparedRun(p, load_log(folders[p] / "log.npz"), configs[p], summaries[p]) for p in planners]
-    figures = write_compare_figures(out, runs)
-    found = ratios(summaries, planners)
-    _write_json(out / COMPARE_FILE, {"scenario": name, "planners": planners,
-                                     "runs": {p: str(folders[p]) for p in planners},
-                                     "ratios": {"numerator": planners[0], "denominator": planners[-1], **found}
-                                     if found else {},
-                                     "summaries": summaries})
+    # the whole comparison is built in a staging folder and renamed into place at the end:
+    # a failure or a signal leaves nothing, a finished one replaces the old comparison at once
+    staging = staging_name(out)
+    try:
+        make_staging(staging, out)
+        context = multiprocessing.get_context("spawn")  # no fork of a process holding MuJoCo state
+        with process_pool(min(WORKERS, len(planners)), context) as pool:
+            futures = {p: pool.submit(_run_one, configs[p], str(staging / p)) for p in planners}
+            summaries = {p: futures[p].result() for p in planners}
+        runs = [ComparedRun(p, load_log(staging / p / "log.npz"), configs[p], summaries[p]) for p in planners]
+        figures = [out / path.name for path in write_compare_figures(staging, runs)]
+        found = ratios(summaries, planners)
+        _write_json(staging / COMPARE_FILE, {"scenario": name, "planners": planners,
+                                             "runs": {p: str(folders[p]) for p in planners},
+                                             "ratios": {"numerator": planners[0], "denominator": planners[-1],
+                                                        **found} if found else {},
+                                             "summaries": summaries})
+        replace_folder(staging, out, "compare")
+    except BaseException:
+        remove_quietly(staging)
+        raise
     print(format_table(summaries, planners))
     for key, value in found.items():
         print(f"  {key} ({planners[0]}/{planners[-1]}): {value:.3f}")
