@@ -63,6 +63,8 @@ FIXTURES: dict[str, str | bytes] = {
     "huge.yaml": "description: " + "x" * 2_000_000 + "\n",
     "latin1.yaml": "description: caf\xe9\n".encode("latin-1"),
     "nul.yaml": b"name: a\x00b\n",
+    "pytag.yaml": "name: !!python/object/apply:os.system ['echo pwned > pwned.txt']\n",
+    "tabs.yaml": "object:\n\tmass: 5\n",
     "longstr.yaml": "object: {mass: '" + "y" * 50_000 + "'}\n",
     "bigtasks.yaml": yaml.safe_dump({"tasks": [{"phase": "settle", "hold": 1.0}, {"phase": "hold", "hold": 1e6}]}),
     "faults_list_sensor.yaml": yaml.safe_dump({"faults": [{"sensor": [1, 2], "kind": "nan", "start": 1.0}]}),
@@ -161,11 +163,13 @@ case("run-set-cross-by-two", ["run", "pickup", "--set", "estimator.cutoff_hz=150
 for name in ["bad.yaml", "list.yaml", "unknown.yaml", "bomb8.yaml", "bomb9.yaml", "recursive.yaml", "deep.yaml",
              "deep40.yaml", "int310.yaml", "int5000.yaml", "float400.yaml", "huge.yaml", "latin1.yaml", "nul.yaml",
              "longstr.yaml", "bigtasks.yaml", "faults_list_sensor.yaml", "faults_dict_sensor.yaml", "faults_keys.yaml",
-             "gripper_plain.yaml", "robot_scn.yaml"]:
+             "gripper_plain.yaml", "robot_scn.yaml", "pytag.yaml", "tabs.yaml"]:
     case(f"run-file-{name}", ["run", name], name, "robot_bad.xml")
 case("run-nosuch", ["run", "nosuch"])
 case("run-a-folder", ["run", "notes"])
 case("run-empty-name", ["run", ""])
+case("run-dev-zero", ["run", "/dev/zero"])
+case("run-a-binary-file", ["run", "brokenrun/log.npz"], "brokenrun/log.npz")
 
 # --------------------------------------------------------------- run: --out
 for out in ["notes", "notes/t.txt", "data.csv", "/proc/heavylift-out", ".", "..", "notes/t.txt/sub", "", "/",
@@ -240,7 +244,7 @@ for extra in [["--rounds", "0"], ["--rounds", "-1"], ["--rounds", "x"], ["--out"
     case("bench-" + "-".join(extra), ["bench", *extra])
 
 # --------------------------------------------------------------- model, view, the top level
-for argv in [["model", "--model", "nosuch.xml"], ["model", "--model", "notes/t.txt"], ["model", "--model", "notes"],
+for argv in [["model", "--model", "nosuch.xml"], ["model", "--model", "/dev/zero"], ["model", "--model", "notes/t.txt"], ["model", "--model", "notes"],
              ["model", "--model", "robot_bad.xml"], ["model", "--model", "robot_garbage.xml"],
              ["view", "nosuch"], ["view", "pickup", "--speed", "0"], ["view", "pickup", "--set", "object.mass=-1"],
              ["view", "bomb9.yaml"], ["view", "pickup", "--speed", "1e-9"], [], ["nosuch"], ["run", "pickup", "--nosuch"]]:
