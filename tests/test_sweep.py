@@ -228,7 +228,7 @@ def test_a_worker_gives_what_an_in_process_run_gives(spec_path, reference):
 def test_ray_cluster_gives_the_identical_table(spec_path, reference, tmp_path):
     from heavylift.sweep import import_ray
 
-    ray = import_ray()  # the optional extra heavylift[ray]: CI installs it (uv sync --extra ray)
+    ray = import_ray()  # the optional extra heavylift[ray], also in the dev group: plain `uv run pytest` has it
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level="ERROR",
              _node_ip_address="127.0.0.1")  # the test's cluster stays on loopback
     try:
@@ -331,8 +331,63 @@ def test_bad_override_in_a_point_names_the_point(tmp_path):
 
 def test_a_run_that_raises_stops_the_sweep_with_one_line_naming_the_point(tmp_path, capsys):
     bad_robot = tmp_path / "robot.xml"
-    bad_robot.write_text("<mujoco><worldbody><body></mujoco>", encoding="utf-8")  # loads as a path, breaks in the run
+    # the shipped robot without its motors: the loader's checks (body, palms, reach) pass, the run breaks
+    from heavylift.model import default_robot_path
+
+    text = default_robot_path().read_text(encoding="utf-8")
+    bad_robot.write_text(text[: text.index("<actuator>")] + text[text.index("</actuator>") + len("</actuator>"):],
+                         encoding="utf-8")
     path = write_spec(tmp_path, {"scenario": "tiny.yaml", "grid": {"robot.model": [str(bad_robot)]}})
     assert main(["sweep", str(path), "--out", str(tmp_path / "o"), "--workers", "1", "--quiet"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "robot.model=" in err and "--resume" in err, err
+
+
+# ----------------------------------------------------------------------- corrupted rows (issue 13 class 9)
+
+
+def _corrupt(table: Path, kind: str) -> list[str]:
+    """Spoil rows 2 and 5 of ``table`` in the way ``kind`` names; returns their point ids."""
+    import csv
+    import io
+
+    rows = list(csv.reader(io.StringIO(table.read_text(encoding="utf-8"))))
+    header = rows[0]
+    ids = [rows[2][0], rows[5][0]]
+    for r in (rows[2], rows[5]):
+        if kind == "unparsable":
+            r[header.index("torque_sq_mean")] = "12x!"
+        elif kind == "not-its-id":
+            r[header.index("object.x")] = "0.55"
+        elif kind == "bad-id":
+            r[0] = "zz" + r[0][2:]
+        elif kind == "not-utf8":
+            r[header.index("success")] = "\udcff"
+    buffer = io.StringIO()
+    csv.writer(buffer, lineterminator="\n").writerows(rows)
+    table.write_bytes(buffer.getvalue().encode("utf-8", "surrogateescape"))
+    return ids
+
+
+@pytest.mark.parametrize("kind", ["unparsable", "not-its-id", "bad-id", "not-utf8"])
+def test_resume_reruns_corrupted_rows_and_says_how_many(kind, spec_path, reference, tmp_path, capsys):
+    import shutil
+
+    out = shutil.copytree(reference.parent, tmp_path / "c")
+    ids = _corrupt(out / RESULTS_FILE, kind)
+    assert main(["sweep", str(spec_path), "--out", str(out), "--resume", "--workers", "1", "--quiet"]) == 0
+    err = capsys.readouterr().err
+    assert "2 corrupted rows of results.csv will run again" in err, err
+    if kind != "not-utf8":  # an undecodable line is named by its number
+        assert ids[0][2:] in err  # the message names the bad point
+    assert (out / RESULTS_FILE).read_bytes() == reference.read_bytes()
+
+
+def test_resume_of_a_table_whose_header_is_not_utf8_is_one_line(spec_path, reference, tmp_path, capsys):
+    import shutil
+
+    out = shutil.copytree(reference.parent, tmp_path / "h")
+    (out / RESULTS_FILE).write_bytes(b"\xff\xfe" + reference.read_bytes())
+    assert main(["sweep", str(spec_path), "--out", str(out), "--resume", "--workers", "1", "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "not UTF-8" in err[0] and "Traceback" not in err[0]

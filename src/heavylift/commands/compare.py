@@ -13,10 +13,7 @@ import argparse
 import json
 import math
 import multiprocessing
-import os
 import sys
-import tempfile
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -101,17 +98,10 @@ def format_table(summaries: dict[str, dict[str, Any]], planners: list[str]) -> s
 
 
 def _write_json(path: Path, data: dict[str, Any]) -> None:
+    from heavylift.outputs import write_atomically
     from heavylift.runs import _json_safe
 
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(json.dumps(_json_safe(data), indent=2) + "\n")
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_atomically(path, json.dumps(_json_safe(data), indent=2) + "\n")
 
 
 def _compare(args: argparse.Namespace) -> int:
@@ -121,22 +111,36 @@ def _compare(args: argparse.Namespace) -> int:
     planners = parse_planners(args.planners)
     configs = {p: load_scenario(args.scenario, args.overrides, planner=p, seed=args.seed) for p in planners}
     name = configs[planners[0]]["name"]
-    out = Path(args.out) if args.out else Path("runs") / f"compare-{name}"
-    out.mkdir(parents=True, exist_ok=True)
+    from heavylift.bounds import run_folder_bytes
+    from heavylift.outputs import (check_output_dir, make_staging, process_pool, remove_quietly, replace_folder,
+                                   staging_name)
+
+    out = check_output_dir(args.out if args.out is not None else Path("runs") / f"compare-{name}", "compare")
     folders = {p: out / p for p in planners}
+    need = sum(run_folder_bytes(configs[p]) for p in planners)
+    check_output_dir(out, "compare", need_bytes=need)
     print(f"{name}: running planners {', '.join(planners)} -> {out}", flush=True)
-    context = multiprocessing.get_context("spawn")  # no fork of a process holding MuJoCo state
-    with ProcessPoolExecutor(max_workers=min(WORKERS, len(planners)), mp_context=context) as pool:
-        futures = {p: pool.submit(_run_one, configs[p], str(folders[p])) for p in planners}
-        summaries = {p: futures[p].result() for p in planners}
-    runs = [ComparedRun(p, load_log(folders[p] / "log.npz"), configs[p], summaries[p]) for p in planners]
-    figures = write_compare_figures(out, runs)
-    found = ratios(summaries, planners)
-    _write_json(out / COMPARE_FILE, {"scenario": name, "planners": planners,
-                                     "runs": {p: str(folders[p]) for p in planners},
-                                     "ratios": {"numerator": planners[0], "denominator": planners[-1], **found}
-                                     if found else {},
-                                     "summaries": summaries})
+    # the whole comparison is built in a staging folder and renamed into place at the end:
+    # a failure or a signal leaves nothing, a finished one replaces the old comparison at once
+    staging = staging_name(out)
+    try:
+        make_staging(staging, out)
+        context = multiprocessing.get_context("spawn")  # no fork of a process holding MuJoCo state
+        with process_pool(min(WORKERS, len(planners)), context) as pool:
+            futures = {p: pool.submit(_run_one, configs[p], str(staging / p)) for p in planners}
+            summaries = {p: futures[p].result() for p in planners}
+        runs = [ComparedRun(p, load_log(staging / p / "log.npz"), configs[p], summaries[p]) for p in planners]
+        figures = [out / path.name for path in write_compare_figures(staging, runs)]
+        found = ratios(summaries, planners)
+        _write_json(staging / COMPARE_FILE, {"scenario": name, "planners": planners,
+                                             "runs": {p: str(folders[p]) for p in planners},
+                                             "ratios": {"numerator": planners[0], "denominator": planners[-1],
+                                                        **found} if found else {},
+                                             "summaries": summaries})
+        replace_folder(staging, out, "compare")
+    except BaseException:
+        remove_quietly(staging)
+        raise
     print(format_table(summaries, planners))
     for key, value in found.items():
         print(f"  {key} ({planners[0]}/{planners[-1]}): {value:.3f}")
