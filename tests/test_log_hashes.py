@@ -1,0 +1,47 @@
+"""Behaviour kept bit for bit: the shipped scenarios' default logs hash as they did before issue 15.
+
+Each of ``pickup``, ``pickup_quick``, ``circle`` and ``experiment`` is run with its defaults and the
+sha256 of every logged channel (q, qdot, tau, ft, ... — the raw bytes of each array) is compared
+with ``tests/data/log_hashes.json``. The four runs cost about 26 s of CPU together, so they stay in
+the normal suite. A change that alters the physics on purpose regenerates the file with
+``uv run python tests/test_log_hashes.py --write`` and says why in its commit.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from heavylift.config import load_scenario
+from heavylift.simulation import run_scenario
+
+HASHES = Path(__file__).parent / "data" / "log_hashes.json"
+SCENARIOS = ("pickup", "pickup_quick", "circle", "experiment")
+
+
+def channel_hashes(name: str) -> dict[str, str]:
+    """sha256 of each channel of the default run of shipped scenario ``name``."""
+    arrays = run_scenario(load_scenario(name)).log.arrays()
+    return {k: hashlib.sha256(np.ascontiguousarray(v).tobytes()).hexdigest() for k, v in sorted(arrays.items())}
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_default_log_is_bit_identical(name: str) -> None:
+    expected = json.loads(HASHES.read_text())["hashes"][name]
+    got = channel_hashes(name)
+    assert sorted(got) == sorted(expected), "the set of logged channels changed"
+    changed = [k for k in expected if got[k] != expected[k]]
+    assert not changed, f"{name}: channels no longer bit-identical: {changed}"
+    for key in ("q", "qdot", "tau"):
+        assert key in expected
+
+
+if __name__ == "__main__" and sys.argv[1:] == ["--write"]:
+    doc = json.loads(HASHES.read_text())
+    doc["hashes"] = {name: channel_hashes(name) for name in SCENARIOS}
+    HASHES.write_text(json.dumps(doc, indent=1, sort_keys=True) + "\n")
