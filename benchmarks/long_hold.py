@@ -9,9 +9,9 @@ import sys
 
 import numpy as np
 
-from heavylift.config import load_scenario
-from heavylift.metrics import summarize
-from heavylift.simulation import run_scenario
+from heavylift.scenario.load import load_scenario
+from heavylift.analysis.metrics import summarize
+from heavylift.sim.runner import run_scenario
 
 hold_s = float(sys.argv[1]) if len(sys.argv) > 1 else 600.0
 config = load_scenario("pickup")

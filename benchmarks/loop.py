@@ -9,7 +9,7 @@ real-time factor of a whole pick-up run.
 
 import sys
 
-from heavylift.cli import main
+from heavylift.cli.main import main
 
 if __name__ == "__main__":
     sys.exit(main(["bench", *sys.argv[1:]]))

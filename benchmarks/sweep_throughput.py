@@ -2,12 +2,12 @@
 
     uv run python benchmarks/sweep_throughput.py [--runs-per-worker 3] [--scenario pickup] [--out FILE.json]
 
-See heavylift.throughput; ``heavylift bench --sweep`` reports it beside the loop benchmark.
+See heavylift.studies.throughput; ``heavylift bench --sweep`` reports it beside the loop benchmark.
 """
 
 import sys
 
-from heavylift.throughput import main
+from heavylift.studies.throughput import main
 
 if __name__ == "__main__":
     sys.exit(main())

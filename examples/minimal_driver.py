@@ -2,14 +2,14 @@
 
     uv run python examples/minimal_driver.py [SCENARIO] [--seconds S]
 
-The control loop (:class:`heavylift.loop.ControlLoop`) talks to a robot only through
-:class:`heavylift.robot_interface.RobotInterface` (encoders, base F/T wrench, torques, a clock)
-and, if the task list commands a gripper, :class:`~heavylift.robot_interface.GripperInterface`.
-The simulator (:class:`heavylift.simulation.SimulatedRobot`) and the log replayer
-(:class:`heavylift.robot_interface.ReplayRobot`) implement the same few methods; so does
+The control loop (:class:`heavylift.core.loop.ControlLoop`) talks to a robot only through
+:class:`heavylift.core.robot_interface.RobotInterface` (encoders, base F/T wrench, torques, a clock)
+and, if the task list commands a gripper, :class:`~heavylift.core.robot_interface.GripperInterface`.
+The simulator (:class:`heavylift.sim.runner.SimulatedRobot`) and the log replayer
+(:class:`heavylift.core.robot_interface.ReplayRobot`) implement the same few methods; so does
 :class:`MinimalDriver` below, with the hardware behind a :class:`Bus` a real driver fills in
 (EtherCAT, CAN, a vendor SDK). Everything else, the controller, the sequencer and the loop, is
-built by :func:`heavylift.simulation.build_control_loop` exactly as for a simulated run.
+built by :func:`heavylift.sim.runner.build_control_loop` exactly as for a simulated run.
 
 Run as it is, the bus is :class:`BrakedBus`: a robot standing still with its brakes on, its F/T
 sensor reading its own weight. The loop then runs in real time at the scenario's control period
@@ -25,9 +25,9 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.config import load_scenario
-from heavylift.model import JOINT_NAMES, NUM_JOINTS
-from heavylift.simulation import build_control_loop
+from heavylift.scenario.load import load_scenario
+from heavylift.core.model import JOINT_NAMES, NUM_JOINTS
+from heavylift.sim.runner import build_control_loop
 
 GRAVITY = 9.81
 
@@ -36,7 +36,7 @@ class Bus(Protocol):
     """The hardware side: what a real driver reads from and writes to its robot."""
 
     def encoders(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """Joint angles [rad] and speeds [rad/s], in :data:`heavylift.model.JOINT_NAMES` order."""
+        """Joint angles [rad] and speeds [rad/s], in :data:`heavylift.core.model.JOINT_NAMES` order."""
         ...
 
     def wrench(self) -> NDArray[np.float64]:
@@ -44,7 +44,7 @@ class Bus(Protocol):
         ...
 
     def torques(self, tau: NDArray[np.float64]) -> None:
-        """Send joint torque commands [N·m], :data:`~heavylift.model.JOINT_NAMES` order."""
+        """Send joint torque commands [N·m], :data:`~heavylift.core.model.JOINT_NAMES` order."""
         ...
 
     def grip(self, closed: bool) -> None:
@@ -53,7 +53,7 @@ class Bus(Protocol):
 
 
 class MinimalDriver:
-    """A :class:`~heavylift.robot_interface.RobotInterface` (and gripper) on a :class:`Bus`.
+    """A :class:`~heavylift.core.robot_interface.RobotInterface` (and gripper) on a :class:`Bus`.
 
     Args:
         bus: the hardware.

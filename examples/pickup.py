@@ -5,9 +5,9 @@
 
 import sys
 
-from heavylift.config import load_scenario
-from heavylift.metrics import summarize
-from heavylift.simulation import run_scenario
+from heavylift.scenario.load import load_scenario
+from heavylift.analysis.metrics import summarize
+from heavylift.sim.runner import run_scenario
 
 mass = sys.argv[1] if len(sys.argv) > 1 else "20"
 config = load_scenario("pickup", [f"object.mass={mass}"])

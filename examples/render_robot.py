@@ -11,8 +11,8 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import matplotlib.image
 import mujoco
 
-from heavylift.model import RobotModel
-from heavylift.scene import build_scene
+from heavylift.core.model import RobotModel
+from heavylift.sim.scene import build_scene
 
 scene = build_scene()
 data = mujoco.MjData(scene.model)

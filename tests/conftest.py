@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from heavylift.model import RobotModel
+from heavylift.core.model import RobotModel
 
 
 @pytest.fixture(scope="session")

@@ -1,6 +1,6 @@
 """The probe of bad and hostile inputs (``tests/bad_inputs.py``): every one is handled.
 
-Each case runs ``heavylift.cli.main`` in-process in a fresh working folder holding the user's
+Each case runs ``heavylift.cli.main.main`` in-process in a fresh working folder holding the user's
 own files, and must: exit 2, print at most two lines on stderr and no traceback, start no
 simulation (the work functions are replaced by tripwires), and leave every file and folder
 exactly as it was (nothing created, nothing changed, nothing removed).
@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from bad_inputs import CASES, FIXTURES, TINY, USER_FILES
-from heavylift.cli import main
+from heavylift.cli.main import main
 
 
 def _write(root: Path, files: dict[str, str | bytes]) -> None:
@@ -51,17 +51,17 @@ def _tripwire(*args, **kwargs):
 
 @pytest.fixture
 def tripwires(monkeypatch):
-    import heavylift.benchmark
-    import heavylift.fault_matrix
-    import heavylift.runs
-    import heavylift.simulation
-    import heavylift.sweep
+    import heavylift.studies.benchmark
+    import heavylift.studies.fault_matrix
+    import heavylift.studies.runs
+    import heavylift.sim.runner
+    import heavylift.studies.sweep
 
-    monkeypatch.setattr(heavylift.simulation, "run_scenario", _tripwire)
-    monkeypatch.setattr(heavylift.runs, "run_scenario", _tripwire)
-    monkeypatch.setattr(heavylift.fault_matrix, "run_matrix", _tripwire)
-    monkeypatch.setattr(heavylift.benchmark, "measure_loop", _tripwire)
-    monkeypatch.setattr(heavylift.sweep.ProcessBackend, "map_unordered", _tripwire)
+    monkeypatch.setattr(heavylift.sim.runner, "run_scenario", _tripwire)
+    monkeypatch.setattr(heavylift.studies.runs, "run_scenario", _tripwire)
+    monkeypatch.setattr(heavylift.studies.fault_matrix, "run_matrix", _tripwire)
+    monkeypatch.setattr(heavylift.studies.benchmark, "measure_loop", _tripwire)
+    monkeypatch.setattr(heavylift.studies.sweep.ProcessBackend, "map_unordered", _tripwire)
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
 
@@ -131,7 +131,7 @@ def test_plot_into_a_read_only_folder_is_one_line(tmp_path):
     locked = tmp_path / "locked"
     locked.mkdir()
     prefix = read_only_prefix(locked)
-    proc = subprocess.run([*prefix, sys.executable, "-m", "heavylift.cli", "plot", "planner", "--out", str(locked / "f")],
+    proc = subprocess.run([*prefix, sys.executable, "-m", "heavylift.cli.main", "plot", "planner", "--out", str(locked / "f")],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
     assert "cannot write in" in proc.stderr and "Traceback" not in proc.stderr
@@ -148,7 +148,7 @@ def test_plot_into_a_read_only_folder_is_one_line(tmp_path):
     (["object.x=3"], "--set object.x=3: object.x, object.y, object.z: the box"),
 ])
 def test_a_cross_field_error_caused_by_set_names_the_set(overrides, named):
-    from heavylift.config import load_scenario
+    from heavylift.scenario.load import load_scenario
     from heavylift.exceptions import ConfigError
 
     with pytest.raises(ConfigError) as info:
@@ -159,7 +159,7 @@ def test_a_cross_field_error_caused_by_set_names_the_set(overrides, named):
 def test_a_cross_field_error_of_the_file_names_the_file_and_a_set_may_mend_it(tmp_path):
     import yaml
 
-    from heavylift.config import load_scenario
+    from heavylift.scenario.load import load_scenario
     from heavylift.exceptions import ConfigError
 
     path = tmp_path / "s.yaml"
@@ -186,7 +186,7 @@ def test_an_argument_error_is_one_line_with_the_help_hint(argv):
     import subprocess
     import sys
 
-    proc = subprocess.run([sys.executable, "-m", "heavylift.cli", *argv], capture_output=True, text=True, timeout=60)
+    proc = subprocess.run([sys.executable, "-m", "heavylift.cli.main", *argv], capture_output=True, text=True, timeout=60)
     lines = proc.stderr.strip().splitlines()
     assert proc.returncode == 2 and len(lines) == 1, proc.stderr
     assert "usage:" not in proc.stderr and "--help'" in lines[0] and "error:" in lines[0]
@@ -211,6 +211,6 @@ def test_ci_runs_the_readme_commands_with_nothing_extra():
 
 
 def test_the_ray_backend_is_importable_in_the_test_environment():
-    from heavylift.sweep import import_ray
+    from heavylift.studies.sweep import import_ray
 
     assert import_ray().__version__

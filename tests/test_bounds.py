@@ -1,4 +1,4 @@
-"""Physical bounds (heavylift.bounds, the SCHEMA's ranges): issue 13 classes 4 (names) and 8 (values a
+"""Physical bounds (heavylift.scenario.bounds, the SCHEMA's ranges): issue 13 classes 4 (names) and 8 (values a
 physical run cannot have are refused, with their bounds, in SCHEMA and in the README)."""
 
 from __future__ import annotations
@@ -9,11 +9,11 @@ import mujoco
 import numpy as np
 import pytest
 
-from heavylift.bounds import MAX_LOG_ROWS, arm_reach, log_row_bytes, log_rows
-from heavylift.config import SCHEMA, load_scenario, shipped_scenarios
+from heavylift.scenario.bounds import MAX_LOG_ROWS, arm_reach, log_row_bytes, log_rows
+from heavylift.scenario.load import SCHEMA, load_scenario, shipped_scenarios
 from heavylift.exceptions import ConfigError
-from heavylift.model import PALM_SITES, RobotModel
-from heavylift.runlog import RunLog
+from heavylift.core.model import PALM_SITES, RobotModel
+from heavylift.io.runlog import RunLog
 
 README = Path(__file__).parent.parent / "README.md"
 
@@ -94,7 +94,7 @@ def test_a_run_too_long_for_memory_is_refused():
 
 
 def test_readme_states_every_bound_of_the_schema():
-    from heavylift.bounds import bounds_table
+    from heavylift.scenario.bounds import bounds_table
 
     table = bounds_table()
     assert table in README.read_text(encoding="utf-8"), "README's bounds table differs from SCHEMA: regenerate it"

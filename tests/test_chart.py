@@ -6,12 +6,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from heavylift.chart import (CHART_BOX, DEFAULT_X, DEFAULT_Z, TIPPED, ChartCell, box_fits, chart_cells, chart_jobs,
+from heavylift.studies.chart import (CHART_BOX, DEFAULT_X, DEFAULT_Z, TIPPED, ChartCell, box_fits, chart_cells, chart_jobs,
                              chart_tasks, largest_mass, probe_overrides)
-from heavylift.config import load_scenario
+from heavylift.scenario.load import load_scenario
 from heavylift.exceptions import ConfigError
 from heavylift.reports.chart_plots import ChartTable, write_chart_figures
-from heavylift.sweep import override_strings, run_config
+from heavylift.studies.sweep import override_strings, run_config
 
 
 def threshold_lift(limit: float, calls: list[float]):

@@ -12,15 +12,15 @@ import math
 import numpy as np
 import pytest
 
-from heavylift.cli import main
-from heavylift.config import load_scenario
-from heavylift.controller import orientation_error
+from heavylift.cli.main import main
+from heavylift.scenario.load import load_scenario
+from heavylift.core.controller import orientation_error
 from heavylift.exceptions import ConfigError, ParameterError
-from heavylift.metrics import FAR_X_M, NEAR_X_M, circle_metrics, circle_windows
-from heavylift.model import JOINT_NAMES, RobotModel
-from heavylift.planning import BpbPlanner
-from heavylift.runlog import load_log
-from heavylift.sequencer import FINGERS_FORWARD, Segment, TaskSequencer, minimum_jerk_integral
+from heavylift.analysis.metrics import FAR_X_M, NEAR_X_M, circle_metrics, circle_windows
+from heavylift.core.model import JOINT_NAMES, RobotModel
+from heavylift.core.planning import BpbPlanner
+from heavylift.io.runlog import load_log
+from heavylift.core.sequencer import FINGERS_FORWARD, Segment, TaskSequencer, minimum_jerk_integral
 
 START = {"left": np.array([0.3, 0.2, 0.45]), "right": np.array([0.3, -0.2, 0.45])}
 CIRCLE_KEYS = {"tau2_mean_Nm2", "tau2_near_Nm2", "tau2_far_Nm2", "track_err_rms_m", "com_err_rms_m"}

@@ -6,8 +6,8 @@ import sys
 
 import pytest
 
-from heavylift.cli import main
-from heavylift.config import load_scenario, shipped_scenarios
+from heavylift.cli.main import main
+from heavylift.scenario.load import load_scenario, shipped_scenarios
 from heavylift.exceptions import ConfigError
 
 
@@ -84,7 +84,7 @@ def test_cli_bad_input_is_one_line_and_exit_2(capsys):
 
 
 def test_cli_unknown_planner_exits_2():
-    proc = subprocess.run([sys.executable, "-m", "heavylift.cli", "run", "pickup", "--planner", "magic"],
+    proc = subprocess.run([sys.executable, "-m", "heavylift.cli.main", "run", "pickup", "--planner", "magic"],
                           capture_output=True, text=True)
     assert proc.returncode == 2 and "invalid choice" in proc.stderr and "Traceback" not in proc.stderr
 

@@ -11,13 +11,14 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from heavylift.cli import main
-from heavylift.config import load_scenario
-from heavylift.metrics import summarize
-from heavylift.model import JOINT_NAMES, RobotModel, actuator_indices
-from heavylift.runlog import load_log
-from heavylift.scene import GRIPPER_ACTUATORS, robot_model_path
-from heavylift.simulation import run_scenario
+from heavylift.cli.main import main
+from heavylift.scenario.load import load_scenario
+from heavylift.analysis.metrics import summarize
+from heavylift.core.model import JOINT_NAMES, RobotModel, actuator_indices
+from heavylift.io.runlog import load_log
+from heavylift.core.model import robot_model_path
+from heavylift.sim.scene import GRIPPER_ACTUATORS
+from heavylift.sim.runner import run_scenario
 
 PICKUP_KEYS = {"scenario", "planner", "success", "tipped", "max_plate_tilt_deg", "support_radius_m",
                "zmp_x_peak_m", "zmp_margin_min_m", "mass_true_kg", "mass_estimate_kg", "object_lift_m",
@@ -107,7 +108,7 @@ def test_the_replay_closes_the_fingers_as_logged(compensated):
     """`heavylift render` puts the logged finger joints back: the replayed jaws close on the plate."""
     import mujoco
 
-    from heavylift.render import Replay
+    from heavylift.reports.render import Replay
 
     replay = Replay(compensated[1])
     log = load_log(compensated[1] / "log.npz")

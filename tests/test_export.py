@@ -9,12 +9,12 @@ import mujoco
 import numpy as np
 import pytest
 
-from heavylift.cli import main
-from heavylift.config import load_scenario
-from heavylift.export import element_names, log_table
-from heavylift.model import actuated_indices
-from heavylift.runlog import load_log
-from heavylift.runs import run_to_folder
+from heavylift.cli.main import main
+from heavylift.scenario.load import load_scenario
+from heavylift.reports.export import element_names, log_table
+from heavylift.core.model import actuated_indices
+from heavylift.io.runlog import load_log
+from heavylift.studies.runs import run_to_folder
 
 SHORT = ("name: short\nobject: {mass: 5.0}\nestimator: {tare_s: 0.2}\ntasks:\n"
          "  - {phase: settle, hold: 0.3}\n"

@@ -1,6 +1,6 @@
 """Sensor fault injection and what the safety layer makes of it, in closed loop.
 
-The fault-injection matrix (:mod:`heavylift.fault_matrix`: 6 fault kinds x 4 phases of the
+The fault-injection matrix (:mod:`heavylift.studies.fault_matrix`: 6 fault kinds x 4 phases of the
 pick-up, plus the balance and slip cases) runs once per session on two processes; the
 10-minute hold is marked ``slow`` (see the README's "Safety and faults" section).
 """
@@ -12,14 +12,14 @@ import math
 import numpy as np
 import pytest
 
-from heavylift.cli import main
-from heavylift.config import load_scenario
+from heavylift.cli.main import main
+from heavylift.scenario.load import load_scenario
 from heavylift.exceptions import ConfigError
-from heavylift.fault_matrix import FAULTS, WINDOWS, aggregate, markdown, run_matrix
-from heavylift.faults import Fault, FaultInjector, resolve_faults
-from heavylift.metrics import summarize
-from heavylift.safety import SafetySettings
-from heavylift.simulation import run_scenario
+from heavylift.studies.fault_matrix import FAULTS, WINDOWS, aggregate, markdown, run_matrix
+from heavylift.core.faults import Fault, FaultInjector, resolve_faults
+from heavylift.analysis.metrics import summarize
+from heavylift.core.safety import SafetySettings
+from heavylift.sim.runner import run_scenario
 
 
 @pytest.mark.parametrize("faults, message", [
@@ -110,7 +110,7 @@ def test_the_balance_guard_stops_the_reach_that_tips_a_robot_without_com_task():
     """Planner none tips the plate while reaching (tests/test_pickup.py); the guard refuses first."""
     s = summarize(run_scenario(load_scenario("pickup", ["planner.kind=none"])))
     assert not s["tipped"] and s["max_plate_tilt_deg"] < 1.0 and s["aborted"] and not s["success"]
-    # the static prediction refuses the plan, or the measured ZMP (heavylift.zmp_watch) stops it first
+    # the static prediction refuses the plan, or the measured ZMP (heavylift.core.zmp_watch) stops it first
     assert [f["kind"] for f in s["faults"]] == ["balance"]
     assert "refused" in s["reason"] or "measured ZMP" in s["reason"]
 
@@ -131,7 +131,7 @@ def test_the_matrix_covers_every_fault_in_every_phase(matrix):
 
 def test_every_injected_fault_is_detected_as_its_kind_within_the_stated_time(matrix):
     bounds_ms = {"ft_dropout": 6, "ft_stuck": 51, "ft_nan": 1, "ft_step": 11, "encoder_nan": 1, "encoder_jump": 1}
-    # while grasping or lifting an F_z step is watched for the load window (heavylift.safety): a load
+    # while grasping or lifting an F_z step is watched for the load window (heavylift.core.safety): a load
     # arriving through the palms moves the palm springs, a bias does not
     settings = SafetySettings()
     load_ms = settings.ft_step_ticks + 1e3 * settings.ft_step_load_window_s + 1

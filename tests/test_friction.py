@@ -4,13 +4,14 @@ import mujoco
 import numpy as np
 import pytest
 
-from heavylift.cli import main
-from heavylift.config import load_scenario
+from heavylift.cli.main import main
+from heavylift.scenario.load import load_scenario
 from heavylift.exceptions import ConfigError, ParameterError
-from heavylift.friction import FrictionCompensator, FrictionSpec, PlantFriction
-from heavylift.model import JOINT_NAMES, RobotModel
-from heavylift.scene import SceneSpec, build_scene, robot_model_path
-from heavylift.simulation import scene_spec, settle_plant
+from heavylift.core.friction import FrictionCompensator, FrictionSpec, PlantFriction
+from heavylift.core.model import JOINT_NAMES, RobotModel
+from heavylift.core.model import robot_model_path
+from heavylift.sim.scene import SceneSpec, build_scene
+from heavylift.sim.runner import scene_spec, settle_plant
 
 WAIST_PITCH = JOINT_NAMES.index("waist_pitch")
 LEFT_ELBOW = JOINT_NAMES.index("left_elbow")

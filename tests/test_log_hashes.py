@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from heavylift.config import load_scenario
-from heavylift.simulation import run_scenario
+from heavylift.scenario.load import load_scenario
+from heavylift.sim.runner import run_scenario
 
 HASHES = Path(__file__).parent / "data" / "log_hashes.json"
 SCENARIOS = ("pickup", "pickup_quick", "circle", "experiment")

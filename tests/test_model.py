@@ -6,7 +6,7 @@ import pytest
 
 from conftest import random_poses
 from heavylift.exceptions import ModelError
-from heavylift.model import JOINT_NAMES, RobotModel, default_robot_path, load_mjcf
+from heavylift.core.model import JOINT_NAMES, RobotModel, default_robot_path, load_mjcf
 
 H = 1e-6
 
@@ -89,7 +89,7 @@ def test_gravity_torques_hold_the_robot_still():
     plant = load_mjcf(default_robot_path())  # the same robot, simulated, base welded
     plant.body_pos[plant.body("base").id] = (0, 0, controller_model.base_height)
     data = mujoco.MjData(plant)
-    from heavylift.model import actuated_indices, actuator_indices
+    from heavylift.core.model import actuated_indices, actuator_indices
 
     qadr, dadr = actuated_indices(plant)
     act = actuator_indices(plant)

@@ -1,4 +1,4 @@
-"""Output locations (heavylift.outputs): nothing heavylift did not write is replaced, locations are
+"""Output locations (heavylift.io.outputs): nothing heavylift did not write is replaced, locations are
 checked before the work, files appear whole or not at all, and signals leave nothing behind.
 
 Issue 13 classes 2 (``--out`` never destroys), 3 (locations checked first; a full disk) and 5
@@ -22,13 +22,13 @@ import yaml
 
 from bad_inputs import TINY
 from readonly import read_only_prefix
-from heavylift.cli import main
-from heavylift.outputs import (MARKER_FILE, OutputError, atomic_file, check_output_dir, check_output_file,
+from heavylift.cli.main import main
+from heavylift.io.outputs import (MARKER_FILE, OutputError, atomic_file, check_output_dir, check_output_file,
                                is_heavylift_folder, write_atomically)
 
 
 def heavylift(*args: str, cwd: Path, prefix: list[str] | None = None, **kw) -> subprocess.CompletedProcess:
-    return subprocess.run([*(prefix or []), sys.executable, "-m", "heavylift.cli", *args], cwd=cwd,
+    return subprocess.run([*(prefix or []), sys.executable, "-m", "heavylift.cli.main", *args], cwd=cwd,
                           capture_output=True, text=True, timeout=300, **kw)
 
 
@@ -96,7 +96,7 @@ def test_what_counts_as_a_heavylift_folder(kind, files, ours, tmp_path):
 
 
 def test_bench_replaces_only_its_own_json(tmp_path):
-    from heavylift.commands.bench import is_bench_json
+    from heavylift.cli.commands.bench import is_bench_json
 
     own = tmp_path / "bench.json"
     own.write_text(json.dumps({"machine": {}, "closed_loop_tick_us": {}}))
@@ -118,9 +118,9 @@ def test_bench_replaces_only_its_own_json(tmp_path):
     ("", "the path is empty"),
 ])
 def test_a_bad_location_is_one_line_before_any_simulation(out, why, user_files, capsys, monkeypatch):
-    import heavylift.runs
+    import heavylift.studies.runs
 
-    monkeypatch.setattr(heavylift.runs, "run_scenario", lambda *a, **k: pytest.fail("simulated"))
+    monkeypatch.setattr(heavylift.studies.runs, "run_scenario", lambda *a, **k: pytest.fail("simulated"))
     assert main(["run", "tiny.yaml", "--out", out]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and why in err[0]
@@ -138,11 +138,11 @@ def test_a_read_only_folder_is_refused_before_the_run(user_files):
 
 
 def test_a_full_disk_is_refused_before_the_run(user_files, capsys, monkeypatch):
-    import heavylift.outputs
-    import heavylift.runs
+    import heavylift.io.outputs
+    import heavylift.studies.runs
 
-    monkeypatch.setattr(heavylift.runs, "run_scenario", lambda *a, **k: pytest.fail("simulated"))
-    monkeypatch.setattr(heavylift.outputs.shutil, "disk_usage", lambda p: shutil._ntuple_diskusage(10**9, 10**9, 2**20))
+    monkeypatch.setattr(heavylift.studies.runs, "run_scenario", lambda *a, **k: pytest.fail("simulated"))
+    monkeypatch.setattr(heavylift.io.outputs.shutil, "disk_usage", lambda p: shutil._ntuple_diskusage(10**9, 10**9, 2**20))
     assert main(["run", "tiny.yaml", "--out", "r"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "MiB free" in err[0]
@@ -152,13 +152,13 @@ def test_a_full_disk_is_refused_before_the_run(user_files, capsys, monkeypatch):
 @pytest.mark.parametrize("where", ["log", "figure"])
 def test_a_disk_that_fills_while_writing_leaves_nothing(where, user_files, capsys, monkeypatch):
     import heavylift.reports.figures
-    import heavylift.runlog
+    import heavylift.io.runlog
 
     def full(*args, **kwargs):
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
     if where == "log":
-        monkeypatch.setattr(heavylift.runlog.RunLog, "save", full)
+        monkeypatch.setattr(heavylift.io.runlog.RunLog, "save", full)
     else:
         monkeypatch.setattr(heavylift.reports.figures.FigureCanvasAgg, "print_png", full)
     assert main(["run", "tiny.yaml", "--out", "r", "--quiet"]) == 2
@@ -195,7 +195,7 @@ def _wait_for(predicate, timeout: float = 120.0) -> bool:
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP], ids=lambda s: s.name)
 def test_a_signal_while_the_run_folder_is_written_leaves_nothing(sig, user_files):
-    proc = subprocess.Popen([sys.executable, "-m", "heavylift.cli", "run", "tiny.yaml", "--out", "r", "--quiet"],
+    proc = subprocess.Popen([sys.executable, "-m", "heavylift.cli.main", "run", "tiny.yaml", "--out", "r", "--quiet"],
                             cwd=user_files, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     staging = lambda: [p for p in user_files.iterdir() if p.name.startswith(".r.")]  # noqa: E731
     assert _wait_for(lambda: staging() or proc.poll() is not None), "the run never began writing"
@@ -230,7 +230,7 @@ def _alive(pid: int) -> bool:
 def test_sigterm_stops_a_sweep_and_its_workers_and_resume_finishes_it(user_files):
     spec = {"scenario": "tiny.yaml", "grid": {"seed": [0, 1, 2, 3, 4, 5]}}
     (user_files / "spec.yaml").write_text(yaml.safe_dump(spec))
-    argv = [sys.executable, "-m", "heavylift.cli", "sweep", "spec.yaml", "--out", "s", "--workers", "2", "--quiet"]
+    argv = [sys.executable, "-m", "heavylift.cli.main", "sweep", "spec.yaml", "--out", "s", "--workers", "2", "--quiet"]
     proc = subprocess.Popen(argv, cwd=user_files, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     workers: set[int] = set()
 
@@ -251,7 +251,7 @@ def test_sigterm_stops_a_sweep_and_its_workers_and_resume_finishes_it(user_files
     assert _wait_for(lambda: not any(_alive(w) for w in workers), timeout=10), "a worker outlived the sweep"
     done = subprocess.run([*argv, "--resume"], cwd=user_files, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
-    from heavylift.sweep import read_table
+    from heavylift.studies.sweep import read_table
 
     rows = read_table(user_files / "s" / "results.csv")
     assert sorted(int(r["seed"]) for r in rows) == [0, 1, 2, 3, 4, 5]

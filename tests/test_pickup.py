@@ -10,11 +10,11 @@ from functools import lru_cache
 import numpy as np
 import pytest
 
-from heavylift.cli import main
-from heavylift.config import load_scenario
-from heavylift.metrics import summarize
-from heavylift.runlog import load_log
-from heavylift.simulation import run_scenario
+from heavylift.cli.main import main
+from heavylift.scenario.load import load_scenario
+from heavylift.analysis.metrics import summarize
+from heavylift.io.runlog import load_log
+from heavylift.sim.runner import run_scenario
 
 
 @lru_cache(maxsize=None)
@@ -73,14 +73,14 @@ def test_measured_zmp_agrees_with_the_floor_contacts(default_run):
 
 
 def test_the_default_pickup_raises_no_fault(default_run):
-    """The safety layer (heavylift.safety) stays silent on the Table 1 lift: no fault, no abort."""
+    """The safety layer (heavylift.core.safety) stays silent on the Table 1 lift: no fault, no abort."""
     _, _, s, log = default_run
     assert s["faults"] == [] and s["reason"] is None and not s["aborted"]
     assert not log["fault_count"].any() and not log["safety_mode"].any()
     assert s["object_drop_m"] == 0.0 and s["guard_margin_min_m"] > 0.05
 
 
-#: The planner alone, as the paper compares them: without the balance guard of heavylift.safety,
+#: The planner alone, as the paper compares them: without the balance guard of heavylift.core.safety,
 #: which refuses or aborts these lifts before the plate tips (tests/test_safety.py).
 NO_GUARD = "safety.balance.enabled=false"
 

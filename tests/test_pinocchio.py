@@ -5,7 +5,7 @@ import pinocchio as pin
 import pytest
 
 from conftest import random_poses
-from heavylift.model import JOINT_NAMES, RobotModel, default_robot_path
+from heavylift.core.model import JOINT_NAMES, RobotModel, default_robot_path
 
 
 @pytest.fixture(scope="module")

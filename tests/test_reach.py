@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from heavylift.model import RobotModel
+from heavylift.core.model import RobotModel
 
 GRASP = {"left": np.array([0.60, 0.15, 0.20]), "right": np.array([0.60, -0.15, 0.20])}
 LIFT = {"left": np.array([0.20, 0.20, 0.60]), "right": np.array([0.20, -0.20, 0.60])}

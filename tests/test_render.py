@@ -13,13 +13,13 @@ import mujoco
 import numpy as np
 import pytest
 
-from heavylift import render
-from heavylift.cli import main
-from heavylift.config import load_scenario
+from heavylift.reports import render
+from heavylift.cli.main import main
+from heavylift.scenario.load import load_scenario
 from heavylift.exceptions import ParameterError, RenderError
-from heavylift.model import PALM_SITES
-from heavylift.render import CameraView, OffscreenView, RenderSettings, Replay, render_run, snapshot_ticks
-from heavylift.runs import run_to_folder
+from heavylift.core.model import PALM_SITES
+from heavylift.reports.render import CameraView, OffscreenView, RenderSettings, Replay, render_run, snapshot_ticks
+from heavylift.studies.runs import run_to_folder
 
 SHORT_LIFT = Path(__file__).parent / "data" / "short_lift.yaml"
 SMALL = RenderSettings(width=160, height=96, fps=4.0, snapshot_width=120, snapshot_height=120)
@@ -186,7 +186,7 @@ def test_a_read_only_run_folder_is_one_line(run_dir: Path, tmp_path: Path) -> No
     folder = _copy(run_dir, tmp_path)
     before = sorted(p.name for p in folder.iterdir())
     prefix = read_only_prefix(folder)
-    proc = subprocess.run([*prefix, sys.executable, "-m", "heavylift.cli", "render", str(folder), "--quiet"],
+    proc = subprocess.run([*prefix, sys.executable, "-m", "heavylift.cli.main", "render", str(folder), "--quiet"],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
     assert "cannot write into the run folder" in proc.stderr

@@ -20,8 +20,8 @@ import imageio.v3 as iio
 import imageio_ffmpeg
 import pytest
 
-from heavylift import render
-from heavylift.cli import main
+from heavylift.reports import render
+from heavylift.cli.main import main
 from heavylift.reports.html import REPORT_FILE, write_report
 
 from chromium import Chromium, chromium_path

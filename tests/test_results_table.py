@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from heavylift.results_table import column_type, read_rows, to_arrow, write_atomically, write_parquet
+from heavylift.io.results_table import column_type, read_rows, to_arrow, write_atomically, write_parquet
 
 
 @pytest.mark.parametrize("cells, kind", [

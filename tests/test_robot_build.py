@@ -14,7 +14,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from heavylift.model import JOINT_NAMES, RobotModel
+from heavylift.core.model import JOINT_NAMES, RobotModel
 from heavylift.robots import build_robot, load_robot_spec
 
 TOL = 1e-9

@@ -4,11 +4,11 @@ import mujoco
 import numpy as np
 import pytest
 
-from heavylift.config import load_scenario
+from heavylift.scenario.load import load_scenario
 from heavylift.exceptions import HeavyliftError
-from heavylift.robot_interface import ReplayRobot, RobotInterface
-from heavylift.scene import build_scene
-from heavylift.simulation import FtSensor, SimulatedRobot, build_control_loop, run_scenario
+from heavylift.core.robot_interface import ReplayRobot, RobotInterface
+from heavylift.sim.scene import build_scene
+from heavylift.sim.runner import FtSensor, SimulatedRobot, build_control_loop, run_scenario
 
 
 def _short(tmp_path):

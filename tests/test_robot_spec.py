@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from heavylift.cli import main
+from heavylift.cli.main import main
 from heavylift.exceptions import HeavyliftError, RobotSpecError
-from heavylift.model import JOINT_NAMES, RobotModel, default_robot_path
+from heavylift.core.model import JOINT_NAMES, RobotModel, default_robot_path
 from heavylift.robots import build_robot, load_robot_spec, shipped_profiles
 
 KIST19 = yaml.safe_load(shipped_profiles()["kist19"].read_text())

@@ -9,9 +9,9 @@ from typing import Any
 import numpy as np
 import pytest
 
-from heavylift.config import load_scenario
+from heavylift.scenario.load import load_scenario
 from heavylift.reports.run_plots import write_run_figures
-from heavylift.runlog import CHANNELS
+from heavylift.io.runlog import CHANNELS
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 NAMES = ["fig7_palms.png", "fig7_zmp_com.png", "fig8_com_vs_xobj.png"]

@@ -9,9 +9,10 @@ import pytest
 import yaml
 
 from bad_inputs import _deep, _laughs
-from heavylift.config import load_scenario, read_yaml_file
+from heavylift.io.safe_yaml import read_yaml_file
+from heavylift.scenario.load import load_scenario
 from heavylift.exceptions import ConfigError
-from heavylift.safe_yaml import MAX_DEPTH, MAX_INT_DIGITS, MAX_NODES, load_yaml
+from heavylift.io.safe_yaml import MAX_DEPTH, MAX_INT_DIGITS, MAX_NODES, load_yaml
 
 
 @pytest.mark.parametrize("text, why", [

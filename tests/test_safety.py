@@ -1,5 +1,5 @@
 """The safety layer tick by tick, on synthetic readings (no simulation): every check, limit and
-reaction of :class:`heavylift.safety.SafetyMonitor`, the balance guard's arithmetic, the slip
+reaction of :class:`heavylift.core.safety.SafetyMonitor`, the balance guard's arithmetic, the slip
 detector and the sequencer's way back."""
 
 import math
@@ -7,11 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from heavylift.config import load_scenario
-from heavylift.controller import HandTargets
-from heavylift.safety import NORMAL, SAFE, SlipDetector
-from heavylift.sequencer import Segment, TaskSequencer
-from heavylift.simulation import build_control_loop
+from heavylift.scenario.load import load_scenario
+from heavylift.core.controller import HandTargets
+from heavylift.core.safety import NORMAL, SAFE, SlipDetector
+from heavylift.core.sequencer import Segment, TaskSequencer
+from heavylift.sim.runner import build_control_loop
 
 ROBOT_WEIGHT = 52.0 * 9.81
 

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from heavylift.exceptions import ParameterError
-from heavylift.model import RobotModel
-from heavylift.scene import ObjectSpec, PlateSpec, SceneSpec, build_scene
+from heavylift.core.model import RobotModel
+from heavylift.sim.scene import ObjectSpec, PlateSpec, SceneSpec, build_scene
 
 G = 9.81
 

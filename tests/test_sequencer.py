@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from heavylift.exceptions import ParameterError
-from heavylift.sequencer import Segment, TaskSequencer, minimum_jerk
+from heavylift.core.sequencer import Segment, TaskSequencer, minimum_jerk
 
 START = {"left": np.array([0.3, 0.2, 0.45]), "right": np.array([0.3, -0.2, 0.45])}
 

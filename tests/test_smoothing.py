@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from heavylift.exceptions import ParameterError
-from heavylift.smoothing import FirstOrderLag
+from heavylift.core.smoothing import FirstOrderLag
 
 
 def test_reaches_63_percent_of_a_step_at_one_time_constant() -> None:

@@ -19,10 +19,10 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from heavylift.cli import main
+from heavylift.cli.main import main
 from heavylift.exceptions import ConfigError
-from heavylift.results_table import parquet_path, table_metadata
-from heavylift.sweep import (RESULTS_FILE, TIMINGS_FILE, Job, ProcessBackend, RayBackend, SweepError, load_sweep,
+from heavylift.io.results_table import parquet_path, table_metadata
+from heavylift.studies.sweep import (RESULTS_FILE, TIMINGS_FILE, Job, ProcessBackend, RayBackend, SweepError, load_sweep,
                              point_id, prepare_out_dir, read_table, run_jobs, run_point, run_sweep, yaml_text)
 
 TINY = {
@@ -84,7 +84,7 @@ def reference(spec_path, tmp_path_factory) -> Path:
     ({"scenario": "pickup", "grid": {"object.z": [0.15, 0.3], "object.size": [[0.2, 0.3, 0.36]]}}, "point 0"),
 ])
 def test_a_bad_spec_fails_before_any_run_naming_the_key(tmp_path, monkeypatch, capsys, spec, named):
-    import heavylift.sweep as sweep_module
+    import heavylift.studies.sweep as sweep_module
 
     def no_runs(*_):
         raise AssertionError("a run started")
@@ -183,7 +183,7 @@ def test_the_parquet_table_holds_the_csv_rows_typed_with_versions_and_spec(spec_
     meta = table_metadata(reference.parent / "results.parquet")
     assert meta["heavylift.version"] == heavylift.__version__ and meta["mujoco.version"] == mujoco.__version__
     assert meta["heavylift.spec"] == spec_path.read_text(encoding="utf-8")
-    assert json.loads(meta["heavylift.sweep"])["points"] == 8
+    assert json.loads(meta["heavylift.studies.sweep"])["points"] == 8
     # read back through heavylift's reader, the Parquet file gives the CSV's rows
     assert read_table(reference.parent / "results.parquet") == csv_rows
 
@@ -226,7 +226,7 @@ def test_a_worker_gives_what_an_in_process_run_gives(spec_path, reference):
 
 
 def test_ray_cluster_gives_the_identical_table(spec_path, reference, tmp_path):
-    from heavylift.sweep import import_ray
+    from heavylift.studies.sweep import import_ray
 
     ray = import_ray()  # the optional extra heavylift[ray], also in the dev group: plain `uv run pytest` has it
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level="ERROR",
@@ -243,7 +243,7 @@ def test_ray_cluster_gives_the_identical_table(spec_path, reference, tmp_path):
 def test_a_killed_sweep_resumed_has_every_point_exactly_once(spec_path, reference, tmp_path):
     out = tmp_path / "killed"
     table = out / RESULTS_FILE
-    proc = subprocess.Popen([sys.executable, "-m", "heavylift.cli", "sweep", str(spec_path), "--out", str(out),
+    proc = subprocess.Popen([sys.executable, "-m", "heavylift.cli.main", "sweep", str(spec_path), "--out", str(out),
                              "--workers", "1", "--quiet"], start_new_session=True,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 120
@@ -332,7 +332,7 @@ def test_bad_override_in_a_point_names_the_point(tmp_path):
 def test_a_run_that_raises_stops_the_sweep_with_one_line_naming_the_point(tmp_path, capsys):
     bad_robot = tmp_path / "robot.xml"
     # the shipped robot without its motors: the loader's checks (body, palms, reach) pass, the run breaks
-    from heavylift.model import default_robot_path
+    from heavylift.core.model import default_robot_path
 
     text = default_robot_path().read_text(encoding="utf-8")
     bad_robot.write_text(text[: text.index("<actuator>")] + text[text.index("</actuator>") + len("</actuator>"):],

@@ -15,8 +15,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from heavylift.exceptions import ConfigError
-from heavylift.sweep import TIMINGS_FILE, ProcessBackend, read_table
-from heavylift.tune import (DEFAULT_SPACE, PAPER_DEFAULTS, PARAMETERS, Trial, best_trial, check_space, draw_trials,
+from heavylift.studies.sweep import TIMINGS_FILE, ProcessBackend, read_table
+from heavylift.studies.tune import (DEFAULT_SPACE, PAPER_DEFAULTS, PARAMETERS, Trial, best_trial, check_space, draw_trials,
                             shrink, tune)
 
 TINY = {

@@ -12,12 +12,12 @@ import mujoco
 import numpy as np
 import pytest
 
-from heavylift.cli import main
-from heavylift.commands.view import LiveView, RealTimePacer
-from heavylift.config import load_scenario
-from heavylift.render import EDGE_SEGMENTS
-from heavylift.scene import build_scene
-from heavylift.simulation import run_scenario
+from heavylift.cli.main import main
+from heavylift.cli.commands.view import LiveView, RealTimePacer
+from heavylift.scenario.load import load_scenario
+from heavylift.reports.render import EDGE_SEGMENTS
+from heavylift.sim.scene import build_scene
+from heavylift.sim.runner import run_scenario
 
 SHORT_LIFT = Path(__file__).parent / "data" / "short_lift.yaml"
 DT = 0.001

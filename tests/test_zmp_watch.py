@@ -1,4 +1,4 @@
-"""The measured-ZMP watch (heavylift.zmp_watch), the plate's rim lift, the planner margin and
+"""The measured-ZMP watch (heavylift.core.zmp_watch), the plate's rim lift, the planner margin and
 success as the task's own goal (issue 20)."""
 
 from __future__ import annotations
@@ -8,13 +8,13 @@ import math
 import numpy as np
 import pytest
 
-from heavylift.config import load_scenario
+from heavylift.scenario.load import load_scenario
 from heavylift.exceptions import ConfigError
-from heavylift.metrics import rim_lift_mm, summarize
-from heavylift.simulation import build_controller, run_scenario
-from heavylift.model import RobotModel
-from heavylift.zmp import zmp_from_wrench
-from heavylift.zmp_watch import ZmpWatch
+from heavylift.analysis.metrics import rim_lift_mm, summarize
+from heavylift.sim.runner import build_controller, run_scenario
+from heavylift.core.model import RobotModel
+from heavylift.core.zmp import zmp_from_wrench
+from heavylift.core.zmp_watch import ZmpWatch
 
 
 def watch(**kw):

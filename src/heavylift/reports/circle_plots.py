@@ -26,7 +26,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
-from heavylift.metrics import FAR_X_M, NEAR_X_M, circle_windows
+from heavylift.analysis.metrics import FAR_X_M, NEAR_X_M, circle_windows
 from heavylift.reports.figures import save_atomically
 
 __all__ = ["has_circle", "tau2", "turns_mask", "write_circle_figures", "TAU2_UNIT"]
@@ -186,7 +186,7 @@ def write_circle_figures(out_dir: Path, log: dict[str, NDArray[Any]], config: di
     Args:
         out_dir: An existing folder (the run folder).
         log: The run log (channels ``t``, ``tau``, ``palm``, ``palm_target``, ``com``,
-            ``com_desired`` of :data:`heavylift.runlog.CHANNELS`).
+            ``com_desired`` of :data:`heavylift.io.runlog.CHANNELS`).
         config: The resolved scenario; it must have a circle segment.
         summary: The run's summary (its circle metrics are drawn if present).
     """

@@ -28,8 +28,8 @@ import numpy as np
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
-from heavylift.metrics import FAR_X_M, NEAR_X_M
-from heavylift.model import ARM_JOINTS, JOINT_NAMES, TRUNK_JOINTS
+from heavylift.analysis.metrics import FAR_X_M, NEAR_X_M
+from heavylift.core.model import ARM_JOINTS, JOINT_NAMES, TRUNK_JOINTS
 from heavylift.reports.circle_plots import (
     FAR_COLOUR, NEAR_COLOUR, TAU2_UNIT, has_circle, palm_mid_x, save_atomically, shade_mask,
     shade_outside_turns, tau2, turns_mask,

@@ -1,12 +1,12 @@
 """The figures of a robot-experiment run (paper Sec. 5, Table 2), in the style of Figs. 10 and 11.
 
 :func:`write_experiment_figures` adds two PNGs to the run folder of a friction study
-(:func:`heavylift.friction_metrics.is_friction_study`: the ``experiment`` scenario and its
+(:func:`heavylift.analysis.friction_metrics.is_friction_study`: the ``experiment`` scenario and its
 variants):
 
 ``fig10_palm_com.png``
     Fig. 10: the right palm's x, y, z and the robot CoM's x and z against time, desired dashed and
-    actual solid; the friction-held ticks (:mod:`heavylift.friction_metrics`) shaded red on the
+    actual solid; the friction-held ticks (:mod:`heavylift.analysis.friction_metrics`) shaded red on the
     CoM x panel, the time the gripper is commanded closed shaded green on the palm panels.
 ``fig11_com_vs_xobj.png``
     Fig. 11: robot CoM x against the object's x (the palms' midpoint) over the eq. 4 reference
@@ -29,8 +29,8 @@ from matplotlib.figure import Figure
 from matplotlib.transforms import blended_transform_factory
 from numpy.typing import NDArray
 
-from heavylift.friction_metrics import ERROR_FLOOR_M, friction_held, is_friction_study
-from heavylift.planning import compensated_reference
+from heavylift.analysis.friction_metrics import ERROR_FLOOR_M, friction_held, is_friction_study
+from heavylift.core.planning import compensated_reference
 from heavylift.reports.run_plots import (
     ACTUAL_LS, BOUNDARY, COM_ACTUAL, COM_DESIRED, COM_REFERENCE, DESIRED_LS, DPI, ROBOT_MASS, _channel,
     _decorate_time_axes, _phase_segments, _planner_from_config, _plot, _save_atomically, _time_axis,

@@ -12,9 +12,9 @@ def save_atomically(fig: Figure, path: Path) -> Path:
     """Write ``fig`` as PNG at ``path`` through a temporary file in the same folder.
 
     A crash mid-write must not leave a truncated PNG under the final name
-    (:func:`heavylift.outputs.atomic_file`; the PNG gets the usual umask permissions).
+    (:func:`heavylift.io.outputs.atomic_file`; the PNG gets the usual umask permissions).
     """
-    from heavylift.outputs import atomic_file
+    from heavylift.io.outputs import atomic_file
 
     with atomic_file(path, binary=True) as tmp:
         FigureCanvasAgg(fig).print_png(tmp)

@@ -183,7 +183,7 @@ def report_html(run_dir: str | Path) -> str:
 
 def write_report(run_dir: str | Path) -> Path:
     """Write ``run_dir/report.html`` (under a temporary name first) and return its path."""
-    from heavylift.outputs import write_atomically
+    from heavylift.io.outputs import write_atomically
 
     run_dir = Path(run_dir)
     return write_atomically(run_dir / REPORT_FILE, report_html(run_dir))

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from heavylift.planning import BpbPlanner, BpPlanner, ZPlanner, compensated_reference
+from heavylift.core.planning import BpbPlanner, BpPlanner, ZPlanner, compensated_reference
 from heavylift.reports.figures import save_atomically as _save_atomically
 
 __all__ = ["write_planner_figures"]
@@ -104,7 +104,7 @@ def write_planner_figures(out_dir: Path) -> list[Path]:
     Returns:
         The paths written, in that order.
     """
-    from heavylift.outputs import check_output_dir, ensure_folder
+    from heavylift.io.outputs import check_output_dir, ensure_folder
 
     out_dir = ensure_folder(check_output_dir(out_dir, "plot"), "plot")
     return [

@@ -1,6 +1,6 @@
 """The figures of one run's folder, drawn in the style of the paper's Figs. 7 and 8.
 
-:func:`write_run_figures` turns a run log (the channels of :data:`heavylift.runlog.CHANNELS`)
+:func:`write_run_figures` turns a run log (the channels of :data:`heavylift.io.runlog.CHANNELS`)
 into three PNGs:
 
 ``fig7_palms.png``
@@ -36,7 +36,7 @@ from matplotlib.figure import Figure
 from matplotlib.transforms import blended_transform_factory
 from numpy.typing import NDArray
 
-from heavylift.planning import BpbPlanner, BpPlanner, FixedPlanner, compensated_reference
+from heavylift.core.planning import BpbPlanner, BpPlanner, FixedPlanner, compensated_reference
 from heavylift.reports.figures import save_atomically as _save_atomically
 
 __all__ = ["write_run_figures"]
@@ -492,9 +492,9 @@ def write_run_figures(
     Args:
         out_dir: An existing folder (the run folder).
         log: The run log, channel name → array with ticks on the first axis (see
-            :data:`heavylift.runlog.CHANNELS`), plus ``phases`` (the phase names) and,
+            :data:`heavylift.io.runlog.CHANNELS`), plus ``phases`` (the phase names) and,
             optionally, ``zmp_com`` (eq. 5). Missing or all-NaN channels are tolerated.
-        config: The scenario (as from :func:`heavylift.config.load_scenario`).
+        config: The scenario (as from :func:`heavylift.scenario.load.load_scenario`).
         summary: The run's summary numbers; shown in a text box if present, none required.
 
     Returns:

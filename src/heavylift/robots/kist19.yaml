@@ -2,7 +2,7 @@
 name: kist19
 description: heavylift's 19-DOF dual-arm upper body (KIST-like), flat palms, on a loose plate
 model:
-  file: ../assets/robot.xml
+  file: robot.xml
 trunk: [waist_yaw, waist_pitch, chest_pitch]
 arms:
   left:  [left_shoulder_girdle, left_shoulder_pitch, left_shoulder_roll, left_shoulder_yaw,

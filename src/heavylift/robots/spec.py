@@ -20,7 +20,7 @@ from typing import Any, Literal
 
 import mujoco
 
-from heavylift.config import read_yaml_file
+from heavylift.io.safe_yaml import read_yaml_file
 from heavylift.exceptions import ConfigError, RobotSpecError
 from heavylift.robots import source
 

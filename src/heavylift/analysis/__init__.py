@@ -1,0 +1,1 @@
+"""Metrics of a run log (summary, friction metrics, consumed torque)."""

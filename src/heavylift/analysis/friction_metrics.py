@@ -1,0 +1,89 @@
+"""Where friction holds the CoM back: the friction-held sections of a run log, and their numbers.
+
+The paper's experiment (Sec. 5.2, Figs. 10–11) reports "sections where the robot CoM does not
+reach the desired position because of the static friction and kinetic friction". We find them
+in a log from what a robot's own encoders show: a tick is *friction-held* when
+
+* it lies after the first task segment (the settle, during which nothing is asked to move),
+* the joints that move the CoM forward and back, the trunk pitch joints (:data:`COM_JOINTS`),
+  all turn slower than the breakaway (Stribeck) velocity v_s of the friction model, and
+* the robot CoM's x error |x_d − x| (eq. 6's desired against the encoders' CoM) exceeds
+  :data:`ERROR_FLOOR_M`: the CoM is asked to move, and does not.
+
+The same definition applies to a run without friction, where it finds the (short, small-error)
+stretches in which the CoM spring balances the palm springs at rest.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from heavylift.core.model import JOINT_NAMES
+
+#: The joints whose rotation moves the robot CoM in x most: the trunk pitch axes.
+COM_JOINTS: tuple[str, ...] = ("waist_pitch", "chest_pitch")
+#: CoM x error below which the CoM counts as on its reference [m].
+ERROR_FLOOR_M = 0.001
+
+
+def com_x_error(log: dict[str, NDArray[Any]]) -> NDArray[np.float64]:
+    """Desired (eq. 6) minus actual robot CoM x, per tick [m]."""
+    return log["com_desired"][:, 0].astype(float) - log["com"][:, 0].astype(float)
+
+
+def friction_held(log: dict[str, NDArray[Any]], breakaway_velocity: float, start_s: float,
+                  error_floor: float = ERROR_FLOOR_M) -> NDArray[np.bool_]:
+    """Mask of the friction-held ticks (see the module doc).
+
+    Args:
+        log: the run log (``t``, ``qdot``, ``com``, ``com_desired``).
+        breakaway_velocity: v_s of the friction model [rad/s].
+        start_s: time from which the robot is asked to move [s] (the end of the settle).
+        error_floor: CoM x error that counts as a lag [m].
+    """
+    t = log["t"].astype(float)
+    cols = [JOINT_NAMES.index(name) for name in COM_JOINTS]
+    still = (np.abs(log["qdot"][:, cols].astype(float)) < breakaway_velocity).all(axis=1)
+    error = np.abs(com_x_error(log))
+    return (t >= start_s) & still & (error > error_floor)
+
+
+def friction_summary(log: dict[str, NDArray[Any]], config: dict[str, Any], start_s: float) -> dict[str, Any]:
+    """The summary numbers of the friction-held sections, beside the whole run's CoM x error.
+
+    Keys: ``friction_enabled``, ``friction_compensation``, ``friction_held_time_s`` (total time
+    held [s]), ``friction_held_com_err_mean_m`` / ``_max_m`` (|x_d − x| over the held ticks [m]),
+    ``com_x_err_mean_m`` / ``_max_m`` (over every tick after the settle [m]).
+    """
+    t = log["t"].astype(float)
+    dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
+    held = friction_held(log, config["friction"]["stribeck_velocity"], start_s)
+    error = np.abs(com_x_error(log))
+    active = (t >= start_s) & np.isfinite(error)
+    held &= np.isfinite(error)
+
+    def stat(values: NDArray[np.float64], how: str) -> float:
+        if not values.size:
+            return math.nan
+        return float(values.mean() if how == "mean" else values.max())
+
+    return {
+        "friction_enabled": bool(config["friction"]["enabled"]),
+        "friction_compensation": bool(config["friction_compensation"]["enabled"]),
+        "friction_held_time_s": float(held.sum() * dt),
+        "friction_held_com_err_mean_m": stat(error[held], "mean"),
+        "friction_held_com_err_max_m": stat(error[held], "max"),
+        "com_x_err_mean_m": stat(error[active], "mean"),
+        "com_x_err_max_m": stat(error[active], "max"),
+    }
+
+
+def is_friction_study(config: dict[str, Any]) -> bool:
+    """Whether a run's summary and figures carry the friction numbers: friction or its
+    compensation is on, or the tasks command a gripper (the Table 2 experiment)."""
+    return bool((config.get("friction") or {}).get("enabled") or (config.get("friction_compensation") or {}).get("enabled")
+                or any(isinstance(task, dict) and "grip" in task for task in config.get("tasks") or []))

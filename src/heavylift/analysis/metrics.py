@@ -1,0 +1,330 @@
+"""What a run achieved: the numbers of ``summary.json``, computed from the log."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from heavylift.analysis.friction_metrics import friction_summary, is_friction_study
+from heavylift.core.model import JOINT_NAMES
+from heavylift.core.sequencer import Segment
+from heavylift.sim.runner import RunResult
+
+GRAVITY = 9.81
+#: The circle test's "near the origin" and "far side" (issue 5): palms' midpoint x below / above [m].
+NEAR_X_M = 0.35
+FAR_X_M = 0.65
+
+
+def zmp_from_com_log(log: dict[str, NDArray[Any]], dt: float, smoothing_s: float = 0.02) -> NDArray[np.float64]:
+    """Eq. 5 along the logged trajectory of the total CoM (robot + estimated object) [m].
+
+    The total CoM is eq. 3 with the controller's own quantities; its acceleration is the
+    derivative of the logged CoM velocity, averaged over ``smoothing_s`` to keep the
+    differentiation from amplifying the solver's tick-to-tick noise.
+    """
+    m_rob = 52.0
+    m_obj = np.nan_to_num(log["mass_estimate"].astype(float))
+    x_rob, z_rob = log["com"][:, 0].astype(float), log["com"][:, 2].astype(float)
+    x_obj, z_obj = log["x_obj"].astype(float), log["z_obj"].astype(float)
+    total = m_rob + m_obj
+    x_c = (m_rob * x_rob + m_obj * x_obj) / total
+    z_c = (m_rob * z_rob + m_obj * z_obj) / total
+    if len(x_c) < 3:
+        return x_c
+    xd = np.gradient(x_c, dt)
+    xdd = np.gradient(xd, dt)
+    width = max(1, int(round(smoothing_s / dt)))
+    if width > 1 and len(xdd) > width:
+        xdd = np.convolve(xdd, np.ones(width) / width, mode="same")
+    return x_c - z_c / GRAVITY * xdd
+
+
+def _phase_start(result: RunResult, phase: str) -> float:
+    return next((t for t, name in result.phase_starts if name == phase), math.nan)
+
+
+def task_start_times(config: dict[str, Any]) -> list[float]:
+    """Start time of every task of a resolved config [s], as the sequencer chains them."""
+    starts, t = [], 0.0
+    for task in config["tasks"]:
+        starts.append(t)
+        circle = task.get("circle")
+        t += Segment(
+            phase=task["phase"], move=float(task.get("move", 0.0)), hold=float(task.get("hold", 0.0)),
+            circle=None if circle is None else (circle["x"], circle["z"], circle["diameter"], circle["period"],
+                                                circle["turns"], circle["y"]),
+            ramp=0.0 if circle is None else float(circle.get("ramp", 0.0)),
+        ).duration
+    return starts
+
+
+def circle_windows(config: dict[str, Any], phase_starts: list[tuple[float, str]] | None = None) -> list[tuple[float, float]]:
+    """(start, end) [s] of the full-speed turns of every circle segment: after the smooth start,
+    before the smooth stop. ``phase_starts`` holds one entry per task, in the config's order
+    (default: :func:`task_start_times`)."""
+    if phase_starts is None:
+        phase_starts = [(t, task["phase"]) for t, task in zip(task_start_times(config), config["tasks"])]
+    windows = []
+    for task, (start, _) in zip(config["tasks"], phase_starts):
+        circle = task.get("circle")
+        if circle is not None:
+            begin = start + circle.get("ramp", 0.0)
+            windows.append((begin, begin + circle["period"] * circle["turns"]))
+    return windows
+
+
+def _mean(values: NDArray[np.float64]) -> float:
+    return float(np.mean(values)) if values.size else math.nan
+
+
+def circle_metrics(log: dict[str, NDArray[Any]], windows: list[tuple[float, float]]) -> dict[str, Any]:
+    """The circle test's numbers (paper Figs. 4 and 5), over the ticks inside ``windows``.
+
+    Consumed torque is Σ_i τ_i² over the 19 commanded (saturated) torques of a tick [N²·m²], as
+    in Fig. 5; "near" and "far" are the ticks whose actual palms' midpoint x (plant) is below
+    :data:`NEAR_X_M` or above :data:`FAR_X_M`. Tracking errors are RMS over ticks: the palm
+    error is the 3D distance between actual (plant) and desired palm, over both hands [m]; the
+    CoM error is the x–z distance between the desired (eqs. 6–7) and the actual robot CoM [m].
+    """
+    t = log["t"].astype(float)
+    inside = np.zeros(len(t), dtype=bool)
+    for begin, end in windows:
+        inside |= (t >= begin) & (t <= end)
+    tau = log["tau"][inside].astype(float)
+    tau2_joint = tau**2
+    tau2 = tau2_joint.sum(axis=1)
+    palm = log["palm"][inside].astype(float)
+    x_mid = palm[:, :, 0].mean(axis=1)
+    near, far = x_mid < NEAR_X_M, x_mid > FAR_X_M
+    palm_err = np.linalg.norm(palm - log["palm_target"][inside].astype(float), axis=2)
+    com = log["com"][inside].astype(float)
+    com_err = np.linalg.norm((log["com_desired"][inside].astype(float) - com)[:, [0, 2]], axis=1)
+    empty = not inside.any()
+
+    def by_joint(mask: NDArray[np.bool_]) -> dict[str, float]:
+        return {name: _mean(tau2_joint[mask, j]) for j, name in enumerate(JOINT_NAMES)}
+
+    return {
+        "circle_time_s": float(inside.sum() * np.median(np.diff(t))) if len(t) > 1 else 0.0,
+        "tau2_mean_Nm2": _mean(tau2),
+        "tau2_near_Nm2": _mean(tau2[near]),
+        "tau2_far_Nm2": _mean(tau2[far]),
+        "tau2_min_Nm2": math.nan if empty else float(tau2.min()),
+        "tau2_max_Nm2": math.nan if empty else float(tau2.max()),
+        "track_err_rms_m": math.nan if empty else float(np.sqrt(np.mean(palm_err**2))),
+        "track_err_max_m": math.nan if empty else float(palm_err.max()),
+        "com_err_rms_m": math.nan if empty else float(np.sqrt(np.mean(com_err**2))),
+        "circle_com_x_min_m": math.nan if empty else float(com[:, 0].min()),
+        "circle_com_x_max_m": math.nan if empty else float(com[:, 0].max()),
+        "circle_com_z_min_m": math.nan if empty else float(com[:, 2].min()),
+        "circle_com_z_max_m": math.nan if empty else float(com[:, 2].max()),
+        "tau2_near_by_joint_Nm2": by_joint(near),
+        "tau2_far_by_joint_Nm2": by_joint(far),
+    }
+
+
+def rim_lift_mm(plate_pos: NDArray[Any], plate_quat: NDArray[Any], radius: float, thickness: float) -> NDArray[np.float64]:
+    """How far the plate's bottom edge rose above where it rested at the start, per tick [mm].
+
+    Ground truth from the simulated plate pose (for the log and the metrics only, never the
+    controller): the bottom face's rim point at angle φ is c + R·(r cos φ, r sin φ, −t/2), whose
+    height is highest at c_z − (t/2)·R_zz + r·√(R_zx² + R_zy²). Its rise over the first tick's
+    (the plate settled flat on the floor) is the rim lift; a plate rocking on its front edge
+    lifts its rear rim by 2r·sin(tilt).
+    """
+    pos = np.asarray(plate_pos, dtype=float)
+    quat = np.asarray(plate_quat, dtype=float)
+    if not len(pos):
+        return np.zeros(0)
+    w, x, y, z = quat[:, 0], quat[:, 1], quat[:, 2], quat[:, 3]
+    r_zx = 2.0 * (x * z - w * y)
+    r_zy = 2.0 * (y * z + w * x)
+    r_zz = 1.0 - 2.0 * (x * x + y * y)
+    top = pos[:, 2] - 0.5 * thickness * r_zz + radius * np.sqrt(r_zx**2 + r_zy**2)
+    rest = pos[0, 2] - 0.5 * thickness
+    return 1e3 * np.maximum(top - rest, 0.0)
+
+
+def lowpass(values: NDArray[np.float64], dt: float, time_constant: float) -> NDArray[np.float64]:
+    """First-order low-pass y += dt/(T + dt)·(x − y), started at the first sample (NaNs skipped) [same unit]."""
+    out = np.array(values, dtype=float)
+    alpha = dt / (time_constant + dt)
+    y = math.nan
+    for i, v in enumerate(out):
+        if math.isfinite(v):
+            y = v if math.isnan(y) else y + alpha * (v - y)
+        out[i] = y
+    return out
+
+
+def lift_target(config: dict[str, Any], start: dict[str, NDArray[np.float64]]) -> NDArray[np.float64] | None:
+    """Where the task takes the object: the palms' midpoint at the end of the last ``lift`` move [m]
+    (None when the task has no lift move). ``start``: the palm positions at t = 0 [m]."""
+    from heavylift.sim.runner import build_segments
+
+    segments = build_segments(config, start)
+    lifts = [seg for seg in segments if seg.phase == "lift" and seg.left is not None and seg.move > 0]
+    if not lifts:
+        return None
+    last = lifts[-1]
+    return 0.5 * (np.array(last.left) + np.array(last.right))
+
+
+def summarize(result: RunResult) -> dict[str, Any]:
+    """The summary.json of a run (keys as in the pick-up issue, plus a few more)."""
+    config = result.config
+    log = result.log.arrays()
+    t = log["t"]
+    radius = config["plate"]["radius"]
+    tilt = log["plate_tilt"].astype(float)
+    max_tilt = float(np.nanmax(tilt)) if len(tilt) else math.nan
+    tipped = bool(max_tilt >= config["success"]["max_tilt_deg"])
+    zmp = log["zmp_ft"].astype(float)
+    valid = np.isfinite(zmp).all(axis=1)
+    margin_raw = radius - np.linalg.norm(zmp[valid], axis=1)
+    # the balance guard's view: the F/T ZMP margin low-passed as it filters it (heavylift.core.zmp_watch);
+    # one sample of 3 N F/T noise moves the ZMP by ~4 mm
+    margin = lowpass(margin_raw, config["simulation"]["timestep"], config["safety"]["balance"]["zmp_filter_s"])
+    rim = rim_lift_mm(log["plate_pos"], log["plate_quat"], radius, config["plate"]["thickness"])
+    rim_max = float(np.nanmax(rim)) if len(rim) else math.nan
+    summary: dict[str, Any] = {
+        "scenario": config["name"],
+        "planner": config["planner"]["kind"],
+        "seed": config["seed"],
+        "success": False,
+        "tipped": tipped,
+        "stopped_early": result.stopped_early,
+        "max_plate_tilt_deg": max_tilt,
+        "support_radius_m": radius,
+        "zmp_x_peak_m": float(np.max(zmp[valid, 0])) if valid.any() else math.nan,
+        "zmp_margin_min_m": float(np.min(margin)) if valid.any() else math.nan,
+        "zmp_margin_min_raw_m": float(np.min(margin_raw)) if valid.any() else math.nan,
+        "rim_lift_max_mm": rim_max,
+        "rocked": bool(rim_max > config["success"]["max_rim_lift_mm"]),
+        "mass_true_kg": config["object"]["mass"] if config["object"]["present"] else 0.0,
+        "mass_estimate_kg": float(log["mass_estimate"][-1]) if len(t) else math.nan,
+        "com_x_final_m": float(log["com"][-1, 0]) if len(t) else math.nan,
+        "com_x_min_m": float(np.min(log["com"][:, 0])) if len(t) else math.nan,
+        "com_x_max_m": float(np.max(log["com"][:, 0])) if len(t) else math.nan,
+        "sim_time_s": float(t[-1]) if len(t) else 0.0,
+        "wall_time_s": result.wall_time_s,
+        "real_time_factor": float(t[-1] / result.wall_time_s) if len(t) and result.wall_time_s > 0 else math.nan,
+    }
+    contact = log["zmp_contact"].astype(float)
+    cvalid = np.isfinite(contact).all(axis=1)
+    summary["zmp_contact_x_peak_m"] = float(np.max(contact[cvalid, 0])) if cvalid.any() else math.nan
+    summary["floor_cop_margin_min_m"] = (float(np.min(radius - np.linalg.norm(contact[cvalid], axis=1)))
+                                         if cvalid.any() else math.nan)
+    if config["object"]["present"] and len(t):
+        obj = log["object_pos"].astype(float)
+        lift = float(obj[-1, 2] - obj[0, 2])
+        summary["object_lift_m"] = lift
+        mid = log["palm"].astype(float).mean(axis=1)
+        rel = obj - mid
+        lift_start = _phase_start(result, "lift")
+        after = t >= lift_start if math.isfinite(lift_start) else np.zeros(len(t), dtype=bool)
+        if after.any():
+            ref = rel[np.argmax(after)]
+            summary["object_slip_m"] = float(np.max(np.linalg.norm(rel[after] - ref, axis=1)))
+        else:
+            summary["object_slip_m"] = math.nan
+        # held to the end: the box still rides between the palms in the last second
+        tail = t >= t[-1] - 1.0
+        held = bool(np.max(np.linalg.norm(rel[tail] - rel[-1], axis=1)) < 0.02 and abs(rel[-1, 2]) < 0.1)
+        summary["held_at_end"] = held
+        summary["mass_error_pct"] = 100.0 * (summary["mass_estimate_kg"] - summary["mass_true_kg"]) / summary["mass_true_kg"]
+        # the task's own goal: the object at the last lift target, whatever height it started from
+        target = lift_target(config, {side: log["palm_target"][0, i].astype(float) for i, side in enumerate(("left", "right"))})
+        reached = True
+        if target is not None:
+            error = float(np.linalg.norm(obj[-1] - target))
+            summary["object_target_m"] = [float(v) for v in target]
+            summary["object_target_error_m"] = error
+            reached = error <= config["success"]["target_tolerance_m"]
+        summary["object_at_target"] = reached
+        summary["success"] = bool(
+            reached and lift >= config["success"]["min_lift_m"] and held and not tipped and not result.stopped_early
+        )
+    else:
+        summary["success"] = bool(not tipped and not result.stopped_early)
+    windows = circle_windows(config, result.phase_starts)
+    if windows:
+        summary.update(circle_metrics(log, windows))
+        # the circle's task is its turns: a run that ended before them (fall, safe state) failed
+        summary["circle_complete"] = bool(len(t) and t[-1] >= max(end for _, end in windows) - 1e-9)
+        summary["success"] = bool(summary["success"] and summary["circle_complete"])
+    if is_friction_study(config) and len(t):  # the Table 2 experiment: CoM lag where friction holds
+        summary.update(friction_summary(log, config, start_s=result.phase_starts[min(1, len(result.phase_starts) - 1)][0]))
+    add_safety_summary(summary, result, log)
+    return summary
+
+
+#: Downward speed of the object that only a fall reaches (planned and abort moves stay below) [m/s].
+FALL_SPEED = 0.3
+#: A fall of the object's centre beyond this is a drop [m].
+DROP_HEIGHT = 0.05
+
+
+def object_drop(z: NDArray[np.float64], dt: float) -> float:
+    """Largest fall of the object [m]: the descent over each spell of downward motion that
+    reaches :data:`FALL_SPEED`, from where it began to move down (> 0.05 m/s) to where it stopped."""
+    if len(z) < 3:
+        return 0.0
+    v = np.gradient(z, dt)
+    moving = v < -0.05
+    worst = 0.0
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], moving.astype(np.int8), [0]))))
+    for begin, end in zip(edges[::2], edges[1::2]):
+        if np.min(v[begin:end]) < -FALL_SPEED:
+            worst = max(worst, float(z[begin] - z[end - 1]))
+    return worst
+
+
+def add_safety_summary(summary: dict[str, Any], result: RunResult, log: dict[str, NDArray[Any]]) -> None:
+    """The safety layer's keys (heavylift.core.safety): ``faults``, ``reason``, ``aborted``, drops.
+
+    Any fault or abort makes the run a failure; ``reason`` says why a run failed (None if it
+    succeeded): the first fault or the abort's cause, else what the task missed.
+    """
+    outcome = result.safety
+    faults = [f.as_dict() for f in outcome.faults] if outcome is not None else []
+    aborted = bool(outcome is not None and outcome.aborted)
+    summary["faults"] = faults
+    summary["faults_injected"] = [{"fault": f.label, "start_s": f.start, "detected_as": f.detected_as,
+                                   "description": f.describe()} for f in (outcome.injected if outcome else [])]
+    summary["aborted"] = aborted
+    if outcome is not None:
+        summary["torque_rate_limited_ticks"] = outcome.rate_limited_ticks
+        summary["guard_margin_min_m"] = outcome.guard_margin_min
+        summary["guard_zmp_margin_min_m"] = outcome.zmp_watch_margin_min
+        summary["guard_plan_lag_s"] = outcome.plan_lag_s
+        summary["guard_slowed_s"] = outcome.slowed_s
+        summary["guard_paused_s"] = outcome.paused_s
+        summary["ft_load_steps"] = outcome.load_steps
+    if result.config["object"]["present"] and len(log["t"]):
+        drop = object_drop(log["object_pos"][:, 2].astype(float), result.config["simulation"]["timestep"])
+        summary["object_drop_m"] = drop
+        summary["dropped"] = bool(drop > DROP_HEIGHT)
+    summary["success"] = bool(summary["success"] and not faults and not aborted)
+    reason = outcome.reason if outcome is not None else None
+    if reason is None and not summary["success"]:
+        if summary["tipped"] or summary["stopped_early"]:
+            reason = f"the plate tipped (max tilt {summary['max_plate_tilt_deg']:.1f} deg)"
+        elif summary.get("dropped"):
+            reason = f"the object fell {summary['object_drop_m']:.2f} m"
+        elif summary.get("object_at_target") is False:
+            reason = (f"the object ended {summary['object_target_error_m']:.3f} m from its lift target "
+                      f"(tolerance {result.config['success']['target_tolerance_m']} m)")
+        elif summary.get("object_lift_m", math.inf) < result.config["success"]["min_lift_m"]:
+            reason = f"the object rose only {summary['object_lift_m']:.3f} m of {result.config['success']['min_lift_m']} m"
+        elif summary.get("held_at_end") is False:
+            reason = "the object was not held between the palms at the end"
+        elif summary.get("circle_complete") is False:
+            reason = "the circle was not completed"
+        else:
+            reason = "the task was not completed"
+    summary["reason"] = reason

@@ -1,0 +1,1 @@
+"""The ``heavylift`` command line: argument parsing and one module per command."""

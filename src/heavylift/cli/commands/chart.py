@@ -1,0 +1,108 @@
+"""``heavylift chart``: the load chart (largest box lifted per place, planner and plate radius)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+from heavylift.cli.commands.sweep import add_backend_arguments
+from heavylift.exceptions import ConfigError
+
+
+#: Bounds of the chart's arguments.
+MAX_CELLS = 10_000
+MAX_MASS_KG = 1000.0
+MAX_VALUES = 1000
+MIN_RESOLUTION_KG = 0.01
+
+
+def parse_values(name: str, text: str) -> list[float]:
+    """``START:STOP:COUNT`` (evenly spaced, both ends included) or ``A,B,C`` [m]."""
+    try:
+        if ":" in text:
+            start, stop, count = text.split(":")
+            n = int(count)
+            if not 1 <= n <= MAX_VALUES:
+                raise ValueError
+            if n == 1:
+                return [float(start)]
+            a, b = float(start), float(stop)
+            return [round(a + (b - a) * k / (n - 1), 6) for k in range(n)]
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise ConfigError(f"--{name} {text!r}: expected START:STOP:COUNT (e.g. 0.30:0.80:3) or a list A,B,C") from None
+    if not values or not all(math.isfinite(v) for v in values):
+        raise ConfigError(f"--{name} {text!r}: needs at least one finite value")
+    return values
+
+
+def _chart(args: argparse.Namespace) -> int:
+    from heavylift.studies.chart import CHART_FILE, chart_cells, load_chart
+    from heavylift.scenario.load import PLANNER_KINDS, parse_override
+    from heavylift.reports.chart_plots import write_chart_figures
+    from heavylift.studies.sweep import make_backend
+
+    xs, zs = parse_values("x", args.x), parse_values("z", args.z)
+    radii = parse_values("radii", args.radii)
+    planners = [p.strip() for p in args.planners.split(",") if p.strip()]
+    for p in planners:
+        if p not in PLANNER_KINDS:
+            raise ConfigError(f"--planners: unknown planner {p!r} (known: {', '.join(PLANNER_KINDS)})")
+    if not planners:
+        raise ConfigError("--planners: name at least one planner")
+    base = {}
+    for text in args.overrides:
+        keys, value = parse_override(text)
+        base[".".join(keys)] = value
+    from heavylift.studies.chart import chart_jobs
+    from heavylift.io.outputs import check_output_dir
+
+    if not (0 < args.mass_max <= MAX_MASS_KG and math.isfinite(args.mass_max)):
+        raise ConfigError(f"--mass-max must be in (0, {MAX_MASS_KG:g}] kg, got {args.mass_max}")
+    if not args.resolution >= MIN_RESOLUTION_KG:
+        raise ConfigError(f"--resolution must be >= {MIN_RESOLUTION_KG:g} kg, got {args.resolution}")
+    cells = chart_cells(xs, zs, planners, radii)
+    if len(cells) > MAX_CELLS:
+        raise ConfigError(f"--x, --z, --planners, --radii: {len(cells)} cells, more than {MAX_CELLS}")
+    chart_jobs(cells, args.scenario, base, mass_max=args.mass_max, resolution=args.resolution)  # checked first
+    out = check_output_dir(args.out, "chart")
+    backend = make_backend(args.workers, args.ray)
+    try:
+        rows = load_chart(cells, out, backend, scenario=args.scenario, base=base, mass_max=args.mass_max,
+                          resolution=args.resolution, resume=args.resume, progress=not args.quiet)
+    finally:
+        backend.close()
+    figures = write_chart_figures(out, rows)
+    print(f"{'planner':<8}{'radius':>7}{'z':>6}{'x':>6}{'max kg':>9}  limited by")
+    for row in rows:
+        print(f"{row['planner']:<8}{float(row['plate.radius']):>7.2f}{float(row['object.z']):>6.2f}"
+              f"{float(row['object.x']):>6.2f}{float(row['mass_max_kg']):>9.1f}  {row['limited_by']}")
+    print(f"-> {out / CHART_FILE}")
+    for path in figures:
+        print(f"-> {path}")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    from heavylift.studies.chart import DEFAULT_MASS_MAX, DEFAULT_RESOLUTION, DEFAULT_X, DEFAULT_Z
+
+    def listing(values: tuple[float, ...]) -> str:
+        return ",".join(f"{v:.2f}" for v in values)
+
+    p = sub.add_parser("chart", help="load chart: the largest box lifted at each place, per planner and plate")
+    p.add_argument("--x", default=listing(DEFAULT_X), help="box centre x values [m]: START:STOP:COUNT or A,B,C "
+                   f"[default: {listing(DEFAULT_X)}]")
+    p.add_argument("--z", default=listing(DEFAULT_Z), help="box centre heights [m], as --x "
+                   f"[default: {listing(DEFAULT_Z)}]")
+    p.add_argument("--planners", default="bpb,bp,none", help="comma-separated planners [default: bpb,bp,none]")
+    p.add_argument("--radii", default="0.25", help="plate radii [m], as --x [default: 0.25]")
+    p.add_argument("--mass-max", type=float, default=DEFAULT_MASS_MAX,
+                   help=f"heaviest box tried [kg] [default: {DEFAULT_MASS_MAX:g}]")
+    p.add_argument("--resolution", type=float, default=DEFAULT_RESOLUTION,
+                   help=f"bisection resolution [kg] [default: {DEFAULT_RESOLUTION:g}]")
+    p.add_argument("--scenario", default="pickup", help="scenario the pick-ups start from [default: pickup]")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a scenario field in every run, e.g. --set object.friction=0.8")
+    p.add_argument("--out", default="charts/load", help="output folder [default: charts/load]")
+    add_backend_arguments(p)
+    p.set_defaults(func=_chart)

@@ -1,0 +1,165 @@
+"""``heavylift compare SCENARIO``: one scenario run with several CoM planners, side by side.
+
+Every planner gets a full run folder ``DIR/PLANNER`` (as ``heavylift run`` writes it); the
+runs go to two worker processes. ``DIR`` then gets the comparison figures
+(:mod:`heavylift.reports.compare_plots`) and ``compare.json`` (each run's summary and, for a
+circle scenario, the consumed-torque ratios of the first planner to the last). Exit 1 if any
+run failed its task.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import multiprocessing
+import sys
+from pathlib import Path
+from typing import Any
+
+from heavylift.scenario.load import PLANNER_KINDS, load_scenario
+from heavylift.exceptions import ConfigError
+
+COMPARE_FILE = "compare.json"
+WORKERS = 2
+
+#: (summary key, column title, format) of the printed table.
+TABLE: list[tuple[str, str, str]] = [
+    ("success", "success", "{}"),
+    ("max_plate_tilt_deg", "tilt max [deg]", "{:.3f}"),
+    ("zmp_x_peak_m", "ZMP x peak [m]", "{:.3f}"),
+    ("com_x_min_m", "CoM x min [m]", "{:.3f}"),
+    ("com_x_max_m", "CoM x max [m]", "{:.3f}"),
+    ("circle_com_x_min_m", "CoM x min [m]", "{:.3f}"),
+    ("circle_com_x_max_m", "CoM x max [m]", "{:.3f}"),
+    ("circle_com_z_min_m", "CoM z min [m]", "{:.3f}"),
+    ("circle_com_z_max_m", "CoM z max [m]", "{:.3f}"),
+    ("tau2_mean_Nm2", "Στ² mean [N²m²]", "{:.0f}"),
+    ("tau2_near_Nm2", "Στ² near [N²m²]", "{:.0f}"),
+    ("tau2_far_Nm2", "Στ² far [N²m²]", "{:.0f}"),
+    ("track_err_rms_m", "palm err RMS [m]", "{:.4f}"),
+    ("com_err_rms_m", "CoM err RMS [m]", "{:.4f}"),
+    ("object_lift_m", "object lift [m]", "{:.3f}"),
+    ("wall_time_s", "wall time [s]", "{:.1f}"),
+]
+RATIO_KEYS = ("tau2_mean_Nm2", "tau2_near_Nm2", "tau2_far_Nm2")
+
+
+def parse_planners(text: str) -> list[str]:
+    """``bpb,bp`` → ``["bpb", "bp"]``; unknown, repeated or missing names are a ConfigError."""
+    names = [p.strip() for p in text.split(",") if p.strip()]
+    if not names:
+        raise ConfigError(f"--planners {text!r}: name at least one planner ({', '.join(PLANNER_KINDS)})")
+    for name in names:
+        if name not in PLANNER_KINDS:
+            raise ConfigError(f"--planners: unknown planner {name!r} (one of {', '.join(PLANNER_KINDS)})")
+    if len(set(names)) != len(names):
+        raise ConfigError(f"--planners {text!r}: a planner is named twice")
+    return names
+
+
+def _run_one(config: dict[str, Any], out_dir: str) -> dict[str, Any]:
+    """One planner's run folder (a top-level function, so spawned workers can import it)."""
+    from heavylift.studies.runs import run_to_folder
+
+    summary, _ = run_to_folder(config, Path(out_dir), progress=False, plots=True)
+    return summary
+
+
+def ratios(summaries: dict[str, dict[str, Any]], planners: list[str]) -> dict[str, float]:
+    """Consumed-torque ratios of the first planner to the last (e.g. ``tau2_near_Nm2`` BPB/BP)."""
+    if len(planners) < 2:
+        return {}
+    first, last = summaries[planners[0]], summaries[planners[-1]]
+    out = {}
+    for key in RATIO_KEYS:
+        a, b = first.get(key), last.get(key)
+        if isinstance(a, (int, float)) and isinstance(b, (int, float)) and b > 0 and math.isfinite(a):
+            out[key.replace("_Nm2", "_ratio")] = float(a) / float(b)
+    return out
+
+
+def format_table(summaries: dict[str, dict[str, Any]], planners: list[str]) -> str:
+    """The key summary numbers, one column per planner."""
+    circle = any("tau2_mean_Nm2" in summaries[p] for p in planners)
+    rows = [f"  {'':<18}" + "".join(f"{p:>12}" for p in planners)]
+    if circle:
+        rows[0] += "   (circle rows: over the full-speed turns)"
+    for key, title, fmt in TABLE:
+        if not any(key in summaries[p] for p in planners) or (circle and key in ("com_x_min_m", "com_x_max_m")):
+            continue
+        cells = []
+        for p in planners:
+            v = summaries[p].get(key)
+            ok = v is not None and not (isinstance(v, float) and not math.isfinite(v))
+            cells.append(f"{fmt.format(v) if ok else 'n/a':>12}")
+        rows.append(f"  {title:<18}" + "".join(cells))
+    return "\n".join(rows)
+
+
+def _write_json(path: Path, data: dict[str, Any]) -> None:
+    from heavylift.io.outputs import write_atomically
+    from heavylift.studies.runs import _json_safe
+
+    write_atomically(path, json.dumps(_json_safe(data), indent=2) + "\n")
+
+
+def _compare(args: argparse.Namespace) -> int:
+    from heavylift.reports.compare_plots import ComparedRun, write_compare_figures
+    from heavylift.io.runlog import load_log
+
+    planners = parse_planners(args.planners)
+    configs = {p: load_scenario(args.scenario, args.overrides, planner=p, seed=args.seed) for p in planners}
+    name = configs[planners[0]]["name"]
+    from heavylift.scenario.bounds import run_folder_bytes
+    from heavylift.io.outputs import (check_output_dir, make_staging, process_pool, remove_quietly, replace_folder,
+                                   staging_name)
+
+    out = check_output_dir(args.out if args.out is not None else Path("runs") / f"compare-{name}", "compare")
+    folders = {p: out / p for p in planners}
+    need = sum(run_folder_bytes(configs[p]) for p in planners)
+    check_output_dir(out, "compare", need_bytes=need)
+    print(f"{name}: running planners {', '.join(planners)} -> {out}", flush=True)
+    # the whole comparison is built in a staging folder and renamed into place at the end:
+    # a failure or a signal leaves nothing, a finished one replaces the old comparison at once
+    staging = staging_name(out)
+    try:
+        make_staging(staging, out)
+        context = multiprocessing.get_context("spawn")  # no fork of a process holding MuJoCo state
+        with process_pool(min(WORKERS, len(planners)), context) as pool:
+            futures = {p: pool.submit(_run_one, configs[p], str(staging / p)) for p in planners}
+            summaries = {p: futures[p].result() for p in planners}
+        runs = [ComparedRun(p, load_log(staging / p / "log.npz"), configs[p], summaries[p]) for p in planners]
+        figures = [out / path.name for path in write_compare_figures(staging, runs)]
+        found = ratios(summaries, planners)
+        _write_json(staging / COMPARE_FILE, {"scenario": name, "planners": planners,
+                                             "runs": {p: str(folders[p]) for p in planners},
+                                             "ratios": {"numerator": planners[0], "denominator": planners[-1],
+                                                        **found} if found else {},
+                                             "summaries": summaries})
+        replace_folder(staging, out, "compare")
+    except BaseException:
+        remove_quietly(staging)
+        raise
+    print(format_table(summaries, planners))
+    for key, value in found.items():
+        print(f"  {key} ({planners[0]}/{planners[-1]}): {value:.3f}")
+    for path in figures:
+        print(path)
+    failed = [p for p in planners if not summaries[p]["success"]]
+    if failed:
+        print(f"task failed with planner {', '.join(failed)}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("compare", help="run a scenario with several CoM planners and compare them (Fig. 5)")
+    p.add_argument("scenario", help="a shipped scenario name (circle, pickup, ...) or a path to a YAML file")
+    p.add_argument("--planners", default="bpb,bp",
+                   help=f"comma-separated planners, ratios are first/last [default: bpb,bp; from {', '.join(PLANNER_KINDS)}]")
+    p.add_argument("--out", default=None, help="output folder [default: runs/compare-SCENARIO]")
+    p.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a scenario field for every run, e.g. --set plate.radius=0.2 (repeatable)")
+    p.set_defaults(func=_compare)

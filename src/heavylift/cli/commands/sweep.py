@@ -1,0 +1,42 @@
+"""``heavylift sweep SPEC.yaml``: a grid or random sample of closed-loop runs, into one table."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def add_backend_arguments(p: argparse.ArgumentParser) -> None:
+    """The --workers / --ray / --out / --resume / --quiet arguments of every command that sweeps."""
+    p.add_argument("--workers", type=int, default=None,
+                   help="local worker processes [default: one per CPU]")
+    p.add_argument("--ray", default=None, metavar="ADDRESS",
+                   help="run as Ray tasks instead: 'auto' (this machine's cluster), an address "
+                        "(ray://HOST:10001), or 'local' (start a private one); needs heavylift[ray]")
+    p.add_argument("--resume", action="store_true",
+                   help="finish a sweep in --out that was stopped: run only the points it lacks")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from heavylift.io.outputs import check_output_dir
+    from heavylift.studies.sweep import RESULTS_FILE, load_sweep, make_backend, run_sweep
+
+    sweep = load_sweep(args.spec)  # every point is checked before a worker starts
+    out = check_output_dir(args.out if args.out is not None else Path("sweeps") / Path(args.spec).stem, "sweep")
+    backend = make_backend(args.workers, args.ray)
+    try:
+        rows = run_sweep(sweep, out, backend, resume=args.resume, progress=not args.quiet)
+    finally:
+        backend.close()
+    ok = sum(row.get("success") == "True" for row in rows)
+    print(f"{len(rows)} points of {sweep.scenario} -> {out / RESULTS_FILE} ({ok} succeeded)")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("sweep", help="run a grid or random sample of scenario variants into one table")
+    p.add_argument("spec", help="sweep spec YAML (scenario:, grid: or random:, optional base:)")
+    p.add_argument("--out", default=None, help="output folder [default: sweeps/SPEC-NAME]")
+    add_backend_arguments(p)
+    p.set_defaults(func=_sweep)

@@ -1,0 +1,1 @@
+"""The paper's controller as a library: planner, estimator, tasks, controller, loop, safety."""

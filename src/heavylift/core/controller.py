@@ -1,0 +1,242 @@
+"""The whole-body controller of eq. 8: task-space springs at both palms and at the CoM.
+
+    τ = Σ_hands J_eᵀ(K_tp·Δx_e − K_td·Δẋ_e) − C·q̇ + g_rob(q) + ε·g_obj + J_comᵀ(K_cp·Δx_com − K_cd·ẋ_com)
+
+No inverse kinematics and no Jacobian inverse: only transposes. The controller's inputs are what a
+real robot has, joint encoders and the base F/T wrench; the CoM reference comes from the planner
+(eqs. 1–2), compensated for the estimated object mass (eq. 4) and smoothed (eq. 6).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from heavylift.core.estimation import MassEstimator
+from heavylift.core.friction import FrictionCompensator
+from heavylift.exceptions import ParameterError
+from heavylift.core.model import NUM_JOINTS, RobotModel
+from heavylift.core.planning import ComPlanner, ZPlanner, compensated_reference
+from heavylift.core.smoothing import FirstOrderLag
+
+GRAVITY = 9.81
+SIDES = ("left", "right")
+
+
+def _diag(name: str, values: tuple[float, ...] | list[float], size: int) -> NDArray[np.float64]:
+    arr = np.asarray(values, dtype=float)
+    if arr.shape != (size,) or not np.all(np.isfinite(arr)) or np.any(arr < 0):
+        raise ParameterError(f"{name} must be {size} finite numbers >= 0, got {values!r}")
+    return arr
+
+
+@dataclass(frozen=True)
+class ControllerGains:
+    """Gains of eq. 8 (diagonals of the stiffness and damping matrices).
+
+    Attributes:
+        hand_stiffness: K_tp, position [N/m] x, y, z then orientation [N·m/rad] x, y, z.
+        hand_damping: K_td, [N·s/m] ×3 then [N·m·s/rad] ×3.
+        com_stiffness: K_cp [N/m] for CoM x, y, z.
+        com_damping: K_cd [N·s/m] for CoM x, y, z.
+        joint_damping: C [N·m·s/rad], one value for every joint.
+        posture_stiffness: a weak joint-space spring towards the home pose [N·m/rad] (not in
+            eq. 8: it picks one posture among the redundant ones, away from joint limits).
+    """
+
+    hand_stiffness: tuple[float, ...] = (3000.0, 1000.0, 3000.0, 150.0, 150.0, 150.0)
+    hand_damping: tuple[float, ...] = (150.0, 80.0, 150.0, 6.0, 6.0, 6.0)
+    com_stiffness: tuple[float, ...] = (6000.0, 1000.0, 1500.0)
+    com_damping: tuple[float, ...] = (600.0, 150.0, 200.0)
+    joint_damping: float = 2.0
+    posture_stiffness: float = 5.0
+
+    def __post_init__(self) -> None:
+        _diag("controller.hand_stiffness", self.hand_stiffness, 6)
+        _diag("controller.hand_damping", self.hand_damping, 6)
+        _diag("controller.com_stiffness", self.com_stiffness, 3)
+        _diag("controller.com_damping", self.com_damping, 3)
+        if not (np.isfinite(self.joint_damping) and self.joint_damping >= 0):
+            raise ParameterError(f"controller.joint_damping must be >= 0, got {self.joint_damping}")
+
+
+@dataclass
+class HandTargets:
+    """Desired palm poses and velocities, world frame, keyed by side."""
+
+    position: dict[str, NDArray[np.float64]] = field(default_factory=dict)
+    velocity: dict[str, NDArray[np.float64]] = field(default_factory=dict)
+    rotation: dict[str, NDArray[np.float64]] = field(default_factory=dict)
+
+
+def orientation_error(rotation: NDArray[np.float64], desired: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Rotation-vector-like error from ``rotation`` to ``desired`` (both 3x3, world frame) [rad].
+
+    ½ Σ_i r_i × r_d,i over the frame axes: equals axis·angle for small errors and keeps the
+    right sign up to 180°, without trigonometric functions.
+    """
+    return 0.5 * np.cross(rotation.T, desired.T).sum(axis=0)
+
+
+class WholeBodyController:
+    """Eq. 8 with the CoM reference chain of eqs. 1–7.
+
+    Args:
+        robot: the controller's own model (fixed base, encoders in, quantities out).
+        planner: the x planner (BPB, BP or fixed), or ``None`` for no CoM task at all.
+        z_planner: the z planner of eq. 2 (used unfiltered, eq. 7).
+        gains: the stiffness and damping diagonals.
+        estimator: the base-F/T mass estimator.
+        smoothing_tau: time constant τ of eq. 6 [s]; 0 feeds eq. 4 straight through.
+        mass_compensation: apply eq. 4 with the estimated mass (False: x_ref = x_t).
+        dt: control period [s].
+        soft_start_s: the CoM spring fades in over this time after the first tick [s], so a
+            robot switched on away from its CoM reference does not jolt its loose base.
+        friction_compensator: the "friction compensator" of the paper's Sec. 3.3
+            (:class:`heavylift.core.friction.FrictionCompensator`), added before saturation; None: off.
+    """
+
+    def __init__(
+        self,
+        robot: RobotModel,
+        planner: ComPlanner | None,
+        z_planner: ZPlanner,
+        gains: ControllerGains,
+        estimator: MassEstimator,
+        smoothing_tau: float,
+        mass_compensation: bool = True,
+        dt: float = 0.001,
+        soft_start_s: float = 0.5,
+        friction_compensator: FrictionCompensator | None = None,
+    ) -> None:
+        self.robot = robot
+        self.planner = planner
+        self.z_planner = z_planner
+        self.gains = gains
+        self.estimator = estimator
+        self.mass_compensation = mass_compensation
+        self.dt = dt
+        self.friction_compensator = friction_compensator
+        self._stiffness = np.concatenate([gains.hand_stiffness, gains.hand_stiffness, gains.com_stiffness])
+        self._damping = np.concatenate([gains.hand_damping, gains.hand_damping, gains.com_damping])
+        self._error = np.zeros(15)
+        self._rate = np.zeros(15)
+        self._rot_rows = np.array([[3, 4, 5], [9, 10, 11]])
+        self._vee_row, self._vee_col = np.array([2, 0, 1]), np.array([1, 2, 0])
+        self._rotation_key: tuple[int, int] | None = None
+        self._rotations = np.zeros((2, 3, 3))
+        self._torque_low = -robot.torque_limit
+        self._lag = FirstOrderLag(smoothing_tau, dt)
+        self._soft_start_ticks = max(1, int(round(soft_start_s / dt)))
+        self._tick = 0
+        self._started = False
+        #: Joint-space posture the posture spring pulls towards [rad] (default: the home pose).
+        self.posture = robot.home_pose()
+        self.tau = np.zeros(NUM_JOINTS)
+        self.tau_unsaturated = np.zeros(NUM_JOINTS)
+        #: Diagnostics of the last tick, for the log.
+        self.x_obj = 0.0
+        self.z_obj = 0.0
+        self.com_target = np.zeros(2)  # x_t, z_t (eqs. 1-2), total CoM
+        self.com_reference_x = 0.0  # eq. 4, robot CoM
+        self.com_desired = np.zeros(3)  # eqs. 6-7, robot CoM
+        self.mass_estimate = 0.0
+        #: vertical force of both palms' spring-dampers (eq. 8, without the ε·g_obj feed-forward),
+        #: summed: the share of the object's weight the palms carry, as the controller commands it [N]
+        self.palm_spring_z = 0.0
+
+    def _desired_rotations(self, targets: HandTargets) -> NDArray[np.float64]:
+        """The two desired palm rotations stacked (2x3x3), rebuilt only when the targets change."""
+        left, right = targets.rotation["left"], targets.rotation["right"]
+        key = (id(left), id(right))
+        if key != self._rotation_key:
+            self._rotations[0], self._rotations[1] = left, right
+            self._rotation_key = key
+        return self._rotations
+
+    def reset(self) -> None:
+        """Forget the smoothing state; the next tick starts the lag at the current reference."""
+        self._started = False
+        self._tick = 0
+
+    def step(
+        self,
+        q: NDArray[np.float64],
+        qdot: NDArray[np.float64],
+        ft_force_z: float,
+        targets: HandTargets,
+        epsilon: float,
+    ) -> NDArray[np.float64]:
+        """One control tick: encoders and base F_z [N] in, saturated joint torques [N·m] out.
+
+        ``epsilon`` is eq. 8's ε in [0, 1]: the share of the estimated object weight fed forward
+        through the palms (0 before the pick-up; the sequencer ramps it to 1).
+        """
+        robot = self.robot
+        robot.update(q, qdot)
+        m_obj = self.estimator.update(ft_force_z)
+        self.mass_estimate = m_obj
+
+        # All five task errors in one 15-vector [left palm 6, right palm 6, CoM 3], so the
+        # spring-dampers are one product with the stacked Jacobian: per-tick cost is NumPy call
+        # overhead, not arithmetic, so fewer, larger operations are what makes the loop fast.
+        err, rate = self._error, self._rate
+        palms = robot.palm_positions()
+        err[0:3] = targets.position["left"]
+        err[0:3] -= palms[0]
+        err[6:9] = targets.position["right"]
+        err[6:9] -= palms[1]
+        mixed = np.matmul(self._desired_rotations(targets), robot.palm_rotations().transpose(0, 2, 1))
+        mixed -= mixed.transpose(0, 2, 1)
+        err[self._rot_rows] = 0.5 * mixed[:, self._vee_row, self._vee_col]  # ½ vee(R_d Rᵀ − R R_dᵀ)
+        np.dot(robot.jacobian, qdot, out=rate)
+        rate[0:3] -= targets.velocity["left"]
+        rate[6:9] -= targets.velocity["right"]
+
+        mid = 0.5 * (palms[0] + palms[1])
+        self.x_obj, self.z_obj = float(mid[0]), float(mid[2])
+        com_gain = 0.0
+        if self.planner is not None:
+            x_t = float(self.planner.x_target(self.x_obj))
+            z_t = float(self.z_planner.z_target(self.z_obj))
+            x_ref = compensated_reference(x_t, self.x_obj, m_obj, robot.mass) if self.mass_compensation else x_t
+            if not self._started:
+                self._lag.reset(x_ref)
+                self._started = True
+            x_d = self._lag.step(x_ref)
+            self.com_target[:] = (x_t, z_t)
+            self.com_reference_x = x_ref
+            self.com_desired[:] = (x_d, 0.0, z_t)
+            err[12:15] = self.com_desired
+            err[12:15] -= robot.com
+            rate[12:15] = robot.com_velocity  # the CoM damper acts on the CoM velocity itself
+            com_gain = 1.0
+            if self._tick < self._soft_start_ticks:
+                s = self._tick / self._soft_start_ticks
+                com_gain = s * s * (3.0 - 2.0 * s)
+        else:
+            self.com_target[:] = np.nan
+            self.com_reference_x = np.nan
+            self.com_desired[:] = np.nan
+
+        force = self._stiffness * err
+        force -= self._damping * rate
+        force[12:15] *= com_gain
+        self.palm_spring_z = float(force[2] + force[8])
+        weight = 0.5 * epsilon * m_obj * GRAVITY  # ε·g_obj, shared by the palms
+        force[2] += weight
+        force[8] += weight
+        tau = robot.jacobian.T @ force
+        tau += robot.gravity
+        tau -= self.gains.joint_damping * qdot
+        if self.gains.posture_stiffness > 0:
+            tau += self.gains.posture_stiffness * (self.posture - q)
+
+        if self.friction_compensator is not None:  # friction compensation (heavylift.core.friction), Sec. 3.3
+            tau += self.friction_compensator.torque(qdot, tau, robot, 0.5 * m_obj * GRAVITY)
+        self._tick += 1
+        self.tau_unsaturated[:] = tau
+        np.minimum(np.maximum(tau, self._torque_low, out=self.tau), robot.torque_limit, out=self.tau)
+        return self.tau

@@ -1,0 +1,190 @@
+"""The control loop: sequencer targets, sensors in, eq. 8 torques out, one tick at a time.
+
+The loop only talks to a :class:`~heavylift.core.robot_interface.RobotInterface`, so the code path is
+the same for the simulator, a replayed log and a hardware driver.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Callable, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from heavylift.core.controller import HandTargets, WholeBodyController
+from heavylift.core.robot_interface import RobotInterface, send_grip
+from heavylift.io.runlog import RunLog
+from heavylift.core.sequencer import TaskSequencer, minimum_jerk
+from heavylift.core.zmp import zmp_from_wrench
+
+#: Optional hook between the controller and the actuators: (time [s], q, qdot, wrench, tau) →
+#: the torques to send. (The safety layer has hooks of its own: :class:`Supervisor`.)
+TorqueFilter = Callable[[float, NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]],
+                        NDArray[np.float64]]
+
+
+class Supervisor(Protocol):
+    """The safety layer's hooks in a tick (:class:`heavylift.core.safety.SafetyMonitor`)."""
+
+    mode: int  # logged in the 'safety_mode' channel
+    fault_count: int  # logged in the 'fault_count' channel
+
+    def screen(self, tick: int, t: float, robot: Any, q: NDArray[np.float64], qdot: NDArray[np.float64],
+               wrench: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+        """The readings the controller may use."""
+        ...
+
+    def command(self, tick: int, t: float, phase: str, targets: HandTargets, epsilon: float) -> tuple[str, float]:
+        """Targets (in place), the phase label and ε."""
+        ...
+
+    def torques(self, tick: int, t: float, q: NDArray[np.float64], qdot: NDArray[np.float64],
+                tau: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The torques to send [N·m]."""
+        ...
+
+    def plan_time(self, t: float) -> float:
+        """The plan (sequencer) time of the tick at time ``t`` [s] (``t`` unless the task was slowed)."""
+        ...
+
+    @property
+    def plan_rate(self) -> float:
+        """Rate of the plan clock this tick [-]: the palm target velocities are scaled by it."""
+        ...
+
+
+class ControlLoop:
+    """Runs the controller against a robot and logs what the controller saw and did.
+
+    Args:
+        controller: the eq. 8 controller.
+        sequencer: palm targets against time.
+        log: where every tick goes (controller-side channels).
+        sensor_height: height of the base F/T sensor above the floor [m], for the measured ZMP.
+        tare_s: time at the start spent capturing the F/T bias while nothing is held [s].
+        feedforward_start_s: time from which ε of eq. 8 ramps in [s] (``inf``: never).
+        feedforward_ramp_s: duration of that ramp [s].
+        torque_filter: optional hook applied to the torques before they are sent.
+        supervisor: optional safety layer (:class:`heavylift.core.safety.SafetyMonitor`): it screens
+            the readings before the controller uses them, may hold or replace the targets and ε,
+            and checks and limits the torques. The log keeps the raw readings.
+    """
+
+    def __init__(
+        self,
+        controller: WholeBodyController,
+        sequencer: TaskSequencer,
+        log: RunLog,
+        sensor_height: float,
+        tare_s: float,
+        feedforward_start_s: float = math.inf,
+        feedforward_ramp_s: float = 1.0,
+        torque_filter: TorqueFilter | None = None,
+        supervisor: Supervisor | None = None,
+    ) -> None:
+        self.controller = controller
+        self.sequencer = sequencer
+        self.log = log
+        self.sensor_height = sensor_height
+        self.feedforward_start_s = feedforward_start_s
+        self.feedforward_ramp_s = feedforward_ramp_s
+        self.torque_filter = torque_filter
+        self.supervisor = supervisor
+        self._dt = controller.dt
+        self._tare = np.zeros(int(round(tare_s / self._dt)))
+        self._phase_index = {name: i for i, name in enumerate(log.phases)}
+        self._targets = HandTargets(rotation=sequencer.rotation)
+        self._tare_vz0 = 0.0
+        self._grip_sent: bool | None = None
+        self.tick = 0
+
+    def epsilon(self, t: float) -> float:
+        """ε of eq. 8 at time ``t`` [s]: 0, then a minimum-jerk ramp to 1."""
+        if t < self.feedforward_start_s:
+            return 0.0
+        if self.feedforward_ramp_s <= 0:
+            return 1.0
+        return minimum_jerk((t - self.feedforward_start_s) / self.feedforward_ramp_s)[0]
+
+    def _apply_tare(self) -> None:
+        """Capture the F/T bias from the window's mean F_z, minus the robot's own momentum change.
+
+        Over a window of length T the sensor carries m·g plus m·Δż_com/T (momentum theorem), so
+        a robot still settling into its first posture does not pollute the bias.
+        """
+        robot = self.controller.robot
+        span = len(self._tare) * self._dt
+        momentum = robot.mass * (float(robot.com_velocity[2]) - self._tare_vz0) / span
+        self.controller.estimator.tare(self._tare - momentum)
+
+    def step(self, robot: RobotInterface, t: float) -> int:
+        """One tick at time ``t`` [s]: read sensors, compute and send torques; returns the log row."""
+        k = self.tick
+        supervisor = self.supervisor
+        # the plan's own clock: behind t while the safety layer slows or pauses the task
+        tp = supervisor.plan_time(t) if supervisor is not None else t
+        phase, pos_d, vel_d = self.sequencer.sample(tp)
+        if supervisor is not None and supervisor.plan_rate != 1.0:
+            rate = supervisor.plan_rate
+            for side in vel_d:
+                vel_d[side] *= rate
+        self._targets.position, self._targets.velocity = pos_d, vel_d
+        q, qdot = robot.read_encoders()
+        wrench = robot.read_wrench()
+        ctrl = self.controller
+        q_use, qdot_use, wrench_use, epsilon = q, qdot, wrench, self.epsilon(tp)
+        if supervisor is not None:
+            q_use, qdot_use, wrench_use = supervisor.screen(k, t, robot, q, qdot, wrench)
+            phase, epsilon = supervisor.command(k, t, phase, self._targets, epsilon)
+        n_tare = len(self._tare)
+        if k < n_tare:
+            self._tare[k] = wrench_use[2]
+        elif k == n_tare and n_tare > 0:
+            self._apply_tare()
+        tau = ctrl.step(q_use, qdot_use, wrench_use[2], self._targets, epsilon)
+        if supervisor is not None:
+            tau = supervisor.torques(k, t, q_use, qdot_use, tau)
+        if k == 0:
+            self._tare_vz0 = float(ctrl.robot.com_velocity[2])
+        if self.torque_filter is not None:
+            tau = self.torque_filter(t, q, qdot, wrench, tau)
+        robot.write_torques(tau)
+        grip = self.sequencer.grip_command(tp)
+        if grip is not None and grip != self._grip_sent:  # the gripper, on a change of command only
+            send_grip(robot, grip)
+            self._grip_sent = grip
+
+        i = self.log.row()
+        cols = self.log.data
+        cols["t"][i] = t
+        cols["plan_time"][i] = tp
+        if phase not in self._phase_index:  # the safety layer's own phases (abort, safe)
+            self._phase_index[phase] = len(self.log.phases)
+            self.log.phases.append(phase)
+        cols["phase"][i] = self._phase_index[phase]
+        cols["q"][i] = q
+        cols["qdot"][i] = qdot
+        cols["tau"][i] = tau
+        cols["palm_target"][i, 0] = self._targets.position["left"]
+        cols["palm_target"][i, 1] = self._targets.position["right"]
+        cols["palm_model"][i, 0] = ctrl.robot.palm_position("left")
+        cols["palm_model"][i, 1] = ctrl.robot.palm_position("right")
+        cols["com_target"][i] = ctrl.com_target
+        cols["com_reference_x"][i] = ctrl.com_reference_x
+        cols["com_desired"][i] = ctrl.com_desired
+        cols["com"][i] = ctrl.robot.com
+        cols["com_velocity"][i] = ctrl.robot.com_velocity
+        cols["x_obj"][i] = ctrl.x_obj
+        cols["z_obj"][i] = ctrl.z_obj
+        cols["mass_estimate"][i] = ctrl.mass_estimate
+        cols["ft"][i] = wrench
+        sequence = getattr(robot, "wrench_sequence", None)  # as the safety layer read it this tick
+        cols["ft_sequence"][i] = -1 if sequence is None else sequence
+        cols["zmp_ft"][i] = zmp_from_wrench(wrench[:3], wrench[3:], self.sensor_height)
+        cols["grip"][i] = -1 if grip is None else int(grip)
+        if supervisor is not None:
+            cols["safety_mode"][i] = supervisor.mode
+            cols["fault_count"][i] = supervisor.fault_count
+        self.tick += 1
+        return i

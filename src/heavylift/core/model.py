@@ -1,0 +1,230 @@
+"""The controller's own model of the robot: kinematic and dynamic quantities from encoders.
+
+A real controller knows its robot's geometry and masses but not where its loose base plate is:
+it works in the fixed-base view, the plate welded to the world. :class:`RobotModel` holds its own
+``MjModel``/``MjData`` built from the shipped MJCF with the base at the plate's top face, so its
+world frame is the scenario's world frame (origin at the centre of the plate's bottom face).
+
+Every vector and matrix is in the paper's joint order ``[left arm 8, right arm 8, trunk 3]``
+(the text under eq. 8), not MuJoCo's tree order.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+from typing import Literal
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from heavylift.exceptions import ModelError
+
+Side = Literal["left", "right"]
+
+ARM_JOINTS: tuple[str, ...] = (
+    "shoulder_girdle", "shoulder_pitch", "shoulder_roll", "shoulder_yaw",
+    "elbow", "wrist_yaw", "wrist_pitch", "wrist_roll",
+)
+TRUNK_JOINTS: tuple[str, ...] = ("waist_yaw", "waist_pitch", "chest_pitch")
+#: The 19 actuated joints in the paper's order: [left arm 8, right arm 8, trunk 3].
+JOINT_NAMES: tuple[str, ...] = (
+    tuple(f"left_{j}" for j in ARM_JOINTS)
+    + tuple(f"right_{j}" for j in ARM_JOINTS)
+    + TRUNK_JOINTS
+)
+NUM_JOINTS = len(JOINT_NAMES)
+PALM_SITES: dict[Side, str] = {"left": "left_palm", "right": "right_palm"}
+BASE_BODY = "base"
+FT_SITE = "ft_sensor"
+#: Thickness of the default base plate [m]: the robot base (and F/T sensor) sits this high.
+DEFAULT_BASE_HEIGHT = 0.02
+#: Robot models shipped beside the default one (``robot.model`` may name them).
+SHIPPED_ROBOTS = ("robot", "robot_gripper")
+
+
+def default_robot_path() -> Path:
+    """Path of the shipped 19-DOF robot MJCF."""
+    return Path(str(resources.files("heavylift.robots") / "robot.xml"))
+
+
+def robot_model_path(model: str) -> Path | None:
+    """The MJCF a scenario's ``robot.model`` names: ``""`` the default robot (None), a shipped
+    name (``robot_gripper``: the two-finger gripper variant of Table 2), or a file path."""
+    if not model:
+        return None
+    if model in SHIPPED_ROBOTS:
+        return default_robot_path().with_name(f"{model}.xml")
+    return Path(model)
+
+
+def load_mjcf(path: str | Path) -> mujoco.MjModel:
+    """Load an MJCF file, turning every failure into one :class:`ModelError` line."""
+    path = Path(path)
+    if not path.is_file():
+        raise ModelError(f"{path}: model file not found")
+    try:
+        return mujoco.MjModel.from_xml_path(str(path))
+    except ValueError as err:  # MuJoCo reports parse and compile errors as ValueError
+        message = " ".join(str(err).split())
+        raise ModelError(f"{path}: MuJoCo could not load the model: {message}") from None
+
+
+def actuated_indices(model: mujoco.MjModel) -> tuple[NDArray[np.int_], NDArray[np.int_]]:
+    """qpos and dof addresses of the 19 actuated joints, in the paper's order.
+
+    Works on the robot alone and on a scene whose free joints (plate, object) add extra
+    coordinates, which is why joints are found by name and ``jnt_qposadr``/``jnt_dofadr``.
+    """
+    qpos, dof = [], []
+    for name in JOINT_NAMES:
+        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+        if jid < 0:
+            raise ModelError(f"robot model has no joint named '{name}'")
+        if model.jnt_type[jid] != mujoco.mjtJoint.mjJNT_HINGE:
+            raise ModelError(f"joint '{name}' must be revolute (hinge)")
+        qpos.append(model.jnt_qposadr[jid])
+        dof.append(model.jnt_dofadr[jid])
+    return np.asarray(qpos), np.asarray(dof)
+
+
+def actuator_indices(model: mujoco.MjModel) -> NDArray[np.int_]:
+    """Index of the torque actuator driving each joint, in the paper's order."""
+    by_joint = {int(model.actuator_trnid[a, 0]): a for a in range(model.nu)}
+    out = []
+    for name in JOINT_NAMES:
+        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+        if jid not in by_joint:
+            raise ModelError(f"joint '{name}' has no actuator")
+        out.append(by_joint[jid])
+    return np.asarray(out)
+
+
+class RobotModel:
+    """Fixed-base model of the 19-DOF robot: palm poses, Jacobians, CoM, gravity torques.
+
+    Call :meth:`update` with encoder readings once per control tick, then read the attributes;
+    they are views into preallocated arrays, valid until the next :meth:`update`.
+
+    Args:
+        model_path: MJCF of the robot (default: the shipped one).
+        base_height: height of the robot base (the F/T sensor) above the floor [m].
+        mass_scale: multiplies every body's mass and inertia, to study a controller whose model
+            is off (e.g. 53/52 for a robot 1 kg heavier than the controller thinks).
+    """
+
+    def __init__(
+        self,
+        model_path: str | Path | None = None,
+        base_height: float = DEFAULT_BASE_HEIGHT,
+        mass_scale: float = 1.0,
+    ) -> None:
+        if not mass_scale > 0:
+            raise ModelError(f"mass_scale must be > 0, got {mass_scale}")
+        self.path = Path(model_path) if model_path is not None else default_robot_path()
+        self.model = load_mjcf(self.path)
+        self.data = mujoco.MjData(self.model)
+        base = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, BASE_BODY)
+        if base < 0:
+            raise ModelError(f"{self.path}: robot model has no body named '{BASE_BODY}'")
+        self._base = base
+        self.model.body_pos[base] = (0.0, 0.0, base_height)
+        self.model.body_mass[:] *= mass_scale
+        self.model.body_inertia[:] *= mass_scale
+        mujoco.mj_setConst(self.model, self.data)
+        self.base_height = float(base_height)
+        try:
+            self._qadr, self._dadr = actuated_indices(self.model)
+        except ModelError as err:  # name the file, as every other model error does
+            raise ModelError(f"{self.path}: {err}") from None
+        self._palm = {s: self._site(n) for s, n in PALM_SITES.items()}
+        self.mass: float = float(self.model.body_subtreemass[base])
+        self.joint_range: NDArray[np.float64] = self.model.jnt_range[
+            [self.model.dof_jntid[d] for d in self._dadr]
+        ].copy()
+        act = actuator_indices(self.model)
+        self.torque_limit: NDArray[np.float64] = np.abs(self.model.actuator_ctrlrange[act]).max(axis=1)
+        nv = self.model.nv
+        # MuJoCo writes Jacobians in its tree order (trunk first); they are stacked here so one
+        # column permutation per tick gives them all in the paper's order.
+        self._jac_tree = np.zeros((15, nv))
+        self._bias = np.zeros(nv)
+        self.q = np.zeros(NUM_JOINTS)
+        self.qdot = np.zeros(NUM_JOINTS)
+        #: All task Jacobians stacked, 15x19: left palm (linear, angular), right palm, CoM.
+        self.jacobian = np.zeros((15, NUM_JOINTS))
+        #: Palm Jacobians 6x19 (rows: linear [m/s], angular [rad/s]) at the palm-centre sites
+        #: (views into :attr:`jacobian`).
+        self.palm_jacobian: dict[Side, NDArray[np.float64]] = {
+            "left": self.jacobian[0:6], "right": self.jacobian[6:12],
+        }
+        #: Robot CoM Jacobian, 3x19 [m/rad] (a view into :attr:`jacobian`).
+        self.com_jacobian = self.jacobian[12:15]
+        #: Gravity torques g(q) of the robot alone [N·m] (eq. 8's g_rob).
+        self.gravity = np.zeros(NUM_JOINTS)
+        self.com = np.zeros(3)
+        self.com_velocity = np.zeros(3)
+        # MjData's arrays are persistent buffers: holding views saves a wrapper per access
+        self._qpos = self.data.qpos
+        self._site_xpos = self.data.site_xpos
+        self._site_xmat = self.data.site_xmat
+        left, right = self._palm["left"], self._palm["right"]
+        # adjacent site ids (as in the shipped MJCF) give views, others a fancy-indexed copy
+        self._palm_ids: slice | NDArray[np.int_] = (
+            slice(left, left + 2) if right == left + 1 else np.array([left, right]))
+        self._subtree_com = self.data.subtree_com[self._base]
+        j = self._jac_tree
+        self._jac_views = ((j[0:3], j[3:6], self._palm["left"]), (j[6:9], j[9:12], self._palm["right"]))
+        self._jac_com = j[12:15]
+
+    def _site(self, name: str) -> int:
+        sid = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, name)
+        if sid < 0:
+            raise ModelError(f"{self.path}: robot model has no site named '{name}'")
+        return sid
+
+    def home_pose(self) -> NDArray[np.float64]:
+        """The MJCF's ``home`` keyframe in paper order (all zeros if there is none) [rad]."""
+        key = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_KEY, "home")
+        if key < 0:
+            return np.zeros(NUM_JOINTS)
+        return self.model.key_qpos[key][self._qadr].copy()
+
+    def update(self, q: NDArray[np.float64], qdot: NDArray[np.float64]) -> None:
+        """Recompute every quantity at joint positions ``q`` [rad] and velocities ``qdot`` [rad/s]."""
+        m, d = self.model, self.data
+        self.q[:] = q
+        self.qdot[:] = qdot
+        self._qpos[self._qadr] = q
+        # qvel stays zero in this MjData so that mj_rne returns pure gravity torques.
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_comPos(m, d)  # mj_jac* read cdof and subtree_com from here
+        for jac_p, jac_r, sid in self._jac_views:
+            mujoco.mj_jacSite(m, d, jac_p, jac_r, sid)
+        mujoco.mj_jacSubtreeCom(m, d, self._jac_com, self._base)
+        self._jac_tree.take(self._dadr, axis=1, out=self.jacobian)
+        mujoco.mj_rne(m, d, 0, self._bias)
+        self._bias.take(self._dadr, out=self.gravity)
+        self.com[:] = self._subtree_com
+        np.dot(self.com_jacobian, qdot, out=self.com_velocity)
+
+    def palm_positions(self) -> NDArray[np.float64]:
+        """Both palm-centre positions, rows left and right (2x3; do not modify) [m]."""
+        return self._site_xpos[self._palm_ids]
+
+    def palm_rotations(self) -> NDArray[np.float64]:
+        """Both palm rotation matrices (2x3x3; do not modify)."""
+        return self._site_xmat[self._palm_ids].reshape(2, 3, 3)
+
+    def palm_position(self, side: Side) -> NDArray[np.float64]:
+        """Palm-centre position in the world frame [m]."""
+        return self.data.site_xpos[self._palm[side]]
+
+    def palm_rotation(self, side: Side) -> NDArray[np.float64]:
+        """Palm frame rotation matrix (3x3, columns = palm axes in the world)."""
+        return self.data.site_xmat[self._palm[side]].reshape(3, 3)
+
+    def palm_velocity(self, side: Side) -> NDArray[np.float64]:
+        """Palm twist [linear m/s, angular rad/s] = J_e·q̇."""
+        return self.palm_jacobian[side] @ self.qdot

@@ -1,0 +1,1 @@
+"""Files: run log, atomic writes, output-location checks, bounded YAML reader, results tables."""

@@ -1,0 +1,1 @@
+"""The scenario: schema, defaults and the one place where YAML becomes typed objects."""

@@ -1,0 +1,184 @@
+"""Physical bounds of a scenario that no single field can state: reach, run length, filter rate.
+
+:data:`heavylift.scenario.load.SCHEMA` bounds every field on its own (e.g. ``object.mass`` in (0, 1000]
+kg, ``simulation.timestep`` in [0.1, 5] ms); :func:`check_physical` adds the rules that need
+several fields or the robot model, each one line naming the field:
+
+* **reach**: the box, and every palm target of the task list, must lie within the arm's reach
+  from the first joint of its chain (the waist): the sum of the distances between consecutive
+  joint axes from that joint out to the palm site, read from the robot's MJCF. No pose of the
+  chain puts the palm farther than that, so a target beyond it is unreachable (``object.x: 10``
+  would otherwise be a run that leans out until it tips).
+* **run length**: the task list's simulated time, at one log row per control tick, must fit
+  :data:`MAX_LOG_ROWS` rows (the log is preallocated: 40 s at a 0.1 µs step is 30 GiB).
+* **F/T filter**: ``estimator.cutoff_hz`` below half the control rate (Nyquist).
+* **tare**: the first task segment is a hold of at least ``estimator.tare_s``.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from typing import Any
+
+import numpy as np
+
+from heavylift.exceptions import ConfigError, ModelError
+
+#: Most log rows (control ticks) a run may preallocate: about 1.3 GB of log.
+MAX_LOG_ROWS = 2_000_000
+#: Reach beyond the chain's length still accepted: the plate slides and the palm has a thickness [m].
+REACH_SLACK_M = 0.10
+
+
+def log_row_bytes() -> int:
+    """Bytes of one log row (every channel of :data:`heavylift.io.runlog.CHANNELS`)."""
+    from heavylift.io.runlog import CHANNELS
+
+    return sum(int(np.prod(shape, dtype=int)) * np.dtype(dtype).itemsize for shape, dtype, _ in CHANNELS.values())
+
+
+def task_duration(config: dict[str, Any]) -> float:
+    """Simulated time of the task list [s]: moves, holds and circles (an abort may add to it)."""
+    total = 0.0
+    for seg in config["tasks"]:
+        total += float(seg.get("move", 0.0)) + float(seg.get("hold", 0.0))
+        circle = seg.get("circle")
+        if isinstance(circle, dict):
+            total += float(circle.get("period", 0.0)) * float(circle.get("turns", 0.0)) + 2 * float(circle.get("ramp", 0.0))
+    return total
+
+
+def log_rows(config: dict[str, Any]) -> int:
+    """Control ticks (log rows) of the run's plan."""
+    return int(task_duration(config) / config["simulation"]["timestep"]) + 1
+
+
+def run_folder_bytes(config: dict[str, Any], video: bool = False) -> int:
+    """A generous estimate of a run folder's size [bytes]: the log, the plots (and the video)."""
+    log = log_rows(config) * (log_row_bytes() + 16)
+    return int(log + 8 * 2**20 + (task_duration(config) * 0.5 * 2**20 if video else 0))
+
+
+@functools.lru_cache(maxsize=8)
+def arm_reach(model: str, plate_thickness: float) -> dict[str, tuple[tuple[float, float, float], float]]:
+    """Per arm: the world position of its chain's first joint axis [m] and the chain's length [m].
+
+    The chain runs from the palm site's body up to the robot base; its length is the sum of the
+    distances between consecutive joint anchors and from the last one to the palm site, in the
+    MJCF's rest pose (the distances do not depend on the pose).
+    """
+    import mujoco
+
+    from heavylift.core.model import BASE_BODY, PALM_SITES, default_robot_path, load_mjcf, robot_model_path
+
+    path = robot_model_path(model) or default_robot_path()
+    mj = load_mjcf(path)
+    data = mujoco.MjData(mj)
+    mujoco.mj_kinematics(mj, data)
+    base = mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_BODY, BASE_BODY)
+    out = {}
+    for side, site_name in PALM_SITES.items():
+        site = mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_SITE, site_name)
+        if base < 0:
+            raise ModelError(f"{path}: robot model has no body named '{BASE_BODY}'")
+        if site < 0:
+            raise ModelError(f"{path}: robot model has no site named '{site_name}'")
+        joints: list[int] = []
+        body = int(mj.site_bodyid[site])
+        while body > 0 and body != base:
+            adr, num = int(mj.body_jntadr[body]), int(mj.body_jntnum[body])
+            joints.extend(range(adr + num - 1, adr - 1, -1) if num > 0 else [])
+            body = int(mj.body_parentid[body])
+        points = [data.xanchor[j].copy() for j in reversed(joints)] + [data.site_xpos[site].copy()]
+        length = float(sum(np.linalg.norm(b - a) for a, b in zip(points[:-1], points[1:])))
+        root = points[0] - data.xpos[base] + np.array([0.0, 0.0, plate_thickness])
+        out[side] = (tuple(float(v) for v in root), length)
+    return out
+
+
+def _targets(config: dict[str, Any]) -> list[tuple[str, str, np.ndarray]]:
+    """(field, side, point) of every palm target the task list names, in the world frame [m]."""
+    obj = config["object"]
+    centre = np.array([obj["x"], obj["y"], obj["z"]], dtype=float)
+    found = []
+    for i, seg in enumerate(config["tasks"]):
+        frame_origin = centre if seg.get("frame", "world") == "object" else np.zeros(3)
+        for side in ("left", "right"):
+            if side in seg:
+                found.append((f"tasks[{i}].{side}", side, frame_origin + np.asarray(seg[side], dtype=float)))
+        circle = seg.get("circle")
+        if isinstance(circle, dict) and {"x", "z", "diameter"} <= set(circle):
+            r = float(circle["diameter"]) / 2
+            y = float(circle.get("y", 0.0))
+            for dx, dz in ((r, 0.0), (-r, 0.0), (0.0, r), (0.0, -r)):
+                point = np.array([float(circle["x"]) + dx, y, float(circle["z"]) + dz])
+                for side, sign in (("left", 1.0), ("right", -1.0)):
+                    found.append((f"tasks[{i}].circle", side, point * np.array([1.0, sign, 1.0])))
+    return found
+
+
+def check_reach(where: str, config: dict[str, Any]) -> None:
+    """The box and every palm target within the arms' reach (see the module docstring)."""
+    reach = arm_reach(config["robot"]["model"], float(config["plate"]["thickness"]))
+    if not reach:
+        return
+    obj = config["object"]
+    if obj["present"]:
+        centre = np.array([obj["x"], obj["y"], obj["z"]], dtype=float)
+        half = np.asarray(obj["size"], dtype=float) / 2
+        far = []
+        for root, length in reach.values():
+            nearest = np.clip(np.asarray(root), centre - half, centre + half)
+            far.append((float(np.linalg.norm(nearest - root)), length))
+        distance, length = min(far)
+        if distance > length + REACH_SLACK_M:
+            raise ConfigError(f"{where}: object.x, object.y, object.z: the box at ({obj['x']:g}, {obj['y']:g}, "
+                              f"{obj['z']:g}) m is {distance:.2f} m from the arms' first joint, beyond their "
+                              f"reach of {length:.2f} m")
+    for key, side, point in _targets(config):
+        if side not in reach:
+            continue
+        root, length = reach[side]
+        distance = float(np.linalg.norm(point - np.asarray(root)))
+        if distance > length + REACH_SLACK_M:
+            raise ConfigError(f"{where}: {key}: the {side} palm target ({point[0]:.2f}, {point[1]:.2f}, "
+                              f"{point[2]:.2f}) m is {distance:.2f} m from the arm's first joint, beyond its "
+                              f"reach of {length:.2f} m")
+
+
+def check_physical(where: str, config: dict[str, Any]) -> None:
+    """Every rule of the module docstring; raises one :class:`ConfigError` line naming the field."""
+    sim, est = config["simulation"], config["estimator"]
+    nyquist = 0.5 / sim["timestep"]
+    if est["cutoff_hz"] >= nyquist:
+        raise ConfigError(f"{where}: estimator.cutoff_hz must be below half the control rate "
+                          f"({nyquist:g} Hz at simulation.timestep {sim['timestep']:g} s), got {est['cutoff_hz']:g}")
+    first = config["tasks"][0] if config["tasks"] else {}
+    if first.get("move", 0) or "circle" in first or float(first.get("hold", 0.0)) < est["tare_s"] - 1e-9:
+        raise ConfigError(f"{where}: estimator.tare_s ({est['tare_s']:g} s) must fit in the first task segment, "
+                          f"a hold with nothing in the palms (tasks[0] holds {float(first.get('hold', 0.0)):g} s)")
+    rows = log_rows(config)
+    if not math.isfinite(task_duration(config)) or rows > MAX_LOG_ROWS:
+        raise ConfigError(f"{where}: tasks, simulation.timestep: {task_duration(config):g} s of tasks at "
+                          f"{sim['timestep']:g} s a tick is {rows} log rows, more than {MAX_LOG_ROWS} "
+                          f"(about {MAX_LOG_ROWS * log_row_bytes() / 2**30:.1f} GiB of log)")
+    check_reach(where, config)
+
+
+def bounds_table() -> str:
+    """The README's table of every bounded scenario field (from :data:`heavylift.scenario.load.SCHEMA`)."""
+    from heavylift.scenario.load import SCHEMA, Field
+
+    rows = ["| field | default | must be |", "|---|---|---|"]
+
+    def walk(schema: dict[str, Any], prefix: str) -> None:
+        for key, spec in schema.items():
+            if isinstance(spec, dict):
+                walk(spec, f"{prefix}{key}.")
+            elif isinstance(spec, Field) and spec.rule:
+                default = spec.default if not isinstance(spec.default, str) else repr(spec.default)
+                rows.append(f"| `{prefix}{key}` | {default} | {spec.rule.replace('|', '/')} |")
+
+    walk(SCHEMA, "")
+    return "\n".join(rows)

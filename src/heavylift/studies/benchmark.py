@@ -1,0 +1,136 @@
+"""The 1 kHz loop against bare physics, measured in one process, interleaved so drift cancels.
+
+Three things are timed from the same mid-lift state of the pick-up (the box held at x ≈ 0.6 m,
+the heaviest moment): a bare ``mj_step`` of the plant (the physical limit of the loop), the
+controller tick alone (sensors in, torques out) and the full closed-loop tick with logging on.
+Rounds alternate between the three so that a machine slowing down or speeding up during the
+measurement affects all of them alike.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import time
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import mujoco
+import numpy as np
+
+from heavylift.scenario.load import load_scenario
+from heavylift.sim.runner import FALLEN_TILT_DEG, FtSensor, SimulatedRobot, build_control_loop, settle_plant
+from heavylift.sim.scene import build_scene
+from heavylift.sim.runner import run_scenario, scene_spec
+
+#: Simulated time at which the timing starts: the weight is on the palms, the lift under way [s].
+STATE_TIME_S = 12.0
+
+
+@dataclass
+class Timing:
+    samples_us: np.ndarray
+
+    def stats(self) -> dict[str, float]:
+        return {"median": float(np.median(self.samples_us)), "p99": float(np.percentile(self.samples_us, 99))}
+
+
+def _machine() -> dict[str, Any]:
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(),
+            "mujoco": mujoco.__version__, "numpy": np.__version__, "platform": platform.platform()}
+
+
+def _time_calls(fn: Callable[[], Any], n: int, out: list[float]) -> None:
+    clock = time.perf_counter_ns
+    for _ in range(n):
+        t0 = clock()
+        fn()
+        out.append((clock() - t0) / 1000.0)
+
+
+def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup") -> dict[str, Any]:
+    """Median and p99 [µs] of the bare step, the controller tick and the closed-loop tick."""
+    config = load_scenario(scenario)
+    dt = config["simulation"]["timestep"]
+    spec = scene_spec(config)
+    scene = build_scene(spec)
+    data = mujoco.MjData(scene.model)
+    parts = build_control_loop(config, spec)
+    loop = parts.loop
+    settle_plant(scene, data, parts.home)
+    robot = SimulatedRobot(scene, data, FtSensor(scene, config["sensor"]["ft_noise_std"], 0.0,
+                                                 np.random.default_rng(config["seed"])))
+    ticks = int(round(STATE_TIME_S / dt))
+    # the timed loop logs into rows past this run's capacity: give it room
+    log = loop.log
+    spare = rounds * per_round + 1
+    for name, arr in log.data.items():
+        log.data[name] = np.concatenate([arr, np.zeros((spare, *arr.shape[1:]), dtype=arr.dtype)])
+    log.capacity += spare
+    for k in range(ticks):
+        i = loop.step(robot, k * dt)
+        robot.observe(log, i)
+        robot.wait_for_next_tick()
+    # The closed loop runs on from the timed state (a monitor that saw time jump back would
+    # rightly call it an encoder fault); each round the bare step is timed on a copy of the
+    # live state, so both see the same physics.
+    spec_state = mujoco.mjtState.mjSTATE_INTEGRATION
+    state = np.empty(mujoco.mj_stateSize(scene.model, spec_state))
+    bare_data = mujoco.MjData(scene.model)
+    controller, targets = loop.controller, loop._targets
+    bare: list[float] = []
+    tick: list[float] = []
+    closed: list[float] = []
+    model = scene.model
+    k_now = [ticks]
+
+    def closed_tick() -> None:
+        i = loop.step(robot, k_now[0] * dt)
+        if robot.observe(log, i) > FALLEN_TILT_DEG:
+            raise RuntimeError("the benchmark state fell over")
+        robot.wait_for_next_tick()
+        k_now[0] += 1
+
+    for _ in range(rounds):
+        mujoco.mj_getState(model, data, state, spec_state)
+        mujoco.mj_setState(model, bare_data, state, spec_state)
+        mujoco.mj_forward(model, bare_data)
+        _time_calls(lambda: mujoco.mj_step(model, bare_data), per_round, bare)
+        q, qdot = (a.copy() for a in robot.read_encoders())
+        fz = float(robot.read_wrench()[2])
+        eps = loop.epsilon(k_now[0] * dt)
+        _time_calls(lambda: controller.step(q, qdot, fz, targets, eps), per_round, tick)
+        _time_calls(closed_tick, per_round, closed)
+    faults = len(loop.supervisor.outcome.faults) if loop.supervisor is not None else 0
+
+    wall = time.perf_counter()
+    full = run_scenario(config)
+    wall = time.perf_counter() - wall
+    sim_time = float(full.log.arrays()["t"][-1])
+    log_bytes_per_min = full.log.nbytes() / (full.log.capacity * dt) * 60.0
+
+    b, c, cl = Timing(np.array(bare)), Timing(np.array(tick)), Timing(np.array(closed))
+    return {
+        "scenario": scenario,
+        "state_time_s": STATE_TIME_S,
+        "samples_each": rounds * per_round,
+        "bare_step_us": b.stats(),
+        "controller_tick_us": c.stats(),
+        "closed_loop_tick_us": cl.stats(),
+        "ratio_closed_to_bare": cl.stats()["median"] / b.stats()["median"],
+        "controller_share_of_period": c.stats()["median"] / (dt * 1e6),
+        "real_time_factor": sim_time / wall,
+        "pickup_wall_time_s": wall,
+        "log_mb_per_sim_minute": log_bytes_per_min / 1e6,
+        "faults_during_timing": faults,
+        "machine": _machine(),
+    }

@@ -1,0 +1,261 @@
+"""Load charts, as cranes have: the heaviest box the robot lifts at each place, per planner.
+
+For a box centred at (x, z) in front of the robot, :func:`largest_mass` bisects the object mass
+between 0 and ``mass_max`` [kg] down to ``resolution`` [kg], each probe a full closed-loop
+pick-up, and keeps the largest mass whose run succeeded (``summary["success"]``: at its lift
+target, held to the end, plate not tipped) without rocking the plate (its rim left the floor by
+more than ``success.max_rim_lift_mm``). That is done for every planner and plate radius asked for.
+
+The pick-up is the paper's Table 1 sequence (approach and squeeze in the box's frame, raise it
+0.08 m, then bring it to the body at (0.20, ±0.20) m), with the final height
+``max(0.60, z + 0.10)`` m so that boxes above the Table 1 height still go up, and a 2 s final hold
+(Table 1: 6 s) to keep the chart affordable. The chart's box is 0.10 m deep (x) × 0.30 m wide (y,
+the Table 1 squeeze) × 0.18 m tall: shallow enough to stand in front of a 0.25 m plate at
+x = 0.30 m and low enough to stand (on a 1 cm support) at z = 0.10 m, neither of which the
+0.20 m Table 1 box can. A place where the box would overlap the plate is left out (``n/a``).
+
+Success is assumed monotone in mass (what a lighter box cannot do, a heavier one cannot
+either): each cell costs one probe at ``resolution`` (if even that fails the cell is 0 kg, done)
+plus ``log2(mass_max / resolution)`` probes.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+from heavylift.scenario.load import load_scenario
+from heavylift.exceptions import ConfigError
+from heavylift.studies.sweep import (Backend, Job, ProcessBackend, override_strings, point_id, prepare_out_dir, run_config,
+                             run_jobs)
+
+CHART_FILE = "chart.csv"
+CHART_PLANNERS = ("bpb", "bp", "none")
+CHART_BOX = (0.10, 0.30, 0.18)
+"""The chart's box, depth (x) × width (y) × height (z) [m]."""
+
+TABLE1_POINT = (0.60, 0.20, 20.0)
+"""The paper's Table 1 pick-up: box centre x, z [m] and mass [kg], marked on the chart."""
+
+DEFAULT_X = (0.30, 0.55, 0.60, 0.65, 0.70, 0.80)
+"""Box x of the default grid [m]: refined over 0.55-0.70, where reach makes the limit change fast
+(a 20.9 kg box tipped the plate at x 0.665 m that a 0.30/0.55/0.80 grid never probed)."""
+DEFAULT_Z = (0.10, 0.60)
+DEFAULT_MASS_MAX = 64.0
+DEFAULT_RESOLUTION = 0.5
+
+#: What ended the lift at the first mass that failed.
+TIPPED, ROCKED, DROPPED, NOT_LIFTED = "tipped", "rocked", "dropped", "not lifted"
+NONE_FOUND = "none up to mass_max"
+NO_ROOM = "n/a: the box would overlap the plate"
+
+
+@dataclass(frozen=True)
+class ChartCell:
+    """One place of the chart for one planner and plate."""
+
+    planner: str
+    radius: float  # plate radius [m]
+    x: float  # box centre x [m]
+    z: float  # box centre height [m]
+
+
+def lift_height(z: float) -> float:
+    """Height the hands bring the box to at the end of the pick-up [m]."""
+    return max(0.60, z + 0.10)
+
+
+def chart_tasks(z: float) -> list[dict[str, Any]]:
+    """The Table 1 task sequence for a box at height ``z`` [m] (see the module docstring)."""
+    up = round(lift_height(z), 6)
+    return [
+        {"phase": "settle", "hold": 1.0},
+        {"phase": "approach", "frame": "object", "left": [0.0, 0.20, 0.0], "right": [0.0, -0.20, 0.0],
+         "move": 3.0, "hold": 1.0},
+        {"phase": "grasp", "frame": "object", "left": [0.0, -0.15, 0.0], "right": [0.0, 0.15, 0.0],
+         "move": 2.0, "hold": 1.5},
+        {"phase": "lift", "raise": 0.08, "move": 5.0, "hold": 1.0},
+        {"phase": "lift", "left": [0.20, -0.20, up], "right": [0.20, 0.20, up], "move": 5.0, "feedforward": True},
+        {"phase": "hold", "hold": 2.0},
+    ]
+
+
+def box_fits(cell: ChartCell, box: Sequence[float] = CHART_BOX) -> bool:
+    """Whether the box stands clear of the plate (its near face beyond the plate's rim)."""
+    return cell.x - box[0] / 2 >= cell.radius - 1e-9
+
+
+def probe_overrides(cell: ChartCell, mass: float, box: Sequence[float] = CHART_BOX) -> dict[str, Any]:
+    """The scenario overrides of one probe: a box of ``mass`` [kg] at the cell."""
+    return {
+        "planner.kind": cell.planner,
+        "plate.radius": cell.radius,
+        "object.present": True,
+        "object.x": cell.x,
+        "object.y": 0.0,
+        "object.z": cell.z,
+        "object.size": [float(v) for v in box],
+        "object.mass": float(mass),
+        "tasks": chart_tasks(cell.z),
+        # the chart maps what each planner itself can balance: the safety layer (heavylift.core.safety)
+        # would refuse or abort the heavy probes before they tip
+        "safety.enabled": False,
+    }
+
+
+def failure_mode(summary: dict[str, Any]) -> str:
+    """Why a probe failed: the plate tipped, the box slipped out, or it never came up."""
+    if summary.get("tipped") or summary.get("stopped_early"):
+        return TIPPED
+    if summary.get("rocked"):
+        return ROCKED
+    if not summary.get("held_at_end", True):
+        return DROPPED
+    return NOT_LIFTED
+
+
+@dataclass
+class CellResult:
+    """The outcome of one cell's bisection."""
+
+    mass_max_kg: float  # largest mass lifted [kg] (0: not even ``resolution``)
+    mass_fail_kg: float  # smallest mass seen to fail [kg] (nan: none failed up to mass_max)
+    limited_by: str  # why mass_fail_kg failed
+    runs: int
+    probes: str  # "mass:outcome" of each probe, in order
+    zmp_margin_at_max_m: float  # least ZMP margin of the run at mass_max_kg [m]
+
+
+def largest_mass(lift: Callable[[float], dict[str, Any]], mass_max: float = DEFAULT_MASS_MAX,
+                 resolution: float = DEFAULT_RESOLUTION) -> CellResult:
+    """Bisect the largest mass [kg] for which ``lift(mass)["success"]`` holds, to ``resolution``.
+
+    ``lift(mass)`` returns a run summary. The probes bisect [0, mass_max], so they fall on round
+    masses (32, 16, 48, ... for 64 kg), after a first probe at ``resolution`` that settles the
+    cells where nothing can be lifted in one run.
+    """
+    if not resolution > 0 or not mass_max > resolution:
+        raise ConfigError(f"chart: need 0 < resolution < mass_max, got {resolution} and {mass_max}")
+    log: list[str] = []
+    best: dict[str, Any] = {}
+
+    def probe(mass: float) -> str:
+        summary = lift(mass)
+        # balance is a limit once the plate's rim leaves the floor (rocked), before it tips over
+        outcome = "ok" if summary["success"] and not summary.get("rocked") else failure_mode(summary)
+        log.append(f"{mass:g}:{outcome}")
+        if outcome == "ok":
+            best.clear()
+            best.update(summary)
+        return outcome
+
+    first = probe(resolution)
+    if first != "ok":
+        return CellResult(0.0, resolution, first, 1, " ".join(log), math.nan)
+    left, right = 0.0, mass_max  # left: liftable; right: failed, or the ceiling never probed
+    right_outcome = NONE_FOUND
+    while right - left > resolution:
+        mid = (left + right) / 2
+        if mid <= resolution:  # known liftable from the first probe
+            left = mid
+            continue
+        outcome = probe(mid)
+        if outcome == "ok":
+            left = mid
+        else:
+            right, right_outcome = mid, outcome
+    failed = right_outcome != NONE_FOUND
+    return CellResult(max(left, resolution), right if failed else math.nan, right_outcome, len(log),
+                      " ".join(log), float(best.get("zmp_margin_min_m", math.nan)))
+
+
+@dataclass(frozen=True)
+class CellJob:
+    """What a worker needs to chart one cell (picklable, no files needed on the worker)."""
+
+    cell: ChartCell
+    scenario_config: dict[str, Any]  # the base scenario resolved at mass = resolution
+    base: dict[str, Any]
+    box: tuple[float, float, float]
+    mass_max: float
+    resolution: float
+
+
+def _config_for(job: CellJob, mass: float) -> dict[str, Any]:
+    config = {k: (dict(v) if isinstance(v, dict) else v) for k, v in job.scenario_config.items()}
+    config["object"] = dict(config["object"], mass=float(mass))
+    return config
+
+
+def chart_cell(job: CellJob) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Bisect one cell (run in a worker): (its results row, its timings)."""
+    start = time.perf_counter()
+    if not box_fits(job.cell, job.box):
+        result = CellResult(math.nan, math.nan, NO_ROOM, 0, "", math.nan)
+    else:
+        result = largest_mass(lambda m: run_config(_config_for(job, m))[0], job.mass_max, job.resolution)
+    return asdict(result), {"wall_time_s": time.perf_counter() - start}
+
+
+def chart_cells(xs: Sequence[float], zs: Sequence[float], planners: Sequence[str] = CHART_PLANNERS,
+                radii: Sequence[float] = (0.25,)) -> list[ChartCell]:
+    """Every (planner, radius, z, x) of the chart, in that nesting order."""
+    return [ChartCell(p, float(r), float(x), float(z)) for p in planners for r in radii for z in zs for x in xs]
+
+
+def chart_jobs(cells: Sequence[ChartCell], scenario: str = "pickup", base: dict[str, Any] | None = None,
+               box: Sequence[float] = CHART_BOX, mass_max: float = DEFAULT_MASS_MAX,
+               resolution: float = DEFAULT_RESOLUTION) -> list[Job]:
+    """The engine's jobs, every cell's scenario resolved and checked before anything runs."""
+    base = dict(base or {})
+    if not resolution > 0 or not mass_max > resolution:
+        raise ConfigError(f"chart: need 0 < --resolution < --mass-max, got {resolution} and {mass_max}")
+    if "object.size" in base:  # the one probe key a user may choose: checked as --set checks it
+        try:
+            load_scenario(scenario, override_strings({"object.size": base["object.size"]}))
+        except ConfigError as err:
+            raise ConfigError(f"chart: {err}") from None
+    box = base.pop("object.size", box)
+    own = sorted(set(base) & set(probe_overrides(ChartCell("bpb", 0.25, 0.6, 0.2), 1.0)))
+    if own:
+        raise ConfigError(f"chart: --set {own[0]}: the chart sets this key itself (see --x, --z, --planners, --radii)")
+    jobs = []
+    box_t = tuple(float(v) for v in box)
+    for cell in cells:
+        overrides = {**base, **probe_overrides(cell, resolution, box_t)}
+        try:
+            config = load_scenario(scenario, override_strings(overrides))
+        except ConfigError as err:
+            raise ConfigError(f"chart cell x={cell.x:g} z={cell.z:g} planner={cell.planner} "
+                              f"radius={cell.radius:g}: {err}") from None
+        identity = {"planner": cell.planner, "plate.radius": cell.radius, "object.x": cell.x, "object.z": cell.z,
+                    "box": list(box_t), "mass_max": mass_max, "resolution": resolution, "base": sorted(base.items())}
+        columns = {"planner": cell.planner, "plate.radius": cell.radius, "object.x": cell.x, "object.z": cell.z}
+        jobs.append(Job(point_id(identity), columns, CellJob(cell, config, base, box_t, mass_max, resolution)))
+    return jobs
+
+
+def load_chart(cells: Sequence[ChartCell], out_dir: str | Path, backend: Backend | None = None,
+               scenario: str = "pickup", base: dict[str, Any] | None = None, box: Sequence[float] = CHART_BOX,
+               mass_max: float = DEFAULT_MASS_MAX, resolution: float = DEFAULT_RESOLUTION,
+               resume: bool = False, progress: bool = True) -> list[dict[str, str]]:
+    """Chart ``cells`` into ``out_dir/chart.csv`` (one row per cell, resumable); returns its rows."""
+    out_dir = Path(out_dir)
+    jobs = chart_jobs(cells, scenario, base, box, mass_max, resolution)
+    meta = {"chart_scenario": str(scenario), "base": sorted((k, str(v)) for k, v in (base or {}).items()),
+            "box": list(box), "mass_max": mass_max, "resolution": resolution}
+    prepare_out_dir(out_dir, meta, resume, CHART_FILE, kind="chart")
+    owned = backend is None
+    backend = backend or ProcessBackend()
+    try:
+        # not strict: a chart folder keeps every cell it ever charted, so a finer grid resumed
+        # into it runs only the cells it lacks
+        return run_jobs(jobs, chart_cell, out_dir, backend, resume, progress, desc="chart", results_file=CHART_FILE,
+                        strict=False)
+    finally:
+        if owned:
+            backend.close()

@@ -1,0 +1,110 @@
+"""Sweep throughput: closed-loop runs per minute with 1 and with 2 local worker processes.
+
+    uv run python benchmarks/sweep_throughput.py [--runs-per-worker 3] [--scenario pickup] [--out FILE.json]
+    uv run heavylift bench --sweep      (the loop benchmark and this one, in one JSON)
+
+The same sweep engine as ``heavylift sweep`` (spawned workers, results appended as they finish)
+runs ``runs-per-worker × workers`` identical pick-ups (seeds 0, 1, ...; no sensor noise, so
+each is the same work). Reported per worker count: the wall time from the call to the last row,
+runs per minute, and the steady rate (from the first finished run to the last, which leaves out
+starting the workers). Because the machine may be shared, the same two measurements are made
+for a pure-Python CPU loop (1 process, then 2 at once) just before: the ratio it gets is the
+most that this machine gives two processes at that moment, and the sweep's ratio should be read
+against it. The target of the issue is 2 workers ≥ 1.8 × 1 worker.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+from heavylift.studies.sweep import TIMINGS_FILE, ProcessBackend, build_sweep, read_table, run_sweep
+
+TARGET = 1.8
+
+
+def _burn(seconds_hint: float) -> float:
+    start = time.perf_counter()
+    total = 0
+    for i in range(int(6_000_000 * seconds_hint)):
+        total += i * i
+    return time.perf_counter() - start
+
+
+def machine_parallelism(seconds: float = 1.5) -> dict[str, float]:
+    """How much two CPU-bound processes get at once here, against one [ratio of rates]."""
+    ctx = multiprocessing.get_context("spawn")
+    with ctx.Pool(1) as pool:
+        one = pool.map(_burn, [seconds])[0]
+    with ctx.Pool(2) as pool:
+        two = max(pool.map(_burn, [seconds, seconds]))
+    return {"cpu_loop_1_s": one, "cpu_loop_2_s": two, "cpu_loop_ratio": 2 * one / two}
+
+
+def measure(scenario: str, workers: int, runs: int) -> dict[str, Any]:
+    sweep = build_sweep(scenario, [{"seed": s} for s in range(runs)], where="benchmark")
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        run_sweep(sweep, Path(tmp), ProcessBackend(workers), progress=False)
+        wall = time.perf_counter() - start
+        timings = read_table(Path(tmp) / TIMINGS_FILE)
+    per_run = [float(r["wall_time_s"]) for r in timings]
+    finished = sorted(float(r["finished_unix_s"]) for r in timings)
+    # after the first wave (one run per worker), which also pays for starting the workers
+    steady = 60.0 * (runs - workers) / (finished[-1] - finished[workers - 1]) if runs > workers else float("nan")
+    return {"workers": workers, "runs": runs, "wall_s": wall, "runs_per_minute": 60.0 * runs / wall,
+            "steady_runs_per_minute": steady, "mean_run_wall_s": sum(per_run) / len(per_run)}
+
+
+def throughput_report(scenario: str = "pickup", runs_per_worker: int = 3) -> dict[str, Any]:
+    """Runs per minute with 1 and 2 workers, against what a pure-Python loop gets from 2 processes."""
+    load_before = os.getloadavg()[0]
+    machine = machine_parallelism()
+    results = [measure(scenario, w, runs_per_worker * w) for w in (1, 2)]
+    one, two = results
+    ratio = two["runs_per_minute"] / one["runs_per_minute"]
+    steady_ratio = two["steady_runs_per_minute"] / one["steady_runs_per_minute"]
+    return {"scenario": scenario, "cpus": os.cpu_count(), "load_average_before": load_before,
+            **machine, "results": results, "speedup_2_over_1": ratio, "steady_speedup_2_over_1": steady_ratio,
+            "target": TARGET, "target_met": ratio >= TARGET, "load_average_after": os.getloadavg()[0]}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs-per-worker", type=int, default=3)
+    parser.add_argument("--scenario", default="pickup")
+    parser.add_argument("--out", default=None, help="also write the numbers to this JSON file")
+    args = parser.parse_args(argv)
+    if args.out is not None:  # checked before minutes of runs: replaces only a file this script wrote
+        from heavylift.io.outputs import check_output_file
+
+        check_output_file(args.out, lambda p: '"speedup_2_over_1"' in p.read_text(errors="replace")[:100_000],
+                          "a throughput JSON file")
+    report = throughput_report(args.scenario, args.runs_per_worker)
+    machine, results = report, report["results"]
+    ratio, steady_ratio = report["speedup_2_over_1"], report["steady_speedup_2_over_1"]
+    load_before = report["load_average_before"]
+    print(f"machine: {os.cpu_count()} CPUs, load average {load_before:.2f} before; a pure-Python loop "
+          f"gets {machine['cpu_loop_ratio']:.2f}x with 2 processes")
+    for r in results:
+        print(f"{r['workers']} worker(s): {r['runs']} runs of {args.scenario} in {r['wall_s']:.1f} s = "
+              f"{r['runs_per_minute']:.1f} runs/min, steady {r['steady_runs_per_minute']:.1f} runs/min "
+              f"(a run takes {r['mean_run_wall_s']:.1f} s in its worker)")
+    print(f"2 workers / 1 worker = {ratio:.2f}x overall, {steady_ratio:.2f}x steady "
+          f"(target {TARGET}x: {'met' if ratio >= TARGET else 'NOT met'})")
+    if args.out is not None:
+        from heavylift.io.outputs import write_atomically
+
+        write_atomically(args.out, json.dumps(report, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

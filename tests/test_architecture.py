@@ -1,0 +1,80 @@
+"""The import rule of heavylift's subpackages, checked by reading every module's imports (ast).
+
+Layers, lowest first; a module may import its own subpackage and any lower layer, never a higher
+one (the README's "Architecture" section states the same map):
+
+    exceptions (and the package root)  <  io  <  robots  <  core  <  scenario  <  sim
+    <  analysis  <  reports  <  studies  <  cli
+
+So the core (the paper's controller) never imports the plant, the scenario reader, the studies, the
+reports or the CLI; nothing imports the CLI. Imports inside functions count as well.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+SRC = Path(__file__).parent.parent / "src" / "heavylift"
+LAYERS = ["exceptions", "io", "robots", "core", "scenario", "sim", "analysis", "reports", "studies", "cli"]
+RANK = {name: i for i, name in enumerate(LAYERS)}
+
+
+def layer(module: str) -> str:
+    """The layer of dotted module ``module`` (``heavylift.core.loop`` → ``core``)."""
+    parts = module.split(".")
+    if len(parts) == 1 or not ((SRC / parts[1]).is_dir() or (SRC / f"{parts[1]}.py").is_file()):
+        return "exceptions"  # the package root (``from heavylift import __version__``): a leaf
+    return parts[1]
+
+
+def module_name(path: Path) -> str:
+    rel = path.relative_to(SRC.parent).with_suffix("")
+    parts = list(rel.parts)
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(parts)
+
+
+def imported(tree: ast.AST, here: str) -> list[tuple[int, str]]:
+    """Every heavylift module the tree imports, with its line."""
+    out = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            out += [(node.lineno, a.name) for a in node.names if a.name.split(".")[0] == "heavylift"]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = here.split(".")[: -node.level]
+                name = ".".join(base + ([node.module] if node.module else []))
+            else:
+                name = node.module or ""
+            if name.split(".")[0] == "heavylift":
+                # `from heavylift import x` imports the submodule x when there is one
+                targets = [f"{name}.{a.name}" for a in node.names] if name == "heavylift" else [name]
+                out += [(node.lineno, t) for t in targets]
+    return out
+
+
+MODULES = sorted(SRC.rglob("*.py"))
+
+
+def test_every_module_sits_in_a_known_layer() -> None:
+    strays = [module_name(p) for p in MODULES if layer(module_name(p)) not in RANK and module_name(p) != "heavylift"]
+    assert not strays, f"modules outside the layer map: {strays}"
+
+
+@pytest.mark.parametrize("path", MODULES, ids=lambda p: module_name(p))
+def test_imports_follow_the_layer_rule(path: Path) -> None:
+    here = module_name(path)
+    mine = RANK[layer(here)] if here != "heavylift" else 0
+    bad = [(line, name) for line, name in imported(ast.parse(path.read_text(encoding="utf-8")), here)
+           if RANK.get(layer(name), 99) > mine]
+    assert not bad, f"{here} imports a higher layer: {bad}"
+
+
+def test_the_rule_catches_an_upward_import() -> None:
+    tree = ast.parse("def f():\n    from heavylift.sim.runner import run_scenario\n")
+    names = [name for _, name in imported(tree, "heavylift.core.loop")]
+    assert names == ["heavylift.sim.runner"] and RANK[layer(names[0])] > RANK["core"]
