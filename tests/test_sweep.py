@@ -194,7 +194,7 @@ def _square(x):
 
 def test_chart_and_tune_tables_resume_from_the_parquet_twin_alone(tmp_path):
     """chart and tune go through run_jobs: with only NAME.parquet left, a resume reads it and runs nothing."""
-    jobs = [Job(f"p{i}", {"x": i}, i) for i in range(3)]
+    jobs = [Job(point_id({"x": i}), {"x": i}, i) for i in range(3)]  # ids as a resume accepts them
     prepare_out_dir(tmp_path, {"what": "squares"}, resume=False, results_file="chart.csv")
     first = run_jobs(jobs, _square, tmp_path, ProcessBackend(1), progress=False, results_file="chart.csv")
     (tmp_path / "chart.csv").unlink()

@@ -105,7 +105,6 @@ SCHEMA: dict[str, Any] = {
         # eq. 1's bound; omitted: the plate radius less planner.margin (resolved by load_scenario)
         "u_x": Field(None, (int, float), lambda v: 0 < v <= 5.0, "in (0, 5] m"),
         "margin": between(0.02, 0.0, 1.0, " m"),
-        "u_x": up_to(0.25, 5.0, " m"),
         "s_x": between(0.56, -5.0, 5.0, " m"),
         "k_x": up_to(0.14, 5.0, " m"),
         "p": up_to(0.30, 10.0),
