@@ -53,6 +53,8 @@ def vector(default: list[float], length: int, check: Check | None = None, rule: 
 
 
 PLANNER_KINDS = ("bpb", "bp", "fixed", "none")
+CONTROLLER_KINDS = ("jt", "qp")
+QP_SOLVERS = ("daqp", "proxqp", "quadprog")  # dense qpsolvers back-ends (heavylift.qp_controller)
 
 SCHEMA: dict[str, Any] = {
     "name": Field("pickup", str),
@@ -109,6 +111,29 @@ SCHEMA: dict[str, Any] = {
         "joint_damping": non_negative(2.0),
         "posture_stiffness": non_negative(5.0),
         "feedforward_ramp_s": non_negative(1.0),
+        # jt: eq. 8 (the paper); qp: the constrained QP whole-body controller (heavylift.qp_controller)
+        "kind": Field("jt", str, lambda v: v in CONTROLLER_KINDS, f"one of {', '.join(CONTROLLER_KINDS)}"),
+        "qp_solver": Field("daqp", str, lambda v: v in QP_SOLVERS, f"one of {', '.join(QP_SOLVERS)}"),
+        "qp_palm_kp": non_negative(400.0),
+        "qp_palm_kd": non_negative(40.0),
+        "qp_palm_rot_kp": non_negative(400.0),
+        "qp_palm_rot_kd": non_negative(40.0),
+        "qp_com_kp": non_negative(100.0),
+        "qp_com_kd": non_negative(20.0),
+        "qp_posture_kp": non_negative(25.0),
+        "qp_posture_kd": non_negative(10.0),
+        "qp_palm_weight": non_negative(1.0),
+        "qp_com_weight": vector([1.0, 1.0, 0.05], 3, lambda v: min(v) >= 0, "all >= 0"),  # x, y, z
+        "qp_posture_weight": positive(1e-3),
+        "qp_torque_weight": non_negative(0.0),
+        "qp_zmp_margin": non_negative(0.01),
+        "qp_polygon_sides": Field(32, int, lambda v: v >= 3, ">= 3"),
+        "qp_horizon_s": positive(0.1),
+        "qp_joint_velocity": positive(4.0),
+        "qp_squeeze_deadband": non_negative(0.01),
+        "qp_load_cutoff_hz": positive(30.0),
+        "qp_torque_headroom": _num(0.9, lambda v: 0 < v <= 1, "in (0, 1]"),
+        "qp_load_feedforward": Field("epsilon", str, lambda v: v in ("estimate", "epsilon"), "estimate or epsilon"),
     },
     "simulation": {
         "timestep": _num(0.001, lambda v: 0 < v <= 0.005, "in (0, 0.005] s"),

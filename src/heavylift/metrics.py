@@ -194,7 +194,16 @@ def summarize(result: RunResult) -> dict[str, Any]:
     if is_friction_study(config) and len(t):  # the Table 2 experiment: CoM lag where friction holds
         summary.update(friction_summary(log, config, start_s=result.phase_starts[min(1, len(result.phase_starts) - 1)][0]))
     add_safety_summary(summary, result, log)
+    add_controller_summary(summary, result)
     return summary
+
+
+def add_controller_summary(summary: dict[str, Any], result: RunResult) -> None:
+    """``controller`` (jt or qp) and the QP's solver keys (null for eq. 8 runs)."""
+    stats = result.controller_stats or {}
+    summary["controller"] = result.config["controller"].get("kind", "jt")
+    for key in ("qp_solver", "qp_solve_failures", "qp_solve_us"):
+        summary[key] = stats.get(key)
 
 
 #: Downward speed of the object that only a fall reaches (planned and abort moves stay below) [m/s].

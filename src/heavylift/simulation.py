@@ -135,11 +135,16 @@ def build_controller(config: dict[str, Any], robot: RobotModel) -> WholeBodyCont
         joint_damping=c["joint_damping"], posture_stiffness=c["posture_stiffness"],
     )
     estimator = MassEstimator(robot.mass, cutoff_hz=config["estimator"]["cutoff_hz"], dt=dt)
-    return WholeBodyController(
-        robot, planner, ZPlanner(u_z=p["u_z"], l_z=p["l_z"], s_z=p["s_z"], k_z=p["k_z"]), gains, estimator,
+    args = (robot, planner, ZPlanner(u_z=p["u_z"], l_z=p["l_z"], s_z=p["s_z"], k_z=p["k_z"]), gains, estimator)
+    kwargs: dict[str, Any] = dict(
         smoothing_tau=p["tau"], mass_compensation=p["mass_compensation"] and kind in ("bpb", "bp"), dt=dt,
-        friction_compensator=friction_compensator(config, robot),
-    )
+        friction_compensator=friction_compensator(config, robot))
+    if c.get("kind", "jt") == "qp":  # the constrained QP beside eq. 8 (heavylift.qp_controller)
+        from heavylift.qp_controller import QpController, QpSettings
+
+        return QpController(*args, support_radius=config["plate"]["radius"], settings=QpSettings.from_config(c),
+                            **kwargs)
+    return WholeBodyController(*args, **kwargs)
 
 
 @dataclass
@@ -153,6 +158,8 @@ class RunResult:
     feedforward_start_s: float
     #: what the safety layer saw and did (None with ``safety.enabled: false``)
     safety: SafetyOutcome | None = None
+    #: the QP controller's solver keys (:meth:`heavylift.qp_controller.QpController.stats`); None for eq. 8
+    controller_stats: dict[str, Any] | None = None
 
 
 class FtSensor:
@@ -453,5 +460,7 @@ def run_scenario(config: dict[str, Any], progress: bool = False,
     wall = time.perf_counter() - wall
     if bar is not None:
         bar.close()
+    stats = getattr(loop.controller, "stats", None)
     return RunResult(config, log, scene, plan_starts, wall, stopped_early, loop.feedforward_start_s,
-                     safety=monitor.result(injected) if monitor is not None else None)
+                     safety=monitor.result(injected) if monitor is not None else None,
+                     controller_stats=stats() if callable(stats) else None)

@@ -1,0 +1,297 @@
+"""A constrained QP inverse-dynamics whole-body controller beside eq. 8 (``controller.kind: qp``).
+
+Per 1 ms tick one dense QP over the joint accelerations q̈ [rad/s²] (torques eliminated through
+the fixed-base inverse dynamics, :mod:`heavylift.qp_problem`):
+
+    min_q̈  Σ_tasks w·‖J·q̈ + J̇·q̇ − a_ref‖² + w_post·‖q̈ − a_post‖² + w_τ·‖τ(q̈)‖²
+    s.t.   −τ_max ≤ M·q̈ + h + Σ J_pᵀ·f_p ≤ τ_max                  (torque limits)
+           q̈_low ≤ q̈ ≤ q̈_high                                       (joint range and speed over a horizon)
+           ZMP(q̈) inside the support polygon shrunk by a margin     (linear momentum rate)
+
+The tasks are eq. 8's: both palms (6D) and the CoM, whose reference comes from the very same
+planner chain (eqs. 1–7: planner, eq. 4 with the F/T mass estimate, eq. 6 smoothing), plus a
+posture task; each with a PD reference acceleration a_ref = ẍ_d + K_p·e − K_d·ė. The controller
+is a :class:`~heavylift.controller.WholeBodyController` that first runs its eq. 8 tick (which
+updates the estimator and the CoM reference chain and gives the fallback torques), then solves.
+
+The squeeze of Table 1: the palm targets lie past the box faces and a blocked palm cannot reach
+them, so an acceleration task alone would squeeze only by the arm's small apparent inertia. The
+part of a palm's position error along the line to the other palm beyond a dead band d_0 is
+taken out of its acceleration task and turned into a force f_sq = k·(s − d_0)·u that the palm
+applies on the box, k = uᵀ·K_tp·u the eq. 8 spring along that line: the squeeze of eq. 8, fed
+forward as J_pᵀ·f_sq inside the inverse dynamics (the box pushes back with −f_sq). In free
+motion the inward error stays below d_0, so nothing changes there. The estimated object weight
+is fed forward the same way, half per palm: by default the whole F/T estimate m̂·g from the
+moment it appears (an inverse-dynamics controller has no task spring to carry an unmodelled load:
+with eq. 8's staged ε·g_obj the first 8 cm of Table 1's lift, ε = 0, sag 6 cm and the box is not
+lifted), or eq. 8's ε·m̂·g with ``controller.qp_load_feedforward: epsilon``.
+
+A failed or infeasible solve uses eq. 8's torques for that tick; it is counted and logged.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+import warnings
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from heavylift.config import QP_SOLVERS  # noqa: F401  (the back-ends offered)
+from heavylift.controller import GRAVITY, HandTargets, WholeBodyController
+from heavylift.smoothing import FirstOrderLag
+from heavylift.qp_problem import FixedBaseDynamics, ZmpRows, joint_acceleration_bounds, support_polygon
+
+log = logging.getLogger(__name__)
+
+#: Failures whose time is kept for the summary.
+KEEP_FAILURES = 100
+
+
+@dataclass(frozen=True)
+class QpSettings:
+    """The QP controller's weights, gains and constraints (``controller.qp_*`` keys).
+
+    Attributes:
+        solver: qpsolvers back-end name.
+        palm_kp, palm_kd: PD gains of the palm position task [1/s², 1/s].
+        palm_rot_kp, palm_rot_kd: PD gains of the palm orientation task [1/s², 1/s].
+        com_kp, com_kd: PD gains of the CoM task [1/s², 1/s].
+        posture_kp, posture_kd: PD gains of the posture task [1/s², 1/s].
+        palm_weight, posture_weight: task weights (dimensionless); com_weight: x, y, z (the z
+            reference of eq. 2 is a wish the palms' heights fight, weighted low as eq. 8's K_cp,z).
+        torque_weight: weight of ‖τ‖² [1/(N·m)² in task units].
+        zmp_margin: the support disk is shrunk by this [m].
+        polygon_sides: edges of the polygon inscribed in the shrunk disk.
+        horizon_s: horizon of the joint range bounds [s].
+        joint_velocity: joint speed limit [rad/s].
+        squeeze_deadband: d_0, inward palm error left to the acceleration task [m].
+        load_feedforward: ``estimate``: the palms always carry the F/T estimate m̂·g in the
+            inverse dynamics; ``epsilon``: only eq. 8's share ε·m̂·g. (The ZMP rows always count
+            the load: it pulls on the palms whether it is fed forward or not.)
+        torque_headroom: share of the torque limit the palm springs may fill (the rest is
+            left to the accelerations) [-].
+        load_cutoff_hz: cut-off of the low-pass on the F/T load counted in the ZMP rows [Hz].
+    """
+
+    solver: str = "daqp"
+    palm_kp: float = 400.0
+    palm_kd: float = 40.0
+    palm_rot_kp: float = 400.0
+    palm_rot_kd: float = 40.0
+    com_kp: float = 100.0
+    com_kd: float = 20.0
+    posture_kp: float = 25.0
+    posture_kd: float = 10.0
+    palm_weight: float = 1.0
+    com_weight: tuple[float, float, float] = (1.0, 1.0, 0.05)
+    posture_weight: float = 1e-3
+    torque_weight: float = 0.0
+    zmp_margin: float = 0.01
+    polygon_sides: int = 32
+    horizon_s: float = 0.1
+    joint_velocity: float = 4.0
+    squeeze_deadband: float = 0.01
+    load_feedforward: str = "epsilon"
+    load_cutoff_hz: float = 30.0
+    torque_headroom: float = 0.9
+
+    @classmethod
+    def from_config(cls, section: dict[str, Any]) -> "QpSettings":
+        """From a resolved ``controller`` section."""
+        values = {f: section[f"qp_{f}"] for f in cls.__dataclass_fields__}
+        values["com_weight"] = tuple(values["com_weight"])
+        return cls(**values)
+
+
+class QpController(WholeBodyController):
+    """The QP whole-body controller; the constructor's extra arguments are the support radius
+    [m] (the plate disk) and the :class:`QpSettings`. Everything else is eq. 8's."""
+
+    def __init__(self, *args: Any, support_radius: float, settings: QpSettings, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        import qpsolvers
+
+        self.settings = s = settings
+        self._solve_qp = qpsolvers.solve_qp
+        robot = self.robot
+        n = len(robot.q)
+        self._n = n
+        self.dynamics = FixedBaseDynamics(robot)
+        self.zmp = ZmpRows(*support_polygon(support_radius, s.zmp_margin, s.polygon_sides))
+        self._kp = np.concatenate([np.full(3, s.palm_kp), np.full(3, s.palm_rot_kp)] * 2 + [np.full(3, s.com_kp)])
+        self._kd = np.concatenate([np.full(3, s.palm_kd), np.full(3, s.palm_rot_kd)] * 2 + [np.full(3, s.com_kd)])
+        self._weights = np.concatenate([np.full(12, s.palm_weight), np.asarray(s.com_weight, dtype=float)])
+        self._jac_prev: NDArray[np.float64] | None = None
+        self._vel_prev: dict[str, NDArray[np.float64]] = {}
+        self._x_prev: NDArray[np.float64] | None = None
+        self.tau_fallback = np.zeros(n)
+        #: The mass the palms carry now, for the ZMP rows [kg]: the F/T's F_z minus the robot's
+        #: weight, low-passed at ``load_cutoff_hz`` (the estimator's 2 Hz would lag the ZMP).
+        self.load_mass = 0.0
+        self._load_lag = FirstOrderLag.from_cutoff(s.load_cutoff_hz, self.dt, initial=0.0)
+        #: Diagnostics of the last tick: reference accelerations of the 15 task rows [m/s², rad/s²],
+        #: J̇·q̇ [m/s²], posture reference [rad/s²], the palm wrenches fed forward (2×3) [N].
+        self.task_acceleration = np.zeros(15)
+        self.task_bias = np.zeros(15)
+        self.posture_acceleration = np.zeros(n)
+        self.palm_force = np.zeros((2, 3))
+        self.qddot = np.zeros(n)
+        self.last_solved = False
+        self.spring_scale = 1.0
+        self.solve_failures = 0
+        self.failure_times: list[float] = []
+        self._solve_us: list[float] = []
+
+    # -- the tick -------------------------------------------------------------------------------
+    def step(self, q: NDArray[np.float64], qdot: NDArray[np.float64], ft_force_z: float,
+             targets: HandTargets, epsilon: float) -> NDArray[np.float64]:
+        """One tick: eq. 8 (reference chain and fallback), then the QP; torques [N·m] out."""
+        tau_jt = super().step(q, qdot, ft_force_z, targets, epsilon)
+        est = self.estimator
+        raw = (ft_force_z - est.bias) / GRAVITY - est.robot_mass
+        self.load_mass = est.estimate if est.frozen else max(0.0, self._load_lag.step(raw))
+        self.tau_fallback[:] = tau_jt
+        P, c, G, h, lb, ub, bias_tau, M = self.problem(targets, epsilon)
+        start = time.perf_counter()
+        x = None
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                x = self._solve_qp(P, c, G, h, lb=lb, ub=ub, solver=self.settings.solver, initvals=self._x_prev)
+        except Exception as err:  # a back-end error is a failed tick, not a crash of the loop
+            log.debug("QP solver %s raised %s", self.settings.solver, err)
+            x = None
+        self._solve_us.append((time.perf_counter() - start) * 1e6)
+        if x is None or not np.all(np.isfinite(x)):
+            self.last_solved = False
+            self.solve_failures += 1
+            t = (self._tick - 1) * self.dt
+            if len(self.failure_times) < KEEP_FAILURES:
+                self.failure_times.append(t)
+            if self.solve_failures == 1:
+                log.warning("QP (%s) failed at t = %.3f s: eq. 8 torques used for that tick", self.settings.solver, t)
+            self._x_prev = None
+            self.tau[:] = self.tau_fallback
+            return self.tau
+        self.last_solved = True
+        self._x_prev = x
+        self.qddot[:] = x
+        tau = M @ x
+        tau += bias_tau
+        if self.friction_compensator is not None:  # as in eq. 8's tick (heavylift.friction)
+            tau += self.friction_compensator.torque(qdot, tau, self.robot, 0.5 * self.mass_estimate * GRAVITY)
+        self.tau_unsaturated[:] = tau
+        np.minimum(np.maximum(tau, self._torque_low, out=self.tau), self.robot.torque_limit, out=self.tau)
+        return self.tau
+
+    def problem(self, targets: HandTargets, epsilon: float) -> tuple[NDArray[np.float64], ...]:
+        """The QP of this tick (after eq. 8's tick updated the model and the references).
+
+        Returns P, c (cost ½xᵀPx + cᵀx), G, h (G·x ≤ h), lb, ub, the torque offset
+        h(q, q̇) + Σ J_pᵀ·f_p [N·m] and M [kg·m²], so that τ = M·q̈ + offset.
+        """
+        s, robot, n = self.settings, self.robot, self._n
+        q, qdot = robot.q, robot.qdot
+        self.dynamics.update(q, qdot)
+        M = self.dynamics.mass_matrix
+        J = robot.jacobian
+        if self._jac_prev is None:
+            self._jac_prev = J.copy()
+        np.dot(J - self._jac_prev, qdot / self.dt, out=self.task_bias)  # J̇·q̇ by finite difference
+        self._jac_prev[:] = J
+
+        err, rate = self._error.copy(), self._rate.copy()
+        palms = robot.palm_positions()
+        force = self.palm_force
+        force[:] = 0.0
+        stiffness = np.asarray(self.gains.hand_stiffness[:3], dtype=float)
+        for i in range(2):
+            e = err[6 * i:6 * i + 3]
+            size = float(np.linalg.norm(e))
+            if size > s.squeeze_deadband:  # blocked or loaded: eq. 8's spring takes the excess
+                excess = e * (1.0 - s.squeeze_deadband / size)
+                e -= excess
+                force[i] = stiffness * excess
+        share = 1.0 if s.load_feedforward == "estimate" else epsilon
+        weight = np.zeros((2, 3))
+        weight[:, 2] = 0.5 * share * self.mass_estimate * GRAVITY  # (ε·)g_obj, shared by the palms
+        base = self.dynamics.bias + J[0:3].T @ weight[0] + J[6:9].T @ weight[1]
+        spring = J[0:3].T @ force[0] + J[6:9].T @ force[1]
+        scale = self._spring_scale(base, spring, s.torque_headroom * robot.torque_limit)
+        force *= scale
+        force += weight
+        self.spring_scale = scale
+        load = np.full(2, 0.5 * self.load_mass * GRAVITY)  # what the palms carry, fed forward or not
+
+        acc = self.task_acceleration
+        np.multiply(self._kp, err, out=acc)
+        acc -= self._kd * rate
+        for i, side in enumerate(("left", "right")):  # the targets' own acceleration, differenced
+            v = targets.velocity[side]
+            prev = self._vel_prev.get(side)
+            if prev is not None:
+                acc[6 * i:6 * i + 3] += (v - prev) / self.dt
+            self._vel_prev[side] = np.array(v, dtype=float)
+        weights = self._weights.copy()
+        if self.planner is None:
+            weights[12:15] = 0.0
+        elif self._tick <= self._soft_start_ticks:  # eq. 8's CoM soft start
+            x = (self._tick - 1) / self._soft_start_ticks
+            acc[12:15] *= x * x * (3.0 - 2.0 * x)
+        post = self.posture_acceleration
+        np.multiply(s.posture_kp, self.posture - q, out=post)
+        post -= s.posture_kd * qdot
+
+        offset = base + scale * spring
+        held = 0.5 * share * self.mass_estimate  # the fed-forward object as a point mass per palm [kg]
+        if held > 0:  # its inertia too: τ += Σ m_h·J_pᵀ(J_p·q̈ + J̇_p·q̇)
+            Jl, Jr = J[0:3], J[6:9]
+            M = M + held * (Jl.T @ Jl + Jr.T @ Jr)
+            offset = offset + held * (Jl.T @ self.task_bias[0:3] + Jr.T @ self.task_bias[6:9])
+        Jw = J * weights[:, None]
+        P = J.T @ Jw
+        P[np.diag_indices(n)] += s.posture_weight
+        c = -(Jw.T @ (acc - self.task_bias)) - s.posture_weight * post
+        if s.torque_weight > 0:
+            P += s.torque_weight * (M.T @ M)
+            c += s.torque_weight * (M.T @ offset)
+        limit = robot.torque_limit
+        zG, zh = self.zmp.rows(robot.mass, robot.com, robot.com_jacobian, self.task_bias[12:15], palms, load)
+        G = np.vstack([M, -M, zG])
+        h = np.concatenate([limit - offset, limit + offset, zh])
+        lb, ub = joint_acceleration_bounds(q, qdot, robot.joint_range, s.joint_velocity, s.horizon_s)
+        return P, c, G, h, lb, ub, offset, M
+
+    @staticmethod
+    def _spring_scale(base: NDArray[np.float64], spring: NDArray[np.float64], limit: NDArray[np.float64]) -> float:
+        """The largest α in [0, 1] with |base + α·spring| ≤ limit joint by joint (0 if none) [-].
+
+        The palm springs (squeeze, load not yet fed forward) get what the joints can give
+        after gravity and the fed-forward weight, so q̈ never has to absorb a torque excess.
+        """
+        alpha = 1.0
+        for sign in (1.0, -1.0):
+            room = limit - sign * base
+            push = sign * spring
+            over = push > 1e-12
+            if over.any():
+                alpha = min(alpha, float(np.min(room[over] / push[over])))
+        return max(0.0, alpha)
+
+    # -- what the run reports -------------------------------------------------------------------
+    def stats(self) -> dict[str, Any]:
+        """The summary's QP keys: solver, failures, solve time median and p99 [µs]."""
+        times = np.asarray(self._solve_us)
+        return {
+            "controller": "qp",
+            "qp_solver": self.settings.solver,
+            "qp_solve_failures": self.solve_failures,
+            "qp_failure_times_s": list(self.failure_times),
+            "qp_solve_us": {"median": float(np.median(times)) if times.size else math.nan,
+                            "p99": float(np.percentile(times, 99)) if times.size else math.nan},
+        }
