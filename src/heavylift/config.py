@@ -132,6 +132,8 @@ SCHEMA: dict[str, Any] = {
         "qp_joint_velocity": positive(4.0),
         "qp_squeeze_deadband": non_negative(0.01),
         "qp_load_cutoff_hz": positive(30.0),
+        "qp_zmp_observer_hz": non_negative(0.0),  # 0: off
+        "qp_zmp_observer_limit": non_negative(0.05),
         "qp_torque_headroom": _num(0.9, lambda v: 0 < v <= 1, "in (0, 1]"),
         "qp_load_feedforward": Field("epsilon", str, lambda v: v in ("estimate", "epsilon"), "estimate or epsilon"),
     },

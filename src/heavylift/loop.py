@@ -127,6 +127,7 @@ class ControlLoop:
             self._tare[k] = wrench_use[2]
         elif k == n_tare and n_tare > 0:
             self._apply_tare()
+        ctrl.ft_wrench = wrench_use  # the whole base wrench, for controllers that use more than F_z (QP)
         tau = ctrl.step(q_use, qdot_use, wrench_use[2], self._targets, epsilon)
         if supervisor is not None:
             tau = supervisor.torques(k, t, q_use, qdot_use, tau)

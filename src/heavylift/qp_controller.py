@@ -44,12 +44,12 @@ from numpy.typing import NDArray
 from heavylift.config import QP_SOLVERS  # noqa: F401  (the back-ends offered)
 from heavylift.controller import GRAVITY, HandTargets, WholeBodyController
 from heavylift.smoothing import FirstOrderLag
-from heavylift.qp_problem import FixedBaseDynamics, ZmpRows, joint_acceleration_bounds, support_polygon
+from heavylift.qp_problem import (FixedBaseDynamics, ZmpRows, joint_acceleration_bounds, support_polygon,
+                                  zmp_of_acceleration)
+from heavylift.zmp import zmp_from_wrench
 
 log = logging.getLogger(__name__)
 
-#: Failures whose time is kept for the summary.
-KEEP_FAILURES = 100
 
 
 @dataclass(frozen=True)
@@ -75,6 +75,9 @@ class QpSettings:
             the load: it pulls on the palms whether it is fed forward or not.)
         torque_headroom: share of the torque limit the palm springs may fill (the rest is
             left to the accelerations) [-].
+        zmp_observer_hz: cut-off of the measured-minus-predicted ZMP correction [Hz]; 0: off
+            (the default: holding the F/T ZMP itself at the edge tips the quick lift, README).
+        zmp_observer_limit: largest correction [m].
         load_cutoff_hz: cut-off of the low-pass on the F/T load counted in the ZMP rows [Hz].
     """
 
@@ -99,6 +102,8 @@ class QpSettings:
     load_feedforward: str = "epsilon"
     load_cutoff_hz: float = 30.0
     torque_headroom: float = 0.9
+    zmp_observer_hz: float = 0.0
+    zmp_observer_limit: float = 0.05
 
     @classmethod
     def from_config(cls, section: dict[str, Any]) -> "QpSettings":
@@ -143,6 +148,12 @@ class QpController(WholeBodyController):
         self.qddot = np.zeros(n)
         self.last_solved = False
         self.spring_scale = 1.0
+        #: Low-passed measured-minus-predicted ZMP that shifts the constraint [m].
+        self.zmp_disturbance = np.zeros(2)
+        self._zmp_predicted: NDArray[np.float64] | None = None
+        self._zmp_force_z = robot.mass * GRAVITY
+        self._zmp_load = np.zeros(2)
+        self._observer_gain = 1.0 - math.exp(-2.0 * math.pi * s.zmp_observer_hz * self.dt)
         self.solve_failures = 0
         self.failure_times: list[float] = []
         self._solve_us: list[float] = []
@@ -171,16 +182,17 @@ class QpController(WholeBodyController):
             self.last_solved = False
             self.solve_failures += 1
             t = (self._tick - 1) * self.dt
-            if len(self.failure_times) < KEEP_FAILURES:
-                self.failure_times.append(t)
+            self.failure_times.append(t)
             if self.solve_failures == 1:
                 log.warning("QP (%s) failed at t = %.3f s: eq. 8 torques used for that tick", self.settings.solver, t)
             self._x_prev = None
+            self._zmp_predicted = None  # eq. 8's tick: no prediction to compare with
             self.tau[:] = self.tau_fallback
             return self.tau
         self.last_solved = True
         self._x_prev = x
         self.qddot[:] = x
+        self._predict_zmp()
         tau = M @ x
         tau += bias_tau
         if self.friction_compensator is not None:  # as in eq. 8's tick (heavylift.friction)
@@ -262,10 +274,36 @@ class QpController(WholeBodyController):
             c += s.torque_weight * (M.T @ offset)
         limit = robot.torque_limit
         zG, zh = self.zmp.rows(robot.mass, robot.com, robot.com_jacobian, self.task_bias[12:15], palms, load)
+        self._observe_zmp(load)
+        zh = zh - self._zmp_force_z * (self.zmp.normals @ self.zmp_disturbance)
         G = np.vstack([M, -M, zG])
         h = np.concatenate([limit - offset, limit + offset, zh])
         lb, ub = joint_acceleration_bounds(q, qdot, robot.joint_range, s.joint_velocity, s.horizon_s)
         return P, c, G, h, lb, ub, offset, M
+
+    def _observe_zmp(self, load: NDArray[np.float64]) -> None:
+        """Update the ZMP disturbance: measured (F/T) minus what last tick's q̈ predicted [m].
+
+        The F/T sample of this tick answers last tick's torques; what the model misses there
+        (contact forces unlike the assumed ones, L̇_c, the plate) shifts the polygon's edges.
+        """
+        wrench = getattr(self, "ft_wrench", None)
+        robot = self.robot
+        if self._observer_gain > 0 and wrench is not None and self._zmp_predicted is not None and wrench[2] > 0:
+            measured = zmp_from_wrench(wrench[:3], wrench[3:], robot.base_height)
+            if np.all(np.isfinite(measured)):
+                raw = np.clip(measured - self._zmp_predicted, -self.settings.zmp_observer_limit,
+                              self.settings.zmp_observer_limit)
+                self.zmp_disturbance += self._observer_gain * (raw - self.zmp_disturbance)
+        self._zmp_force_z = robot.mass * GRAVITY + float(load.sum())
+        self._zmp_load = load
+
+    def _predict_zmp(self) -> None:
+        """The ZMP this tick's q̈ should give (compared with the next F/T sample) [m]."""
+        robot = self.robot
+        acc = robot.com_jacobian @ self.qddot + self.task_bias[12:15]
+        self._zmp_predicted = zmp_of_acceleration(robot.mass, robot.com, acc, robot.palm_positions(), self._zmp_load)
+        self._zmp_force_z = robot.mass * (acc[2] + GRAVITY) + float(self._zmp_load.sum())
 
     @staticmethod
     def _spring_scale(base: NDArray[np.float64], spring: NDArray[np.float64], limit: NDArray[np.float64]) -> float:
