@@ -34,7 +34,6 @@ from __future__ import annotations
 import logging
 import math
 import time
-import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -132,6 +131,9 @@ class QpController(WholeBodyController):
         self._kd = np.concatenate([np.full(3, s.palm_kd), np.full(3, s.palm_rot_kd)] * 2 + [np.full(3, s.com_kd)])
         self._weights = np.concatenate([np.full(12, s.palm_weight), np.asarray(s.com_weight, dtype=float)])
         self._jac_prev: NDArray[np.float64] | None = None
+        self._lin_rows = np.array([0, 1, 2, 6, 7, 8])
+        self._palm_stiffness = np.asarray(self.gains.hand_stiffness[:3], dtype=float)
+        self._spring_limit = s.torque_headroom * robot.torque_limit
         self._vel_prev: dict[str, NDArray[np.float64]] = {}
         self._x_prev: NDArray[np.float64] | None = None
         self.tau_fallback = np.zeros(n)
@@ -171,9 +173,8 @@ class QpController(WholeBodyController):
         start = time.perf_counter()
         x = None
         try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                x = self._solve_qp(P, c, G, h, lb=lb, ub=ub, solver=self.settings.solver, initvals=self._x_prev)
+            # (qpsolvers warns about ignored warm starts only when verbose)
+            x = self._solve_qp(P, c, G, h, lb=lb, ub=ub, solver=self.settings.solver, initvals=self._x_prev)
         except Exception as err:  # a back-end error is a failed tick, not a crash of the loop
             log.debug("QP solver %s raised %s", self.settings.solver, err)
             x = None
@@ -192,7 +193,8 @@ class QpController(WholeBodyController):
         self.last_solved = True
         self._x_prev = x
         self.qddot[:] = x
-        self._predict_zmp()
+        if self._observer_gain > 0:
+            self._predict_zmp()
         tau = M @ x
         tau += bias_tau
         if self.friction_compensator is not None:  # as in eq. 8's tick (heavylift.friction)
@@ -221,22 +223,22 @@ class QpController(WholeBodyController):
         palms = robot.palm_positions()
         force = self.palm_force
         force[:] = 0.0
-        stiffness = np.asarray(self.gains.hand_stiffness[:3], dtype=float)
+        stiffness = self._palm_stiffness
         for i in range(2):
             e = err[6 * i:6 * i + 3]
-            size = float(np.linalg.norm(e))
+            size = math.sqrt(float(e @ e))
             if size > s.squeeze_deadband:  # blocked or loaded: eq. 8's spring takes the excess
                 excess = e * (1.0 - s.squeeze_deadband / size)
                 e -= excess
                 force[i] = stiffness * excess
         share = 1.0 if s.load_feedforward == "estimate" else epsilon
-        weight = np.zeros((2, 3))
-        weight[:, 2] = 0.5 * share * self.mass_estimate * GRAVITY  # (ε·)g_obj, shared by the palms
-        base = self.dynamics.bias + J[0:3].T @ weight[0] + J[6:9].T @ weight[1]
-        spring = J[0:3].T @ force[0] + J[6:9].T @ force[1]
-        scale = self._spring_scale(base, spring, s.torque_headroom * robot.torque_limit)
+        lift_each = 0.5 * share * self.mass_estimate * GRAVITY  # (ε·)g_obj, shared by the palms
+        J_lin = J[self._lin_rows]  # both palms' linear rows, 6×n
+        base = self.dynamics.bias + lift_each * (J[2] + J[8])
+        spring = J_lin.T @ force.ravel()
+        scale = self._spring_scale(base, spring, self._spring_limit) if spring.any() else 1.0
         force *= scale
-        force += weight
+        force[:, 2] += lift_each
         self.spring_scale = scale
         load = np.full(2, 0.5 * self.load_mass * GRAVITY)  # what the palms carry, fed forward or not
 
@@ -248,7 +250,9 @@ class QpController(WholeBodyController):
             prev = self._vel_prev.get(side)
             if prev is not None:
                 acc[6 * i:6 * i + 3] += (v - prev) / self.dt
-            self._vel_prev[side] = np.array(v, dtype=float)
+                prev[:] = v
+            else:
+                self._vel_prev[side] = np.array(v, dtype=float)
         weights = self._weights.copy()
         if self.planner is None:
             weights[12:15] = 0.0
@@ -262,9 +266,8 @@ class QpController(WholeBodyController):
         offset = base + scale * spring
         held = 0.5 * share * self.mass_estimate  # the fed-forward object as a point mass per palm [kg]
         if held > 0:  # its inertia too: τ += Σ m_h·J_pᵀ(J_p·q̈ + J̇_p·q̇)
-            Jl, Jr = J[0:3], J[6:9]
-            M = M + held * (Jl.T @ Jl + Jr.T @ Jr)
-            offset = offset + held * (Jl.T @ self.task_bias[0:3] + Jr.T @ self.task_bias[6:9])
+            M = M + held * (J_lin.T @ J_lin)
+            offset = offset + held * (J_lin.T @ self.task_bias[self._lin_rows])
         Jw = J * weights[:, None]
         P = J.T @ Jw
         P[np.diag_indices(n)] += s.posture_weight
