@@ -20,7 +20,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
-from heavylift.config import PLANNER_KINDS, load_scenario
+from heavylift.config import CONTROLLER_KINDS, PLANNER_KINDS, load_scenario
 from heavylift.exceptions import ConfigError
 
 COMPARE_FILE = "compare.json"
@@ -43,6 +43,7 @@ TABLE: list[tuple[str, str, str]] = [
     ("track_err_rms_m", "palm err RMS [m]", "{:.4f}"),
     ("com_err_rms_m", "CoM err RMS [m]", "{:.4f}"),
     ("object_lift_m", "object lift [m]", "{:.3f}"),
+    ("qp_solve_failures", "QP failures", "{}"),
     ("wall_time_s", "wall time [s]", "{:.1f}"),
 ]
 RATIO_KEYS = ("tau2_mean_Nm2", "tau2_near_Nm2", "tau2_far_Nm2")
@@ -58,6 +59,19 @@ def parse_planners(text: str) -> list[str]:
             raise ConfigError(f"--planners: unknown planner {name!r} (one of {', '.join(PLANNER_KINDS)})")
     if len(set(names)) != len(names):
         raise ConfigError(f"--planners {text!r}: a planner is named twice")
+    return names
+
+
+def parse_controllers(text: str) -> list[str]:
+    """``jt,qp`` → ``["jt", "qp"]``; unknown, repeated or missing names are a ConfigError."""
+    names = [c.strip() for c in text.split(",") if c.strip()]
+    if not names:
+        raise ConfigError(f"--controllers {text!r}: name at least one controller ({', '.join(CONTROLLER_KINDS)})")
+    for name in names:
+        if name not in CONTROLLER_KINDS:
+            raise ConfigError(f"--controllers: unknown controller {name!r} (one of {', '.join(CONTROLLER_KINDS)})")
+    if len(set(names)) != len(names):
+        raise ConfigError(f"--controllers {text!r}: a controller is named twice")
     return names
 
 
@@ -89,7 +103,8 @@ def format_table(summaries: dict[str, dict[str, Any]], planners: list[str]) -> s
     if circle:
         rows[0] += "   (circle rows: over the full-speed turns)"
     for key, title, fmt in TABLE:
-        if not any(key in summaries[p] for p in planners) or (circle and key in ("com_x_min_m", "com_x_max_m")):
+        if not any(summaries[p].get(key) is not None for p in planners) or (
+                circle and key in ("com_x_min_m", "com_x_max_m")):
             continue
         cells = []
         for p in planners:
@@ -118,8 +133,16 @@ def _compare(args: argparse.Namespace) -> int:
     from heavylift.reports.compare_plots import ComparedRun, write_compare_figures
     from heavylift.runlog import load_log
 
-    planners = parse_planners(args.planners)
-    configs = {p: load_scenario(args.scenario, args.overrides, planner=p, seed=args.seed) for p in planners}
+    planner_names = parse_planners(args.planners)
+    controllers = parse_controllers(args.controllers) if args.controllers else [None]
+    # one run per planner and controller, named by what varies (bpb, or qp, or bpb-qp)
+    planners, configs = [], {}
+    for p in planner_names:
+        for c in controllers:
+            name = p if c is None else (c if len(planner_names) == 1 else f"{p}-{c}")
+            extra = [] if c is None else [f"controller.kind={c}"]
+            planners.append(name)
+            configs[name] = load_scenario(args.scenario, [*args.overrides, *extra], planner=p, seed=args.seed)
     name = configs[planners[0]]["name"]
     out = Path(args.out) if args.out else Path("runs") / f"compare-{name}"
     out.mkdir(parents=True, exist_ok=True)
@@ -154,6 +177,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("scenario", help="a shipped scenario name (circle, pickup, ...) or a path to a YAML file")
     p.add_argument("--planners", default="bpb,bp",
                    help=f"comma-separated planners, ratios are first/last [default: bpb,bp; from {', '.join(PLANNER_KINDS)}]")
+    p.add_argument("--controllers", default=None,
+                   help=f"comma-separated controllers, each run with every planner [default: the scenario's; "
+                        f"from {', '.join(CONTROLLER_KINDS)}]")
     p.add_argument("--out", default=None, help="output folder [default: runs/compare-SCENARIO]")
     p.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
