@@ -57,9 +57,11 @@ def _time_calls(fn: Callable[[], Any], n: int, out: list[float]) -> None:
         out.append((clock() - t0) / 1000.0)
 
 
-def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup") -> dict[str, Any]:
-    """Median and p99 [µs] of the bare step, the controller tick and the closed-loop tick."""
-    config = load_scenario(scenario)
+def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup",
+                 overrides: list[str] | None = None) -> dict[str, Any]:
+    """Median and p99 [µs] of the bare step, the controller tick and the closed-loop tick
+    (``overrides``: ``--set`` strings, e.g. ``controller.kind=qp``)."""
+    config = load_scenario(scenario, overrides or [])
     dt = config["simulation"]["timestep"]
     spec = scene_spec(config)
     scene = build_scene(spec)
@@ -121,6 +123,7 @@ def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup
     b, c, cl = Timing(np.array(bare)), Timing(np.array(tick)), Timing(np.array(closed))
     return {
         "scenario": scenario,
+        "controller": config["controller"]["kind"],
         "state_time_s": STATE_TIME_S,
         "samples_each": rounds * per_round,
         "bare_step_us": b.stats(),
