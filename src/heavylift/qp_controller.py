@@ -16,15 +16,14 @@ updates the estimator and the CoM reference chain and gives the fallback torques
 
 The squeeze of Table 1: the palm targets lie past the box faces and a blocked palm cannot reach
 them, so an acceleration task alone would squeeze only by the arm's small apparent inertia. The
-part of a palm's position error along the line to the other palm beyond a dead band d_0 is
-taken out of its acceleration task and turned into a force f_sq = k·(s − d_0)·u that the palm
-applies on the box, k = uᵀ·K_tp·u the eq. 8 spring along that line: the squeeze of eq. 8, fed
-forward as J_pᵀ·f_sq inside the inverse dynamics (the box pushes back with −f_sq). In free
-motion the inward error stays below d_0, so nothing changes there. The estimated object weight
-is fed forward the same way, half per palm: by default the whole F/T estimate m̂·g from the
-moment it appears (an inverse-dynamics controller has no task spring to carry an unmodelled load:
-with eq. 8's staged ε·g_obj the first 8 cm of Table 1's lift, ε = 0, sag 6 cm and the box is not
-lifted), or eq. 8's ε·m̂·g with ``controller.qp_load_feedforward: epsilon``.
+part of a palm's position error beyond a dead band d_0 (1 cm) is taken out of its acceleration
+task and turned into eq. 8's spring force f = K_tp·(excess) that the palm applies on the box,
+fed forward as J_pᵀ·f inside the inverse dynamics (the box pushes back with −f): the squeeze of
+eq. 8, and the spring that carries a load not yet fed forward. The springs are scaled down to
+what the joints can give after gravity and the weight (``qp_torque_headroom``). In free motion
+the error stays below d_0, so nothing changes there. The estimated object weight is fed forward
+as in eq. 8 (ε·m̂·g, half per palm), and then also as a point mass m̂/2 at each palm in M;
+``qp_load_feedforward: estimate`` feeds the whole estimate from the start instead.
 
 A failed or infeasible solve uses eq. 8's torques for that tick; it is counted and logged.
 """
@@ -40,7 +39,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.config import QP_SOLVERS  # noqa: F401  (the back-ends offered)
+from heavylift.exceptions import ConfigError
 from heavylift.controller import GRAVITY, HandTargets, WholeBodyController
 from heavylift.smoothing import FirstOrderLag
 from heavylift.qp_problem import (FixedBaseDynamics, ZmpRows, joint_acceleration_bounds, support_polygon,
@@ -121,6 +120,9 @@ class QpController(WholeBodyController):
         import qpsolvers
 
         self.settings = s = settings
+        if s.solver not in qpsolvers.available_solvers:
+            raise ConfigError(f"controller.qp_solver: {s.solver!r} is not installed "
+                              f"(available: {', '.join(qpsolvers.available_solvers)})")
         self._solve_qp = qpsolvers.solve_qp
         robot = self.robot
         n = len(robot.q)
