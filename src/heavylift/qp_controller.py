@@ -137,6 +137,7 @@ class QpController(WholeBodyController):
         self._palm_stiffness = np.asarray(self.gains.hand_stiffness[:3], dtype=float)
         self._spring_limit = s.torque_headroom * robot.torque_limit
         self._vel_prev: dict[str, NDArray[np.float64]] = {}
+        self._com_desired_prev: NDArray[np.float64] | None = None
         self._x_prev: NDArray[np.float64] | None = None
         self.tau_fallback = np.zeros(n)
         #: The mass the palms carry now, for the ZMP rows [kg]: the F/T's F_z minus the robot's
@@ -244,6 +245,12 @@ class QpController(WholeBodyController):
         self.spring_scale = scale
         load = np.full(2, 0.5 * self.load_mass * GRAVITY)  # what the palms carry, fed forward or not
 
+        if self.planner is not None:  # damp the CoM error's rate, not the CoM velocity (eq. 8's)
+            if self._com_desired_prev is not None:
+                rate[12:15] -= (self.com_desired - self._com_desired_prev) / self.dt
+                self._com_desired_prev[:] = self.com_desired
+            else:
+                self._com_desired_prev = self.com_desired.copy()
         acc = self.task_acceleration
         np.multiply(self._kp, err, out=acc)
         acc -= self._kd * rate
