@@ -140,7 +140,7 @@ def test_closed_loop_quick_lift_keeps_zmp_torque_and_joint_limits(quick_lift: tu
     # ZMP from the F/T wrench, on every tick the QP solved: inside the shrunk polygon up to the
     # stated approximation: the QP constrains the model's ZMP (linear momentum only, contact
     # forces as assumed); while the constraint binds in the load transfer the measured one
-    # runs up to 2.5 cm past it (README, "QP controller")
+    # runs up to 2.3 cm past it on this lift (README, "The QP whole-body controller")
     reach = config["plate"]["radius"] - c["qp_zmp_margin"]
     failed = np.zeros(len(log["t"]), dtype=bool)
     failed[np.round(np.asarray(stats["qp_failure_times_s"]) / config["simulation"]["timestep"]).astype(int)] = True
