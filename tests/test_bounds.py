@@ -1,5 +1,5 @@
 """Physical bounds (heavylift.bounds, the SCHEMA's ranges): issue 13 classes 4 (names) and 8 (values a
-physical run cannot have are refused, with their bounds, in SCHEMA and in the README)."""
+physical run cannot have are refused, with their bounds, in SCHEMA and in the docs page docs/bad-input.md)."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from heavylift.exceptions import ConfigError
 from heavylift.model import PALM_SITES, RobotModel
 from heavylift.runlog import RunLog
 
-README = Path(__file__).parent.parent / "README.md"
+BOUNDS_PAGE = Path(__file__).parent.parent / "docs" / "bad-input.md"  # the README's long sections live in docs/
 
 
 @pytest.mark.parametrize("name", ["../../escaped", "a/b", "..", ".", "", "/etc", "x" * 65, "a\\b", "-rf", "é"])
@@ -93,10 +93,10 @@ def test_a_run_too_long_for_memory_is_refused():
         load_scenario("pickup", ["simulation.timestep=0.0001", "tasks=[{phase: s, hold: 1}, {phase: h, hold: 300}]"])
 
 
-def test_readme_states_every_bound_of_the_schema():
+def test_the_docs_state_every_bound_of_the_schema():
     from heavylift.bounds import bounds_table
 
     table = bounds_table()
-    assert table in README.read_text(encoding="utf-8"), "README's bounds table differs from SCHEMA: regenerate it"
+    assert table in BOUNDS_PAGE.read_text(encoding="utf-8"), "docs/bad-input.md's bounds table differs from SCHEMA: regenerate it"
     assert "simulation.timestep" in table and "object.mass" in table and "plate.rim_contacts" in table
     assert len(table.splitlines()) > 30 and SCHEMA

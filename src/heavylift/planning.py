@@ -109,7 +109,7 @@ class BpbPlanner:
         _require_positive("k_x", self.k_x)
 
     def x_target(self, x_obj: ArrayOrFloat) -> ArrayOrFloat:
-        """x_t = u_x/2 · [1 + tanh((x_obj − s_x)/k_x)] [m] (eq. 1), ``x_obj`` in [m]."""
+        """x_t [m] = u_x/2 · [1 + tanh((x_obj − s_x)/k_x)] (eq. 1), ``x_obj`` in [m]."""
         if isinstance(x_obj, (float, int)):
             return 0.5 * self.u_x * (1.0 + math.tanh((x_obj - self.s_x) / self.k_x))
         x = np.asarray(x_obj, dtype=float)
@@ -214,7 +214,7 @@ class ZPlanner:
         _require_positive("k_z", self.k_z)
 
     def z_target(self, z_obj: ArrayOrFloat) -> ArrayOrFloat:
-        """z_t = ½[(u_z + l_z) + (u_z − l_z) · tanh((z_obj − s_z)/k_z)] [m] (eq. 2)."""
+        """z_t [m] = ½[(u_z + l_z) + (u_z − l_z) · tanh((z_obj − s_z)/k_z)] (eq. 2)."""
         mid = self.u_z + self.l_z
         span = self.u_z - self.l_z
         if isinstance(z_obj, (float, int)):

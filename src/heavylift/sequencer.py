@@ -20,7 +20,7 @@ SIDES = ("left", "right")
 
 
 def minimum_jerk(s: float) -> tuple[float, float]:
-    """Minimum-jerk blend 10s³ − 15s⁴ + 6s⁵ and its derivative d/ds, for s in [0, 1] [-]."""
+    """Minimum-jerk blend [-] 10s³ − 15s⁴ + 6s⁵ and its derivative d/ds, for s in [0, 1]."""
     s = min(max(s, 0.0), 1.0)
     s2 = s * s
     return s2 * s * (10.0 - 15.0 * s + 6.0 * s2), 30.0 * s2 * (1.0 - 2.0 * s + s2)

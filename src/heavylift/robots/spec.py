@@ -44,8 +44,8 @@ class Palm:
     """The flat pad a hand squeezes with, in the frame of ``body``.
 
     The palm frame (the site the controller tracks) sits at ``pos`` with the body's orientation;
-    ``normal`` (unit) points out of the pad towards the object; ``pad`` = [length, width,
-    thickness] [m] of a collision box to add, whose outer face passes through ``pos``, or None.
+    ``normal`` (unit) points out of the pad towards the object; ``pad`` = (length, width,
+    thickness) [m] of a collision box to add, whose outer face passes through ``pos``, or None.
     """
 
     body: str
