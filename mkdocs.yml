@@ -10,6 +10,11 @@ strict: true
 # the page generator runs at build time; it is not a page itself
 exclude_docs: |
   gen_ref_pages.py
+  hooks.py
+
+# Sphinx roles of the docstrings (:func:`x`) rendered as plain code
+hooks:
+  - docs/hooks.py
 
 theme:
   name: material
