@@ -8,7 +8,7 @@ median/p99 of every controller ``step`` call of the run [µs].
 """
 import json, sys, time, numpy as np
 from heavylift.scenario.load import load_scenario
-from heavylift.sim import runner as simulation as S
+from heavylift.sim import runner as S
 from heavylift.core.controller import WholeBodyController
 from heavylift.analysis.metrics import summarize
 scen, kind = sys.argv[1], sys.argv[2]

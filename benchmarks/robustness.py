@@ -18,7 +18,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from heavylift.studies.sweep import RESULTS_FILE, read_table
+from heavylift.studies.append_table import RESULTS_FILE, read_table
 
 #: Recorded events that are the safety layer's decisions, not sensor or command faults.
 DECISIONS = {"balance", "slip"}

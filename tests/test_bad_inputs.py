@@ -55,13 +55,13 @@ def tripwires(monkeypatch):
     import heavylift.studies.fault_matrix
     import heavylift.studies.runs
     import heavylift.sim.runner
-    import heavylift.studies.sweep
+    import heavylift.studies.executor
 
     monkeypatch.setattr(heavylift.sim.runner, "run_scenario", _tripwire)
     monkeypatch.setattr(heavylift.studies.runs, "run_scenario", _tripwire)
     monkeypatch.setattr(heavylift.studies.fault_matrix, "run_matrix", _tripwire)
     monkeypatch.setattr(heavylift.studies.benchmark, "measure_loop", _tripwire)
-    monkeypatch.setattr(heavylift.studies.sweep.ProcessBackend, "map_unordered", _tripwire)
+    monkeypatch.setattr(heavylift.studies.executor.ProcessBackend, "map_unordered", _tripwire)
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
 
@@ -211,6 +211,6 @@ def test_ci_runs_the_readme_commands_with_nothing_extra():
 
 
 def test_the_ray_backend_is_importable_in_the_test_environment():
-    from heavylift.studies.sweep import import_ray
+    from heavylift.studies.executor import import_ray
 
     assert import_ray().__version__

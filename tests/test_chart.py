@@ -11,7 +11,8 @@ from heavylift.studies.chart import (CHART_BOX, DEFAULT_X, DEFAULT_Z, TIPPED, Ch
 from heavylift.scenario.load import load_scenario
 from heavylift.exceptions import ConfigError
 from heavylift.reports.chart_plots import ChartTable, write_chart_figures
-from heavylift.studies.sweep import override_strings, run_config
+from heavylift.studies.sweep import run_config
+from heavylift.studies.sweep_spec import override_strings
 
 
 def threshold_lift(limit: float, calls: list[float]):

@@ -251,7 +251,7 @@ def test_sigterm_stops_a_sweep_and_its_workers_and_resume_finishes_it(user_files
     assert _wait_for(lambda: not any(_alive(w) for w in workers), timeout=10), "a worker outlived the sweep"
     done = subprocess.run([*argv, "--resume"], cwd=user_files, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
-    from heavylift.studies.sweep import read_table
+    from heavylift.studies.append_table import read_table
 
     rows = read_table(user_files / "s" / "results.csv")
     assert sorted(int(r["seed"]) for r in rows) == [0, 1, 2, 3, 4, 5]

@@ -22,8 +22,10 @@ from hypothesis import strategies as st
 from heavylift.cli.main import main
 from heavylift.exceptions import ConfigError
 from heavylift.io.results_table import parquet_path, table_metadata
-from heavylift.studies.sweep import (RESULTS_FILE, TIMINGS_FILE, Job, ProcessBackend, RayBackend, SweepError, load_sweep,
-                             point_id, prepare_out_dir, read_table, run_jobs, run_point, run_sweep, yaml_text)
+from heavylift.studies.append_table import Job, RESULTS_FILE, TIMINGS_FILE, read_table
+from heavylift.studies.executor import ProcessBackend, RayBackend, prepare_out_dir, run_jobs
+from heavylift.studies.sweep import run_point, run_sweep
+from heavylift.studies.sweep_spec import SweepError, load_sweep, point_id, yaml_text
 
 TINY = {
     "name": "tiny",
@@ -183,7 +185,7 @@ def test_the_parquet_table_holds_the_csv_rows_typed_with_versions_and_spec(spec_
     meta = table_metadata(reference.parent / "results.parquet")
     assert meta["heavylift.version"] == heavylift.__version__ and meta["mujoco.version"] == mujoco.__version__
     assert meta["heavylift.spec"] == spec_path.read_text(encoding="utf-8")
-    assert json.loads(meta["heavylift.studies.sweep"])["points"] == 8
+    assert json.loads(meta["heavylift.sweep"])["points"] == 8
     # read back through heavylift's reader, the Parquet file gives the CSV's rows
     assert read_table(reference.parent / "results.parquet") == csv_rows
 
@@ -226,7 +228,7 @@ def test_a_worker_gives_what_an_in_process_run_gives(spec_path, reference):
 
 
 def test_ray_cluster_gives_the_identical_table(spec_path, reference, tmp_path):
-    from heavylift.studies.sweep import import_ray
+    from heavylift.studies.executor import import_ray
 
     ray = import_ray()  # the optional extra heavylift[ray], also in the dev group: plain `uv run pytest` has it
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level="ERROR",

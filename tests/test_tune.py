@@ -15,7 +15,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from heavylift.exceptions import ConfigError
-from heavylift.studies.sweep import TIMINGS_FILE, ProcessBackend, read_table
+from heavylift.studies.append_table import TIMINGS_FILE, read_table
+from heavylift.studies.executor import ProcessBackend
 from heavylift.studies.tune import (DEFAULT_SPACE, PAPER_DEFAULTS, PARAMETERS, Trial, best_trial, check_space, draw_trials,
                             shrink, tune)
 

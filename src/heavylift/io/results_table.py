@@ -31,7 +31,7 @@ from typing import Any
 PARQUET_SUFFIX = ".parquet"
 
 #: Schema metadata keys: versions of what produced the numbers, and what was asked for.
-META_KEYS = ("heavylift.version", "mujoco.version", "heavylift.studies.sweep", "heavylift.spec")
+META_KEYS = ("heavylift.version", "mujoco.version", "heavylift.sweep", "heavylift.spec")
 
 #: Columns that are names, never numbers (a hex point id may look like ``12e45``).
 TEXT_COLUMNS = ("point_id",)
@@ -173,7 +173,7 @@ def spec_metadata(meta_file: Path, spec: str | None = None) -> dict[str, str]:
     """Metadata of a sweep folder's table: its ``sweep.json`` (what was run) and the spec's text."""
     out: dict[str, str] = {}
     try:
-        out["heavylift.studies.sweep"] = json.dumps(json.loads(meta_file.read_text(encoding="utf-8")), sort_keys=True)
+        out["heavylift.sweep"] = json.dumps(json.loads(meta_file.read_text(encoding="utf-8")), sort_keys=True)
     except (OSError, ValueError):
         pass
     if spec is not None:

@@ -30,8 +30,10 @@ from typing import Any
 
 from heavylift.scenario.load import load_scenario
 from heavylift.exceptions import ConfigError
-from heavylift.studies.sweep import (Backend, Job, ProcessBackend, override_strings, point_id, prepare_out_dir, run_config,
-                             run_jobs)
+from heavylift.studies.append_table import Job
+from heavylift.studies.executor import Backend, ProcessBackend, prepare_out_dir, run_jobs
+from heavylift.studies.sweep import run_config
+from heavylift.studies.sweep_spec import override_strings, point_id
 
 CHART_FILE = "chart.csv"
 CHART_PLANNERS = ("bpb", "bp", "none")

@@ -29,15 +29,15 @@ def default_run_dir(config: dict[str, Any]) -> Path:
     return Path("runs") / f"{config['name']}-{config['planner']['kind']}-seed{config['seed']}"
 
 
-def _json_safe(value: Any) -> Any:
+def json_safe(value: Any) -> Any:
     if isinstance(value, float) and not math.isfinite(value):
         return None
     if isinstance(value, dict):
-        return {k: _json_safe(v) for k, v in value.items()}
+        return {k: json_safe(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_json_safe(v) for v in value]
+        return [json_safe(v) for v in value]
     if isinstance(value, (np.floating, np.integer, np.bool_)):
-        return _json_safe(value.item())
+        return json_safe(value.item())
     return value
 
 
@@ -64,7 +64,7 @@ def write_run(result: RunResult, out_dir: Path, plots: bool = True, video: bool 
 
             full = dict(log, zmp_com=zmp_com, phases=np.array(result.log.phases))
             write_run_figures(staging, full, result.config, summary)
-        (staging / SUMMARY_FILE).write_text(json.dumps(_json_safe(summary), indent=2) + "\n", encoding="utf-8")
+        (staging / SUMMARY_FILE).write_text(json.dumps(json_safe(summary), indent=2) + "\n", encoding="utf-8")
         if video:
             from heavylift.reports.render import render_run
 

@@ -25,7 +25,10 @@ import time
 from pathlib import Path
 from typing import Any
 
-from heavylift.studies.sweep import TIMINGS_FILE, ProcessBackend, build_sweep, read_table, run_sweep
+from heavylift.studies.append_table import TIMINGS_FILE, read_table
+from heavylift.studies.executor import ProcessBackend
+from heavylift.studies.sweep import run_sweep
+from heavylift.studies.sweep_spec import build_sweep
 
 TARGET = 1.8
 

@@ -30,8 +30,11 @@ import numpy as np
 
 from heavylift.scenario.load import SCHEMA, load_scenario
 from heavylift.exceptions import ConfigError
-from heavylift.studies.sweep import (Backend, Job, ProcessBackend, SweepError, _write_atomically, override_strings, point_id,
-                             prepare_out_dir, run_config, run_jobs)
+from heavylift.io.outputs import write_atomically
+from heavylift.studies.append_table import Job
+from heavylift.studies.executor import Backend, ProcessBackend, prepare_out_dir, run_jobs
+from heavylift.studies.sweep import run_config
+from heavylift.studies.sweep_spec import SweepError, override_strings, point_id
 
 PARAMETERS = ("s_x", "k_x", "u_x", "tau")
 
@@ -203,7 +206,7 @@ def tune(out_dir: str | Path, backend: Backend | None = None, trials: int = 16, 
         if owned:
             backend.close()
     result = TuneResult(everything[0], best_trial(everything, min_margin), everything, min_margin, list(pickups))
-    _write_atomically(out_dir / "tune.json", json.dumps(result.to_json(), indent=2) + "\n")
+    write_atomically(out_dir / "tune.json", json.dumps(result.to_json(), indent=2) + "\n")
     return result
 
 

@@ -40,7 +40,7 @@ def _chart(args: argparse.Namespace) -> int:
     from heavylift.studies.chart import CHART_FILE, chart_cells, load_chart
     from heavylift.scenario.load import PLANNER_KINDS, parse_override
     from heavylift.reports.chart_plots import write_chart_figures
-    from heavylift.studies.sweep import make_backend
+    from heavylift.studies.executor import make_backend
 
     xs, zs = parse_values("x", args.x), parse_values("z", args.z)
     radii = parse_values("radii", args.radii)

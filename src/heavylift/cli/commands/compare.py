@@ -114,9 +114,9 @@ def format_table(summaries: dict[str, dict[str, Any]], planners: list[str]) -> s
 
 def _write_json(path: Path, data: dict[str, Any]) -> None:
     from heavylift.io.outputs import write_atomically
-    from heavylift.studies.runs import _json_safe
+    from heavylift.studies.runs import json_safe
 
-    write_atomically(path, json.dumps(_json_safe(data), indent=2) + "\n")
+    write_atomically(path, json.dumps(json_safe(data), indent=2) + "\n")
 
 
 def _compare(args: argparse.Namespace) -> int:

@@ -20,7 +20,10 @@ def add_backend_arguments(p: argparse.ArgumentParser) -> None:
 
 def _sweep(args: argparse.Namespace) -> int:
     from heavylift.io.outputs import check_output_dir
-    from heavylift.studies.sweep import RESULTS_FILE, load_sweep, make_backend, run_sweep
+    from heavylift.studies.append_table import RESULTS_FILE
+    from heavylift.studies.executor import make_backend
+    from heavylift.studies.sweep import run_sweep
+    from heavylift.studies.sweep_spec import load_sweep
 
     sweep = load_sweep(args.spec)  # every point is checked before a worker starts
     out = check_output_dir(args.out if args.out is not None else Path("sweeps") / Path(args.spec).stem, "sweep")

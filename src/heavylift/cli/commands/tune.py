@@ -22,7 +22,7 @@ def _parse_range(text: str) -> tuple[str, tuple[float, float]]:
 
 
 def _tune(args: argparse.Namespace) -> int:
-    from heavylift.studies.sweep import make_backend
+    from heavylift.studies.executor import make_backend
     from heavylift.studies.tune import DEFAULT_SPACE, report, tune
 
     space = dict(DEFAULT_SPACE)

@@ -1,0 +1,276 @@
+"""The one job executor of every study (sweep, chart, tune, fault matrix, compare): backends that map a
+work function over jobs (local processes, or Ray), and :func:`run_jobs`, which appends each finished
+job's row to a results table, resumes, and drops corrupted rows."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sys
+import time
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Protocol
+
+from heavylift.io.outputs import check_output_dir, mark_folder, write_atomically
+from heavylift.io.results_table import spec_metadata, write_parquet
+from heavylift.studies.append_table import (
+    META_FILE,
+    RESULTS_FILE,
+    TIMING_KEYS,
+    TIMINGS_FILE,
+    AppendTable,
+    Job,
+    drop_corrupted_rows,
+)
+from heavylift.studies.sweep_spec import SweepError
+
+MAX_WORKERS = 256
+
+
+class Backend(Protocol):
+    """Runs ``work(item)`` for every item and yields (index, result) as each finishes."""
+
+    name: str
+
+    def map_unordered(self, work: Callable[[Any], Any], items: Sequence[Any]) -> Iterator[tuple[int, Any]]: ...
+
+    def close(self) -> None: ...
+
+
+@dataclass(frozen=True)
+class WorkFailed:
+    """What a worker sends back instead of a result when the work raised."""
+
+    message: str
+
+
+def _indexed(job: tuple[Callable[[Any], Any], int, Any]) -> tuple[int, Any]:
+    work, index, item = job
+    try:
+        return index, work(item)
+    except Exception as err:  # sent back as data: any exception, picklable or not, reaches the driver
+        return index, WorkFailed(f"{type(err).__name__}: {err}")
+
+
+def _worker_init() -> None:
+    # Ctrl-C goes to the whole process group: only the parent should answer it, once
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+#: One thread per worker for the linear algebra libraries: N workers on N cores, not N².
+_SINGLE_THREAD_ENV = {name: "1" for name in
+                      ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMEXPR_NUM_THREADS")}
+
+
+@contextmanager
+def _environment(values: dict[str, str]) -> Iterator[None]:
+    saved = {name: os.environ.get(name) for name in values}
+    for name, value in values.items():
+        os.environ.setdefault(name, value)
+    try:
+        yield
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
+
+
+@dataclass
+class ProcessBackend:
+    """Local worker processes (``spawn``ed, one run at a time each)."""
+
+    workers: int = field(default_factory=lambda: os.cpu_count() or 1)
+    name: str = "processes"
+
+    def __post_init__(self) -> None:
+        if not 1 <= self.workers <= MAX_WORKERS:
+            raise SweepError(f"--workers must be in [1, {MAX_WORKERS}], got {self.workers}")
+
+    def map_unordered(self, work: Callable[[Any], Any], items: Sequence[Any]) -> Iterator[tuple[int, Any]]:
+        import multiprocessing
+
+        if not items:
+            return
+        with _environment(_SINGLE_THREAD_ENV):
+            pool = multiprocessing.get_context("spawn").Pool(min(self.workers, len(items)), _worker_init)
+        try:
+            jobs = [(work, i, item) for i, item in enumerate(items)]
+            yield from pool.imap_unordered(_indexed, jobs, chunksize=1)
+            pool.close()
+        except BaseException:
+            pool.terminate()  # a kill or an error: stop the runs in flight now, not when they end
+            raise
+        finally:
+            pool.join()
+
+    def close(self) -> None:
+        pass
+
+
+RAY_MISSING = ("--ray needs Ray, an optional extra: pip install 'heavylift[ray]' "
+               "(in this repository: uv sync --extra ray)")
+
+
+def import_ray() -> Any:
+    """``ray``, or a one-line error naming the extra that brings it.
+
+    Ray's own ``uv run`` integration is turned off (unless the user set it): under ``uv run`` it
+    would start every worker through ``uv run`` in a copy of the project, which builds a fresh
+    environment without the optional extras (and so without Ray) instead of using this one.
+    """
+    os.environ.setdefault("RAY_ENABLE_UV_RUN_RUNTIME_ENV", "0")
+    try:
+        import ray
+    except ImportError:
+        raise SweepError(RAY_MISSING) from None
+    return ray
+
+
+@dataclass
+class RayBackend:
+    """Ray tasks (one CPU each) on a Ray cluster.
+
+    ``address`` is what ``ray.init`` takes: ``"auto"`` for the cluster this machine belongs
+    to (``ray start --head`` started one), ``"ray://HOST:10001"`` for a remote one, ``"local"``
+    to start a private one here. If Ray is already initialised in this process (a notebook, a
+    test), that cluster is used and left running.
+    """
+
+    address: str | None = "auto"
+    name: str = "ray"
+    _ray: Any = None
+    _owned: bool = False
+
+    def __post_init__(self) -> None:
+        ray = import_ray()
+        self._ray = ray
+        if ray.is_initialized():
+            return
+        address = None if self.address in (None, "local") else self.address
+        # a private cluster binds to loopback: nothing of it is reachable from, or sent to, the network
+        local = {"_node_ip_address": "127.0.0.1"} if address is None else {}
+        try:
+            ray.init(address=address, include_dashboard=False, log_to_driver=False,
+                     logging_level="ERROR", runtime_env={"env_vars": _SINGLE_THREAD_ENV}, **local)
+        except (ConnectionError, RuntimeError, ValueError) as err:
+            first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+            raise SweepError(f"--ray {self.address}: cannot connect to a Ray cluster ({first}); "
+                             "start one with 'ray start --head', or use --ray local") from None
+        self._owned = True
+
+    def map_unordered(self, work: Callable[[Any], Any], items: Sequence[Any]) -> Iterator[tuple[int, Any]]:
+        ray = self._ray
+        task = ray.remote(num_cpus=1, max_retries=0)(_indexed)
+        pending = [task.remote((work, i, item)) for i, item in enumerate(items)]
+        try:
+            while pending:
+                done, pending = ray.wait(pending, num_returns=1)
+                for ref in done:
+                    try:
+                        yield ray.get(ref)
+                    except ray.exceptions.RayTaskError as err:
+                        raise err.as_instanceof_cause() from None
+        except BaseException:
+            for ref in pending:
+                ray.cancel(ref, force=True)
+            raise
+
+    def close(self) -> None:
+        if self._owned and self._ray.is_initialized():
+            self._ray.shutdown()
+            self._owned = False
+
+
+def make_backend(workers: int | None = None, ray: str | None = None) -> Backend:
+    """The backend the CLI arguments ask for: Ray tasks if ``ray`` is given, else processes."""
+    if ray is not None:
+        return RayBackend(ray)
+    return ProcessBackend(workers) if workers is not None else ProcessBackend()
+
+
+def prepare_out_dir(out_dir: Path, meta: dict[str, Any], resume: bool, results_file: str = RESULTS_FILE,
+                    kind: str = "sweep") -> None:
+    """Create ``out_dir`` for a new run, or check that it holds the same work to resume.
+
+    A folder that exists is used only if it is empty or a heavylift folder of ``kind``
+    (:func:`heavylift.io.outputs.check_output_dir`): a sweep never writes into a user's folder.
+    """
+    out_dir = check_output_dir(out_dir, kind)
+    meta_path = out_dir / META_FILE
+    if meta_path.exists() or (out_dir / results_file).exists():
+        if not resume:
+            raise SweepError(f"{out_dir}: holds a sweep already: pass --resume to finish it, or choose another --out")
+        try:
+            old = json.loads(meta_path.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            raise SweepError(f"{meta_path}: missing or unreadable: cannot tell which sweep {out_dir} holds") from None
+        for key, value in json.loads(json.dumps(meta)).items():  # as the file holds it: lists, not tuples
+            if key != "points" and old.get(key) != value:
+                raise SweepError(f"{out_dir}: holds a different sweep ({key} differs); use another --out")
+        return
+    out_dir.mkdir(parents=True, exist_ok=True)
+    mark_folder(out_dir, kind)
+    write_atomically(meta_path, json.dumps(meta, indent=2) + "\n")
+
+
+def run_jobs(jobs: Sequence[Job], work: Callable[[Any], tuple[dict[str, Any], dict[str, Any]]],
+             out_dir: Path, backend: Backend, resume: bool = False, progress: bool = True,
+             desc: str = "sweep", results_file: str = RESULTS_FILE, strict: bool = True,
+             spec: str | None = None) -> list[dict[str, str]]:
+    """Run every job not yet in ``out_dir``'s table; return the table's rows in job order.
+
+    ``work(payload)`` returns (results, timings); the row is ``point_id``, the job's columns,
+    then the results. Rows are appended as jobs finish; when all are done, the table is
+    rewritten in job order and written again, typed, as its Parquet twin (``spec``, the text of
+    what was asked for, goes into its metadata; :mod:`heavylift.io.results_table`). With ``strict``, rows of jobs not in ``jobs`` are an error (the
+    folder holds another sweep); without, they are kept (a search that adds jobs in rounds).
+    """
+    out_dir = Path(out_dir)
+    ids = [job.id for job in jobs]
+    if len(set(ids)) != len(ids):
+        raise SweepError("two jobs share an id")
+    first = ["point_id", *(jobs[0].columns if jobs else [])]
+    table = AppendTable(out_dir / results_file, first, resume)
+    timings = AppendTable(out_dir / TIMINGS_FILE, ["point_id", *TIMING_KEYS], resume)
+    known = set(ids)
+    try:
+        if resume:
+            drop_corrupted_rows(table, {job.id: job for job in jobs}, desc)
+        foreign = [row.get("point_id", "") for row in table.rows if row.get("point_id") not in known]
+        if foreign and strict:
+            raise SweepError(f"{out_dir / results_file}: holds points that are not in this sweep "
+                             f"(e.g. {foreign[0]}): use another --out")
+        finished = {row["point_id"] for row in table.rows}
+        todo = [job for job in jobs if job.id not in finished]
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(jobs), initial=len(jobs) - len(todo), desc=desc, unit="run", file=sys.stderr,
+                   disable=not progress, mininterval=0.5, smoothing=0.1, dynamic_ncols=True)
+        try:
+            for index, outcome in backend.map_unordered(work, [job.payload for job in todo]):
+                job = todo[index]
+                if isinstance(outcome, WorkFailed):
+                    shown = ", ".join(f"{k}={v}" for k, v in job.columns.items())
+                    raise SweepError(f"{desc}: the run of {shown or job.id} failed: {outcome.message} "
+                                     f"(the finished points are kept in {out_dir}: fix it, then --resume)")
+                results, times = outcome
+                # timings first: a kill between the two leaves the point unfinished, so it runs again
+                timings.append({"point_id": job.id, **times, "finished_unix_s": time.time()})
+                table.append({"point_id": job.id, **job.columns, **results})
+                bar.update(1)
+        finally:
+            bar.close()
+    except BaseException:
+        table.close()
+        timings.close()
+        raise
+    table.finish(ids)
+    timings.finish(ids)
+    write_parquet(table.path, table.columns, table.rows, spec_metadata(out_dir / META_FILE, spec))
+    return [row for row in table.rows if row["point_id"] in known]
