@@ -5,7 +5,7 @@
 The control loop (:class:`heavylift.core.loop.ControlLoop`) talks to a robot only through
 :class:`heavylift.core.robot_interface.RobotInterface` (encoders, base F/T wrench, torques, a clock)
 and, if the task list commands a gripper, :class:`~heavylift.core.robot_interface.GripperInterface`.
-The simulator (:class:`heavylift.sim.runner.SimulatedRobot`) and the log replayer
+The simulator (:class:`heavylift.sim.plant.SimulatedRobot`) and the log replayer
 (:class:`heavylift.core.robot_interface.ReplayRobot`) implement the same few methods; so does
 :class:`MinimalDriver` below, with the hardware behind a :class:`Bus` a real driver fills in
 (EtherCAT, CAN, a vendor SDK). Everything else, the controller, the sequencer and the loop, is

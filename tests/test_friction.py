@@ -11,7 +11,8 @@ from heavylift.core.friction import FrictionCompensator, FrictionSpec, PlantFric
 from heavylift.core.model import JOINT_NAMES, RobotModel
 from heavylift.core.model import robot_model_path
 from heavylift.sim.scene import SceneSpec, build_scene
-from heavylift.sim.runner import scene_spec, settle_plant
+from heavylift.sim.factories import scene_spec
+from heavylift.sim.plant import settle_plant
 
 WAIST_PITCH = JOINT_NAMES.index("waist_pitch")
 LEFT_ELBOW = JOINT_NAMES.index("left_elbow")

@@ -8,7 +8,8 @@ from heavylift.scenario.load import load_scenario
 from heavylift.exceptions import HeavyliftError
 from heavylift.core.robot_interface import ReplayRobot, RobotInterface
 from heavylift.sim.scene import build_scene
-from heavylift.sim.runner import FtSensor, SimulatedRobot, build_control_loop, run_scenario
+from heavylift.sim.plant import FtSensor, SimulatedRobot
+from heavylift.sim.runner import build_control_loop, run_scenario
 
 
 def _short(tmp_path):

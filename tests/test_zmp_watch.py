@@ -11,7 +11,8 @@ import pytest
 from heavylift.scenario.load import load_scenario
 from heavylift.exceptions import ConfigError
 from heavylift.analysis.metrics import rim_lift_mm, summarize
-from heavylift.sim.runner import build_controller, run_scenario
+from heavylift.sim.factories import build_controller
+from heavylift.sim.runner import run_scenario
 from heavylift.core.model import RobotModel
 from heavylift.core.zmp import zmp_from_wrench
 from heavylift.core.zmp_watch import ZmpWatch

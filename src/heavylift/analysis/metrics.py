@@ -164,7 +164,7 @@ def lowpass(values: NDArray[np.float64], dt: float, time_constant: float) -> NDA
 def lift_target(config: dict[str, Any], start: dict[str, NDArray[np.float64]]) -> NDArray[np.float64] | None:
     """Where the task takes the object: the palms' midpoint at the end of the last ``lift`` move [m]
     (None when the task has no lift move). ``start``: the palm positions at t = 0 [m]."""
-    from heavylift.sim.runner import build_segments
+    from heavylift.sim.factories import build_segments
 
     segments = build_segments(config, start)
     lifts = [seg for seg in segments if seg.phase == "lift" and seg.left is not None and seg.move > 0]

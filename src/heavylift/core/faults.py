@@ -10,7 +10,7 @@ A scenario lists its faults under ``faults:`` (data, validated at load by :func:
 Kinds (what the controller's side then receives):
 
 * ``ft`` ``dropout``: no new sample. The driver re-delivers its last sample and its sample counter
-  (:attr:`FtSensor.sequence <heavylift.sim.runner.FtSensor>`, exposed as the robot's
+  (:attr:`FtSensor.sequence <heavylift.sim.plant.FtSensor>`, exposed as the robot's
   ``wrench_sequence``) stops, as an F/T driver with a packet sequence number does.
 * ``ft`` ``stuck``: new samples keep arriving (the counter runs) but every channel repeats the
   value it had when the fault began, as a hung sensor DSP does.

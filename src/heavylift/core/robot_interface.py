@@ -2,7 +2,7 @@
 
 The control loop (:mod:`heavylift.core.loop`) talks to a robot only through :class:`RobotInterface`:
 it reads the joint encoders and the base F/T wrench, writes joint torques and waits for the next
-control tick. :class:`heavylift.sim.runner.SimulatedRobot` implements it on the MuJoCo plant,
+control tick. :class:`heavylift.sim.plant.SimulatedRobot` implements it on the MuJoCo plant,
 :class:`ReplayRobot` on a recorded log, and a real robot's driver implements it on hardware, so
 the same loop runs unchanged against all three. A robot with grippers (the Table 2 experiment)
 also implements :class:`GripperInterface`; the loop sends it the sequencer's open/close commands.

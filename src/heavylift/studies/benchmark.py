@@ -19,9 +19,11 @@ import mujoco
 import numpy as np
 
 from heavylift.scenario.load import load_scenario
-from heavylift.sim.runner import FALLEN_TILT_DEG, FtSensor, SimulatedRobot, build_control_loop, settle_plant
+from heavylift.sim.plant import FtSensor, SimulatedRobot, settle_plant
+from heavylift.sim.runner import FALLEN_TILT_DEG, build_control_loop
 from heavylift.sim.scene import build_scene
-from heavylift.sim.runner import run_scenario, scene_spec
+from heavylift.sim.factories import scene_spec
+from heavylift.sim.runner import run_scenario
 
 #: Simulated time at which the timing starts: the weight is on the palms, the lift under way [s].
 STATE_TIME_S = 12.0

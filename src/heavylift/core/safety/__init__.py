@@ -21,9 +21,9 @@ from heavylift.core.safety.modes import (
                                          SafetyOutcome,
                                          SafetySettings,
 )
-from heavylift.core.safety.monitor import SafetyMonitor, build_safety_monitor
+from heavylift.core.safety.monitor import SafetyMonitor
 from heavylift.core.safety.screens import SensorScreens
 
 __all__ = ["ABORTING", "FAULT_KINDS", "LOAD_PHASES", "MODE_NAMES", "NORMAL", "SAFE", "SAFE_PHASE", "BalanceGuard",
            "FaultRecord", "SafetyMode", "SafetyMonitor", "SafetyOutcome", "SafetySettings", "SensorScreens",
-           "SlipDetector", "build_safety_monitor"]
+           "SlipDetector"]

@@ -28,7 +28,7 @@ retreat; :meth:`heavylift.core.sequencer.TaskSequencer.abort`). Every event is r
 from __future__ import annotations
 
 import math
-from typing import Any, Callable
+from typing import Callable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -262,14 +262,3 @@ class SafetyMonitor(SensorScreens):
             self.outcome.plan_lag_s, self.outcome.slowed_s, self.outcome.paused_s = w.lag, w.slowed_s, w.paused_s
         self.outcome.injected = list(injected or [])
         return self.outcome
-
-
-def build_safety_monitor(config: dict[str, Any], controller: WholeBodyController, sequencer: TaskSequencer,
-                         epsilon: Callable[[float], float]) -> SafetyMonitor | None:
-    """The safety monitor of a resolved scenario config (None when ``safety.enabled`` is false)."""
-    section = config["safety"]
-    if not section["enabled"]:
-        return None
-    return SafetyMonitor(SafetySettings.from_config(section), controller, sequencer, epsilon,
-                         radius=config["plate"]["radius"], watch_from_s=config["estimator"]["tare_s"],
-                         sensor_height=config["plate"]["thickness"])

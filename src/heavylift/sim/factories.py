@@ -1,0 +1,167 @@
+"""From a resolved scenario to the objects of a run: the scene's spec, the plant's friction and its
+compensator, the task plan (segments), the eq. 8 controller with its planner, the safety monitor."""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+from typing import Any, Callable, Iterator
+
+import numpy as np
+from numpy.typing import NDArray
+
+from heavylift.core.controller import ControllerGains, WholeBodyController
+from heavylift.core.estimation import MassEstimator
+from heavylift.core.friction import FrictionCompensator, FrictionSpec, JointFriction
+from heavylift.core.model import (
+    RobotModel,
+    actuator_indices,
+    default_robot_path,
+    load_mjcf,
+    robot_model_path,
+)
+from heavylift.core.planning import ZPlanner, make_planner
+from heavylift.core.safety import SafetyMonitor, SafetySettings
+from heavylift.core.sequencer import SIDES, Segment, TaskSequencer
+from heavylift.exceptions import ConfigError, ModelError
+from heavylift.sim.scene import ObjectSpec, PlateSpec, SceneSpec
+
+
+def scene_spec(config: dict[str, Any]) -> SceneSpec:
+    """The plant of a resolved scenario config."""
+    obj = config["object"]
+    plate = config["plate"]
+    return SceneSpec(
+        plate=PlateSpec(radius=plate["radius"], thickness=plate["thickness"], mass=plate["mass"],
+                        rim_contacts=plate["rim_contacts"], friction=plate["friction"]),
+        object=ObjectSpec(mass=obj["mass"], size=tuple(obj["size"]), x=obj["x"], y=obj["y"], z=obj["z"],
+                          friction=obj["friction"]) if obj["present"] else None,
+        robot_path=robot_model_path(config["robot"]["model"]),
+        friction=plant_friction(config),
+    )
+
+
+def friction_spec(config: dict[str, Any]) -> FrictionSpec:
+    """The scenario's ``friction`` section as a :class:`~heavylift.core.friction.FrictionSpec`."""
+    f = config["friction"]
+    return FrictionSpec(static_pct=f["static_pct"], coulomb_pct=f["coulomb_pct"], viscous_pct=f["viscous_pct"],
+                        stribeck_velocity=f["stribeck_velocity"])
+
+
+def plant_friction(config: dict[str, Any]) -> JointFriction | None:
+    """The plant's joint friction (None when ``friction.enabled`` is false), from its torque limits."""
+    if not config["friction"]["enabled"]:
+        return None
+    model = load_mjcf(robot_model_path(config["robot"]["model"]) or default_robot_path())
+    return friction_spec(config).per_joint(np.abs(model.actuator_ctrlrange[actuator_indices(model)]).max(axis=1))
+
+
+def friction_compensator(config: dict[str, Any], robot: RobotModel) -> FrictionCompensator | None:
+    """The controller's friction compensator (None when ``friction_compensation.enabled`` is false).
+
+    It uses the ``friction`` section as the identified model, enabled in the plant or not, so a
+    compensator for friction the plant lacks can be studied too.
+    """
+    c = config["friction_compensation"]
+    if not c["enabled"]:
+        return None
+    return FrictionCompensator(friction_spec(config).per_joint(robot.torque_limit), scale=c["scale"],
+                               velocity_band=c["velocity_band"], torque_band=c["torque_band"], viscous=c["viscous"])
+
+
+def build_segments(config: dict[str, Any], start: dict[str, NDArray[np.float64]]) -> list[Segment]:
+    """Turn the scenario's task table into world-frame segments (object frame, 'raise' resolved)."""
+    obj = config["object"]
+    origin = np.array([obj["x"], obj["y"], obj["z"]])
+    here = {side: np.asarray(start[side], dtype=float) for side in SIDES}
+    segments = []
+    for i, task in enumerate(config["tasks"]):
+        targets: dict[str, Any] = {}
+        for side in SIDES:
+            if side in task:
+                p = np.asarray(task[side], dtype=float)
+                targets[side] = p + origin if task.get("frame", "world") == "object" else p
+            else:
+                targets[side] = here[side].copy()
+            if "raise" in task:
+                targets[side] = targets[side] + np.array([0.0, 0.0, task["raise"]])
+        circle = None
+        if "circle" in task:
+            c = task["circle"]
+            missing = {"x", "z", "diameter", "period", "turns", "y"} - set(c)
+            if missing:
+                raise ConfigError(f"{config['source']}: tasks[{i}].circle lacks {sorted(missing)[0]}")
+            circle = (c["x"], c["z"], c["diameter"], c["period"], c["turns"], c["y"])
+        moved = "left" in task or "right" in task or "raise" in task
+        seg = Segment(phase=task["phase"], left=tuple(targets["left"]) if moved else None,
+                      right=tuple(targets["right"]) if moved else None,
+                      move=float(task.get("move", 0.0)), hold=float(task.get("hold", 0.0)), circle=circle,
+                      ramp=float(task["circle"].get("ramp", 0.0)) if circle is not None else 0.0,
+                      grip=task.get("grip"))
+        if moved and seg.move == 0:
+            raise ConfigError(f"{config['source']}: tasks[{i}] sets new targets but move is 0 s")
+        segments.append(seg)
+        if circle is None:
+            here = targets
+        else:
+            here = {side: TaskSequencer._circle_point(seg, side, 0.0)[0] for side in SIDES}
+    return segments
+
+
+def planner_bound(config: dict[str, Any]) -> float:
+    """u_x of eq. 1 [m]: ``planner.u_x`` if given, else the plate radius less ``planner.margin``."""
+    p = config["planner"]
+    return float(p["u_x"]) if p["u_x"] is not None else float(config["plate"]["radius"] - p["margin"])
+
+
+def build_controller(config: dict[str, Any], robot: RobotModel) -> WholeBodyController:
+    """The eq. 8 controller of a resolved scenario config."""
+    p = config["planner"]
+    dt = config["simulation"]["timestep"]
+    kind = p["kind"]
+    planner = None
+    if kind == "bpb":
+        planner = make_planner("bpb", u_x=planner_bound(config), s_x=p["s_x"], k_x=p["k_x"])
+    elif kind == "bp":
+        planner = make_planner("bp", u_x=planner_bound(config), p=p["p"], n=p["n"])
+    elif kind == "fixed":
+        planner = make_planner("fixed", x=p["x_fixed"])
+    c = config["controller"]
+    gains = ControllerGains(
+        hand_stiffness=tuple(c["hand_stiffness"]), hand_damping=tuple(c["hand_damping"]),
+        com_stiffness=tuple(c["com_stiffness"]), com_damping=tuple(c["com_damping"]),
+        joint_damping=c["joint_damping"], posture_stiffness=c["posture_stiffness"],
+    )
+    estimator = MassEstimator(robot.mass, cutoff_hz=config["estimator"]["cutoff_hz"], dt=dt)
+    args = (robot, planner, ZPlanner(u_z=p["u_z"], l_z=p["l_z"], s_z=p["s_z"], k_z=p["k_z"]), gains, estimator)
+    kwargs: dict[str, Any] = dict(
+        smoothing_tau=p["tau"], mass_compensation=p["mass_compensation"] and kind in ("bpb", "bp"), dt=dt,
+        friction_compensator=friction_compensator(config, robot))
+    if c.get("kind", "jt") == "qp":  # the constrained QP beside eq. 8 (heavylift.core.qp_controller)
+        from heavylift.core.qp_controller import QpController, QpSettings
+
+        return QpController(*args, support_radius=config["plate"]["radius"], settings=QpSettings.from_config(c),
+                            **kwargs)
+    return WholeBodyController(*args, **kwargs)
+
+
+@contextmanager
+def naming_the_model(config: dict[str, Any]) -> Iterator[None]:
+    """Make a model error that does not say which file it is about name the scenario's robot.model."""
+    try:
+        yield
+    except ModelError as err:
+        path = config["robot"]["model"]
+        if path and path in str(err):
+            raise
+        raise ModelError(f"{config['source']}: robot.model ({path or 'the shipped robot'}): {err}") from None
+
+
+def build_safety_monitor(config: dict[str, Any], controller: WholeBodyController, sequencer: TaskSequencer,
+                         epsilon: Callable[[float], float]) -> SafetyMonitor | None:
+    """The safety monitor of a resolved scenario config (None when ``safety.enabled`` is false)."""
+    section = config["safety"]
+    if not section["enabled"]:
+        return None
+    return SafetyMonitor(SafetySettings.from_config(section), controller, sequencer, epsilon,
+                         radius=config["plate"]["radius"], watch_from_s=config["estimator"]["tare_s"],
+                         sensor_height=config["plate"]["thickness"])
