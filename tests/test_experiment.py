@@ -108,7 +108,7 @@ def test_the_replay_closes_the_fingers_as_logged(compensated):
     """`heavylift render` puts the logged finger joints back: the replayed jaws close on the plate."""
     import mujoco
 
-    from heavylift.reports.render import Replay
+    from heavylift.reports.replay import Replay
 
     replay = Replay(compensated[1])
     log = load_log(compensated[1] / "log.npz")

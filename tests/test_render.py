@@ -13,12 +13,14 @@ import mujoco
 import numpy as np
 import pytest
 
-from heavylift.reports import render
+from heavylift.reports import offscreen, render
 from heavylift.cli.main import main
 from heavylift.scenario.load import load_scenario
 from heavylift.exceptions import ParameterError, RenderError
 from heavylift.core.model import PALM_SITES
-from heavylift.reports.render import CameraView, OffscreenView, RenderSettings, Replay, render_run, snapshot_ticks
+from heavylift.reports.offscreen import OffscreenView
+from heavylift.reports.render import RenderSettings, render_run
+from heavylift.reports.replay import CameraView, Replay, snapshot_ticks
 from heavylift.studies.runs import run_to_folder
 
 SHORT_LIFT = Path(__file__).parent / "data" / "short_lift.yaml"
@@ -97,10 +99,10 @@ def test_snapshots_are_the_start_the_phase_ends_and_the_least_zmp_margin(run_dir
 
 def test_without_a_gl_library_render_names_the_debian_packages(run_dir: Path, monkeypatch: pytest.MonkeyPatch,
                                                                capsys: pytest.CaptureFixture[str]) -> None:
-    monkeypatch.setattr(render, "_find_library", lambda name: None)
+    monkeypatch.setattr(offscreen, "_find_library", lambda name: None)
     monkeypatch.delenv("MUJOCO_GL", raising=False)
     with pytest.raises(RenderError, match="libegl1.*libosmesa6"):
-        render.open_gl_context(16, 16)
+        offscreen.open_gl_context(16, 16)
     before = sorted(p.name for p in run_dir.iterdir())
     assert main(["render", str(run_dir), "--quiet"]) == 2
     err = capsys.readouterr().err.strip().splitlines()

@@ -20,7 +20,7 @@ import imageio.v3 as iio
 import imageio_ffmpeg
 import pytest
 
-from heavylift.reports import render
+from heavylift.reports import offscreen, render
 from heavylift.cli.main import main
 from heavylift.reports.html import REPORT_FILE, write_report
 
@@ -110,7 +110,7 @@ def test_a_folder_without_a_video_gets_a_report_of_what_it_has(run_dir: Path, tm
 
 def test_run_with_video_but_no_gl_fails_before_simulating_and_writes_nothing(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
-    monkeypatch.setattr(render, "_find_library", lambda name: None)
+    monkeypatch.setattr(offscreen, "_find_library", lambda name: None)
     out = tmp_path / "run"
     assert main(["run", str(SHORT_LIFT), "--out", str(out), "--video", "--quiet"]) == 2
     err = capsys.readouterr().err.strip().splitlines()

@@ -15,7 +15,7 @@ import pytest
 from heavylift.cli.main import main
 from heavylift.cli.commands.view import LiveView, RealTimePacer
 from heavylift.scenario.load import load_scenario
-from heavylift.reports.render import EDGE_SEGMENTS
+from heavylift.reports.replay import EDGE_SEGMENTS
 from heavylift.sim.scene import build_scene
 from heavylift.sim.runner import run_scenario
 

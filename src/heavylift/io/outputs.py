@@ -109,7 +109,7 @@ def _nearest_existing(path: Path) -> Path:
     return Path(path.anchor or ".")
 
 
-def _probe_writable(folder: Path) -> str | None:
+def probe_writable(folder: Path) -> str | None:
     """Why a file cannot be created in ``folder``, or None (tried for real: root ignores mode bits)."""
     probe = Path(folder) / f".heavylift-probe-{os.getpid()}-{secrets.token_hex(8)}"
     try:
@@ -138,7 +138,7 @@ def _check_parent(arg: str, path: Path, need_bytes: int) -> None:
     existing = _nearest_existing(path.parent if path.parent != path else path)
     if not existing.is_dir():
         raise OutputError(f"{arg} {path}: {existing} is a file, not a folder")
-    why = _probe_writable(existing)
+    why = probe_writable(existing)
     if why is not None:
         raise OutputError(f"{arg} {path}: cannot write in {existing}: {why}")
     _check_disk(arg, path, existing, need_bytes)
@@ -176,7 +176,7 @@ def check_output_dir(path: str | Path, kind: str, arg: str = "--out", need_bytes
         if not empty and not is_heavylift_folder(path, kind):
             raise OutputError(f"{arg} {path}: the folder exists and is not a heavylift {kind} folder "
                               f"(no {MARKER_FILE}): heavylift does not touch it; choose a new --out")
-        why = _probe_writable(path)
+        why = probe_writable(path)
         if why is not None:
             raise OutputError(f"{arg} {path}: cannot write in it: {why}")
     _check_parent(arg, path, need_bytes)

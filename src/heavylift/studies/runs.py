@@ -91,7 +91,7 @@ def run_to_folder(config: dict[str, Any], out_dir: Path | None = None, progress:
     out = Path(out_dir) if out_dir is not None else default_run_dir(config)
     check_output_dir(out, "run", need_bytes=run_folder_bytes(config, video=video))  # before the simulation
     if video:  # fail before the simulation, not after it
-        from heavylift.reports.render import check_offscreen_gl
+        from heavylift.reports.offscreen import check_offscreen_gl
 
         check_offscreen_gl()
     result = run_scenario(config, progress=progress)

@@ -126,7 +126,7 @@ class LiveView:
 def _mark_drawer(model: mujoco.MjModel, viewer: Any) -> Callable[[mujoco.MjData], None] | None:
     """Draws the F/T ZMP, the robot CoM and the plate edge into ``viewer.user_scn`` (if it has one)."""
     from heavylift.core.model import BASE_BODY
-    from heavylift.reports.render import Plate, draw_marks
+    from heavylift.reports.replay import Plate, draw_marks
     from heavylift.core.zmp import zmp_from_wrench
 
     scene = getattr(viewer, "user_scn", None)
