@@ -31,9 +31,22 @@ from numpy.typing import NDArray
 
 from heavylift.analysis.friction_metrics import ERROR_FLOOR_M, friction_held, is_friction_study
 from heavylift.core.planning import compensated_reference
-from heavylift.reports.run_plots import (
-    ACTUAL_LS, BOUNDARY, COM_ACTUAL, COM_DESIRED, COM_REFERENCE, DESIRED_LS, DPI, ROBOT_MASS, _channel,
-    _decorate_time_axes, _phase_segments, _planner_from_config, _plot, _save_atomically, _time_axis,
+from heavylift.reports.figures import save_atomically
+from heavylift.reports.plot_style import (
+    ACTUAL_LS,
+    BOUNDARY,
+    COM_ACTUAL,
+    COM_DESIRED,
+    COM_REFERENCE,
+    DESIRED_LS,
+    DPI,
+    ROBOT_MASS,
+    channel,
+    decorate_time_axes,
+    phase_segments,
+    planner_from_config,
+    plot_line,
+    time_axis,
 )
 
 __all__ = ["held_mask", "is_friction_study", "write_experiment_figures", "write_friction_comparison"]
@@ -72,33 +85,33 @@ def _shade(ax: Axes, t: NDArray[np.float64], mask: NDArray[np.bool_], colour: st
 
 
 def _fig10(log: dict[str, NDArray[Any]], config: dict[str, Any], held: NDArray[np.bool_]) -> Figure:
-    t = _channel(log, "t", len(log.get("t", [])))
+    t = channel(log, "t", len(log.get("t", [])))
     n = len(t)
     fig = Figure(figsize=FIGSIZE, dpi=DPI, layout="constrained")
     axes = list(fig.subplots(5, 1, sharex=True, height_ratios=(1, 1, 1, 1.5, 1)))
-    closed = _channel(log, "grip", n) == 1
+    closed = channel(log, "grip", n) == 1
     for k, (ax, coord) in enumerate(zip(axes[:3], "xyz")):
-        _plot(ax, t, _channel(log, "palm_target", n, 1, k), "right palm desired", color=RIGHT_PALM,
+        plot_line(ax, t, channel(log, "palm_target", n, 1, k), "right palm desired", color=RIGHT_PALM,
               ls=DESIRED_LS, lw=1.6)
-        _plot(ax, t, _channel(log, "palm", n, 1, k), "right palm actual", color=RIGHT_PALM, ls=ACTUAL_LS, lw=1.0)
+        plot_line(ax, t, channel(log, "palm", n, 1, k), "right palm actual", color=RIGHT_PALM, ls=ACTUAL_LS, lw=1.0)
         _shade(ax, t, closed, GRIP_COLOUR, "gripper closed" if k == 0 else None, 0.10)
         ax.set_ylabel(f"right palm {coord} [m]")
     ax_x, ax_z = axes[3], axes[4]
-    _plot(ax_x, t, _channel(log, "com_reference_x", n), r"reference $x_{ref}$ (eq. 4)", color=COM_REFERENCE,
+    plot_line(ax_x, t, channel(log, "com_reference_x", n), r"reference $x_{ref}$ (eq. 4)", color=COM_REFERENCE,
           ls=":", lw=1.2)
-    _plot(ax_x, t, _channel(log, "com_desired", n, 0), r"desired $x_d$ (eq. 6)", color=COM_DESIRED,
+    plot_line(ax_x, t, channel(log, "com_desired", n, 0), r"desired $x_d$ (eq. 6)", color=COM_DESIRED,
           ls=DESIRED_LS, lw=1.6)
-    _plot(ax_x, t, _channel(log, "com", n, 0), "actual", color=COM_ACTUAL, ls=ACTUAL_LS, lw=1.0)
+    plot_line(ax_x, t, channel(log, "com", n, 0), "actual", color=COM_ACTUAL, ls=ACTUAL_LS, lw=1.0)
     held_s = float(held.sum() * np.median(np.diff(t))) if n > 1 else 0.0
     _shade(ax_x, t, held, HELD_COLOUR, f"friction-held ({held_s:.1f} s): trunk pitch joints\n"
            f"below breakaway, |x_d − x| > {ERROR_FLOOR_M * 1000:g} mm", 0.18)
     ax_x.set_ylabel("robot CoM x [m]")
-    _plot(ax_z, t, _channel(log, "com_desired", n, 2), r"desired $z_d$ (eq. 7)", color=COM_DESIRED,
+    plot_line(ax_z, t, channel(log, "com_desired", n, 2), r"desired $z_d$ (eq. 7)", color=COM_DESIRED,
           ls=DESIRED_LS, lw=1.6)
-    _plot(ax_z, t, _channel(log, "com", n, 2), "actual", color=COM_ACTUAL, ls=ACTUAL_LS, lw=1.0)
+    plot_line(ax_z, t, channel(log, "com", n, 2), "actual", color=COM_ACTUAL, ls=ACTUAL_LS, lw=1.0)
     ax_z.set_ylabel("robot CoM z [m]")
     ax_z.set_xlabel("time [s]")
-    _decorate_time_axes(axes, _phase_segments(log, t), _time_axis(t, config))
+    decorate_time_axes(axes, phase_segments(log, t), time_axis(t, config))
     for ax in (axes[0], ax_x, ax_z):
         ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7.5, frameon=False, borderaxespad=0.0)
     fig.suptitle(f"Paper Fig. 10: right end-effector and CoM against time\n{_title(config)}", fontsize=11)
@@ -107,16 +120,16 @@ def _fig10(log: dict[str, NDArray[Any]], config: dict[str, Any], held: NDArray[n
 
 def _fig11(log: dict[str, NDArray[Any]], config: dict[str, Any], held: NDArray[np.bool_]) -> Figure:
     n = len(log.get("t", []))
-    x_obj = _channel(log, "x_obj", n)
-    actual = _channel(log, "com", n, 0)
-    desired = _channel(log, "com_desired", n, 0)
+    x_obj = channel(log, "x_obj", n)
+    actual = channel(log, "com", n, 0)
+    desired = channel(log, "com_desired", n, 0)
     fig = Figure(figsize=(9.0, 6.5), dpi=DPI, layout="constrained")
     ax = fig.subplots()
     finite = x_obj[np.isfinite(x_obj)]
     x_lo = min(0.0, float(finite.min())) if finite.size else 0.0
     x_hi = max(0.8, float(finite.max()) + 0.1) if finite.size else 1.0
     curve_x = np.linspace(x_lo, x_hi, 801)
-    planner = _planner_from_config(config.get("planner") or {})
+    planner = planner_from_config(config.get("planner") or {})
     if planner is not None:
         m_true = float((config.get("object") or {}).get("mass", 0.0))
         for m_obj, colour in ((0.0, "tab:blue"), (m_true, "tab:red")):
@@ -159,15 +172,15 @@ def write_friction_comparison(path: Path, runs: list[tuple[str, dict[str, np.nda
     t_ref = None
     for k, (label, log, config) in enumerate(runs):
         colour = colours[k % len(colours)]
-        t = _channel(log, "t", len(log.get("t", [])))
+        t = channel(log, "t", len(log.get("t", [])))
         n = len(t)
-        error = 1000.0 * (_channel(log, "com_desired", n, 0) - _channel(log, "com", n, 0))
+        error = 1000.0 * (channel(log, "com_desired", n, 0) - channel(log, "com", n, 0))
         held = held_mask(log, config)
         if k == 0:
-            _plot(ax_x, t, _channel(log, "com_desired", n, 0), r"desired $x_d$ (eq. 6)", color=COM_DESIRED,
+            plot_line(ax_x, t, channel(log, "com_desired", n, 0), r"desired $x_d$ (eq. 6)", color=COM_DESIRED,
                   ls=DESIRED_LS, lw=1.8)
             t_ref = (t, log, config)
-        _plot(ax_x, t, _channel(log, "com", n, 0), f"actual, {label}", color=colour, lw=1.0)
+        plot_line(ax_x, t, channel(log, "com", n, 0), f"actual, {label}", color=colour, lw=1.0)
         mean = float(np.abs(error[held]).mean()) if held.any() else math.nan
         ax_e.plot(t, error, color=colour, lw=0.9, label=f"{label}: mean |error| where held {mean:.1f} mm")
         masked = np.where(held, error, np.nan)
@@ -181,11 +194,11 @@ def write_friction_comparison(path: Path, runs: list[tuple[str, dict[str, np.nda
     ax_e.plot([], [], color="0.4", lw=3.0, alpha=0.35, label="friction-held ticks (thick)")
     if t_ref is not None:
         t, log, config = t_ref
-        _decorate_time_axes([ax_x, ax_e], _phase_segments(log, t), _time_axis(t, config))
+        decorate_time_axes([ax_x, ax_e], phase_segments(log, t), time_axis(t, config))
     ax_x.legend(loc="upper right", fontsize=8, framealpha=0.9)
     ax_e.legend(loc="upper right", fontsize=7.5, framealpha=0.9)
     fig.suptitle("CoM lag where joint friction holds the trunk (paper Sec. 5.2, Figs. 10–11)", fontsize=11)
-    return _save_atomically(fig, Path(path))
+    return save_atomically(fig, Path(path))
 
 
 def write_experiment_figures(out_dir: Path, log: dict[str, np.ndarray], config: dict[str, Any],
@@ -194,6 +207,6 @@ def write_experiment_figures(out_dir: Path, log: dict[str, np.ndarray], config: 
     out_dir = Path(out_dir)
     held = held_mask(log, config)
     return [
-        _save_atomically(_fig10(log, config, held), out_dir / "fig10_palm_com.png"),
-        _save_atomically(_fig11(log, config, held), out_dir / "fig11_com_vs_xobj.png"),
+        save_atomically(_fig10(log, config, held), out_dir / "fig10_palm_com.png"),
+        save_atomically(_fig11(log, config, held), out_dir / "fig11_com_vs_xobj.png"),
     ]

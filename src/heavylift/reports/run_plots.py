@@ -33,160 +33,44 @@ from typing import Any
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
-from matplotlib.transforms import blended_transform_factory
 from numpy.typing import NDArray
 
-from heavylift.core.planning import BpbPlanner, BpPlanner, FixedPlanner, compensated_reference
-from heavylift.reports.figures import save_atomically as _save_atomically
+from heavylift.core.planning import compensated_reference
+from heavylift.reports.figures import save_atomically
+from heavylift.reports.plot_style import (
+    ACTUAL_LS,
+    BOUNDARY,
+    COM_ACTUAL,
+    COM_DESIRED,
+    COM_REFERENCE,
+    DESIRED_LS,
+    DPI,
+    FIGSIZE,
+    MASS_COLOUR,
+    MINUS,
+    PALM_COLOURS,
+    PALM_NAMES,
+    ROBOT_MASS,
+    TILT_COLOUR,
+    ZMP_CONTACT,
+    ZMP_FT,
+    channel,
+    decorate_time_axes,
+    has_data,
+    no_data,
+    phase_segments,
+    planner_from_config,
+    plot_line,
+    time_axis,
+)
 
 __all__ = ["write_run_figures"]
 
-ROBOT_MASS = 52.0
+
 """m_rob of the SPEC's robot [kg], used for the eq. 4 reference curves."""
 
-FIGSIZE = (9.0, 7.0)
-DPI = 100
 
-# Colours and line styles, shared by the three figures.
-DESIRED_LS = "--"
-ACTUAL_LS = "-"
-PALM_COLOURS = ("tab:blue", "tab:red")  # left, right
-PALM_NAMES = ("left", "right")
-COM_ACTUAL = "black"
-COM_DESIRED = "tab:orange"
-COM_REFERENCE = "tab:purple"
-ZMP_FT = "tab:red"
-ZMP_CONTACT = "tab:green"
 ZMP_EQ5 = "tab:blue"
-MASS_COLOUR = "tab:brown"
-TILT_COLOUR = "tab:cyan"
-BOUNDARY = dict(color="0.25", ls="--", lw=1.0)
-PHASE_LINE = dict(color="0.75", lw=0.8, zorder=0)
-STOP_LINE = dict(color="tab:red", ls=":", lw=1.5)
-MINUS = "\N{MINUS SIGN}"
-
-
-# --------------------------------------------------------------------------- helpers
-
-
-
-
-def _channel(log: dict[str, NDArray[Any]], name: str, n: int, *index: int) -> NDArray[np.float64]:
-    """``log[name][:, *index]`` as float, cut or NaN-padded to ``n`` ticks; all NaN if absent."""
-    arr = log.get(name)
-    if arr is None:
-        return np.full(n, np.nan)
-    arr = np.asarray(arr, dtype=float)
-    if arr.ndim == 0:
-        return np.full(n, np.nan)
-    # a per-tick channel with trailing axes: pick the component (if the array has that axis)
-    if index and arr.ndim > 1:
-        try:
-            arr = arr[(slice(None), *index[: arr.ndim - 1])]
-        except IndexError:
-            return np.full(n, np.nan)
-    elif arr.ndim > 1:
-        arr = arr.reshape(len(arr), -1)[:, 0]
-    if arr.ndim != 1:
-        arr = arr.reshape(len(arr), -1)[:, 0]
-    if len(arr) >= n:
-        return arr[:n]
-    return np.concatenate([arr, np.full(n - len(arr), np.nan)])
-
-
-def _has_data(y: NDArray[np.float64]) -> bool:
-    return bool(np.isfinite(y).any())
-
-
-def _plot(ax: Axes, t: NDArray[np.float64], y: NDArray[np.float64], label: str, **style: Any) -> None:
-    """Plot ``y`` against ``t``; an all-NaN channel gets only a legend entry saying so."""
-    if _has_data(y):
-        ax.plot(t, y, label=label, **style)
-    else:
-        ax.plot([], [], label=f"{label} (not available)", **{**style, "alpha": 0.4})
-
-
-def _phase_segments(log: dict[str, NDArray[Any]], t: NDArray[np.float64]) -> list[tuple[str, float, float]]:
-    """Consecutive runs of one phase: (name, start time, end time)."""
-    if len(t) == 0 or "phase" not in log:
-        return []
-    phase = np.asarray(log["phase"]).astype(int)[: len(t)]
-    names = [str(p) for p in np.atleast_1d(log.get("phases", np.array([])))]
-    starts = np.flatnonzero(np.r_[True, phase[1:] != phase[:-1]])
-    ends = np.r_[starts[1:], len(phase)]
-    segments = []
-    for s, e in zip(starts, ends):
-        idx = int(phase[s])
-        name = names[idx] if 0 <= idx < len(names) else f"phase {idx}"
-        t_end = float(t[e]) if e < len(t) else float(t[-1])
-        segments.append((name, float(t[s]), t_end))
-    return segments
-
-
-def _planned_duration(config: dict[str, Any]) -> float:
-    """Sum of the task list's move and hold times [s]; NaN if the config has none."""
-    total = 0.0
-    tasks = config.get("tasks") or []
-    for task in tasks:
-        if isinstance(task, dict):
-            for key in ("move", "hold"):
-                value = task.get(key)
-                if isinstance(value, (int, float)) and math.isfinite(value):
-                    total += float(value)
-    return total if total > 0 else math.nan
-
-
-def _time_axis(t: NDArray[np.float64], config: dict[str, Any]) -> tuple[float, float, float | None]:
-    """x-limits for the time plots and, if the run ended before its plan, the stop time."""
-    if len(t) == 0:
-        planned = _planned_duration(config)
-        return 0.0, planned if math.isfinite(planned) else 1.0, None
-    t0, t1 = float(t[0]), float(t[-1])
-    planned = _planned_duration(config)
-    dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
-    if math.isfinite(planned) and t1 < t0 + planned - max(2.0 * dt, 1e-6):
-        return t0, t0 + planned, t1
-    return t0, max(t1, t0 + 1e-3), None
-
-
-def _decorate_time_axes(
-    axes: list[Axes],
-    segments: list[tuple[str, float, float]],
-    limits: tuple[float, float, float | None],
-) -> None:
-    """Phase boundaries on every axis, phase names over the top one, the stop marker."""
-    t_lo, t_hi, t_stop = limits
-    for ax in axes:
-        for _, start, _ in segments[1:]:
-            ax.axvline(start, **PHASE_LINE)
-        if t_stop is not None:
-            ax.axvline(t_stop, **STOP_LINE)
-            ax.axvspan(t_stop, t_hi, color="0.93", zorder=0)
-        ax.set_xlim(t_lo, t_hi)
-        ax.grid(alpha=0.3)
-    top = axes[0]
-    trans = blended_transform_factory(top.transData, top.transAxes)
-    span = max(t_hi - t_lo, 1e-9)
-    # Stagger a label upwards when the previous one would not have ended before it starts.
-    last_end, level = -math.inf, 0
-    for name, start, end in segments:
-        width = len(name) * 0.0085 * span  # rough text width at 7.5 pt on a ~7.5 in wide axis
-        x = max(start, t_lo)
-        level = level + 1 if x < last_end and level < 1 else 0
-        top.text(
-            x + 0.004 * span, 1.02 + 0.09 * level, name, transform=trans, fontsize=7.5,
-            ha="left", va="bottom", color="0.3", clip_on=False,
-        )
-        last_end = x + width if level == 0 else max(last_end, x + width)
-    if t_stop is not None:
-        top.text(
-            t_stop + 0.01 * span, 0.5, f"run stopped at {t_stop:.2f} s\n(planned {t_hi - t_lo:.3g} s)",
-            transform=trans, fontsize=8.5, color="tab:red", ha="left", va="center", clip_on=True,
-        )
-
-
-def _no_data(ax: Axes, text: str = "no data in the log") -> None:
-    ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", color="0.5")
 
 
 def _fmt_value(value: Any) -> str | None:
@@ -268,29 +152,26 @@ def _run_title(config: dict[str, Any]) -> str:
     return f"scenario '{name}', planner {kind}"
 
 
-# --------------------------------------------------------------------------- Fig. 7, palms
-
-
 def _fig7_palms(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Figure:
-    t = _channel(log, "t", len(log.get("t", [])))
+    t = channel(log, "t", len(log.get("t", [])))
     n = len(t)
     fig = Figure(figsize=FIGSIZE, dpi=DPI, layout="constrained")
     axes = list(fig.subplots(3, 1, sharex=True))
-    segments = _phase_segments(log, t)
-    limits = _time_axis(t, config)
+    segments = phase_segments(log, t)
+    limits = time_axis(t, config)
     for k, (ax, coord) in enumerate(zip(axes, "xyz")):
         for hand in range(2):
             colour, name = PALM_COLOURS[hand], PALM_NAMES[hand]
             # the left hand drawn wider underneath, so it shows where both hands coincide
             wide = 1.0 if hand else 2.2
-            _plot(ax, t, _channel(log, "palm_target", n, hand, k), f"{name} desired",
+            plot_line(ax, t, channel(log, "palm_target", n, hand, k), f"{name} desired",
                   color=colour, ls=DESIRED_LS, lw=0.6 + wide)
-            _plot(ax, t, _channel(log, "palm", n, hand, k), f"{name} actual",
+            plot_line(ax, t, channel(log, "palm", n, hand, k), f"{name} actual",
                   color=colour, ls=ACTUAL_LS, lw=wide, alpha=0.8 if hand else 0.55)
         ax.set_ylabel(f"palm {coord} [m]")
         if n == 0:
-            _no_data(ax)
-    _decorate_time_axes(axes, segments, limits)
+            no_data(ax)
+    decorate_time_axes(axes, segments, limits)
     axes[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
     axes[-1].set_xlabel("time [s]")
     fig.suptitle(
@@ -301,11 +182,8 @@ def _fig7_palms(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Figure:
     return fig
 
 
-# --------------------------------------------------------------------------- Fig. 7, ZMP and CoM
-
-
 def _fig7_zmp_com(log: dict[str, NDArray[Any]], config: dict[str, Any], summary: dict[str, Any]) -> Figure:
-    t = _channel(log, "t", len(log.get("t", [])))
+    t = channel(log, "t", len(log.get("t", [])))
     n = len(t)
     radius = _radius(config)
     fig = Figure(figsize=FIGSIZE, dpi=DPI, layout="constrained")
@@ -315,8 +193,8 @@ def _fig7_zmp_com(log: dict[str, NDArray[Any]], config: dict[str, Any], summary:
     ax_zmp, ax_com, ax_mass, ax_tilt = axes
     side = fig.add_subplot(grid[:, 1])
     side.axis("off")
-    segments = _phase_segments(log, t)
-    limits = _time_axis(t, config)
+    segments = phase_segments(log, t)
+    limits = time_axis(t, config)
 
     def boundary(ax: Axes) -> None:
         if radius is None:
@@ -326,24 +204,24 @@ def _fig7_zmp_com(log: dict[str, NDArray[Any]], config: dict[str, Any], summary:
         ax.axhline(0.0, color="0.6", lw=0.6, zorder=0)
 
     # (a) ZMP x
-    _plot(ax_zmp, t, _channel(log, "zmp_ft", n, 0), "F/T sensor", color=ZMP_FT, lw=1.2)
-    _plot(ax_zmp, t, _channel(log, "zmp_contact", n, 0), "floor contacts", color=ZMP_CONTACT, lw=1.0)
+    plot_line(ax_zmp, t, channel(log, "zmp_ft", n, 0), "F/T sensor", color=ZMP_FT, lw=1.2)
+    plot_line(ax_zmp, t, channel(log, "zmp_contact", n, 0), "floor contacts", color=ZMP_CONTACT, lw=1.0)
     if "zmp_com" in log:
-        _plot(ax_zmp, t, _channel(log, "zmp_com", n, 0), "CoM, eq. 5", color=ZMP_EQ5, lw=0.9, alpha=0.8)
+        plot_line(ax_zmp, t, channel(log, "zmp_com", n, 0), "CoM, eq. 5", color=ZMP_EQ5, lw=0.9, alpha=0.8)
     boundary(ax_zmp)
     ax_zmp.set_ylabel("(a) ZMP x [m]")
 
     # (b) CoM x
-    _plot(ax_com, t, _channel(log, "com_reference_x", n), r"reference $x_{ref}$ (eq. 4)",
+    plot_line(ax_com, t, channel(log, "com_reference_x", n), r"reference $x_{ref}$ (eq. 4)",
           color=COM_REFERENCE, ls=":", lw=1.2)
-    _plot(ax_com, t, _channel(log, "com_desired", n, 0), r"desired $x_d$ (eq. 6)",
+    plot_line(ax_com, t, channel(log, "com_desired", n, 0), r"desired $x_d$ (eq. 6)",
           color=COM_DESIRED, ls=DESIRED_LS, lw=1.6)
-    _plot(ax_com, t, _channel(log, "com", n, 0), "actual", color=COM_ACTUAL, ls=ACTUAL_LS, lw=1.0)
+    plot_line(ax_com, t, channel(log, "com", n, 0), "actual", color=COM_ACTUAL, ls=ACTUAL_LS, lw=1.0)
     boundary(ax_com)
     ax_com.set_ylabel("(b) robot CoM x [m]")
 
     # (c) mass estimate
-    _plot(ax_mass, t, _channel(log, "mass_estimate", n), r"estimate $\tilde m_{obj}$",
+    plot_line(ax_mass, t, channel(log, "mass_estimate", n), r"estimate $\tilde m_{obj}$",
           color=MASS_COLOUR, lw=1.2)
     m_true = _object_mass(config)
     if m_true is not None:
@@ -351,10 +229,10 @@ def _fig7_zmp_com(log: dict[str, NDArray[Any]], config: dict[str, Any], summary:
     ax_mass.set_ylabel("(c) object\nmass [kg]")
 
     # (d) plate tilt
-    tilt = _channel(log, "plate_tilt", n)
-    peak = float(np.nanmax(tilt)) if _has_data(tilt) else math.nan
+    tilt = channel(log, "plate_tilt", n)
+    peak = float(np.nanmax(tilt)) if has_data(tilt) else math.nan
     tilt_label = f"plate tilt (max {peak:.3g}°)" if math.isfinite(peak) else "plate tilt"
-    _plot(ax_tilt, t, tilt, tilt_label, color=TILT_COLOUR, lw=1.2)
+    plot_line(ax_tilt, t, tilt, tilt_label, color=TILT_COLOUR, lw=1.2)
     limit = (config.get("success") or {}).get("max_tilt_deg")
     if isinstance(limit, (int, float)) and math.isfinite(peak) and peak > 0.25 * float(limit):
         ax_tilt.axhline(float(limit), color="tab:red", ls="--", lw=1.0, label=f"tip limit {limit:g}°")
@@ -363,11 +241,11 @@ def _fig7_zmp_com(log: dict[str, NDArray[Any]], config: dict[str, Any], summary:
 
     for ax in axes:
         if n == 0:
-            _no_data(ax)
+            no_data(ax)
         ax.tick_params(labelsize=8)
     for ax in axes[:-1]:
         ax.tick_params(labelbottom=False)
-    _decorate_time_axes(axes, segments, limits)
+    decorate_time_axes(axes, segments, limits)
     # Legends beside the plots, in the side column, so they never hide a curve.
     y_positions = {}
     for ax in axes:
@@ -388,27 +266,11 @@ def _fig7_zmp_com(log: dict[str, NDArray[Any]], config: dict[str, Any], summary:
     return fig
 
 
-# --------------------------------------------------------------------------- Fig. 8
-
-
-def _planner_from_config(planner: dict[str, Any]) -> BpbPlanner | BpPlanner | FixedPlanner | None:
-    kind = planner.get("kind", "bpb")
-    if kind == "bpb":
-        keys = ("u_x", "s_x", "k_x")
-        return BpbPlanner(**{k: float(planner[k]) for k in keys if k in planner})
-    if kind == "bp":
-        keys = ("u_x", "p", "n")
-        return BpPlanner(**{k: float(planner[k]) for k in keys if k in planner})
-    if kind == "fixed":
-        return FixedPlanner(x=float(planner.get("x_fixed", 0.0)))
-    return None
-
-
 def _fig8_com_vs_xobj(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Figure:
     n = len(log.get("t", []))
-    x_obj = _channel(log, "x_obj", n)
-    com_actual = _channel(log, "com", n, 0)
-    com_desired = _channel(log, "com_desired", n, 0)
+    x_obj = channel(log, "x_obj", n)
+    com_actual = channel(log, "com", n, 0)
+    com_desired = channel(log, "com_desired", n, 0)
     radius = _radius(config)
     planner_cfg = config.get("planner") or {}
     kind = planner_cfg.get("kind", "bpb")
@@ -422,7 +284,7 @@ def _fig8_com_vs_xobj(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> F
     x_hi = max(0.8, float(finite_x.max()) + 0.1) if finite_x.size else 1.2
     curve_x = np.linspace(x_lo, x_hi, 801)
 
-    planner = _planner_from_config(planner_cfg)
+    planner = planner_from_config(planner_cfg)
     title_note = ""
     if planner is not None:
         x_t = planner.x_target(curve_x)
@@ -437,9 +299,9 @@ def _fig8_com_vs_xobj(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> F
         title_note = f"\nno CoM planner (planner '{kind}'), so no reference curves"
 
     ax.plot(x_obj, com_desired, color=COM_DESIRED, ls=DESIRED_LS, lw=1.6,
-            label="desired robot CoM $x_d$" + ("" if _has_data(com_desired) else " (not available)"))
+            label="desired robot CoM $x_d$" + ("" if has_data(com_desired) else " (not available)"))
     ax.plot(x_obj, com_actual, color=COM_ACTUAL, ls=ACTUAL_LS, lw=1.1,
-            label="actual robot CoM" + ("" if _has_data(com_actual) else " (not available)"))
+            label="actual robot CoM" + ("" if has_data(com_actual) else " (not available)"))
 
     # Start and end of the run on each trajectory.
     for y, colour in ((com_desired, COM_DESIRED), (com_actual, COM_ACTUAL)):
@@ -468,7 +330,7 @@ def _fig8_com_vs_xobj(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> F
         ax.set_ylim(lo, hi)
     ax.axhline(0.0, color="0.6", lw=0.6, zorder=0)
     if n == 0:
-        _no_data(ax)
+        no_data(ax)
     ax.set_xlim(x_lo, x_hi)
     ax.set_xlabel(r"object position $x_{obj}$ (palm midpoint) [m]")
     ax.set_ylabel(r"robot CoM $x^{(r)}_{com}$ [m]")
@@ -479,9 +341,6 @@ def _fig8_com_vs_xobj(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> F
         fontsize=11,
     )
     return fig
-
-
-# --------------------------------------------------------------------------- entry point
 
 
 def write_run_figures(
@@ -504,9 +363,9 @@ def write_run_figures(
     """
     out_dir = Path(out_dir)
     written = [
-        _save_atomically(_fig7_palms(log, config), out_dir / "fig7_palms.png"),
-        _save_atomically(_fig7_zmp_com(log, config, summary), out_dir / "fig7_zmp_com.png"),
-        _save_atomically(_fig8_com_vs_xobj(log, config), out_dir / "fig8_com_vs_xobj.png"),
+        save_atomically(_fig7_palms(log, config), out_dir / "fig7_palms.png"),
+        save_atomically(_fig7_zmp_com(log, config, summary), out_dir / "fig7_zmp_com.png"),
+        save_atomically(_fig8_com_vs_xobj(log, config), out_dir / "fig8_com_vs_xobj.png"),
     ]
     from heavylift.reports.circle_plots import has_circle, write_circle_figures
 
