@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from heavylift.scenario.bounds import MAX_LOG_ROWS, arm_reach, log_row_bytes, log_rows
-from heavylift.scenario.load import SCHEMA, load_scenario, shipped_scenarios
+from heavylift.scenario.load import load_scenario, shipped_scenarios
+from heavylift.scenario.schema import SCHEMA
 from heavylift.exceptions import ConfigError
 from heavylift.core.model import PALM_SITES, RobotModel
 from heavylift.io.runlog import RunLog

@@ -1,6 +1,6 @@
 """Physical bounds of a scenario that no single field can state: reach, run length, filter rate.
 
-:data:`heavylift.scenario.load.SCHEMA` bounds every field on its own (e.g. ``object.mass`` in (0, 1000]
+:data:`heavylift.scenario.schema.SCHEMA` bounds every field on its own (e.g. ``object.mass`` in (0, 1000]
 kg, ``simulation.timestep`` in [0.1, 5] ms); :func:`check_physical` adds the rules that need
 several fields or the robot model, each one line naming the field:
 
@@ -167,8 +167,8 @@ def check_physical(where: str, config: dict[str, Any]) -> None:
 
 
 def bounds_table() -> str:
-    """The README's table of every bounded scenario field (from :data:`heavylift.scenario.load.SCHEMA`)."""
-    from heavylift.scenario.load import SCHEMA, Field
+    """The README's table of every bounded scenario field (from :data:`heavylift.scenario.schema.SCHEMA`)."""
+    from heavylift.scenario.schema import Field, SCHEMA
 
     rows = ["| field | default | must be |", "|---|---|---|"]
 

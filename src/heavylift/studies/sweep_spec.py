@@ -17,7 +17,8 @@ import numpy as np
 
 from heavylift.exceptions import ConfigError, HeavyliftError, excerpt
 from heavylift.io.safe_yaml import read_yaml_file
-from heavylift.scenario.load import SCHEMA, Field, load_scenario, parse_override, shipped_scenarios
+from heavylift.scenario.load import load_scenario, parse_override, shipped_scenarios
+from heavylift.scenario.schema import Field, SCHEMA
 
 SPEC_KEYS = ("scenario", "base", "grid", "random")
 
@@ -54,7 +55,7 @@ _LEAVES = schema_leaves()
 def _check_key(where: str, key: Any) -> Field:
     if not isinstance(key, str) or key not in _LEAVES or key in UNSWEEPABLE:
         close = difflib.get_close_matches(str(key), [k for k in _LEAVES if k not in UNSWEEPABLE], n=1)
-        hint = f" (did you mean '{close[0]}'?)" if close else " (see heavylift.scenario.load.SCHEMA)"
+        hint = f" (did you mean '{close[0]}'?)" if close else " (see heavylift.scenario.schema.SCHEMA)"
         raise ConfigError(f"{where}: unknown key '{key}'{hint}")
     return _LEAVES[key]
 

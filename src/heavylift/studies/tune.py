@@ -28,7 +28,8 @@ from typing import Any
 
 import numpy as np
 
-from heavylift.scenario.load import SCHEMA, load_scenario
+from heavylift.scenario.load import load_scenario
+from heavylift.scenario.schema import SCHEMA
 from heavylift.exceptions import ConfigError
 from heavylift.io.outputs import write_atomically
 from heavylift.studies.append_table import Job

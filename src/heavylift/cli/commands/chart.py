@@ -38,7 +38,8 @@ def parse_values(name: str, text: str) -> list[float]:
 
 def _chart(args: argparse.Namespace) -> int:
     from heavylift.studies.chart import CHART_FILE, chart_cells, load_chart
-    from heavylift.scenario.load import PLANNER_KINDS, parse_override
+    from heavylift.scenario.load import parse_override
+    from heavylift.scenario.schema import PLANNER_KINDS
     from heavylift.reports.chart_plots import write_chart_figures
     from heavylift.studies.executor import make_backend
 

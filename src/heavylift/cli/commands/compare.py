@@ -17,7 +17,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from heavylift.scenario.load import CONTROLLER_KINDS, PLANNER_KINDS, load_scenario
+from heavylift.scenario.load import load_scenario
+from heavylift.scenario.schema import CONTROLLER_KINDS, PLANNER_KINDS
 from heavylift.exceptions import ConfigError
 
 COMPARE_FILE = "compare.json"

@@ -6,7 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from heavylift.scenario.load import PLANNER_KINDS, load_scenario
+from heavylift.scenario.load import load_scenario
+from heavylift.scenario.schema import PLANNER_KINDS
 
 
 def add_scenario_arguments(p: argparse.ArgumentParser) -> None:

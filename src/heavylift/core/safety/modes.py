@@ -73,7 +73,7 @@ class FaultRecord:
 
 @dataclass(frozen=True)
 class SafetySettings:
-    """The ``safety`` section of a scenario (see :data:`heavylift.scenario.load.SCHEMA`).
+    """The ``safety`` section of a scenario (see :data:`heavylift.scenario.schema.SCHEMA`).
 
     Attributes:
         hold_after_fault_s: simulated time the run goes on in the safe state after a fault [s].

@@ -1,5 +1,5 @@
 # The paper's Sec. 4.2 simulation (Figs. 4 and 5): both palms trace a circle in the sagittal plane.
-# Every key not given here takes the default of heavylift.scenario.load.SCHEMA.
+# Every key not given here takes the default of heavylift.scenario.schema.SCHEMA.
 name: circle
 description: >-
   Sec. 4.2: both palms, at y = +/-0.20 m, track a circle of diameter 0.5 m centred at x 0.5 m,

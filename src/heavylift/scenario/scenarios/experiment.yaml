@@ -1,6 +1,6 @@
 # The paper's robot experiment (Sec. 5, Table 2), simulated: the KUDA test with a 5 kg plate,
 # two-finger grippers and joint friction. Every key not given here takes the default of
-# heavylift.scenario.load.SCHEMA.
+# heavylift.scenario.schema.SCHEMA.
 name: experiment
 description: >-
   Table 2: approach, grasp and lift a 5 kg plate (0.49 x 0.20 x 0.02 m) of unknown mass at x 0.60,

@@ -1,5 +1,5 @@
 # The paper's Sec. 4.3 simulation (Table 1): pick up a 20 kg box of unknown mass.
-# Every key not given here takes the default of heavylift.scenario.load.SCHEMA.
+# Every key not given here takes the default of heavylift.scenario.schema.SCHEMA.
 name: pickup
 description: >-
   Table 1: approach, squeeze and lift a 20 kg box of unknown mass, 0.30 m wide, at x 0.60 m,

@@ -1,5 +1,5 @@
 # Table 1 done as one quick lift (the regime of the paper's smoothing argument, Sec. 3.2).
-# Every key not given here takes the default of heavylift.scenario.load.SCHEMA.
+# Every key not given here takes the default of heavylift.scenario.schema.SCHEMA.
 name: pickup_quick
 description: >-
   Table 1 with a quick lift: the weight estimate is fed forward through the palms from the

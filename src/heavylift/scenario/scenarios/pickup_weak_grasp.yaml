@@ -1,5 +1,5 @@
 # Table 1 with a grasp too weak for the box: the safety layer's slip abort (heavylift.core.safety).
-# Every key not given here takes the default of heavylift.scenario.load.SCHEMA.
+# Every key not given here takes the default of heavylift.scenario.schema.SCHEMA.
 name: pickup_weak_grasp
 description: >-
   Table 1, but the squeeze targets lie only 8 cm past the box faces instead of 30 cm: the palms'
