@@ -78,3 +78,13 @@ def test_the_rule_catches_an_upward_import() -> None:
     tree = ast.parse("def f():\n    from heavylift.sim.runner import run_scenario\n")
     names = [name for _, name in imported(tree, "heavylift.core.loop")]
     assert names == ["heavylift.sim.runner"] and RANK[layer(names[0])] > RANK["core"]
+
+
+@pytest.mark.parametrize("path", MODULES, ids=lambda p: module_name(p))
+def test_no_private_name_is_imported_across_modules(path: Path) -> None:
+    """A leading underscore means "this module's own": another module importing it is a hidden coupling."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    private = [(node.lineno, alias.name) for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)
+               and (node.module or "").startswith("heavylift") for alias in node.names
+               if alias.name.startswith("_") and not alias.name.startswith("__")]
+    assert not private, f"{module_name(path)} imports private names of other modules: {private}"

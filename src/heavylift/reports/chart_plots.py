@@ -14,7 +14,7 @@ import numpy as np
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
-from heavylift.reports.planner_plots import _save_atomically
+from heavylift.reports.figures import save_atomically
 
 __all__ = ["ChartTable", "write_chart_figures"]
 
@@ -136,5 +136,5 @@ def write_chart_figures(out_dir: Path, rows: Sequence[dict[str, str]]) -> list[P
     """Write ``load_chart_heatmap.png`` and ``load_chart_curves.png`` into ``out_dir``."""
     out_dir = Path(out_dir)
     table = ChartTable(rows)
-    return [_save_atomically(_heatmap(table), out_dir / "load_chart_heatmap.png"),
-            _save_atomically(_curves(table), out_dir / "load_chart_curves.png")]
+    return [save_atomically(_heatmap(table), out_dir / "load_chart_heatmap.png"),
+            save_atomically(_curves(table), out_dir / "load_chart_curves.png")]

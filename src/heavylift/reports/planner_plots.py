@@ -12,7 +12,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from heavylift.core.planning import BpbPlanner, BpPlanner, ZPlanner, compensated_reference
-from heavylift.reports.figures import save_atomically as _save_atomically
+from heavylift.reports.figures import save_atomically
 
 __all__ = ["write_planner_figures"]
 
@@ -108,6 +108,6 @@ def write_planner_figures(out_dir: Path) -> list[Path]:
 
     out_dir = ensure_folder(check_output_dir(out_dir, "plot"), "plot")
     return [
-        _save_atomically(_fig2_planners(), out_dir / "fig2_planners.png"),
-        _save_atomically(_fig8_reference(), out_dir / "fig8_reference.png"),
+        save_atomically(_fig2_planners(), out_dir / "fig2_planners.png"),
+        save_atomically(_fig8_reference(), out_dir / "fig8_reference.png"),
     ]
