@@ -128,7 +128,7 @@ class TaskSequencer:
         for seg in segments:
             begin = {side: here[side].copy() for side in SIDES}
             if seg.circle is not None:
-                end = {side: self._circle_point(seg, side, 0.0)[0] for side in SIDES}
+                end = {side: self.circle_point(seg, side, 0.0)[0] for side in SIDES}
             else:
                 end = {side: (np.asarray(getattr(seg, side), dtype=float) if getattr(seg, side) is not None
                               else here[side].copy()) for side in SIDES}
@@ -177,7 +177,7 @@ class TaskSequencer:
         return w * (t - ramp / 2), w
 
     @staticmethod
-    def _circle_point(seg: Segment, side: str, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    def circle_point(seg: Segment, side: str, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         assert seg.circle is not None
         xc, zc, diameter, _, _, y = seg.circle
         r = diameter / 2
@@ -202,7 +202,7 @@ class TaskSequencer:
         for side in SIDES:
             if seg.circle is not None:
                 span = seg.circle_span
-                pos, vel = self._circle_point(seg, side, min(local, span))
+                pos, vel = self.circle_point(seg, side, min(local, span))
                 if local > span:
                     vel = np.zeros(3)
             elif seg.move > 0 and local < seg.move:

@@ -103,7 +103,7 @@ def build_segments(config: dict[str, Any], start: dict[str, NDArray[np.float64]]
         if circle is None:
             here = targets
         else:
-            here = {side: TaskSequencer._circle_point(seg, side, 0.0)[0] for side in SIDES}
+            here = {side: TaskSequencer.circle_point(seg, side, 0.0)[0] for side in SIDES}
     return segments
 
 
