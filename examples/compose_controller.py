@@ -41,7 +41,7 @@ sequencer = TaskSequencer(tasks, start)
 controller = WholeBodyController(robot, make_planner("bpb", u_x=0.23), ZPlanner(), ControllerGains(),
                                  MassEstimator(robot.mass, cutoff_hz=2.0, dt=DT), smoothing_tau=0.5, dt=DT)
 steps = int(round(sequencer.duration / DT)) + 1
-log = RunLog(steps, list(dict.fromkeys(seg.phase for seg in tasks)))
+log = RunLog(steps, list(dict.fromkeys(seg.phase for seg in tasks)), robot.num_joints)
 loop = ControlLoop(controller, sequencer, log, sensor_height=plate.thickness, tare_s=1.0)
 
 data = mujoco.MjData(scene.model)

@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from heavylift.scenario.load import load_scenario
-from heavylift.core.model import JOINT_NAMES, NUM_JOINTS
+from heavylift.core.model import JOINT_NAMES
 from heavylift.sim.runner import build_control_loop
 
 GRAVITY = 9.81
@@ -100,9 +100,9 @@ class BrakedBus:
 
     def __init__(self, q: NDArray[np.float64], mass: float) -> None:
         self._q = np.array(q, dtype=float)
-        self._qdot = np.zeros(NUM_JOINTS)
+        self._qdot = np.zeros(len(JOINT_NAMES))
         self._wrench = np.array([0.0, 0.0, mass * GRAVITY, 0.0, 0.0, 0.0])
-        self.last_torques = np.zeros(NUM_JOINTS)
+        self.last_torques = np.zeros(len(JOINT_NAMES))
         self.grip_commands: list[bool] = []
 
     def encoders(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

@@ -13,7 +13,7 @@ from heavylift.scenario.bounds import MAX_LOG_ROWS, arm_reach, log_row_bytes, lo
 from heavylift.scenario.load import load_scenario, shipped_scenarios
 from heavylift.scenario.schema import SCHEMA
 from heavylift.exceptions import ConfigError
-from heavylift.core.model import PALM_SITES, RobotModel
+from heavylift.core.model import JOINT_NAMES, PALM_SITES, RobotModel
 from heavylift.io.runlog import RunLog
 
 BOUNDS_PAGE = Path(__file__).parent.parent / "docs" / "bad-input.md"  # the README's long sections live in docs/
@@ -85,7 +85,7 @@ def test_shipped_scenarios_are_inside_every_bound():
 
 
 def test_the_log_row_size_is_what_the_log_allocates():
-    log = RunLog(100, ["a"])
+    log = RunLog(100, ["a"], len(JOINT_NAMES))
     assert log.nbytes() == 100 * log_row_bytes()
 
 

@@ -19,14 +19,15 @@ NEAR_X_M = 0.35
 FAR_X_M = 0.65
 
 
-def zmp_from_com_log(log: dict[str, NDArray[Any]], dt: float, smoothing_s: float = 0.02) -> NDArray[np.float64]:
+def zmp_from_com_log(log: dict[str, NDArray[Any]], dt: float, robot_mass: float,
+                     smoothing_s: float = 0.02) -> NDArray[np.float64]:
     """Eq. 5 along the logged trajectory of the total CoM (robot + estimated object) [m].
 
     The total CoM is eq. 3 with the controller's own quantities; its acceleration is the
     derivative of the logged CoM velocity, averaged over ``smoothing_s`` to keep the
     differentiation from amplifying the solver's tick-to-tick noise.
     """
-    m_rob = 52.0
+    m_rob = robot_mass  # [kg], the nominal m_rob of the robot's MJCF
     m_obj = np.nan_to_num(log["mass_estimate"].astype(float))
     x_rob, z_rob = log["com"][:, 0].astype(float), log["com"][:, 2].astype(float)
     x_obj, z_obj = log["x_obj"].astype(float), log["z_obj"].astype(float)

@@ -16,10 +16,10 @@ from numpy.typing import NDArray
 
 from heavylift.core.estimation import MassEstimator
 from heavylift.core.friction import FrictionCompensator
-from heavylift.exceptions import ParameterError
-from heavylift.core.model import NUM_JOINTS, RobotModel
+from heavylift.core.model import RobotModel
 from heavylift.core.planning import ComPlanner, ZPlanner, compensated_reference
 from heavylift.core.smoothing import FirstOrderLag
+from heavylift.exceptions import ParameterError
 
 GRAVITY = 9.81
 SIDES = ("left", "right")
@@ -134,8 +134,8 @@ class WholeBodyController:
         self._started = False
         #: Joint-space posture the posture spring pulls towards [rad] (default: the home pose).
         self.posture = robot.home_pose()
-        self.tau = np.zeros(NUM_JOINTS)
-        self.tau_unsaturated = np.zeros(NUM_JOINTS)
+        self.tau = np.zeros(robot.num_joints)
+        self.tau_unsaturated = np.zeros(robot.num_joints)
         #: Diagnostics of the last tick, for the log.
         self.x_obj = 0.0
         self.z_obj = 0.0

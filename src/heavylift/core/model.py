@@ -11,7 +11,7 @@ Every vector and matrix is in the paper's joint order ``[left arm 8, right arm 8
 
 from __future__ import annotations
 
-from importlib import resources
+import functools
 from pathlib import Path
 from typing import Literal
 
@@ -20,23 +20,23 @@ import numpy as np
 from numpy.typing import NDArray
 
 from heavylift.exceptions import ModelError
+from heavylift.robots import RobotSpec, load_robot_spec
 
 Side = Literal["left", "right"]
 
-ARM_JOINTS: tuple[str, ...] = (
-    "shoulder_girdle", "shoulder_pitch", "shoulder_roll", "shoulder_yaw",
-    "elbow", "wrist_yaw", "wrist_pitch", "wrist_roll",
-)
-TRUNK_JOINTS: tuple[str, ...] = ("waist_yaw", "waist_pitch", "chest_pitch")
-#: The 19 actuated joints in the paper's order: [left arm 8, right arm 8, trunk 3].
-JOINT_NAMES: tuple[str, ...] = (
-    tuple(f"left_{j}" for j in ARM_JOINTS)
-    + tuple(f"right_{j}" for j in ARM_JOINTS)
-    + TRUNK_JOINTS
-)
-NUM_JOINTS = len(JOINT_NAMES)
-PALM_SITES: dict[Side, str] = {"left": "left_palm", "right": "right_palm"}
-BASE_BODY = "base"
+#: The robot spec: ``robot.spec`` of a scenario names a profile of :mod:`heavylift.robots`
+#: (or a YAML path); the shipped robot's is ``robots/kist19.yaml``, beside its MJCF.
+DEFAULT_SPEC = "kist19"
+SHIPPED_SPEC: RobotSpec = load_robot_spec(DEFAULT_SPEC)
+#: The actuated joints in the paper's order [left arm, right arm, trunk] (the text under eq. 8).
+JOINT_NAMES: tuple[str, ...] = SHIPPED_SPEC.joint_names
+TRUNK_JOINTS: tuple[str, ...] = SHIPPED_SPEC.trunk
+#: One arm's joints without the side prefix (the spec's left arm, ``left_`` removed).
+ARM_JOINTS: tuple[str, ...] = tuple(name[len("left_"):] if name.startswith("left_") else name
+                                    for name in SHIPPED_SPEC.arms["left"])
+#: Palm frames: the shipped MJCF names each palm's site as its palm body (robots/kist19.yaml ``palms``).
+PALM_SITES: dict[Side, str] = {side: SHIPPED_SPEC.palms[side].body for side in ("left", "right")}
+BASE_BODY: str = SHIPPED_SPEC.base
 FT_SITE = "ft_sensor"
 #: Thickness of the default base plate [m]: the robot base (and F/T sensor) sits this high.
 DEFAULT_BASE_HEIGHT = 0.02
@@ -45,8 +45,15 @@ SHIPPED_ROBOTS = ("robot", "robot_gripper")
 
 
 def default_robot_path() -> Path:
-    """Path of the shipped 19-DOF robot MJCF."""
-    return Path(str(resources.files("heavylift.robots") / "robot.xml"))
+    """Path of the shipped robot's MJCF (the model file of :data:`SHIPPED_SPEC`)."""
+    return Path(SHIPPED_SPEC.model.file)
+
+
+@functools.lru_cache(maxsize=8)
+def nominal_robot_mass(model: str = "") -> float:
+    """m_rob [kg] of the robot a scenario's ``robot.model`` names (``""``: the shipped one): the
+    mass the base F/T sensor carries with nothing in the palms, from the MJCF."""
+    return RobotModel(robot_model_path(model)).nominal_mass
 
 
 def robot_model_path(model: str) -> Path | None:
@@ -112,6 +119,8 @@ class RobotModel:
         base_height: height of the robot base (the F/T sensor) above the floor [m].
         mass_scale: multiplies every body's mass and inertia, to study a controller whose model
             is off (e.g. 53/52 for a robot 1 kg heavier than the controller thinks).
+        mass_error_kg: the same as a mass in kg: the model's mass becomes its nominal mass (the
+            MJCF's, :attr:`nominal_mass`) plus this [kg], every body scaled alike.
     """
 
     def __init__(
@@ -119,6 +128,7 @@ class RobotModel:
         model_path: str | Path | None = None,
         base_height: float = DEFAULT_BASE_HEIGHT,
         mass_scale: float = 1.0,
+        mass_error_kg: float = 0.0,
     ) -> None:
         if not mass_scale > 0:
             raise ModelError(f"mass_scale must be > 0, got {mass_scale}")
@@ -129,6 +139,12 @@ class RobotModel:
         if base < 0:
             raise ModelError(f"{self.path}: robot model has no body named '{BASE_BODY}'")
         self._base = base
+        #: m_rob of the MJCF as written, before any mass error [kg]
+        self.nominal_mass: float = float(self.model.body_subtreemass[base])
+        if mass_error_kg:
+            mass_scale *= (self.nominal_mass + mass_error_kg) / self.nominal_mass
+            if not mass_scale > 0:
+                raise ModelError(f"mass_error_kg {mass_error_kg} leaves the robot no mass")
         self.model.body_pos[base] = (0.0, 0.0, base_height)
         self.model.body_mass[:] *= mass_scale
         self.model.body_inertia[:] *= mass_scale
@@ -150,10 +166,12 @@ class RobotModel:
         # column permutation per tick gives them all in the paper's order.
         self._jac_tree = np.zeros((15, nv))
         self._bias = np.zeros(nv)
-        self.q = np.zeros(NUM_JOINTS)
-        self.qdot = np.zeros(NUM_JOINTS)
+        #: number of actuated joints (of the robot spec's mapping)
+        self.num_joints = len(JOINT_NAMES)
+        self.q = np.zeros(self.num_joints)
+        self.qdot = np.zeros(self.num_joints)
         #: All task Jacobians stacked, 15x19: left palm (linear, angular), right palm, CoM.
-        self.jacobian = np.zeros((15, NUM_JOINTS))
+        self.jacobian = np.zeros((15, self.num_joints))
         #: Palm Jacobians 6x19 (rows: linear [m/s], angular [rad/s]) at the palm-centre sites
         #: (views into :attr:`jacobian`).
         self.palm_jacobian: dict[Side, NDArray[np.float64]] = {
@@ -162,7 +180,7 @@ class RobotModel:
         #: Robot CoM Jacobian, 3x19 [m/rad] (a view into :attr:`jacobian`).
         self.com_jacobian = self.jacobian[12:15]
         #: Gravity torques g(q) of the robot alone [N·m] (eq. 8's g_rob).
-        self.gravity = np.zeros(NUM_JOINTS)
+        self.gravity = np.zeros(self.num_joints)
         self.com = np.zeros(3)
         self.com_velocity = np.zeros(3)
         # MjData's arrays are persistent buffers: holding views saves a wrapper per access
@@ -188,7 +206,7 @@ class RobotModel:
         """The MJCF's ``home`` keyframe in paper order (all zeros if there is none) [rad]."""
         key = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_KEY, "home")
         if key < 0:
-            return np.zeros(NUM_JOINTS)
+            return np.zeros(self.num_joints)
         return self.model.key_qpos[key][self._qadr].copy()
 
     def update(self, q: NDArray[np.float64], qdot: NDArray[np.float64]) -> None:

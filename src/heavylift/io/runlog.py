@@ -16,6 +16,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+#: Stands for the robot's joint count in a channel's shape (given to :class:`RunLog` by its robot).
+JOINTS = -1
+
 #: Channel name → (shape of one tick, dtype, meaning). Positions in the world frame [m].
 #: What the controller read (q, qdot, ft) is kept in float64 so a replay reproduces its
 #: commands exactly; the rest is float32, which keeps a minute of 1 kHz log near 40 MB.
@@ -23,9 +26,9 @@ CHANNELS: dict[str, tuple[tuple[int, ...], str, str]] = {
     "t": ((), "f8", "time [s]"),
     "plan_time": ((), "f8", "plan (sequencer) time [s]: behind t while the balance guard slows or pauses the task"),
     "phase": ((), "i1", "index into the 'phases' list"),
-    "q": ((19,), "f8", "joint positions, paper order [rad]"),
-    "qdot": ((19,), "f8", "joint velocities [rad/s]"),
-    "tau": ((19,), "f4", "commanded (saturated) joint torques [N·m]"),
+    "q": ((JOINTS,), "f8", "joint positions, paper order [rad]"),
+    "qdot": ((JOINTS,), "f8", "joint velocities [rad/s]"),
+    "tau": ((JOINTS,), "f4", "commanded (saturated) joint torques [N·m]"),
     "palm_target": ((2, 3), "f4", "desired palm positions, left/right [m]"),
     "palm": ((2, 3), "f4", "actual palm positions in the world (plant) [m]"),
     "palm_model": ((2, 3), "f4", "palm positions in the controller's fixed-base model [m]"),
@@ -54,16 +57,29 @@ CHANNELS: dict[str, tuple[tuple[int, ...], str, str]] = {
 }
 
 
-class RunLog:
-    """Preallocated storage for ``capacity`` ticks."""
+def channel_shapes(joints: int) -> dict[str, tuple[tuple[int, ...], str]]:
+    """Each channel's (shape of one tick, dtype) for a robot of ``joints`` actuated joints."""
+    return {name: (tuple(joints if d == JOINTS else d for d in shape), dtype)
+            for name, (shape, dtype, _) in CHANNELS.items()}
 
-    def __init__(self, capacity: int, phases: list[str]) -> None:
+
+def row_bytes(joints: int) -> int:
+    """Bytes of one log row of a robot of ``joints`` actuated joints."""
+    return sum(int(np.prod(shape, dtype=int)) * np.dtype(dtype).itemsize
+               for shape, dtype in channel_shapes(joints).values())
+
+
+class RunLog:
+    """Preallocated storage for ``capacity`` ticks of a robot of ``joints`` actuated joints."""
+
+    def __init__(self, capacity: int, phases: list[str], joints: int) -> None:
         self.capacity = capacity
         self.phases = list(phases)
         self.size = 0
+        self.joints = joints
         self.data: dict[str, NDArray[Any]] = {
             name: np.full((capacity, *shape), np.nan if dtype.startswith("f") else 0, dtype=dtype)
-            for name, (shape, dtype, _) in CHANNELS.items()
+            for name, (shape, dtype) in channel_shapes(joints).items()
         }
 
     def reserve(self, capacity: int) -> None:

@@ -40,12 +40,12 @@ from heavylift.reports.plot_style import (
     COM_REFERENCE,
     DESIRED_LS,
     DPI,
-    ROBOT_MASS,
     channel,
     decorate_time_axes,
     phase_segments,
     planner_from_config,
     plot_line,
+    robot_mass,
     time_axis,
 )
 
@@ -133,7 +133,7 @@ def _fig11(log: dict[str, NDArray[Any]], config: dict[str, Any], held: NDArray[n
     if planner is not None:
         m_true = float((config.get("object") or {}).get("mass", 0.0))
         for m_obj, colour in ((0.0, "tab:blue"), (m_true, "tab:red")):
-            ax.plot(curve_x, compensated_reference(planner.x_target(curve_x), curve_x, m_obj, ROBOT_MASS),
+            ax.plot(curve_x, compensated_reference(planner.x_target(curve_x), curve_x, m_obj, robot_mass(config)),
                     color=colour, lw=2.2, alpha=0.55, label=f"CoM planner (M = {m_obj:g} kg), eq. 4")
     ax.plot(x_obj, desired, color=COM_DESIRED, ls=DESIRED_LS, lw=1.6, label="desired robot CoM $x_d$")
     ax.plot(x_obj, actual, color=COM_ACTUAL, ls=ACTUAL_LS, lw=1.0, label="actual robot CoM")

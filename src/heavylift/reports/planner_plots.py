@@ -11,13 +11,12 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
+from heavylift.core.model import nominal_robot_mass
 from heavylift.core.planning import BpbPlanner, BpPlanner, ZPlanner, compensated_reference
 from heavylift.reports.figures import save_atomically
 
 __all__ = ["write_planner_figures"]
 
-ROBOT_MASS = 52.0
-"""m_rob of the SPEC's robot [kg]."""
 
 FIG8_OBJECT_MASSES = (0.0, 20.0)
 """The object masses of the paper's Fig. 8 [kg]."""
@@ -66,10 +65,10 @@ def _fig8_reference() -> Figure:
     ax = fig.subplots()
 
     for m_obj, color in zip(FIG8_OBJECT_MASSES, ("tab:blue", "tab:red")):
-        x_ref = compensated_reference(x_t, _X_OBJ, m_obj, ROBOT_MASS)
+        x_ref = compensated_reference(x_t, _X_OBJ, m_obj, nominal_robot_mass())
         ax.plot(_X_OBJ, x_ref, color=color, lw=2, label=f"CoM planner ($M_{{obj}}$ = {m_obj:g} kg)")
     # The heavy curve's dip is how far back the robot must lean: what Fig. 8 is about.
-    heavy = compensated_reference(x_t, _X_OBJ, max(FIG8_OBJECT_MASSES), ROBOT_MASS)
+    heavy = compensated_reference(x_t, _X_OBJ, max(FIG8_OBJECT_MASSES), nominal_robot_mass())
     lowest = int(np.argmin(heavy))
     x_min, ref_min = float(_X_OBJ[lowest]), float(heavy[lowest])
     ax.plot([x_min], [ref_min], "o", color="tab:red", ms=7)
@@ -90,7 +89,7 @@ def _fig8_reference() -> Figure:
     ax.legend(loc="upper left")
     ax.set_title(
         "Paper Fig. 8: BPB-CoM planner, robot CoM reference (eq. 4), "
-        f"$m_{{rob}}$ = {ROBOT_MASS:g} kg"
+        f"$m_{{rob}}$ = {nominal_robot_mass():g} kg"
     )
     return fig
 

@@ -12,10 +12,8 @@ from matplotlib.axes import Axes
 from matplotlib.transforms import blended_transform_factory
 from numpy.typing import NDArray
 
+from heavylift.core.model import nominal_robot_mass
 from heavylift.core.planning import BpbPlanner, BpPlanner, FixedPlanner
-
-ROBOT_MASS = 52.0
-
 
 FIGSIZE = (9.0, 7.0)
 
@@ -198,3 +196,8 @@ def planner_from_config(planner: dict[str, Any]) -> BpbPlanner | BpPlanner | Fix
     if kind == "fixed":
         return FixedPlanner(x=float(planner.get("x_fixed", 0.0)))
     return None
+
+
+def robot_mass(config: dict[str, Any]) -> float:
+    """m_rob [kg] of the run's robot (its MJCF's nominal mass), for the eq. 4 reference curves."""
+    return nominal_robot_mass(config.get("robot", {}).get("model", ""))

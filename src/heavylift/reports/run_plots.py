@@ -50,7 +50,6 @@ from heavylift.reports.plot_style import (
     MINUS,
     PALM_COLOURS,
     PALM_NAMES,
-    ROBOT_MASS,
     TILT_COLOUR,
     ZMP_CONTACT,
     ZMP_FT,
@@ -61,6 +60,7 @@ from heavylift.reports.plot_style import (
     phase_segments,
     planner_from_config,
     plot_line,
+    robot_mass,
     time_axis,
 )
 
@@ -290,7 +290,7 @@ def _fig8_com_vs_xobj(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> F
         x_t = planner.x_target(curve_x)
         masses = [0.0] + ([m_true] if m_true is not None and m_true > 0 else [])
         for m_obj, colour in zip(masses, ("tab:blue", "tab:red")):
-            x_ref = compensated_reference(x_t, curve_x, m_obj, ROBOT_MASS)
+            x_ref = compensated_reference(x_t, curve_x, m_obj, robot_mass(config))
             ax.plot(curve_x, x_ref, color=colour, lw=2.2, alpha=0.55,
                     label=f"CoM planner ($M_{{obj}}$ = {m_obj:g} kg), eq. 4")
         if not planner_cfg.get("mass_compensation", True):

@@ -32,10 +32,11 @@ REACH_SLACK_M = 0.10
 
 
 def log_row_bytes() -> int:
-    """Bytes of one log row (every channel of :data:`heavylift.io.runlog.CHANNELS`)."""
-    from heavylift.io.runlog import CHANNELS
+    """Bytes of one log row of the shipped robot (every channel of :data:`heavylift.io.runlog.CHANNELS`)."""
+    from heavylift.core.model import JOINT_NAMES
+    from heavylift.io.runlog import row_bytes
 
-    return sum(int(np.prod(shape, dtype=int)) * np.dtype(dtype).itemsize for shape, dtype, _ in CHANNELS.values())
+    return row_bytes(len(JOINT_NAMES))
 
 
 def task_duration(config: dict[str, Any]) -> float:

@@ -68,7 +68,7 @@ def build_control_loop(config: dict[str, Any], spec: SceneSpec | None = None) ->
     with naming_the_model(config):
         spec = spec or scene_spec(config)
         robot_model = RobotModel(spec.robot_path, base_height=spec.plate.thickness,
-                                 mass_scale=(52.0 + config["robot"]["mass_error_kg"]) / 52.0)
+                                 mass_error_kg=config["robot"]["mass_error_kg"])
     dt = config["simulation"]["timestep"]
     controller = build_controller(config, robot_model)
     home = robot_model.home_pose()
@@ -82,7 +82,7 @@ def build_control_loop(config: dict[str, Any], spec: SceneSpec | None = None) ->
     starts = [t for t, _ in sequencer.phase_starts()]
     ff_start = next((starts[i] for i, task in enumerate(config["tasks"]) if task.get("feedforward")), math.inf)
     steps = int(round(sequencer.duration / dt)) + 1
-    log = RunLog(steps, list(dict.fromkeys(seg.phase for seg in sequencer.segments)))
+    log = RunLog(steps, list(dict.fromkeys(seg.phase for seg in sequencer.segments)), robot_model.num_joints)
     loop = ControlLoop(controller, sequencer, log, sensor_height=spec.plate.thickness,
                        tare_s=config["estimator"]["tare_s"], feedforward_start_s=ff_start,
                        feedforward_ramp_s=config["controller"]["feedforward_ramp_s"])

@@ -15,8 +15,16 @@ import numpy as np
 import yaml
 
 from heavylift.analysis.metrics import FAR_X_M, NEAR_X_M, summarize, zmp_from_com_log
-from heavylift.io.outputs import (OutputError, check_output_dir, describe_os_error, make_staging, remove_quietly,
-                               replace_folder, staging_name)
+from heavylift.core.model import nominal_robot_mass
+from heavylift.io.outputs import (
+    OutputError,
+    check_output_dir,
+    describe_os_error,
+    make_staging,
+    remove_quietly,
+    replace_folder,
+    staging_name,
+)
 from heavylift.sim.runner import RunResult, run_scenario
 
 LOG_FILE = "log.npz"
@@ -54,7 +62,7 @@ def write_run(result: RunResult, out_dir: Path, plots: bool = True, video: bool 
         make_staging(staging, out_dir)
         log = result.log.arrays()
         dt = result.config["simulation"]["timestep"]
-        zmp_com = zmp_from_com_log(log, dt).astype(np.float32)
+        zmp_com = zmp_from_com_log(log, dt, nominal_robot_mass(result.config["robot"]["model"])).astype(np.float32)
         result.log.save(staging / LOG_FILE, extra={"zmp_com": zmp_com})
         config = {k: v for k, v in result.config.items()}
         (staging / CONFIG_FILE).write_text(yaml.safe_dump(config, sort_keys=False), encoding="utf-8")
