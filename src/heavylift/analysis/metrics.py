@@ -9,8 +9,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from heavylift.analysis.friction_metrics import friction_summary, is_friction_study
+from heavylift.analysis.torque import consumed_torque_per_tick
 from heavylift.core.model import JOINT_NAMES
-from heavylift.core.sequencer import Segment
+from heavylift.core.sequencer import Circle, Segment
 from heavylift.sim.runner import RunResult
 
 GRAVITY = 9.81
@@ -56,8 +57,8 @@ def task_start_times(config: dict[str, Any]) -> list[float]:
         circle = task.get("circle")
         t += Segment(
             phase=task["phase"], move=float(task.get("move", 0.0)), hold=float(task.get("hold", 0.0)),
-            circle=None if circle is None else (circle["x"], circle["z"], circle["diameter"], circle["period"],
-                                                circle["turns"], circle["y"]),
+            circle=None if circle is None else Circle(circle["x"], circle["z"], circle["diameter"], circle["period"],
+                                                      circle["turns"], circle["y"]),
             ramp=0.0 if circle is None else float(circle.get("ramp", 0.0)),
         ).duration
     return starts
@@ -85,7 +86,7 @@ def _mean(values: NDArray[np.float64]) -> float:
 def circle_metrics(log: dict[str, NDArray[Any]], windows: list[tuple[float, float]]) -> dict[str, Any]:
     """The circle test's numbers (paper Figs. 4 and 5), over the ticks inside ``windows``.
 
-    Consumed torque is Σ_i τ_i² over the 19 commanded (saturated) torques of a tick [N²·m²], as
+    Consumed torque is Σ_i τ_i² (:mod:`heavylift.analysis.torque`) over the (saturated) torques of a tick [N²·m²], as
     in Fig. 5; "near" and "far" are the ticks whose actual palms' midpoint x (plant) is below
     :data:`NEAR_X_M` or above :data:`FAR_X_M`. Tracking errors are RMS over ticks: the palm
     error is the 3D distance between actual (plant) and desired palm, over both hands [m]; the
@@ -97,7 +98,7 @@ def circle_metrics(log: dict[str, NDArray[Any]], windows: list[tuple[float, floa
         inside |= (t >= begin) & (t <= end)
     tau = log["tau"][inside].astype(float)
     tau2_joint = tau**2
-    tau2 = tau2_joint.sum(axis=1)
+    tau2 = consumed_torque_per_tick(tau)
     palm = log["palm"][inside].astype(float)
     x_mid = palm[:, :, 0].mean(axis=1)
     near, far = x_mid < NEAR_X_M, x_mid > FAR_X_M

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Sequence
+from typing import NamedTuple, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -17,6 +17,17 @@ from numpy.typing import NDArray
 from heavylift.exceptions import ParameterError
 
 SIDES = ("left", "right")
+
+
+class Circle(NamedTuple):
+    """A circle segment's path: the palms' midpoint turns in the x-z plane (paper Sec. 4.2)."""
+
+    x: float  #: centre x [m]
+    z: float  #: centre z [m]
+    diameter: float  #: [m]
+    period: float  #: one turn [s]
+    turns: float  #: full-speed turns [-]
+    y: float  #: each palm's |y| [m]
 
 
 def minimum_jerk(s: float) -> tuple[float, float]:
@@ -53,7 +64,7 @@ class Segment:
         left, right: palm targets at the end of the move [m] (None: stay where the last one ended).
         move: duration of the minimum-jerk move [s] (0 for a pure hold).
         hold: time spent at the targets after the move [s].
-        circle: for a circle segment, (x_c, z_c, diameter [m], period [s], turns, y [m]).
+        circle: for a circle segment, its :class:`Circle` (a plain 6-tuple in that order is accepted).
         ramp: for a circle segment, the smooth start and stop [s]: the angular speed rises from
             0 to 2π/period along a minimum-jerk profile over ``ramp`` before the turns, and
             falls back to 0 the same way after them (each ramp covers ramp/(2·period) of a turn).
@@ -66,11 +77,13 @@ class Segment:
     right: tuple[float, float, float] | None = None
     move: float = 0.0
     hold: float = 0.0
-    circle: tuple[float, float, float, float, float, float] | None = None
+    circle: Circle | tuple[float, float, float, float, float, float] | None = None
     ramp: float = 0.0
     grip: str | None = None
 
     def __post_init__(self) -> None:
+        if self.circle is not None and not isinstance(self.circle, Circle):
+            object.__setattr__(self, "circle", Circle(*self.circle))
         if self.grip not in (None, "open", "close"):
             raise ParameterError(f"segment '{self.phase}': grip must be 'open' or 'close', got {self.grip!r}")
         if self.move < 0 or self.hold < 0 or not math.isfinite(self.move + self.hold):
@@ -78,7 +91,7 @@ class Segment:
         if self.ramp < 0 or not math.isfinite(self.ramp):
             raise ParameterError(f"segment '{self.phase}': circle ramp must be >= 0 s")
         if self.circle is not None:
-            _, _, diameter, period, turns, _ = self.circle
+            diameter, period, turns = self.circle.diameter, self.circle.period, self.circle.turns
             if diameter <= 0 or period <= 0 or turns <= 0:
                 raise ParameterError(f"segment '{self.phase}': circle diameter, period and turns must be > 0")
 
@@ -87,7 +100,7 @@ class Segment:
         """Time the palms spend on the circle: ramp up, the turns, ramp down [s] (0 if no circle)."""
         if self.circle is None:
             return 0.0
-        return self.circle[3] * self.circle[4] + 2.0 * self.ramp
+        return self.circle.period * self.circle.turns + 2.0 * self.ramp
 
     @property
     def duration(self) -> float:
@@ -166,7 +179,7 @@ class TaskSequencer:
         acceleration, and its angle is ω times the blend's integral.
         """
         assert seg.circle is not None
-        period, turns = seg.circle[3], seg.circle[4]
+        period, turns = seg.circle.period, seg.circle.turns
         w, ramp, cruise = 2 * math.pi / period, seg.ramp, period * turns
         t = min(max(t, 0.0), seg.circle_span)
         if ramp > 0 and t < ramp:
@@ -179,7 +192,7 @@ class TaskSequencer:
     @staticmethod
     def circle_point(seg: Segment, side: str, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         assert seg.circle is not None
-        xc, zc, diameter, _, _, y = seg.circle
+        xc, zc, diameter, y = seg.circle.x, seg.circle.z, seg.circle.diameter, seg.circle.y
         r = diameter / 2
         travelled, rate = TaskSequencer.circle_progress(seg, t)
         # start at the circle's near point (x_c - r) and go over the top, as a hand lifting away

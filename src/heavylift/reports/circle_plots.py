@@ -27,6 +27,7 @@ from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
 from heavylift.analysis.metrics import FAR_X_M, NEAR_X_M, circle_windows
+from heavylift.analysis.torque import consumed_torque_per_tick
 from heavylift.reports.figures import save_atomically
 
 __all__ = ["has_circle", "tau2", "turns_mask", "write_circle_figures", "TAU2_UNIT"]
@@ -55,8 +56,8 @@ def has_circle(config: dict[str, Any]) -> bool:
 
 
 def tau2(log: dict[str, NDArray[Any]]) -> NDArray[np.float64]:
-    """Consumed torque of every tick, Σ_i τ_i² over the 19 commanded torques [N²·m²]."""
-    return (np.asarray(log["tau"], dtype=float) ** 2).sum(axis=1)
+    """Consumed torque of every tick, Σ_i τ_i² over the commanded torques [N²·m²]."""
+    return consumed_torque_per_tick(log["tau"])
 
 
 def turns_mask(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> NDArray[np.bool_]:

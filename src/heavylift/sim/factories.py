@@ -21,7 +21,7 @@ from heavylift.core.model import (
 )
 from heavylift.core.planning import ZPlanner, make_planner
 from heavylift.core.safety import SafetyMonitor, SafetySettings
-from heavylift.core.sequencer import SIDES, Segment, TaskSequencer
+from heavylift.core.sequencer import SIDES, Circle, Segment, TaskSequencer
 from heavylift.exceptions import ConfigError, ModelError
 from heavylift.sim.scene import ObjectSpec, PlateSpec, SceneSpec
 
@@ -90,7 +90,7 @@ def build_segments(config: dict[str, Any], start: dict[str, NDArray[np.float64]]
             missing = {"x", "z", "diameter", "period", "turns", "y"} - set(c)
             if missing:
                 raise ConfigError(f"{config['source']}: tasks[{i}].circle lacks {sorted(missing)[0]}")
-            circle = (c["x"], c["z"], c["diameter"], c["period"], c["turns"], c["y"])
+            circle = Circle(c["x"], c["z"], c["diameter"], c["period"], c["turns"], c["y"])
         moved = "left" in task or "right" in task or "raise" in task
         seg = Segment(phase=task["phase"], left=tuple(targets["left"]) if moved else None,
                       right=tuple(targets["right"]) if moved else None,

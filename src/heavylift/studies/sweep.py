@@ -27,22 +27,15 @@ separate ``timings.csv``.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import yaml
 
+from heavylift.analysis.torque import consumed_torque
 from heavylift.scenario.load import load_scenario
 from heavylift.studies.executor import TIMING_KEYS, Backend, Job, ProcessBackend, prepare_out_dir, run_jobs
 from heavylift.studies.sweep_spec import Sweep, override_strings
-
-
-def consumed_torque(tau: np.ndarray) -> float:
-    """Mean over the run of Στ², the consumed torque of the paper's Fig. 5 [N²·m²]."""
-    tau = np.asarray(tau, dtype=float)
-    return float(np.mean(np.sum(tau * tau, axis=1))) if len(tau) else math.nan
 
 
 def run_config(config: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:

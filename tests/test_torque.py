@@ -1,0 +1,21 @@
+"""heavylift.analysis.torque: Σ_i τ_i² (Fig. 5) against the sum written out."""
+
+import math
+
+import numpy as np
+import pytest
+
+from heavylift.analysis.torque import consumed_torque, consumed_torque_per_tick
+
+
+def test_consumed_torque_is_the_sum_of_squares_per_tick_and_its_mean() -> None:
+    tau = np.array([[3.0, 4.0, 0.0], [1.0, -2.0, 2.0]])
+    assert consumed_torque_per_tick(tau).tolist() == [25.0, 9.0]
+    assert consumed_torque(tau) == 17.0
+    assert math.isnan(consumed_torque(np.zeros((0, 3))))
+
+
+def test_float32_torques_are_summed_in_float64() -> None:
+    tau = np.full((1, 19), 1e20, dtype=np.float32)  # 1e40 overflows float32
+    value = consumed_torque_per_tick(tau)[0]
+    assert np.isfinite(value) and value == pytest.approx(19 * float(np.float32(1e20)) ** 2, rel=1e-12)
