@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 from heavylift.scenario.load import load_scenario
-from heavylift.reports.run_plots import write_run_figures
-from heavylift.io.runlog import CHANNELS
+from heavylift.reports.run_plots import fig7_palms, fig7_zmp_com, write_run_figures
+from heavylift.core.model import JOINT_NAMES
+from heavylift.io.runlog import channel_shapes
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 NAMES = ["fig7_palms.png", "fig7_zmp_com.png", "fig8_com_vs_xobj.png"]
@@ -19,10 +20,10 @@ PHASES = ["settle", "approach", "grasp", "lift", "hold"]
 
 
 def synthetic_log(n: int = 400, dt: float = 0.05) -> dict[str, np.ndarray]:
-    """Every channel of CHANNELS, a pick-up-like motion: reach out, take 20 kg, lift and pull in."""
+    """Every channel of the log, a pick-up-like motion: reach out, take 20 kg, lift and pull in."""
     rng = np.random.default_rng(0)
     log: dict[str, np.ndarray] = {
-        name: np.zeros((n, *shape), dtype=dtype) for name, (shape, dtype, _) in CHANNELS.items()
+        name: np.zeros((n, *shape), dtype=dtype) for name, (shape, dtype) in channel_shapes(len(JOINT_NAMES)).items()
     }
     t = np.arange(n) * dt
     s = np.linspace(0.0, 1.0, n)
@@ -52,7 +53,7 @@ def synthetic_log(n: int = 400, dt: float = 0.05) -> dict[str, np.ndarray]:
     log["plate_pos"][:, 2] = 0.01
     log["object_pos"] = np.c_[x_obj, np.zeros(n), z_obj]
     log["object_quat"][:, 0] = 1.0
-    log = {name: np.asarray(arr).astype(CHANNELS[name][1]) for name, arr in log.items()}
+    log = {name: np.asarray(arr).astype(channel_shapes(len(JOINT_NAMES))[name][1]) for name, arr in log.items()}
     log["phases"] = np.array(PHASES)
     return log
 
@@ -123,3 +124,34 @@ def test_rewriting_replaces_the_files(tmp_path: Path) -> None:
     second = [p.read_bytes() for p in write_run_figures(tmp_path, log, config, {})]
     assert [len(b) for b in first] == [len(b) for b in second]
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(NAMES)
+
+
+def _line(fig, axis: int, label: str):
+    """The line labelled ``label`` on the figure's axis ``axis``."""
+    lines = [line for line in fig.axes[axis].get_lines() if line.get_label() == label]
+    assert len(lines) == 1, f"no single line {label!r} on axis {axis}: {[l.get_label() for l in fig.axes[axis].get_lines()]}"
+    return lines[0]
+
+
+def test_fig7_palms_plots_the_logged_palm_coordinates():
+    log = synthetic_log()
+    log["palm_model"] = log["palm_model"] + np.float32(0.5)  # the model's palms must not stand in for the plant's
+    config = load_scenario("pickup")
+    fig = fig7_palms(log, config)
+    for k in range(3):  # axes x, y, z
+        for hand, name in enumerate(("left", "right")):
+            for channel, kind in (("palm_target", "desired"), ("palm", "actual")):
+                line = _line(fig, k, f"{name} {kind}")
+                assert np.array_equal(line.get_xdata(), log["t"])
+                assert np.array_equal(line.get_ydata(), log[channel][:, hand, k].astype(float))
+
+
+def test_fig7_zmp_plots_the_ft_zmp_of_the_log():
+    log = synthetic_log()
+    log["zmp_contact"] = log["zmp_ft"] + np.float32(0.01)  # ground truth apart from the measurement
+    config = load_scenario("pickup")
+    fig = fig7_zmp_com(log, config, {})
+    found = [line for ax in fig.axes for line in ax.get_lines()
+             if len(line.get_ydata()) == len(log["t"]) and np.array_equal(line.get_ydata(), log["zmp_ft"][:, 0].astype(float))]
+    assert found, "the F/T ZMP x of the log is not plotted"
+    assert np.array_equal(found[0].get_xdata(), log["t"])

@@ -64,7 +64,7 @@ from heavylift.reports.plot_style import (
     time_axis,
 )
 
-__all__ = ["write_run_figures"]
+__all__ = ["fig7_palms", "fig7_zmp_com", "fig8_com_vs_xobj", "write_run_figures"]
 
 
 """m_rob of the SPEC's robot [kg], used for the eq. 4 reference curves."""
@@ -152,7 +152,7 @@ def _run_title(config: dict[str, Any]) -> str:
     return f"scenario '{name}', planner {kind}"
 
 
-def _fig7_palms(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Figure:
+def fig7_palms(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Figure:
     t = channel(log, "t", len(log.get("t", [])))
     n = len(t)
     fig = Figure(figsize=FIGSIZE, dpi=DPI, layout="constrained")
@@ -182,7 +182,7 @@ def _fig7_palms(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Figure:
     return fig
 
 
-def _fig7_zmp_com(log: dict[str, NDArray[Any]], config: dict[str, Any], summary: dict[str, Any]) -> Figure:
+def fig7_zmp_com(log: dict[str, NDArray[Any]], config: dict[str, Any], summary: dict[str, Any]) -> Figure:
     t = channel(log, "t", len(log.get("t", [])))
     n = len(t)
     radius = _radius(config)
@@ -266,7 +266,7 @@ def _fig7_zmp_com(log: dict[str, NDArray[Any]], config: dict[str, Any], summary:
     return fig
 
 
-def _fig8_com_vs_xobj(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Figure:
+def fig8_com_vs_xobj(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Figure:
     n = len(log.get("t", []))
     x_obj = channel(log, "x_obj", n)
     com_actual = channel(log, "com", n, 0)
@@ -363,9 +363,9 @@ def write_run_figures(
     """
     out_dir = Path(out_dir)
     written = [
-        save_atomically(_fig7_palms(log, config), out_dir / "fig7_palms.png"),
-        save_atomically(_fig7_zmp_com(log, config, summary), out_dir / "fig7_zmp_com.png"),
-        save_atomically(_fig8_com_vs_xobj(log, config), out_dir / "fig8_com_vs_xobj.png"),
+        save_atomically(fig7_palms(log, config), out_dir / "fig7_palms.png"),
+        save_atomically(fig7_zmp_com(log, config, summary), out_dir / "fig7_zmp_com.png"),
+        save_atomically(fig8_com_vs_xobj(log, config), out_dir / "fig8_com_vs_xobj.png"),
     ]
     from heavylift.reports.circle_plots import has_circle, write_circle_figures
 
