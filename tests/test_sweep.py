@@ -250,16 +250,21 @@ def test_a_killed_sweep_resumed_has_every_point_exactly_once(spec_path, referenc
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 120
     rows = 0
+    # No race between reading the table and the kill: the sweep's whole process group is frozen
+    # (SIGSTOP) while the table is read, and killed while still frozen, so the rows read are the
+    # rows the kill leaves; it runs on (SIGCONT) only while fewer than 3 are done.
     while time.monotonic() < deadline and proc.poll() is None:
-        rows = max(0, len(table.read_text().splitlines()) - 1) if table.exists() else 0
+        os.killpg(proc.pid, signal.SIGSTOP)
+        rows = max(0, table.read_text().count("\n") - 1) if table.exists() else 0  # complete rows
         if rows >= 3:
             break
-        time.sleep(0.005)
+        os.killpg(proc.pid, signal.SIGCONT)
+        time.sleep(0.02)
     assert proc.poll() is None, "the sweep ended before it could be killed"
-    os.killpg(proc.pid, signal.SIGKILL)  # the driver and its worker, mid-run, no clean-up
+    os.killpg(proc.pid, signal.SIGKILL)  # the driver and its worker, frozen mid-run, no clean-up
     proc.wait()
     done_before = read_table(table)
-    assert 3 <= len(done_before) < 8
+    assert 3 <= rows <= len(done_before) < 8
 
     with pytest.raises(SweepError, match="--resume"):
         run_sweep(load_sweep(spec_path), out, ProcessBackend(2), progress=False)
