@@ -255,3 +255,23 @@ def test_sigterm_stops_a_sweep_and_its_workers_and_resume_finishes_it(user_files
 
     rows = read_table(user_files / "s" / "results.csv")
     assert sorted(int(r["seed"]) for r in rows) == [0, 1, 2, 3, 4, 5]
+
+
+def test_the_one_atomic_write_gives_0644_and_leaves_no_temporary(tmp_path):
+    import os
+    import stat
+
+    from heavylift.io.outputs import atomic_file, write_via
+
+    old = os.umask(0o077)  # a umask that would make a plain open() or mkstemp 0600
+    try:
+        write_via(tmp_path / "a.bin", lambda p: Path(p).write_bytes(b"x"))
+        with atomic_file(tmp_path / "b.txt") as f:
+            f.write("y")
+        with pytest.raises(RuntimeError):
+            write_via(tmp_path / "c.bin", lambda p: (Path(p).write_bytes(b"half"), (_ for _ in ()).throw(RuntimeError())))
+    finally:
+        os.umask(old)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.bin", "b.txt"]
+    for name in ("a.bin", "b.txt"):
+        assert stat.S_IMODE((tmp_path / name).stat().st_mode) == 0o644

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from heavylift.io.results_table import column_type, read_rows, to_arrow, write_atomically, write_parquet
+from heavylift.io.outputs import write_via
+from heavylift.io.results_table import column_type, read_rows, to_arrow, write_parquet
 
 
 @pytest.mark.parametrize("cells, kind", [
@@ -52,6 +53,6 @@ def test_an_interrupted_write_leaves_the_old_file_and_no_temporary(tmp_path: Pat
         raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        write_atomically(path, broken)
+        write_via(path, broken)
     assert path.read_bytes() == b"old"
     assert [p.name for p in tmp_path.iterdir()] == ["results.parquet"]

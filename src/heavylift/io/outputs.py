@@ -208,21 +208,45 @@ def temporary_name(path: Path) -> Path:
     return path.with_name(f".{path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
 
 
+#: Permissions of every file heavylift writes (rw-r--r--), whatever created its temporary.
+FILE_MODE = 0o644
+
+
+def _publish(tmp: Path, path: Path) -> None:
+    """Sync the written temporary, give it :data:`FILE_MODE` and rename it onto ``path``."""
+    with open(tmp, "rb") as f:
+        os.fsync(f.fileno())
+    os.chmod(tmp, FILE_MODE)
+    os.replace(tmp, path)
+
+
+def write_via(path: str | Path, write: Callable[[Path], object]) -> Path:
+    """The atomic write for a writer that wants a file name (Parquet, an image): ``write(temporary)``
+    fills a hidden temporary beside ``path``, which is then published onto ``path`` (synced, mode
+    0644, renamed in the same folder). On any failure (an exception, a full disk, a signal) the
+    temporary is removed and ``path`` left as it was. Returns ``path``.
+    """
+    path = Path(path)
+    tmp = temporary_name(path)
+    try:
+        write(tmp)
+        _publish(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        raise
+    return path
+
+
 @contextlib.contextmanager
 def atomic_file(path: str | Path, binary: bool = False) -> Iterator[IO[Any]]:
-    """Open a temporary beside ``path`` for writing; on success it is synced and renamed to ``path``.
-
-    On any failure (an exception, a full disk, a signal) the temporary is removed and ``path``
-    is left as it was. The file gets the usual umask permissions.
-    """
+    """The same atomic write as :func:`write_via`, for a writer that wants an open file."""
     path = Path(path)
     tmp = temporary_name(path)
     try:
         with open(tmp, "xb" if binary else "x", **({} if binary else {"encoding": "utf-8", "newline": ""})) as f:
             yield f
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
+        _publish(tmp, path)
     except BaseException:
         with contextlib.suppress(OSError):
             tmp.unlink()

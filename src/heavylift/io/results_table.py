@@ -21,12 +21,12 @@ from __future__ import annotations
 
 import csv
 import json
-import os
 import re
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
+
+from heavylift.io.outputs import write_via
 
 PARQUET_SUFFIX = ".parquet"
 
@@ -106,25 +106,6 @@ def to_arrow(columns: Sequence[str], rows: Sequence[dict[str, str]], metadata: d
     return pa.Table.from_arrays(arrays, schema=schema)
 
 
-def write_atomically(path: Path, write: Any) -> None:
-    """Call ``write(temporary_path)``, then rename the file onto ``path`` (same folder: atomic).
-
-    A failure or an interrupt leaves ``path`` as it was and no temporary file behind.
-    """
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    os.close(fd)
-    try:
-        write(tmp)
-        with open(tmp, "rb") as f:
-            os.fsync(f.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def write_parquet(csv_path: str | Path, columns: Sequence[str], rows: Sequence[dict[str, str]],
                   metadata: dict[str, str] | None = None) -> Path:
     """Write ``rows`` (as the CSV at ``csv_path`` holds them) to its Parquet twin; returns its path."""
@@ -132,7 +113,7 @@ def write_parquet(csv_path: str | Path, columns: Sequence[str], rows: Sequence[d
 
     table = to_arrow(columns, rows, metadata)
     path = parquet_path(csv_path)
-    write_atomically(path, lambda tmp: pq.write_table(table, tmp))
+    write_via(path, lambda tmp: pq.write_table(table, tmp))
     return path
 
 

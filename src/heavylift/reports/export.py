@@ -25,7 +25,8 @@ from numpy.typing import NDArray
 
 from heavylift.exceptions import HeavyliftError, RunFolderError
 from heavylift.core.model import PALM_SITES
-from heavylift.io.results_table import versions, write_atomically
+from heavylift.io.outputs import write_via
+from heavylift.io.results_table import versions
 
 FORMATS = ("parquet", "csv")
 LOG_FILE = "log.npz"
@@ -165,7 +166,7 @@ def export_log(run_dir: str | Path, fmt: str = "parquet", out: str | Path | None
         def write(tmp: str) -> None:
             pcsv.write_csv(table, tmp)
     try:
-        write_atomically(target, write)
+        write_via(target, write)
     except OSError as err:
         raise HeavyliftError(f"--out {target}: cannot write: {err.strerror or err}") from None
     return target
