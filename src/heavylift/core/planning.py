@@ -18,6 +18,7 @@ from typing import ClassVar, Protocol, TypeVar
 import numpy as np
 from numpy.typing import NDArray
 
+from heavylift.core.checks import require_finite, require_positive
 from heavylift.exceptions import ParameterError
 
 __all__ = [
@@ -36,19 +37,6 @@ ArrayOrFloat = TypeVar("ArrayOrFloat", float, NDArray[np.float64])
 """A float in gives a float out; an array in gives an array of the same shape out."""
 
 FloatOrArray = float | NDArray[np.float64]
-
-
-def _require_positive(name: str, value: float) -> None:
-    # Written as ``not value > 0`` so that NaN is rejected too.
-    if not value > 0.0:
-        raise ParameterError(f"{name} must be > 0, got {value}")
-    if math.isinf(value):
-        raise ParameterError(f"{name} must be finite, got {value}")
-
-
-def _require_finite(name: str, value: float) -> None:
-    if not math.isfinite(value):
-        raise ParameterError(f"{name} must be finite, got {value}")
 
 
 def _require_non_negative_mass(name: str, value: FloatOrArray) -> None:
@@ -104,9 +92,9 @@ class BpbPlanner:
     k_x: float = 0.14
 
     def __post_init__(self) -> None:
-        _require_positive("u_x", self.u_x)
-        _require_finite("s_x", self.s_x)
-        _require_positive("k_x", self.k_x)
+        require_positive("u_x", self.u_x)
+        require_finite("s_x", self.s_x)
+        require_positive("k_x", self.k_x)
 
     def x_target(self, x_obj: ArrayOrFloat) -> ArrayOrFloat:
         """x_t [m] = u_x/2 · [1 + tanh((x_obj − s_x)/k_x)] (eq. 1), ``x_obj`` in [m]."""
@@ -137,9 +125,9 @@ class BpPlanner:
     n: float = 20.0
 
     def __post_init__(self) -> None:
-        _require_positive("u_x", self.u_x)
-        _require_positive("p", self.p)
-        _require_positive("n", self.n)
+        require_positive("u_x", self.u_x)
+        require_positive("p", self.p)
+        require_positive("n", self.n)
 
     def x_target(self, x_obj: ArrayOrFloat) -> ArrayOrFloat:
         """x_t = u_x · r / (1 + |r|^n)^(1/n), r = p · x_obj / u_x [m] (SPEC item 3).
@@ -178,7 +166,7 @@ class FixedPlanner:
     x: float = 0.0
 
     def __post_init__(self) -> None:
-        _require_finite("x", self.x)
+        require_finite("x", self.x)
 
     def x_target(self, x_obj: ArrayOrFloat) -> ArrayOrFloat:
         """The constant ``x`` [m], shaped like ``x_obj``."""
@@ -206,12 +194,12 @@ class ZPlanner:
     k_z: float = 0.40
 
     def __post_init__(self) -> None:
-        _require_finite("u_z", self.u_z)
-        _require_finite("l_z", self.l_z)
+        require_finite("u_z", self.u_z)
+        require_finite("l_z", self.l_z)
         if not self.u_z > self.l_z:
             raise ParameterError(f"u_z must be > l_z, got u_z={self.u_z}, l_z={self.l_z}")
-        _require_finite("s_z", self.s_z)
-        _require_positive("k_z", self.k_z)
+        require_finite("s_z", self.s_z)
+        require_positive("k_z", self.k_z)
 
     def z_target(self, z_obj: ArrayOrFloat) -> ArrayOrFloat:
         """z_t [m] = ½[(u_z + l_z) + (u_z − l_z) · tanh((z_obj − s_z)/k_z)] (eq. 2)."""
@@ -240,7 +228,7 @@ def compensated_reference(
     Returns:
         x_ref, the robot's own CoM reference [m].
     """
-    _require_positive("m_rob", m_rob)
+    require_positive("m_rob", m_rob)
     _require_non_negative_mass("m_obj", m_obj)
     x_t = _as_float_or_array(x_t)
     x_obj = _as_float_or_array(x_obj)
@@ -264,7 +252,7 @@ def total_com(
     Returns:
         x of the total CoM [m].
     """
-    _require_positive("m_rob", m_rob)
+    require_positive("m_rob", m_rob)
     _require_non_negative_mass("m_obj", m_obj)
     x_rob = _as_float_or_array(x_rob)
     x_obj = _as_float_or_array(x_obj)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 
+from heavylift.core.checks import require_finite, require_non_negative, require_positive
 from heavylift.exceptions import ParameterError
 
 __all__ = ["FirstOrderLag"]
@@ -36,17 +37,9 @@ class FirstOrderLag:
     __slots__ = ("_tau", "_dt", "_gain", "_initial", "_value")
 
     def __init__(self, tau: float, dt: float, initial: float = 0.0) -> None:
-        # Written as ``not x >= 0`` so that NaN is rejected too.
-        if not tau >= 0.0:
-            raise ParameterError(f"tau must be >= 0, got {tau}")
-        if math.isinf(tau):
-            raise ParameterError(f"tau must be finite, got {tau}")
-        if not dt > 0.0:
-            raise ParameterError(f"dt must be > 0, got {dt}")
-        if math.isinf(dt):
-            raise ParameterError(f"dt must be finite, got {dt}")
-        if not math.isfinite(initial):
-            raise ParameterError(f"initial must be finite, got {initial}")
+        require_non_negative("tau", tau)
+        require_positive("dt", dt)
+        require_finite("initial", initial)
         self._tau = float(tau)
         self._dt = float(dt)
         # 1 − a via expm1: for τ ≫ dt, 1 − exp(−dt/τ) would lose digits to cancellation.
@@ -57,10 +50,7 @@ class FirstOrderLag:
     @classmethod
     def from_cutoff(cls, cutoff_hz: float, dt: float, initial: float = 0.0) -> FirstOrderLag:
         """The lag whose −3 dB frequency is ``cutoff_hz`` [Hz]: τ = 1/(2π·cutoff) [s]."""
-        if not cutoff_hz > 0.0:
-            raise ParameterError(f"cutoff_hz must be > 0, got {cutoff_hz}")
-        if math.isinf(cutoff_hz):
-            raise ParameterError(f"cutoff_hz must be finite, got {cutoff_hz}")
+        require_positive("cutoff_hz", cutoff_hz)
         return cls(1.0 / (2.0 * math.pi * cutoff_hz), dt, initial)
 
     @property

@@ -12,6 +12,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from heavylift.core.checks import require_finite, require_positive
 from heavylift.exceptions import ParameterError
 
 __all__ = ["DiskSupport", "PolygonSupport", "zmp_from_com", "zmp_from_wrench"]
@@ -82,8 +83,7 @@ def zmp_from_wrench(
         (p_x, p_y) [m], shape (..., 2). Where F_z <= 0 (nothing presses on the plate, so no ZMP
         exists) both are NaN.
     """
-    if not math.isfinite(sensor_height):
-        raise ParameterError(f"sensor_height must be finite, got {sensor_height}")
+    require_finite("sensor_height", sensor_height)
     f = np.asarray(force, dtype=float)
     m = np.asarray(torque, dtype=float)
     if f.shape[-1:] != (3,) or m.shape[-1:] != (3,):
@@ -132,10 +132,7 @@ class DiskSupport:
     __slots__ = ("_radius", "_center")
 
     def __init__(self, radius: float, center: Sequence[float] = (0.0, 0.0)) -> None:
-        if not radius > 0.0:
-            raise ParameterError(f"radius must be > 0, got {radius}")
-        if math.isinf(radius):
-            raise ParameterError(f"radius must be finite, got {radius}")
+        require_positive("radius", radius)
         if len(center) != 2 or not all(math.isfinite(c) for c in center):
             raise ParameterError(f"center must be two finite numbers, got {center}")
         self._radius = float(radius)
