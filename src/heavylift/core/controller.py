@@ -19,6 +19,7 @@ from heavylift.core.friction import FrictionCompensator
 from heavylift.core.model import RobotModel
 from heavylift.core.planning import ComPlanner, ZPlanner, compensated_reference
 from heavylift.core.smoothing import FirstOrderLag
+from heavylift.core.tasks import ComTask, PalmTask, PostureTask, TaskStack
 from heavylift.exceptions import ParameterError
 
 GRAVITY = 9.81
@@ -119,11 +120,20 @@ class WholeBodyController:
         self.mass_compensation = mass_compensation
         self.dt = dt
         self.friction_compensator = friction_compensator
-        self._stiffness = np.concatenate([gains.hand_stiffness, gains.hand_stiffness, gains.com_stiffness])
-        self._damping = np.concatenate([gains.hand_damping, gains.hand_damping, gains.com_damping])
-        self._error = np.zeros(15)
-        self._rate = np.zeros(15)
-        self._rot_rows = np.array([[3, 4, 5], [9, 10, 11]])
+        #: eq. 8's Cartesian tasks, stacked once in the rows of the model's Jacobian
+        self.tasks = TaskStack([PalmTask("left", tuple(gains.hand_stiffness), tuple(gains.hand_damping)),
+                                PalmTask("right", tuple(gains.hand_stiffness), tuple(gains.hand_damping)),
+                                ComTask(tuple(gains.com_stiffness), tuple(gains.com_damping))])
+        stack = self.tasks
+        if stack.size != robot.jacobian.shape[0]:
+            raise ParameterError(f"the task stack has {stack.size} rows, the robot's Jacobian {robot.jacobian.shape[0]}")
+        self._stiffness, self._damping = stack.stiffness, stack.damping
+        self._error = np.zeros(stack.size)
+        self._rate = np.zeros(stack.size)
+        self._left, self._right = stack.position_rows("left"), stack.position_rows("right")
+        self._com = stack.rows["com"]
+        self._left_z, self._right_z = self._left.start + 2, self._right.start + 2  # each palm's z row
+        self._rot_rows = np.array([stack.rotation_rows("left"), stack.rotation_rows("right")])
         self._vee_row, self._vee_col = np.array([2, 0, 1]), np.array([1, 2, 0])
         self._rotation_key: tuple[int, int] | None = None
         self._rotations = np.zeros((2, 3, 3))
@@ -133,7 +143,8 @@ class WholeBodyController:
         self._tick = 0
         self._started = False
         #: Joint-space posture the posture spring pulls towards [rad] (default: the home pose).
-        self.posture = robot.home_pose()
+        self.posture_task = PostureTask(gains.posture_stiffness, robot.home_pose())
+        self.posture = self.posture_task.target
         self.tau = np.zeros(robot.num_joints)
         self.tau_unsaturated = np.zeros(robot.num_joints)
         #: Diagnostics of the last tick, for the log.
@@ -179,21 +190,22 @@ class WholeBodyController:
         m_obj = self.estimator.update(ft_force_z)
         self.mass_estimate = m_obj
 
-        # All five task errors in one 15-vector [left palm 6, right palm 6, CoM 3], so the
+        # All task errors in one vector (self.tasks: left palm 6, right palm 6, CoM 3), so the
         # spring-dampers are one product with the stacked Jacobian: per-tick cost is NumPy call
         # overhead, not arithmetic, so fewer, larger operations are what makes the loop fast.
         err, rate = self._error, self._rate
         palms = robot.palm_positions()
-        err[0:3] = targets.position["left"]
-        err[0:3] -= palms[0]
-        err[6:9] = targets.position["right"]
-        err[6:9] -= palms[1]
+        left, right, com = self._left, self._right, self._com
+        err[left] = targets.position["left"]
+        err[left] -= palms[0]
+        err[right] = targets.position["right"]
+        err[right] -= palms[1]
         mixed = np.matmul(self._desired_rotations(targets), robot.palm_rotations().transpose(0, 2, 1))
         mixed -= mixed.transpose(0, 2, 1)
         err[self._rot_rows] = 0.5 * mixed[:, self._vee_row, self._vee_col]  # ½ vee(R_d Rᵀ − R R_dᵀ)
         np.dot(robot.jacobian, qdot, out=rate)
-        rate[0:3] -= targets.velocity["left"]
-        rate[6:9] -= targets.velocity["right"]
+        rate[left] -= targets.velocity["left"]
+        rate[right] -= targets.velocity["right"]
 
         mid = 0.5 * (palms[0] + palms[1])
         self.x_obj, self.z_obj = float(mid[0]), float(mid[2])
@@ -209,9 +221,9 @@ class WholeBodyController:
             self.com_target[:] = (x_t, z_t)
             self.com_reference_x = x_ref
             self.com_desired[:] = (x_d, 0.0, z_t)
-            err[12:15] = self.com_desired
-            err[12:15] -= robot.com
-            rate[12:15] = robot.com_velocity  # the CoM damper acts on the CoM velocity itself
+            err[com] = self.com_desired
+            err[com] -= robot.com
+            rate[com] = robot.com_velocity  # the CoM damper acts on the CoM velocity itself
             com_gain = 1.0
             if self._tick < self._soft_start_ticks:
                 s = self._tick / self._soft_start_ticks
@@ -223,16 +235,17 @@ class WholeBodyController:
 
         force = self._stiffness * err
         force -= self._damping * rate
-        force[12:15] *= com_gain
-        self.palm_spring_z = float(force[2] + force[8])
+        force[com] *= com_gain
+        lz, rz = self._left_z, self._right_z
+        self.palm_spring_z = float(force[lz] + force[rz])
         weight = 0.5 * epsilon * m_obj * GRAVITY  # ε·g_obj, shared by the palms
-        force[2] += weight
-        force[8] += weight
+        force[lz] += weight
+        force[rz] += weight
         tau = robot.jacobian.T @ force
         tau += robot.gravity
         tau -= self.gains.joint_damping * qdot
-        if self.gains.posture_stiffness > 0:
-            tau += self.gains.posture_stiffness * (self.posture - q)
+        if self.posture_task.stiffness > 0:
+            tau += self.posture_task.stiffness * (self.posture - q)
 
         if self.friction_compensator is not None:  # friction compensation (heavylift.core.friction), Sec. 3.3
             tau += self.friction_compensator.torque(qdot, tau, robot, 0.5 * m_obj * GRAVITY)

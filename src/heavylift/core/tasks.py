@@ -1,0 +1,116 @@
+"""Eq. 8's tasks as objects: each palm's spring-damper, the CoM's, and the joint posture spring.
+
+A :class:`TaskStack` stacks the Cartesian tasks once, at construction, in the row order of the
+robot model's stacked Jacobian (:attr:`heavylift.core.model.RobotModel.jacobian`: left palm 6, right
+palm 6, CoM 3), so that a control tick stays one product ``Jᵀ·(K·e − D·ė)`` with the stacked
+Jacobian. Each task knows its rows, its gains and their units; the controller writes its error
+and rate into those rows.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import ClassVar, Sequence, Union
+
+import numpy as np
+from numpy.typing import NDArray
+
+from heavylift.exceptions import ParameterError
+
+
+@dataclass(frozen=True)
+class PalmTask:
+    """One palm's pose spring-damper of eq. 8: error e = (p_d − p, ½·vee(R_d Rᵀ − R R_dᵀ)),
+    rate ė = J_palm·q̇ − ṗ_d; force K_tp·e − K_td·ė.
+
+    Attributes:
+        side: ``"left"`` or ``"right"``.
+        stiffness: K_tp, position [N/m] x, y, z then orientation [N·m/rad] x, y, z.
+        damping: K_td, [N·s/m] ×3 then [N·m·s/rad] ×3.
+    """
+
+    side: str
+    stiffness: tuple[float, ...]
+    damping: tuple[float, ...]
+    size: ClassVar[int] = 6
+    units: ClassVar[tuple[str, ...]] = ("m",) * 3 + ("rad",) * 3
+
+    @property
+    def name(self) -> str:
+        return f"{self.side}_palm"
+
+
+@dataclass(frozen=True)
+class ComTask:
+    """The robot CoM's spring-damper of eq. 8: error x_d − x_com (eqs. 6-7), rate the CoM velocity.
+
+    Attributes:
+        stiffness: K_cp [N/m] for CoM x, y, z.
+        damping: K_cd [N·s/m] for CoM x, y, z.
+    """
+
+    stiffness: tuple[float, ...]
+    damping: tuple[float, ...]
+    size: ClassVar[int] = 3
+    units: ClassVar[tuple[str, ...]] = ("m",) * 3
+    name: ClassVar[str] = "com"
+
+
+@dataclass(frozen=True)
+class PostureTask:
+    """A weak joint-space spring towards ``target`` (not in eq. 8: it picks one posture among the
+    redundant ones, away from joint limits): τ = stiffness·(q_target − q) [N·m]. Its Jacobian is
+    the identity, so it is added in joint space, not stacked.
+
+    Attributes:
+        stiffness: [N·m/rad], one value for every joint.
+        target: the joint posture [rad] (a view the controller may move).
+    """
+
+    stiffness: float
+    target: NDArray[np.float64] = field(repr=False)
+
+
+CartesianTask = Union[PalmTask, ComTask]
+
+
+class TaskStack:
+    """Cartesian tasks stacked once, in the rows of the robot model's stacked Jacobian.
+
+    Args:
+        tasks: the tasks in the Jacobian's row order.
+
+    Attributes:
+        rows: each task's rows (``slice``) by task name.
+        stiffness, damping: the stacked gain diagonals.
+        size: the stack's number of rows.
+    """
+
+    #: the row order of :attr:`heavylift.core.model.RobotModel.jacobian`
+    LAYOUT: ClassVar[tuple[str, ...]] = ("left_palm", "right_palm", "com")
+
+    def __init__(self, tasks: Sequence[CartesianTask]) -> None:
+        names = tuple(task.name for task in tasks)
+        if names != self.LAYOUT:
+            raise ParameterError(f"tasks must be stacked as {self.LAYOUT} (the model's Jacobian rows), got {names}")
+        self.tasks = tuple(tasks)
+        self.rows: dict[str, slice] = {}
+        start = 0
+        for task in tasks:
+            if len(task.stiffness) != task.size or len(task.damping) != task.size:
+                raise ParameterError(f"{task.name}: stiffness and damping need {task.size} values each")
+            self.rows[task.name] = slice(start, start + task.size)
+            start += task.size
+        self.size = start
+        self.stiffness = np.concatenate([task.stiffness for task in tasks])
+        self.damping = np.concatenate([task.damping for task in tasks])
+
+    def position_rows(self, side: str) -> slice:
+        """The position rows of the palm task of ``side``."""
+        r = self.rows[f"{side}_palm"]
+        return slice(r.start, r.start + 3)
+
+    def rotation_rows(self, side: str) -> list[int]:
+        """The orientation rows of the palm task of ``side``."""
+        r = self.rows[f"{side}_palm"]
+        return list(range(r.start + 3, r.stop))
