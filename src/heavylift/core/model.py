@@ -19,6 +19,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from heavylift.core.tasks import stacked_rows
 from heavylift.exceptions import ModelError
 from heavylift.robots import RobotSpec, load_robot_spec
 
@@ -164,21 +165,23 @@ class RobotModel:
         nv = self.model.nv
         # MuJoCo writes Jacobians in its tree order (trunk first); they are stacked here so one
         # column permutation per tick gives them all in the paper's order.
-        self._jac_tree = np.zeros((15, nv))
+        stack_size, rows = stacked_rows()
+        self._jac_tree = np.zeros((stack_size, nv))
         self._bias = np.zeros(nv)
         #: number of actuated joints (of the robot spec's mapping)
         self.num_joints = len(JOINT_NAMES)
         self.q = np.zeros(self.num_joints)
         self.qdot = np.zeros(self.num_joints)
-        #: All task Jacobians stacked, 15x19: left palm (linear, angular), right palm, CoM.
-        self.jacobian = np.zeros((15, self.num_joints))
+        #: All task Jacobians stacked (rows x joints): left palm (linear, angular), right palm, CoM
+        #: (:func:`heavylift.core.tasks.stacked_rows`).
+        self.jacobian = np.zeros((stack_size, self.num_joints))
         #: Palm Jacobians 6x19 (rows: linear [m/s], angular [rad/s]) at the palm-centre sites
         #: (views into :attr:`jacobian`).
         self.palm_jacobian: dict[Side, NDArray[np.float64]] = {
-            "left": self.jacobian[0:6], "right": self.jacobian[6:12],
+            "left": self.jacobian[rows["left_palm"]], "right": self.jacobian[rows["right_palm"]],
         }
         #: Robot CoM Jacobian, 3x19 [m/rad] (a view into :attr:`jacobian`).
-        self.com_jacobian = self.jacobian[12:15]
+        self.com_jacobian = self.jacobian[rows["com"]]
         #: Gravity torques g(q) of the robot alone [N·m] (eq. 8's g_rob).
         self.gravity = np.zeros(self.num_joints)
         self.com = np.zeros(3)
@@ -193,8 +196,10 @@ class RobotModel:
             slice(left, left + 2) if right == left + 1 else np.array([left, right]))
         self._subtree_com = self.data.subtree_com[self._base]
         j = self._jac_tree
-        self._jac_views = ((j[0:3], j[3:6], self._palm["left"]), (j[6:9], j[9:12], self._palm["right"]))
-        self._jac_com = j[12:15]
+        lp, rp = rows["left_palm"].start, rows["right_palm"].start
+        self._jac_views = ((j[lp:lp + 3], j[lp + 3:lp + 6], self._palm["left"]),
+                           (j[rp:rp + 3], j[rp + 3:rp + 6], self._palm["right"]))
+        self._jac_com = j[rows["com"]]
 
     def _site(self, name: str) -> int:
         sid = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, name)

@@ -73,6 +73,19 @@ class PostureTask:
 
 CartesianTask = Union[PalmTask, ComTask]
 
+#: Row sizes of the stacked Jacobian's tasks, in :attr:`TaskStack.LAYOUT` order.
+LAYOUT_SIZES: tuple[tuple[str, int], ...] = (("left_palm", PalmTask.size), ("right_palm", PalmTask.size),
+                                             ("com", ComTask.size))
+
+
+def stacked_rows() -> tuple[int, dict[str, slice]]:
+    """The stacked Jacobian's number of rows and each task's rows (the robot model's layout)."""
+    rows, start = {}, 0
+    for name, size in LAYOUT_SIZES:
+        rows[name] = slice(start, start + size)
+        start += size
+    return start, rows
+
 
 class TaskStack:
     """Cartesian tasks stacked once, in the rows of the robot model's stacked Jacobian.
