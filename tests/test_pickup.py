@@ -6,6 +6,7 @@ These are closed-loop simulations (about 5 s of wall time each); each is run onc
 import hashlib
 import json
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,6 +16,7 @@ from heavylift.scenario.load import load_scenario
 from heavylift.analysis.metrics import summarize
 from heavylift.io.runlog import load_log
 from heavylift.sim.runner import run_scenario
+from heavylift.studies.runs import default_run_dir
 
 
 @lru_cache(maxsize=None)
@@ -135,6 +137,26 @@ def test_same_config_and_seed_give_a_bit_identical_log(tmp_path):
     main(["run", str(_short(tmp_path)), "--out", str(other), "--quiet", "--no-plots", "--seed", "4",
           "--set", "object.present=false"])
     assert hashlib.sha256((other / "log.npz").read_bytes()).hexdigest() != digests[0]  # the noise differs
+
+
+def test_a_qp_run_gets_its_own_default_folder_and_the_jt_name_stays():
+    jt = load_scenario("pickup", [])
+    qp = load_scenario("pickup", ["controller.kind=qp"])
+    assert str(default_run_dir(jt)) == str(Path("runs") / "pickup-bpb-seed0")  # the name the docs use
+    assert str(default_run_dir(qp)) == str(Path("runs") / "pickup-bpb-qp-seed0")
+    assert default_run_dir(load_scenario("pickup", ["controller.kind=qp"], planner="bp", seed=4)).name == "pickup-bp-qp-seed4"
+
+
+def test_run_says_when_it_replaces_an_earlier_run_and_names_the_controller(tmp_path, capsys):
+    out = tmp_path / "run"
+    args = ["run", str(_short(tmp_path)), "--out", str(out), "--quiet", "--no-plots", "--set", "object.present=false"]
+    assert main(args) == 0
+    first = capsys.readouterr()
+    assert "replacing" not in first.err and "controller" not in first.out  # the jt line as before
+    assert main([*args, "--set", "controller.kind=qp"]) == 0
+    second = capsys.readouterr()
+    assert second.err.count("replacing the earlier run in") == 1 and str(out) in second.err
+    assert "controller qp" in second.out.splitlines()[0]
 
 
 def test_the_controller_cannot_see_the_object_mass(tmp_path):

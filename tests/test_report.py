@@ -9,6 +9,8 @@ headless, with a throw-away profile, and driven over the DevTools protocol (``te
 from __future__ import annotations
 
 import base64
+import html
+import json
 import os
 import re
 import shutil
@@ -23,6 +25,7 @@ import pytest
 from heavylift.reports import offscreen, render
 from heavylift.cli.main import main
 from heavylift.reports.html import REPORT_FILE, write_report
+from heavylift.reports.summary_rows import ROWS_BY_KIND, row_labels
 
 from chromium import Chromium, chromium_path
 
@@ -68,6 +71,31 @@ def test_every_run_folder_gets_a_report_that_needs_no_other_file(run_dir: Path) 
     for path in [*run_dir.glob("*.png"), run_dir / "video.mp4"]:
         assert path.read_bytes() in embedded, f"{path.name} is not embedded"
     assert len(embedded) == len(list(run_dir.glob("*.png"))) + 1
+
+
+def test_the_report_names_the_final_folder_not_its_staging_name(run_dir: Path) -> None:
+    page = (run_dir / REPORT_FILE).read_text(encoding="utf-8")
+    assert f"run folder <code>{run_dir.name}</code>" in page
+    assert f".{run_dir.name}." not in page  # the staging name is .NAME.PID.RANDOM
+
+
+def test_every_summary_key_with_a_label_is_shown_by_its_label(run_dir: Path) -> None:
+    """The page words a key as the CLI's rows do; only keys nobody labelled stay raw."""
+    page = (run_dir / REPORT_FILE).read_text(encoding="utf-8")
+    summary = json.loads((run_dir / "summary.json").read_text(encoding="utf-8"))
+    heads = re.findall(r'<th scope="row">([^<]*)</th>', page)
+    labels = row_labels()
+    for key in summary:
+        if key in ("scenario", "planner", "seed"):
+            continue
+        if key in labels:
+            assert html.escape(labels[key][0]) in heads and key not in heads, key
+        else:
+            assert key in heads, key
+    # the CLI's pick-up rows, in its words, including the ones the page used to show raw
+    for key, label, _ in ROWS_BY_KIND["pickup"]:
+        if key in summary:
+            assert html.escape(label) in heads, key
 
 
 def test_report_loads_every_image_and_the_video_in_headless_chromium(run_dir: Path, browser: Chromium) -> None:

@@ -398,3 +398,11 @@ def test_resume_of_a_table_whose_header_is_not_utf8_is_one_line(spec_path, refer
     assert main(["sweep", str(spec_path), "--out", str(out), "--resume", "--workers", "1", "--quiet"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "not UTF-8" in err[0] and "Traceback" not in err[0]
+
+
+def test_the_default_sweep_folder_is_under_runs_not_beside_the_spec():
+    from heavylift.cli.commands.sweep import default_sweep_dir
+
+    out = default_sweep_dir(Path("sweeps") / "robustness.yaml")
+    assert out == Path("runs") / "sweep-robustness"
+    assert "sweeps" not in out.parts  # not inside the tracked folder of the spec

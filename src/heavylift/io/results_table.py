@@ -6,7 +6,7 @@ complete, :func:`write_parquet` writes the same rows beside it as ``NAME.parquet
 columns, for pandas, polars, DuckDB or Arrow users::
 
     import pyarrow.parquet as pq
-    table = pq.read_table("sweeps/spec/results.parquet")   # .to_pandas() with pandas installed
+    table = pq.read_table("runs/sweep-spec/results.parquet")   # .to_pandas() with pandas installed
 
 A column's type is read off its cells as the CSV holds them (:func:`column_type`): ``True``/
 ``False`` → bool, integers → int64, numbers (``nan`` included) → float64, anything else (lists in

@@ -14,6 +14,8 @@ import math
 from pathlib import Path
 from typing import Any
 
+from heavylift.reports.summary_rows import ROWS_BY_KIND, row_labels, scenario_kind
+
 __all__ = ["REPORT_FILE", "write_report", "report_html"]
 
 REPORT_FILE = "report.html"
@@ -22,29 +24,9 @@ CONFIG_FILE = "config.yaml"
 SNAPSHOTS_FILE = "snapshots.png"
 VIDEO_FILE = "video.mp4"
 
-#: Summary keys shown first, with their wording and format; the rest follow as they are.
-LABELS: dict[str, tuple[str, str]] = {
-    "success": ("task succeeded", "{}"),
-    "tipped": ("plate tipped", "{}"),
-    "stopped_early": ("stopped early (fallen)", "{}"),
-    "max_plate_tilt_deg": ("max plate tilt [deg]", "{:.3f}"),
-    "zmp_x_peak_m": ("F/T ZMP x peak [m]", "{:.3f}"),
-    "zmp_contact_x_peak_m": ("floor-contact ZMP x peak [m]", "{:.3f}"),
-    "zmp_margin_min_m": ("least ZMP margin inside the plate [m]", "{:.3f}"),
-    "support_radius_m": ("plate radius [m]", "{:.3f}"),
-    "mass_true_kg": ("object mass, true [kg]", "{:.2f}"),
-    "mass_estimate_kg": ("object mass, estimated at the end [kg]", "{:.2f}"),
-    "mass_error_pct": ("mass estimate error [%]", "{:.2f}"),
-    "object_lift_m": ("object lift [m]", "{:.3f}"),
-    "object_slip_m": ("object slip in the palms [m]", "{:.4f}"),
-    "held_at_end": ("object held at the end", "{}"),
-    "com_x_final_m": ("robot CoM x at the end [m]", "{:.3f}"),
-    "com_x_min_m": ("robot CoM x, least [m]", "{:.3f}"),
-    "com_x_max_m": ("robot CoM x, greatest [m]", "{:.3f}"),
-    "sim_time_s": ("simulated time [s]", "{:.1f}"),
-    "wall_time_s": ("wall time [s]", "{:.1f}"),
-    "real_time_factor": ("real-time factor", "{:.1f}"),
-}
+#: Summary keys shown first, with their wording and format (the CLI's, :mod:`summary_rows`);
+#: the rest follow with their raw key.
+LABELS: dict[str, tuple[str, str]] = row_labels()
 
 STYLE = """
 body { font: 15px/1.45 system-ui, sans-serif; margin: 1.5em auto; max-width: 1320px; padding: 0 1em; color: #222; }
@@ -83,8 +65,10 @@ def _format(key: str, value: Any) -> tuple[str, str]:
 
 
 def _summary_rows(summary: dict[str, Any]) -> str:
-    keys = [k for k in LABELS if k in summary] + [k for k in summary if k not in LABELS
-                                                  and k not in ("scenario", "planner", "seed")]
+    first = [k for k, _, _ in ROWS_BY_KIND[scenario_kind(summary)] if isinstance(k, str)]  # as the CLI prints
+    keys = list(dict.fromkeys([*first, *LABELS]))
+    keys = [k for k in keys if k in summary] + [k for k in summary if k not in LABELS
+                                                and k not in ("scenario", "planner", "seed")]
     rows = []
     for key in keys:
         label, text = _format(key, summary[key])
@@ -115,8 +99,12 @@ def summary_missing(run_dir: str | Path) -> str | None:
     return None if isinstance(data, dict) else f"{SUMMARY_FILE} is not a mapping"
 
 
-def report_html(run_dir: str | Path) -> str:
-    """The text of ``report.html`` for the run folder ``run_dir``."""
+def report_html(run_dir: str | Path, folder_name: str | None = None) -> str:
+    """The text of ``report.html`` for the run folder ``run_dir``.
+
+    ``folder_name`` is the name the page gives the folder (default: ``run_dir``'s own); a run
+    built under a staging name passes the name it is renamed to.
+    """
     run_dir = Path(run_dir)
     summary: dict[str, Any] = {}
     missing = summary_missing(run_dir)
@@ -129,7 +117,8 @@ def report_html(run_dir: str | Path) -> str:
 
         config = yaml.safe_load(config_text) or {}
         description = str(config.get("description", "") or "")
-    name = str(summary.get("scenario", run_dir.name))
+    shown = folder_name if folder_name is not None else run_dir.name
+    name = str(summary.get("scenario", shown))
     planner = summary.get("planner")
     title = f"{name} with planner {planner}" if planner else name
     if "seed" in summary:
@@ -148,7 +137,7 @@ def report_html(run_dir: str | Path) -> str:
     ]
     if description:
         parts.append(f"<p>{html.escape(description)}</p>")
-    parts.append(f'<p class="muted">run folder <code>{html.escape(run_dir.name)}</code></p>')
+    parts.append(f'<p class="muted">run folder <code>{html.escape(shown)}</code></p>')
     if missing is not None:
         parts.append(f'<p class="warning"><strong>No summary:</strong> {html.escape(missing)}; '
                      "this page shows what the folder holds without it.</p>")
@@ -181,9 +170,10 @@ def report_html(run_dir: str | Path) -> str:
     return "\n".join(parts)
 
 
-def write_report(run_dir: str | Path) -> Path:
-    """Write ``run_dir/report.html`` (under a temporary name first) and return its path."""
+def write_report(run_dir: str | Path, folder_name: str | None = None) -> Path:
+    """Write ``run_dir/report.html`` (under a temporary name first) and return its path;
+    ``folder_name`` as in :func:`report_html`."""
     from heavylift.io.outputs import write_atomically
 
     run_dir = Path(run_dir)
-    return write_atomically(run_dir / REPORT_FILE, report_html(run_dir))
+    return write_atomically(run_dir / REPORT_FILE, report_html(run_dir, folder_name))

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from heavylift.analysis.metrics import FAR_X_M, NEAR_X_M, summarize, zmp_from_com_log
+from heavylift.analysis.metrics import summarize, zmp_from_com_log
 from heavylift.core.model import nominal_robot_mass
 from heavylift.io.outputs import (
     OutputError,
@@ -25,6 +25,15 @@ from heavylift.io.outputs import (
     replace_folder,
     staging_name,
 )
+from heavylift.reports.summary_rows import (  # noqa: F401  (the CLI's rows, re-exported here)
+    CIRCLE_ROWS,
+    LABEL_WIDTH,
+    ROWS_BY_KIND,
+    SUMMARY_ROWS,
+    SummaryRow,
+    scenario_kind,
+    summary_table,
+)
 from heavylift.sim.runner import RunResult, run_scenario
 
 LOG_FILE = "log.npz"
@@ -33,8 +42,27 @@ SUMMARY_FILE = "summary.json"
 SCENE_FILE = "scene.xml"
 
 
+def controller_tag(config: dict[str, Any]) -> str:
+    """``-KIND`` for a run whose controller is not the schema's default (``-qp``), else ``""``."""
+    from heavylift.scenario.schema import SCHEMA
+
+    kind = config.get("controller", {}).get("kind", SCHEMA["controller"]["kind"].default)
+    return "" if kind == SCHEMA["controller"]["kind"].default else f"-{kind}"
+
+
 def default_run_dir(config: dict[str, Any]) -> Path:
-    return Path("runs") / f"{config['name']}-{config['planner']['kind']}-seed{config['seed']}"
+    """``runs/SCENARIO-PLANNER-seedN``, with the controller after the planner when it is not the
+    default one (``runs/pickup-bpb-qp-seed0``), so a qp run does not replace the jt run."""
+    return Path("runs") / f"{config['name']}-{config['planner']['kind']}{controller_tag(config)}-seed{config['seed']}"
+
+
+def earlier_folder(path: Path) -> bool:
+    """Whether ``path`` holds something (an earlier heavylift folder) that writing it will replace."""
+    path = Path(path)
+    try:
+        return path.is_dir() and not path.is_symlink() and any(path.iterdir())
+    except OSError:
+        return False
 
 
 def json_safe(value: Any) -> Any:
@@ -79,7 +107,7 @@ def write_run(result: RunResult, out_dir: Path, plots: bool = True, video: bool 
             render_run(staging)
         from heavylift.reports.html import write_report
 
-        write_report(staging)
+        write_report(staging, out_dir.name)  # named as it will be after the rename, not the staging name
         replace_folder(staging, out_dir, "run")
     except OSError as err:  # a full disk while writing: one line, and nothing left behind
         remove_quietly(staging)
@@ -104,80 +132,3 @@ def run_to_folder(config: dict[str, Any], out_dir: Path | None = None, progress:
         check_offscreen_gl()
     result = run_scenario(config, progress=progress)
     return write_run(result, out, plots=plots, video=video), out
-
-
-SUMMARY_ROWS: list[tuple[str, str, str]] = [
-    ("success", "task succeeded", "{}"),
-    ("tipped", "plate tipped (tilt >= limit)", "{}"),
-    ("max_plate_tilt_deg", "max plate tilt [deg]", "{:.3f}"),
-    ("zmp_x_peak_m", "F/T ZMP x peak [m]", "{:.3f}"),
-    ("zmp_margin_min_m", "least F/T ZMP margin (robot only), kept by the balance guard [m]", "{:.3f}"),
-    ("floor_cop_margin_min_m", "least floor-contact CoP margin (ground truth) [m]", "{:.3f}"),
-    ("rim_lift_max_mm", "plate rim lift off the floor, largest [mm]", "{:.2f}"),
-    ("rocked", "plate rocked (rim lift > limit)", "{}"),
-    ("support_radius_m", "plate radius [m]", "{:.3f}"),
-    ("mass_true_kg", "object mass, true [kg]", "{:.2f}"),
-    ("mass_estimate_kg", "object mass, estimated at the end [kg]", "{:.2f}"),
-    ("object_lift_m", "object lift [m]", "{:.3f}"),
-    ("object_target_error_m", "object off its lift target at the end [m]", "{:.3f}"),
-    ("guard_plan_lag_s", "task time lost to slowing / pausing [s]", "{:.2f}"),
-    ("object_slip_m", "object slip in the palms [m]", "{:.4f}"),
-    ("com_x_final_m", "robot CoM x at the end [m]", "{:.3f}"),
-    ("friction_held_time_s", "trunk held still, CoM off reference [s]", "{:.1f}"),
-    ("friction_held_com_err_mean_m", "CoM x error while held, mean [m]", "{:.4f}"),
-    ("friction_held_com_err_max_m", "CoM x error while held, max [m]", "{:.4f}"),
-    ("sim_time_s", "simulated time [s]", "{:.1f}"),
-    ("wall_time_s", "wall time [s]", "{:.1f}"),
-    ("real_time_factor", "real-time factor", "{:.1f}"),
-]
-
-
-def _pick(rows: list[tuple[str, str, str]], *keys: str) -> list[tuple[str, str, str]]:
-    by_key = {row[0]: row for row in rows}
-    return [by_key[k] for k in keys if k in by_key]
-
-
-#: A row's key may be a tuple: the values go into its format in that order (a range: min … max).
-SummaryRow = tuple["str | tuple[str, ...]", str, str]
-
-#: The circle of Sec. 4.2 (Figs. 4-5) is judged by its consumed torque and tracking, not a lift.
-CIRCLE_ROWS: list[SummaryRow] = [
-    *_pick(SUMMARY_ROWS, "success", "tipped", "max_plate_tilt_deg", "zmp_x_peak_m", "zmp_margin_min_m",
-           "support_radius_m"),
-    ("circle_complete", "circle completed", "{}"),
-    ("circle_time_s", "full-speed turns, time [s]", "{:.1f}"),
-    ("tau2_mean_Nm2", "Στ² over the turns, mean [N²m²]", "{:.0f}"),
-    ("tau2_near_Nm2", f"Στ² near, palms x < {NEAR_X_M} m [N²m²]", "{:.0f}"),
-    ("tau2_far_Nm2", f"Στ² far, palms x > {FAR_X_M} m [N²m²]", "{:.0f}"),
-    ("track_err_rms_m", "palm tracking error, RMS [m]", "{:.4f}"),
-    ("track_err_max_m", "palm tracking error, max [m]", "{:.4f}"),
-    ("com_err_rms_m", "CoM error (x, z), RMS [m]", "{:.4f}"),
-    (("circle_com_x_min_m", "circle_com_x_max_m"), "robot CoM x over the turns [m]", "{:.3f} … {:.3f}"),
-    (("circle_com_z_min_m", "circle_com_z_max_m"), "robot CoM z over the turns [m]", "{:.3f} … {:.3f}"),
-    *_pick(SUMMARY_ROWS, "sim_time_s", "wall_time_s", "real_time_factor"),
-]
-
-#: The rows each scenario kind shows (:func:`scenario_kind`); the experiment's friction rows
-#: are among the pick-up's, shown only when its summary has them.
-ROWS_BY_KIND: dict[str, list[SummaryRow]] = {"pickup": SUMMARY_ROWS, "circle": CIRCLE_ROWS}
-
-
-def scenario_kind(summary: dict[str, Any]) -> str:
-    """``circle`` for a run with circle turns (their metrics are in the summary), else ``pickup``."""
-    return "circle" if "tau2_mean_Nm2" in summary else "pickup"
-
-#: The width of the label column: the longest label of any kind.
-LABEL_WIDTH = max(len(label) for rows in ROWS_BY_KIND.values() for _, label, _ in rows)
-
-
-def summary_table(summary: dict[str, Any]) -> str:
-    """A short plain-text table of the summary numbers its scenario kind is judged by."""
-    lines = []
-    for key, label, fmt in ROWS_BY_KIND[scenario_kind(summary)]:
-        keys = key if isinstance(key, tuple) else (key,)
-        values = [summary.get(k) for k in keys]
-        if any(v is None for v in values):
-            continue
-        finite = all(not (isinstance(v, float) and not math.isfinite(v)) for v in values)
-        lines.append(f"  {label:<{LABEL_WIDTH}} {fmt.format(*values) if finite else 'n/a'}")
-    return "\n".join(lines)

@@ -139,10 +139,17 @@ def _compare(args: argparse.Namespace) -> int:
     from heavylift.io.outputs import (check_output_dir, make_staging, process_pool, remove_quietly, replace_folder,
                                    staging_name)
 
-    out = check_output_dir(args.out if args.out is not None else Path("runs") / f"compare-{name}", "compare")
+    from heavylift.studies.runs import controller_tag, earlier_folder
+
+    # without --controllers every run has the scenario's controller: a qp comparison is named so
+    # (runs/compare-pickup-qp) and does not replace the jt one
+    tag = controller_tag(configs[planners[0]]) if controllers == [None] else ""
+    out = check_output_dir(args.out if args.out is not None else Path("runs") / f"compare-{name}{tag}", "compare")
     folders = {p: out / p for p in planners}
     need = sum(run_folder_bytes(configs[p]) for p in planners)
     check_output_dir(out, "compare", need_bytes=need)
+    if earlier_folder(out):
+        print(f"replacing the earlier comparison in {out}", file=sys.stderr, flush=True)
     print(f"{name}: running planners {', '.join(planners)} -> {out}", flush=True)
     # the whole comparison is built in a staging folder and renamed into place at the end:
     # a failure or a signal leaves nothing, a finished one replaces the old comparison at once
@@ -185,7 +192,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--controllers", default=None,
                    help=f"comma-separated controllers, each run with every planner [default: the scenario's; "
                         f"from {', '.join(CONTROLLER_KINDS)}]")
-    p.add_argument("--out", default=None, help="output folder [default: runs/compare-SCENARIO]")
+    p.add_argument("--out", default=None, help="output folder [default: runs/compare-SCENARIO, "
+                   "runs/compare-SCENARIO-CONTROLLER for a controller other than jt without --controllers]")
     p.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a scenario field for every run, e.g. --set plate.radius=0.2 (repeatable)")

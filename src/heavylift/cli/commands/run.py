@@ -6,13 +6,14 @@ import argparse
 import sys
 from pathlib import Path
 
-from heavylift.scenario.load import load_scenario
+from heavylift.scenario.load import load_scenario, shipped_scenarios
 from heavylift.scenario.schema import PLANNER_KINDS
 
 
 def add_scenario_arguments(p: argparse.ArgumentParser) -> None:
     """The scenario, planner, seed and --set arguments shared by every command that runs one."""
-    p.add_argument("scenario", help="a shipped scenario name (pickup, ...) or a path to a YAML file")
+    p.add_argument("scenario", help=f"a shipped scenario name ({', '.join(shipped_scenarios())}) "
+                                    "or a path to a YAML file")
     p.add_argument("--planner", choices=PLANNER_KINDS, default=None, help="override planner.kind")
     p.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
@@ -21,14 +22,18 @@ def add_scenario_arguments(p: argparse.ArgumentParser) -> None:
 
 def _run(args: argparse.Namespace) -> int:
     from heavylift.io.outputs import check_output_dir
-    from heavylift.studies.runs import run_to_folder, summary_table
+    from heavylift.studies.runs import controller_tag, default_run_dir, earlier_folder, run_to_folder, summary_table
 
     if args.out is not None:
         check_output_dir(args.out, "run")
     config = load_scenario(args.scenario, args.overrides, planner=args.planner, seed=args.seed)
-    summary, folder = run_to_folder(config, Path(args.out) if args.out is not None else None,
-                                    progress=not args.quiet, plots=not args.no_plots, video=args.video)
-    print(f"{config['name']} with planner {config['planner']['kind']} -> {folder}")
+    out = Path(args.out) if args.out is not None else default_run_dir(config)
+    check_output_dir(out, "run")
+    if earlier_folder(out):
+        print(f"replacing the earlier run in {out}", file=sys.stderr)
+    summary, folder = run_to_folder(config, out, progress=not args.quiet, plots=not args.no_plots, video=args.video)
+    controller = f", controller {config['controller']['kind']}" if controller_tag(config) else ""
+    print(f"{config['name']} with planner {config['planner']['kind']}{controller} -> {folder}")
     print(summary_table(summary))
     if not summary["success"]:
         print(f"task failed: {summary.get('reason') or 'see summary.json'}", file=sys.stderr)
@@ -39,7 +44,8 @@ def _run(args: argparse.Namespace) -> int:
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("run", help="run a scenario in closed loop and write a run folder")
     add_scenario_arguments(p)
-    p.add_argument("--out", default=None, help="run folder [default: runs/SCENARIO-PLANNER-seedN]")
+    p.add_argument("--out", default=None, help="run folder [default: runs/SCENARIO-PLANNER-seedN; "
+                   "runs/SCENARIO-PLANNER-CONTROLLER-seedN for a controller other than jt]")
     p.add_argument("--no-plots", action="store_true", help="skip the figures (faster)")
     p.add_argument("--video", action="store_true",
                    help="also replay the log offscreen into video.mp4 and snapshots.png (needs EGL or OSMesa)")

@@ -18,6 +18,12 @@ def add_backend_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
+def default_sweep_dir(spec: str | Path) -> Path:
+    """``runs/sweep-NAME`` for the spec ``.../NAME.yaml``: beside the other commands' outputs under
+    ``runs/`` (relative to the working folder), not inside the tracked folder of the spec."""
+    return Path("runs") / f"sweep-{Path(spec).stem}"
+
+
 def _sweep(args: argparse.Namespace) -> int:
     from heavylift.io.outputs import check_output_dir
     from heavylift.studies.append_table import RESULTS_FILE
@@ -26,7 +32,7 @@ def _sweep(args: argparse.Namespace) -> int:
     from heavylift.studies.sweep_spec import load_sweep
 
     sweep = load_sweep(args.spec)  # every point is checked before a worker starts
-    out = check_output_dir(args.out if args.out is not None else Path("sweeps") / Path(args.spec).stem, "sweep")
+    out = check_output_dir(args.out if args.out is not None else default_sweep_dir(args.spec), "sweep")
     backend = make_backend(args.workers, args.ray)
     try:
         rows = run_sweep(sweep, out, backend, resume=args.resume, progress=not args.quiet)
@@ -40,6 +46,6 @@ def _sweep(args: argparse.Namespace) -> int:
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("sweep", help="run a grid or random sample of scenario variants into one table")
     p.add_argument("spec", help="sweep spec YAML (scenario:, grid: or random:, optional base:)")
-    p.add_argument("--out", default=None, help="output folder [default: sweeps/SPEC-NAME]")
+    p.add_argument("--out", default=None, help="output folder [default: runs/sweep-NAME for NAME.yaml]")
     add_backend_arguments(p)
     p.set_defaults(func=_sweep)
