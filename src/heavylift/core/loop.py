@@ -16,7 +16,7 @@ from heavylift.core.controller import HandTargets, WholeBodyController
 from heavylift.core.robot_interface import RobotInterface, send_grip
 from heavylift.io.runlog import RunLog
 from heavylift.core.sequencer import TaskSequencer, minimum_jerk
-from heavylift.core.zmp import zmp_from_wrench
+from heavylift.core.recorder import LogRecorder, Tick
 
 #: Optional hook between the controller and the actuators: (time [s], q, qdot, wrench, tau) →
 #: the torques to send. (The safety layer has hooks of its own: :class:`Supervisor`.)
@@ -93,7 +93,8 @@ class ControlLoop:
         self.supervisor = supervisor
         self._dt = controller.dt
         self._tare = np.zeros(int(round(tare_s / self._dt)))
-        self._phase_index = {name: i for i, name in enumerate(log.phases)}
+        #: the tick's observer: writes every tick into ``log`` (:class:`heavylift.core.recorder.LogRecorder`)
+        self.recorder = LogRecorder(log, sensor_height)
         self._targets = HandTargets(rotation=sequencer.rotation)
         self._tare_vz0 = 0.0
         self._grip_sent: bool | None = None
@@ -156,36 +157,6 @@ class ControlLoop:
             send_grip(robot, grip)
             self._grip_sent = grip
 
-        i = self.log.row()
-        cols = self.log.data
-        cols["t"][i] = t
-        cols["plan_time"][i] = tp
-        if phase not in self._phase_index:  # the safety layer's own phases (abort, safe)
-            self._phase_index[phase] = len(self.log.phases)
-            self.log.phases.append(phase)
-        cols["phase"][i] = self._phase_index[phase]
-        cols["q"][i] = q
-        cols["qdot"][i] = qdot
-        cols["tau"][i] = tau
-        cols["palm_target"][i, 0] = self._targets.position["left"]
-        cols["palm_target"][i, 1] = self._targets.position["right"]
-        cols["palm_model"][i, 0] = ctrl.robot.palm_position("left")
-        cols["palm_model"][i, 1] = ctrl.robot.palm_position("right")
-        cols["com_target"][i] = ctrl.com_target
-        cols["com_reference_x"][i] = ctrl.com_reference_x
-        cols["com_desired"][i] = ctrl.com_desired
-        cols["com"][i] = ctrl.robot.com
-        cols["com_velocity"][i] = ctrl.robot.com_velocity
-        cols["x_obj"][i] = ctrl.x_obj
-        cols["z_obj"][i] = ctrl.z_obj
-        cols["mass_estimate"][i] = ctrl.mass_estimate
-        cols["ft"][i] = wrench
-        sequence = getattr(robot, "wrench_sequence", None)  # as the safety layer read it this tick
-        cols["ft_sequence"][i] = -1 if sequence is None else sequence
-        cols["zmp_ft"][i] = zmp_from_wrench(wrench[:3], wrench[3:], self.sensor_height)
-        cols["grip"][i] = -1 if grip is None else int(grip)
-        if supervisor is not None:
-            cols["safety_mode"][i] = supervisor.mode
-            cols["fault_count"][i] = supervisor.fault_count
+        i = self.recorder.record(Tick(t, tp, phase, q, qdot, tau, wrench, grip, self._targets), robot, ctrl, supervisor)
         self.tick += 1
         return i

@@ -1,0 +1,82 @@
+"""The control loop's log as an observer of the tick: :class:`LogRecorder` writes one row of the
+run log (:data:`heavylift.io.runlog.CHANNELS`) from what a tick read, commanded and computed.
+
+The loop hands it a :class:`Tick` (time, plan time, phase, encoders, torques, wrench, gripper
+command) with the robot, the controller and the safety layer the tick used; nothing in the loop
+itself writes the log.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from heavylift.core.zmp import zmp_from_wrench
+from heavylift.io.runlog import RunLog
+
+if TYPE_CHECKING:
+    from heavylift.core.controller import HandTargets, WholeBodyController
+
+
+@dataclass
+class Tick:
+    """What one control tick read and commanded."""
+
+    t: float  #: time [s]
+    plan_time: float  #: plan (sequencer) time [s]
+    phase: str
+    q: NDArray[np.float64]  #: encoder positions as read [rad]
+    qdot: NDArray[np.float64]  #: encoder velocities as read [rad/s]
+    tau: NDArray[np.float64]  #: torques sent [N·m]
+    wrench: NDArray[np.float64]  #: base F/T wrench as read: F [N], M [N·m]
+    grip: bool | None  #: gripper command of the plan (None: none yet)
+    targets: HandTargets  #: the palm targets the controller tracked
+
+
+class LogRecorder:
+    """Writes each tick into ``log``; ``sensor_height`` [m] places the F/T ZMP (eq. 5 from the wrench)."""
+
+    def __init__(self, log: RunLog, sensor_height: float) -> None:
+        self.log = log
+        self.sensor_height = sensor_height
+        self._phase_index = {name: i for i, name in enumerate(log.phases)}
+
+    def record(self, tick: Tick, robot: Any, ctrl: WholeBodyController, supervisor: Any) -> int:
+        """Write ``tick`` and what ``ctrl`` computed from it; returns the log row."""
+        i = self.log.row()
+        cols = self.log.data
+        cols["t"][i] = tick.t
+        cols["plan_time"][i] = tick.plan_time
+        phase = tick.phase
+        if phase not in self._phase_index:  # the safety layer's own phases (abort, safe)
+            self._phase_index[phase] = len(self.log.phases)
+            self.log.phases.append(phase)
+        cols["phase"][i] = self._phase_index[phase]
+        cols["q"][i] = tick.q
+        cols["qdot"][i] = tick.qdot
+        cols["tau"][i] = tick.tau
+        cols["palm_target"][i, 0] = tick.targets.position["left"]
+        cols["palm_target"][i, 1] = tick.targets.position["right"]
+        cols["palm_model"][i, 0] = ctrl.robot.palm_position("left")
+        cols["palm_model"][i, 1] = ctrl.robot.palm_position("right")
+        cols["com_target"][i] = ctrl.com_target
+        cols["com_reference_x"][i] = ctrl.com_reference_x
+        cols["com_desired"][i] = ctrl.com_desired
+        cols["com"][i] = ctrl.robot.com
+        cols["com_velocity"][i] = ctrl.robot.com_velocity
+        cols["x_obj"][i] = ctrl.x_obj
+        cols["z_obj"][i] = ctrl.z_obj
+        cols["mass_estimate"][i] = ctrl.mass_estimate
+        wrench = tick.wrench
+        cols["ft"][i] = wrench
+        sequence = getattr(robot, "wrench_sequence", None)  # as the safety layer read it this tick
+        cols["ft_sequence"][i] = -1 if sequence is None else sequence
+        cols["zmp_ft"][i] = zmp_from_wrench(wrench[:3], wrench[3:], self.sensor_height)
+        cols["grip"][i] = -1 if tick.grip is None else int(tick.grip)
+        if supervisor is not None:
+            cols["safety_mode"][i] = supervisor.mode
+            cols["fault_count"][i] = supervisor.fault_count
+        return i

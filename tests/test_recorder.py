@@ -1,0 +1,35 @@
+"""heavylift.core.recorder: the tick's observer writes what the tick read, sent and computed."""
+
+from types import SimpleNamespace
+
+import numpy as np
+
+from heavylift.core.controller import HandTargets
+from heavylift.core.model import JOINT_NAMES, RobotModel
+from heavylift.core.recorder import LogRecorder, Tick
+from heavylift.core.zmp import zmp_from_wrench
+from heavylift.io.runlog import RunLog
+
+
+def test_a_tick_is_written_into_its_row_and_a_new_phase_is_named():
+    n = len(JOINT_NAMES)
+    robot = RobotModel()
+    robot.update(robot.home_pose(), np.zeros(n))
+    ctrl = SimpleNamespace(robot=robot, com_target=np.array([0.1, 0.6]), com_reference_x=0.05,
+                           com_desired=np.array([0.04, 0.0, 0.6]), x_obj=0.5, z_obj=0.3, mass_estimate=12.5)
+    log = RunLog(4, ["settle"], n)
+    rec = LogRecorder(log, sensor_height=0.02)
+    targets = HandTargets(position={"left": np.array([0.5, 0.2, 0.3]), "right": np.array([0.5, -0.2, 0.3])},
+                          velocity={"left": np.zeros(3), "right": np.zeros(3)})
+    wrench = np.array([0.0, 0.0, 600.0, 0.0, -30.0, 0.0])  # M_y = -30 N·m over F_z 600 N
+    q, tau = np.linspace(-0.1, 0.1, n), np.arange(n, dtype=float)
+    i = rec.record(Tick(0.25, 0.2, "safe", q, np.zeros(n), tau, wrench, True, targets),
+                   SimpleNamespace(), ctrl, SimpleNamespace(mode=2, fault_count=1))
+    assert i == 0 and log.phases == ["settle", "safe"] and log.data["phase"][0] == 1
+    assert np.array_equal(log.data["q"][0], q) and np.array_equal(log.data["tau"][0], tau.astype(np.float32))
+    assert np.array_equal(log.data["palm_target"][0, 1], np.float32([0.5, -0.2, 0.3]))
+    assert log.data["mass_estimate"][0] == 12.5 and log.data["grip"][0] == 1 and log.data["ft_sequence"][0] == -1
+    # the F/T ZMP is the wrench's centre of pressure on the floor (heavylift.core.zmp)
+    assert np.array_equal(log.data["zmp_ft"][0], np.float32(zmp_from_wrench(wrench[:3], wrench[3:], 0.02)))
+    assert abs(log.data["zmp_ft"][0, 0]) == np.float32(0.05)  # |M_y| / F_z with no F_x
+    assert log.data["safety_mode"][0] == 2 and log.data["fault_count"][0] == 1
