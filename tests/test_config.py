@@ -92,3 +92,12 @@ def test_cli_unknown_planner_exits_2():
 def test_cli_missing_model_file_exits_2(tmp_path, capsys):
     assert main(["model", "--model", str(tmp_path / "nope.xml")]) == 2
     assert "nope.xml: model file not found" in capsys.readouterr().err
+
+
+def test_run_help_lists_every_shipped_scenario(capsys):
+    with pytest.raises(SystemExit):
+        main(["run", "--help"])
+    text = " ".join(capsys.readouterr().out.split())  # argparse wraps the help
+    names = sorted(shipped_scenarios())
+    assert len(names) >= 2 and all(name in text for name in names)
+    assert "pickup, ..." not in text
