@@ -101,3 +101,12 @@ def test_run_help_lists_every_shipped_scenario(capsys):
     names = sorted(shipped_scenarios())
     assert len(names) >= 2 and all(name in text for name in names)
     assert "pickup, ..." not in text
+
+
+def test_a_qp_comparison_gets_its_own_default_folder():
+    from heavylift.cli.commands.compare import default_compare_dir
+
+    jt, qp = load_scenario("pickup", []), load_scenario("pickup", ["controller.kind=qp"])
+    assert default_compare_dir(jt, [None]).name == "compare-pickup"  # the name the docs use
+    assert default_compare_dir(qp, [None]).name == "compare-pickup-qp"
+    assert default_compare_dir(jt, ["jt", "qp"]).name == "compare-pickup"  # both inside, one folder per run

@@ -113,6 +113,15 @@ def format_table(summaries: dict[str, dict[str, Any]], planners: list[str]) -> s
     return "\n".join(rows)
 
 
+def default_compare_dir(config: dict[str, Any], controllers: list[str | None]) -> Path:
+    """``runs/compare-SCENARIO``; without ``--controllers`` (``[None]``) every run has the scenario's
+    controller, and a qp comparison is ``runs/compare-SCENARIO-qp`` so it does not replace the jt one."""
+    from heavylift.studies.runs import controller_tag
+
+    tag = controller_tag(config) if controllers == [None] else ""
+    return Path("runs") / f"compare-{config['name']}{tag}"
+
+
 def _write_json(path: Path, data: dict[str, Any]) -> None:
     from heavylift.io.outputs import write_atomically
     from heavylift.studies.runs import json_safe
@@ -139,12 +148,10 @@ def _compare(args: argparse.Namespace) -> int:
     from heavylift.io.outputs import (check_output_dir, make_staging, process_pool, remove_quietly, replace_folder,
                                    staging_name)
 
-    from heavylift.studies.runs import controller_tag, earlier_folder
+    from heavylift.studies.runs import earlier_folder
 
-    # without --controllers every run has the scenario's controller: a qp comparison is named so
-    # (runs/compare-pickup-qp) and does not replace the jt one
-    tag = controller_tag(configs[planners[0]]) if controllers == [None] else ""
-    out = check_output_dir(args.out if args.out is not None else Path("runs") / f"compare-{name}{tag}", "compare")
+    out = check_output_dir(args.out if args.out is not None else default_compare_dir(configs[planners[0]], controllers),
+                           "compare")
     folders = {p: out / p for p in planners}
     need = sum(run_folder_bytes(configs[p]) for p in planners)
     check_output_dir(out, "compare", need_bytes=need)
