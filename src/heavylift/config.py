@@ -99,6 +99,8 @@ SCHEMA: dict[str, Any] = {
         "y": between(0.0, -20.0, 20.0, " m (and within the arms' reach)"),
         "z": up_to(0.20, 5.0, " m"),
         "friction": between(0.6, 0.01, 10.0),
+        # where the mass sits, from the box centre in the box frame [m] (checked against size below)
+        "com_offset": vector([0.0, 0.0, 0.0], 3, lambda v: max(abs(x) for x in v) <= 1.0, "all in [-1, 1] m"),
     },
     "planner": {
         "kind": Field("bpb", str, lambda v: v in PLANNER_KINDS, f"one of {', '.join(PLANNER_KINDS)}"),
@@ -421,6 +423,10 @@ def _check_whole(where: str, config: dict[str, Any]) -> None:
     obj = config["object"]
     if obj["present"] and obj["z"] <= obj["size"][2] / 2:
         raise ConfigError(f"{where}: object.z must leave the box above the floor (> {obj['size'][2] / 2}), got {obj['z']}")
+    for axis, offset, extent in zip("xyz", obj["com_offset"], obj["size"]):
+        if abs(offset) > extent / 2:
+            raise ConfigError(f"{where}: object.com_offset {axis} ({offset} m) must lie inside the box "
+                              f"(|{axis}| <= size/2 = {extent / 2:g} m)")
     if config["plate"]["thickness"] >= config["plate"]["radius"]:
         raise ConfigError(f"{where}: plate.thickness must be smaller than plate.radius")
     check_physical(where, config)

@@ -162,8 +162,9 @@ def lowpass(values: NDArray[np.float64], dt: float, time_constant: float) -> NDA
 
 
 def lift_target(config: dict[str, Any], start: dict[str, NDArray[np.float64]]) -> NDArray[np.float64] | None:
-    """Where the task takes the object: the palms' midpoint at the end of the last ``lift`` move [m]
-    (None when the task has no lift move). ``start``: the palm positions at t = 0 [m]."""
+    """Where the task takes the object's centre: the palms' midpoint at the end of the last ``lift``
+    move, less the grip offset (:func:`grip_offset`) [m] (None when the task has no lift move).
+    ``start``: the palm positions at t = 0 [m]."""
     from heavylift.simulation import build_segments
 
     segments = build_segments(config, start)
@@ -171,7 +172,18 @@ def lift_target(config: dict[str, Any], start: dict[str, NDArray[np.float64]]) -
     if not lifts:
         return None
     last = lifts[-1]
-    return 0.5 * (np.array(last.left) + np.array(last.right))
+    return 0.5 * (np.array(last.left) + np.array(last.right)) - grip_offset(config)
+
+
+def grip_offset(config: dict[str, Any]) -> NDArray[np.float64]:
+    """Where the palms grip, from the object's centre: the midpoint of the last object-frame task's
+    palm targets (the box is assumed not to turn in the palms) [m]. Zero for Table 1's box gripped
+    at its centre; (−0.10, 0, 0) for ``pickup_offset_long``'s box held near its end."""
+    framed = [task for task in config["tasks"] if task.get("frame", "world") == "object" and "left" in task]
+    if not framed:
+        return np.zeros(3)
+    mid = 0.5 * (np.asarray(framed[-1]["left"], dtype=float) + np.asarray(framed[-1]["right"], dtype=float))
+    return mid
 
 
 def summarize(result: RunResult) -> dict[str, Any]:

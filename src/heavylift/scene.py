@@ -76,6 +76,8 @@ class ObjectSpec:
         x, y, z: centre position in the world frame [m].
         friction: sliding friction coefficient of the box surface [-] (MuJoCo takes the larger
             of the two geoms' values for a contact).
+        com_offset: where the mass sits, from the box's geometric centre in the box frame [m]
+            (the body's inertial ``pos``; the inertia is the uniform box's, about that point).
     """
 
     mass: float = 20.0
@@ -84,11 +86,16 @@ class ObjectSpec:
     y: float = 0.0
     z: float = 0.20
     friction: float = 0.6
+    com_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
         _positive("object.mass", self.mass)
         for axis, value in zip("xyz", self.size):
             _positive(f"object.size.{axis}", value)
+        for axis, value, extent in zip("xyz", self.com_offset, self.size):
+            if not (math.isfinite(value) and abs(value) <= extent / 2):
+                raise ParameterError(f"object.com_offset.{axis} must lie inside the box (|{axis}| <= "
+                                     f"size.{axis}/2 = {extent / 2:g} m), got {value!r}")
         _positive("object.friction", self.friction)
         if self.z - self.size[2] / 2 <= 0.0:
             raise ParameterError(
@@ -186,7 +193,7 @@ def scene_xml(spec: SceneSpec) -> str:
                       rgba="0.45 0.5 0.45 1")
         box = ET.SubElement(world, "body", name="object", pos=_vec(obj.x, obj.y, obj.z))
         ET.SubElement(box, "freejoint", name="object_free")
-        ET.SubElement(box, "inertial", pos="0 0 0", mass=_vec(obj.mass), diaginertia=_vec(*_box_inertia(obj.mass, obj.size)))
+        ET.SubElement(box, "inertial", pos=_vec(*obj.com_offset), mass=_vec(obj.mass), diaginertia=_vec(*_box_inertia(obj.mass, obj.size)))
         ET.SubElement(box, "geom", name="object", type="box", size=_vec(sx / 2, sy / 2, sz / 2),
                       contype="1", conaffinity="1", condim="3", friction=_vec(obj.friction, 0.005, 0.0001),
                       rgba="0.8 0.55 0.2 1")

@@ -43,7 +43,7 @@ def scene_spec(config: dict[str, Any]) -> SceneSpec:
         plate=PlateSpec(radius=plate["radius"], thickness=plate["thickness"], mass=plate["mass"],
                         rim_contacts=plate["rim_contacts"], friction=plate["friction"]),
         object=ObjectSpec(mass=obj["mass"], size=tuple(obj["size"]), x=obj["x"], y=obj["y"], z=obj["z"],
-                          friction=obj["friction"]) if obj["present"] else None,
+                          friction=obj["friction"], com_offset=tuple(obj["com_offset"])) if obj["present"] else None,
         robot_path=robot_model_path(config["robot"]["model"]),
         friction=plant_friction(config),
     )

@@ -1,0 +1,36 @@
+# Issue 19: pickup_offset.yaml with the centre of mass 0.10 m further out in x: a long box
+# (0.40 m) held 0.10 m from its near end, its mass 0.08 m towards the left palm. The palms grip
+# at x 0.60 m as in Table 1; the box's centre (and its centre of mass in x) is at 0.70 m.
+# Every key not given here takes the default of heavylift.config.SCHEMA.
+name: pickup_offset_long
+description: >-
+  A 20 kg box 0.40 m long, gripped at x 0.60 m, 0.10 m from its near end: its centre of mass sits
+  0.10 m beyond the palms in x and 0.08 m towards the left palm; BPB planner, base F/T estimate.
+seed: 0
+plate:
+  radius: 0.25
+object:
+  mass: 20.0
+  size: [0.40, 0.30, 0.20]
+  x: 0.70
+  z: 0.20
+  com_offset: [0.0, 0.08, 0.0]  # [m], box frame: towards the left palm
+planner:
+  kind: bpb
+  # u_x (eq. 1's bound) left out: the plate radius less planner.margin (0.02 m), 0.23 m
+  s_x: 0.56
+  k_x: 0.14
+  tau: 0.5
+tasks:
+  - {phase: settle, hold: 1.0}
+  # Table 1 row 1 [cm]: Left(60, 20, 20) Right(60, -20, 20): 0.10 m behind the box centre in x
+  - {phase: approach, frame: object, left: [-0.10, 0.20, 0.0], right: [-0.10, -0.20, 0.0], move: 3.0, hold: 1.0}
+  # row 2: Left(60, -15, 20) Right(60, 15, 20): past the far faces on purpose, the springs squeeze
+  - {phase: grasp, frame: object, left: [-0.10, -0.15, 0.0], right: [-0.10, 0.15, 0.0], move: 2.0, hold: 1.5}
+  # straight up first: a diagonal path would drag the box across its support
+  # The springs alone take the weight over while the target rises, so the estimate, and with
+  # it the CoM reference, grows as slowly as the target moves.
+  - {phase: lift, raise: 0.08, move: 5.0, hold: 1.0}
+  # row 3: Left(20, -20, 60) Right(20, 20, 60); eps of eq. 8 ramps to 1 from here
+  - {phase: lift, left: [0.20, -0.20, 0.60], right: [0.20, 0.20, 0.60], move: 5.0, feedforward: true}
+  - {phase: hold, hold: 6.0}
