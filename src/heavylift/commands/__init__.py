@@ -5,5 +5,5 @@ Add a command by writing a module here and naming it in :data:`COMMANDS`.
 
 COMMANDS: tuple[str, ...] = (
     "run", "plot", "model", "compare", "bench", "sweep", "chart", "tune", "render", "view", "faults",
-    "export", "robots", "robot",
+    "export", "robots", "robot", "load_eval",
 )
