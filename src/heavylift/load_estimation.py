@@ -41,6 +41,15 @@ __all__ = ["LoadEstimator"]
 HISTORY_TICKS = 2048
 
 
+def _cross(a: NDArray[np.float64], b: NDArray[np.float64], out: NDArray[np.float64]) -> None:
+    """out = a × b for 3-vectors (np.cross costs ~20 µs a call, this ~1 µs)."""
+    ax, ay, az = a
+    bx, by, bz = b
+    out[0] = ay * bz - az * by
+    out[1] = az * bx - ax * bz
+    out[2] = ax * by - ay * bx
+
+
 class LoadEstimator:
     """Low-pass, momentum-corrected estimate of the held load's mass [kg] and CoM (x, y) [m].
 
@@ -143,13 +152,15 @@ class LoadEstimator:
         c = d.subtree_com[self._base]
         lever = c - s
         raw = self._raw
-        raw[12:15] = np.cross(lever, (0.0, 0.0, self.robot_mass * self.g))
+        weight = self.robot_mass * self.g
+        raw[12], raw[13], raw[14] = lever[1] * weight, -lever[0] * weight, 0.0  # (c − s) × m·g·e_z
         if self.momentum:
             mujoco.mj_comVel(m, d)
             mujoco.mj_subtreeVel(m, d)
             p = self.robot_mass * d.subtree_linvel[self._base]
             raw[6:9] = p
-            raw[9:12] = np.cross(lever, p) + d.subtree_angmom[self._base]
+            _cross(lever, p, raw[9:12])
+            raw[9:12] += d.subtree_angmom[self._base]
         else:
             raw[6:12] = 0.0
         self._mid[:] = 0.5 * (d.site_xpos[self._palms[0]] + d.site_xpos[self._palms[1]])
@@ -211,7 +222,7 @@ class LoadEstimator:
         # the filtered moments without the filter's lag of the moving palms (the offset is constant)
         force = raw[0:3] - p_rate
         force[2] -= self.robot_mass * self.g
-        raw[18:21] = np.cross(self._mid - self._sensor, force)
+        _cross(self._mid - self._sensor, force, raw[18:21])
         state, prev = self._state, self._prev_state
         prev[:] = state
         if not self._started:
