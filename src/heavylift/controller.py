@@ -17,6 +17,8 @@ from numpy.typing import NDArray
 from heavylift.estimation import MassEstimator
 from heavylift.friction import FrictionCompensator
 from heavylift.exceptions import ParameterError
+from heavylift.load_estimation import LoadEstimator
+from heavylift.load_use import LoadUse, lever_share
 from heavylift.model import NUM_JOINTS, RobotModel
 from heavylift.planning import ComPlanner, ZPlanner, compensated_reference
 from heavylift.smoothing import FirstOrderLag
@@ -96,6 +98,9 @@ class WholeBodyController:
             robot switched on away from its CoM reference does not jolt its loose base.
         friction_compensator: the "friction compensator" of the paper's Sec. 3.3
             (:class:`heavylift.friction.FrictionCompensator`), added before saturation; None: off.
+        load_estimator: the load's mass and CoM from the whole F/T wrench (issue 19), fed when
+            :meth:`step` gets the wrench; None: not run.
+        load_use: which uses of it the controller makes (:class:`heavylift.load_use.LoadUse`).
     """
 
     def __init__(
@@ -110,6 +115,8 @@ class WholeBodyController:
         dt: float = 0.001,
         soft_start_s: float = 0.5,
         friction_compensator: FrictionCompensator | None = None,
+        load_estimator: LoadEstimator | None = None,
+        load_use: LoadUse | None = None,
     ) -> None:
         self.robot = robot
         self.planner = planner
@@ -119,6 +126,12 @@ class WholeBodyController:
         self.mass_compensation = mass_compensation
         self.dt = dt
         self.friction_compensator = friction_compensator
+        self.load_estimator = load_estimator
+        self.load_use = load_use or LoadUse()
+        if load_estimator is None and self.load_use != LoadUse():
+            raise ParameterError("the load estimate's uses (load_com, momentum, y_compensation, lever_split) need a "
+                                 "load estimator")
+        self._lag_y = FirstOrderLag(smoothing_tau, dt)
         self._stiffness = np.concatenate([gains.hand_stiffness, gains.hand_stiffness, gains.com_stiffness])
         self._damping = np.concatenate([gains.hand_damping, gains.hand_damping, gains.com_damping])
         self._error = np.zeros(15)
@@ -143,6 +156,10 @@ class WholeBodyController:
         self.com_reference_x = 0.0  # eq. 4, robot CoM
         self.com_desired = np.zeros(3)  # eqs. 6-7, robot CoM
         self.mass_estimate = 0.0
+        #: load CoM (x, y) the controller used this tick [m]: the estimate, or the palms' midpoint
+        self.load_com = np.zeros(2)
+        #: vertical force commanded at each palm, springs and feed-forward, left/right [N]
+        self.palm_force_z = np.zeros(2)
         #: vertical force of both palms' spring-dampers (eq. 8, without the ε·g_obj feed-forward),
         #: summed: the share of the object's weight the palms carry, as the controller commands it [N]
         self.palm_spring_z = 0.0
@@ -168,15 +185,25 @@ class WholeBodyController:
         ft_force_z: float,
         targets: HandTargets,
         epsilon: float,
+        wrench: NDArray[np.float64] | None = None,
     ) -> NDArray[np.float64]:
         """One control tick: encoders and base F_z [N] in, saturated joint torques [N·m] out.
 
         ``epsilon`` is eq. 8's ε in [0, 1]: the share of the estimated object weight fed forward
-        through the palms (0 before the pick-up; the sequencer ramps it to 1).
+        through the palms (0 before the pick-up; the sequencer ramps it to 1). ``wrench``, the
+        whole F/T reading (F [N], M [N·m]), feeds the load estimator.
         """
         robot = self.robot
         robot.update(q, qdot)
         m_obj = self.estimator.update(ft_force_z)
+        use = self.load_use
+        load = self.load_estimator
+        if load is not None and wrench is not None:
+            if self.estimator.frozen != load.frozen:  # the safety layer holds both estimates alike
+                load.freeze() if self.estimator.frozen else load.unfreeze()
+            load.update(q, qdot, wrench)
+            if use.momentum and not self.estimator.frozen:
+                m_obj = load.estimate
         self.mass_estimate = m_obj
 
         # All five task errors in one 15-vector [left palm 6, right palm 6, CoM 3], so the
@@ -197,18 +224,29 @@ class WholeBodyController:
 
         mid = 0.5 * (palms[0] + palms[1])
         self.x_obj, self.z_obj = float(mid[0]), float(mid[2])
+        estimate = load.com if load is not None else None
+        if estimate is None or not np.isfinite(estimate).all():
+            estimate = mid[:2]
+        com = self.load_com  # eq. 4's load position: the estimate, or the paper's palms' midpoint
+        com[:] = estimate if use.load_com else mid[:2]
         com_gain = 0.0
         if self.planner is not None:
             x_t = float(self.planner.x_target(self.x_obj))
             z_t = float(self.z_planner.z_target(self.z_obj))
-            x_ref = compensated_reference(x_t, self.x_obj, m_obj, robot.mass) if self.mass_compensation else x_t
+            # eq. 4 with the load's CoM (the palms' midpoint unless the estimate is used)
+            x_ref = compensated_reference(x_t, float(com[0]), m_obj, robot.mass) if self.mass_compensation else x_t
+            y_ref = 0.0
+            if use.y_compensation and self.mass_compensation:
+                y_ref = compensated_reference(0.0, float(com[1]), m_obj, robot.mass)  # total CoM over the centre
             if not self._started:
                 self._lag.reset(x_ref)
+                self._lag_y.reset(y_ref)
                 self._started = True
             x_d = self._lag.step(x_ref)
+            y_d = self._lag_y.step(y_ref) if use.y_compensation else 0.0
             self.com_target[:] = (x_t, z_t)
             self.com_reference_x = x_ref
-            self.com_desired[:] = (x_d, 0.0, z_t)
+            self.com_desired[:] = (x_d, y_d, z_t)
             err[12:15] = self.com_desired
             err[12:15] -= robot.com
             rate[12:15] = robot.com_velocity  # the CoM damper acts on the CoM velocity itself
@@ -225,9 +263,16 @@ class WholeBodyController:
         force -= self._damping * rate
         force[12:15] *= com_gain
         self.palm_spring_z = float(force[2] + force[8])
-        weight = 0.5 * epsilon * m_obj * GRAVITY  # ε·g_obj, shared by the palms
-        force[2] += weight
-        force[8] += weight
+        if use.lever_split:  # ε·g_obj by the lever rule from the load's CoM
+            share = lever_share(estimate, palms[0], palms[1])
+            weight = epsilon * m_obj * GRAVITY
+            force[2] += share * weight
+            force[8] += (1.0 - share) * weight
+        else:
+            weight = 0.5 * epsilon * m_obj * GRAVITY  # ε·g_obj, shared by the palms
+            force[2] += weight
+            force[8] += weight
+        self.palm_force_z[0], self.palm_force_z[1] = force[2], force[8]
         tau = robot.jacobian.T @ force
         tau += robot.gravity
         tau -= self.gains.joint_damping * qdot

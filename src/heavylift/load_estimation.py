@@ -202,6 +202,9 @@ class LoadEstimator:
         """
         q = np.asarray(q, dtype=float)
         qdot = np.asarray(qdot, dtype=float)
+        if not (np.isfinite(q).all() and np.isfinite(qdot).all()):
+            self._record()  # a bad reading the safety layer has not screened: hold, never poison the filter
+            return self._estimate
         self._kinematics(q, qdot)  # encoders are good while a bad wrench holds the estimate
         raw = self._raw
         raw[15:18] = (self._mid - self._prev_mid) / self.dt if (self.momentum and self._started) else 0.0
@@ -212,6 +215,9 @@ class LoadEstimator:
             self._record()
             return self._estimate
         w = np.asarray(wrench, dtype=float)
+        if not np.isfinite(w).all():
+            self._record()
+            return self._estimate
         axes = self._axes  # sensor frame to world (the fixed-base model's)
         raw[0:3] = axes @ w[:3]
         raw[3:6] = axes @ w[3:6]

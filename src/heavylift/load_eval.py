@@ -150,3 +150,54 @@ def evaluate_run_folder(run_dir: str | Path) -> dict[str, Any]:
     if missing:
         raise HeavyliftError(f"{run_dir}: the log lacks the channel(s) {', '.join(missing)}")
     return evaluate_load(log, config)
+
+
+def zmp_y_margin(zmp: NDArray[np.float64], radius: float) -> NDArray[np.float64]:
+    """Margin of the ZMP in y inside the support disk [m]: its distance along y to the rim,
+    √(r² − x²) − |y| (negative outside; −|y| − |x| + r past the disk's x extent)."""
+    x, y = zmp[:, 0], zmp[:, 1]
+    half = np.sqrt(np.clip(radius * radius - x * x, 0.0, None)) - np.clip(np.abs(x) - radius, 0.0, None)
+    return half - np.abs(y)
+
+
+def load_summary(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> dict[str, Any]:
+    """The summary.json keys of issue 19, from the logged channels.
+
+    ``load_com_true_m``, ``load_com_estimate_m`` (x, y, last tick) and ``load_com_error_m`` (their
+    distance); ``mass_error_lift_max_pct`` and ``..._at_s``: the worst error of the mass the
+    controller used (``mass_estimate``) from lift-off to the end of the lift; ``zmp_y_margin_min_m``:
+    the least y margin of the F/T ZMP (low-passed as the balance guard does) in the support disk.
+    """
+    from heavylift.metrics import lowpass
+
+    out: dict[str, Any] = {}
+    t = log["t"].astype(float)
+    dt = config["simulation"]["timestep"]
+    zmp = log["zmp_ft"].astype(float)
+    ok = np.isfinite(zmp).all(axis=1)
+    if ok.any():
+        smooth = np.stack([lowpass(zmp[ok, i], dt, config["safety"]["balance"]["zmp_filter_s"]) for i in range(2)], 1)
+        out["zmp_y_margin_min_m"] = float(np.min(zmp_y_margin(smooth, config["plate"]["radius"])))
+    else:
+        out["zmp_y_margin_min_m"] = math.nan
+    if not config["object"]["present"] or not len(t):
+        return out
+    truth = true_load_com(log, config)[-1, :2]
+    out["load_com_true_m"] = [float(v) for v in truth]
+    if "load_com_estimate" in log and np.isfinite(log["load_com_estimate"][-1]).all():
+        est = log["load_com_estimate"][-1].astype(float)
+        out["load_com_estimate_m"] = [float(v) for v in est]
+        out["load_com_error_m"] = float(np.linalg.norm(est - truth))
+    else:
+        out["load_com_estimate_m"], out["load_com_error_m"] = [math.nan, math.nan], math.nan
+    lift = lift_off_index(log, config)
+    phases = [str(p) for p in log.get("phases", [])]
+    lifting = np.flatnonzero(log["phase"] == phases.index("lift")) if "lift" in phases else np.zeros(0, int)
+    if lift is None or not len(lifting):
+        out["mass_error_lift_max_pct"], out["mass_error_lift_max_at_s"] = math.nan, math.nan
+        return out
+    window = (np.arange(len(t)) >= lift) & (np.arange(len(t)) <= lifting[-1])
+    true_mass = float(config["object"]["mass"])
+    error = 100.0 * np.abs(log["mass_estimate"].astype(float) - true_mass) / true_mass
+    out["mass_error_lift_max_pct"], out["mass_error_lift_max_at_s"] = _worst(error, t, window)
+    return out

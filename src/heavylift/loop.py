@@ -117,6 +117,8 @@ class ControlLoop:
         span = len(self._tare) * self._dt
         momentum = robot.mass * (float(robot.com_velocity[2]) - self._tare_vz0) / span
         self.controller.estimator.tare(self._tare - momentum)
+        if self.controller.load_estimator is not None:  # its own window: the whole wrench, its own momenta
+            self.controller.load_estimator.finish_tare()
 
     def step(self, robot: RobotInterface, t: float) -> int:
         """One tick at time ``t`` [s]: read sensors, compute and send torques; returns the log row."""
@@ -140,9 +142,11 @@ class ControlLoop:
         n_tare = len(self._tare)
         if k < n_tare:
             self._tare[k] = wrench_use[2]
+            if k == 0 and ctrl.load_estimator is not None:
+                ctrl.load_estimator.start_tare()
         elif k == n_tare and n_tare > 0:
             self._apply_tare()
-        tau = ctrl.step(q_use, qdot_use, wrench_use[2], self._targets, epsilon)
+        tau = ctrl.step(q_use, qdot_use, wrench_use[2], self._targets, epsilon, wrench=wrench_use)
         if supervisor is not None:
             tau = supervisor.torques(k, t, q_use, qdot_use, tau)
         if k == 0:
@@ -178,6 +182,10 @@ class ControlLoop:
         cols["x_obj"][i] = ctrl.x_obj
         cols["z_obj"][i] = ctrl.z_obj
         cols["mass_estimate"][i] = ctrl.mass_estimate
+        if ctrl.load_estimator is not None:
+            cols["load_mass_estimate"][i] = ctrl.load_estimator.estimate
+            cols["load_com_estimate"][i] = ctrl.load_estimator.com
+        cols["palm_force_z"][i] = ctrl.palm_force_z
         cols["ft"][i] = wrench
         sequence = getattr(robot, "wrench_sequence", None)  # as the safety layer read it this tick
         cols["ft_sequence"][i] = -1 if sequence is None else sequence

@@ -271,6 +271,9 @@ def summarize(result: RunResult) -> dict[str, Any]:
         summary["success"] = bool(summary["success"] and summary["circle_complete"])
     if is_friction_study(config) and len(t):  # the Table 2 experiment: CoM lag where friction holds
         summary.update(friction_summary(log, config, start_s=result.phase_starts[min(1, len(result.phase_starts) - 1)][0]))
+    from heavylift.load_eval import load_summary
+
+    summary.update(load_summary(dict(log, phases=np.array(result.log.phases)), config))
     add_safety_summary(summary, result, log)
     return summary
 

@@ -28,6 +28,8 @@ from heavylift.loop import ControlLoop
 from heavylift.faults import FaultInjector, resolve_faults
 from heavylift.runlog import RunLog
 from heavylift.safety import ABORTING, NORMAL, SafetyMonitor, SafetyOutcome, build_safety_monitor
+from heavylift.load_estimation import LoadEstimator
+from heavylift.load_use import LoadUse
 from heavylift.scene import ObjectSpec, PlateSpec, Scene, SceneSpec, build_scene, finger_qpos_addresses, robot_model_path
 from heavylift.sequencer import SIDES, Segment, TaskSequencer
 
@@ -141,10 +143,14 @@ def build_controller(config: dict[str, Any], robot: RobotModel) -> WholeBodyCont
         joint_damping=c["joint_damping"], posture_stiffness=c["posture_stiffness"],
     )
     estimator = MassEstimator(robot.mass, cutoff_hz=config["estimator"]["cutoff_hz"], dt=dt)
+    est = config["estimator"]
     return WholeBodyController(
         robot, planner, ZPlanner(u_z=p["u_z"], l_z=p["l_z"], s_z=p["s_z"], k_z=p["k_z"]), gains, estimator,
         smoothing_tau=p["tau"], mass_compensation=p["mass_compensation"] and kind in ("bpb", "bp"), dt=dt,
         friction_compensator=friction_compensator(config, robot),
+        load_estimator=LoadEstimator(robot, cutoff_hz=est["cutoff_hz"], dt=dt),
+        load_use=LoadUse(load_com=est["load_com"], momentum=est["momentum"], y_compensation=p["y_compensation"],
+                         lever_split=c["lever_split"]),
     )
 
 
