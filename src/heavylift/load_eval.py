@@ -153,11 +153,12 @@ def evaluate_run_folder(run_dir: str | Path) -> dict[str, Any]:
 
 
 def zmp_y_margin(zmp: NDArray[np.float64], radius: float) -> NDArray[np.float64]:
-    """Margin of the ZMP in y inside the support disk [m]: its distance along y to the rim,
-    √(r² − x²) − |y| (negative outside; −|y| − |x| + r past the disk's x extent)."""
-    x, y = zmp[:, 0], zmp[:, 1]
-    half = np.sqrt(np.clip(radius * radius - x * x, 0.0, None)) - np.clip(np.abs(x) - radius, 0.0, None)
-    return half - np.abs(y)
+    """Sideways margin of the ZMP [m]: the support disk's half-width in y less the ZMP's |y|, r − |y|.
+
+    The x direction has its own margin (the radial ``zmp_margin_min_m``): near the front rim, where
+    the reach puts the ZMP, the distance along y to the rim is small whatever y does.
+    """
+    return radius - np.abs(zmp[:, 1])
 
 
 def load_summary(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> dict[str, Any]:
@@ -166,7 +167,7 @@ def load_summary(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> dict[s
     ``load_com_true_m``, ``load_com_estimate_m`` (x, y, last tick) and ``load_com_error_m`` (their
     distance); ``mass_error_lift_max_pct`` and ``..._at_s``: the worst error of the mass the
     controller used (``mass_estimate``) from lift-off to the end of the lift; ``zmp_y_margin_min_m``:
-    the least y margin of the F/T ZMP (low-passed as the balance guard does) in the support disk.
+    the least sideways margin r − |y| of the F/T ZMP (low-passed as the balance guard does).
     """
     from heavylift.metrics import lowpass
 
