@@ -119,13 +119,13 @@ SCHEMA: dict[str, Any] = {
         "k_z": up_to(0.40, 5.0, " m"),
         "tau": between(0.5, 0.0, 60.0, " s"),
         "mass_compensation": Field(True, bool),
-        # eq. 4 in y too, a CoM y task towards the support centre (heavylift.load_use, issue 19)
-        "y_compensation": Field(False, bool),
+        # eq. 4 in y with the estimated load CoM y: the total CoM over the support centre (issue 19)
+        "y_compensation": Field(True, bool),
     },
     "estimator": {
         "cutoff_hz": up_to(2.0, 500.0, " Hz (and below half the control rate)"),
         "tare_s": up_to(1.0, 60.0, " s"),
-        # eq. 4 (and the y task) with the estimated load CoM instead of the palms' midpoint (issue 19)
+        # eq. 4 (x) with the estimated load CoM instead of the palms' midpoint (issue 19)
         "load_com": Field(False, bool),
         # the controller's mass from the momentum-corrected load estimator, not F_z alone (issue 19)
         "momentum": Field(False, bool),
@@ -143,7 +143,7 @@ SCHEMA: dict[str, Any] = {
         "posture_stiffness": between(5.0, 0.0, 1e4, " N·m/rad"),
         "feedforward_ramp_s": between(1.0, 0.0, 60.0, " s"),
         # eq. 8's feed-forward ε·g_obj split between the palms by the lever rule (issue 19)
-        "lever_split": Field(False, bool),
+        "lever_split": Field(True, bool),
     },
     "simulation": {
         "timestep": between(0.001, 0.0001, 0.005, " s"),

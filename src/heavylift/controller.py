@@ -227,8 +227,9 @@ class WholeBodyController:
         estimate = load.com if load is not None else None
         if estimate is None or not np.isfinite(estimate).all():
             estimate = mid[:2]
-        com = self.load_com  # eq. 4's load position: the estimate, or the paper's palms' midpoint
-        com[:] = estimate if use.load_com else mid[:2]
+        com = self.load_com  # eq. 4's load x: the estimate, or the paper's palms' midpoint
+        com[0] = estimate[0] if use.load_com else mid[0]
+        com[1] = estimate[1]
         com_gain = 0.0
         if self.planner is not None:
             x_t = float(self.planner.x_target(self.x_obj))
@@ -237,7 +238,8 @@ class WholeBodyController:
             x_ref = compensated_reference(x_t, float(com[0]), m_obj, robot.mass) if self.mass_compensation else x_t
             y_ref = 0.0
             if use.y_compensation and self.mass_compensation:
-                y_ref = compensated_reference(0.0, float(com[1]), m_obj, robot.mass)  # total CoM over the centre
+                # the total CoM over the support centre; the estimate's y (the midpoint's is 0 by symmetry)
+                y_ref = compensated_reference(0.0, float(estimate[1]), m_obj, robot.mass)
             if not self._started:
                 self._lag.reset(x_ref)
                 self._lag_y.reset(y_ref)

@@ -165,8 +165,10 @@ def load_summary(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> dict[s
     """The summary.json keys of issue 19, from the logged channels.
 
     ``load_com_true_m``, ``load_com_estimate_m`` (x, y, last tick) and ``load_com_error_m`` (their
-    distance); ``mass_error_lift_max_pct`` and ``..._at_s``: the worst error of the mass the
-    controller used (``mass_estimate``) from lift-off to the end of the lift; ``zmp_y_margin_min_m``:
+    distance); ``mass_error_lift_max_pct`` and ``..._at_s``: the worst error of the load estimator's
+    mass (``load_mass_estimate``) from lift-off to the end of the lift, ``controller_mass_error_...``
+    the same of the mass the controller used (``mass_estimate``: the paper's F_z formula unless
+    ``estimator.momentum``); ``zmp_y_margin_min_m``:
     the least sideways margin r − |y| of the F/T ZMP (low-passed as the balance guard does).
     """
     from heavylift.metrics import lowpass
@@ -196,9 +198,12 @@ def load_summary(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> dict[s
     lifting = np.flatnonzero(log["phase"] == phases.index("lift")) if "lift" in phases else np.zeros(0, int)
     if lift is None or not len(lifting):
         out["mass_error_lift_max_pct"], out["mass_error_lift_max_at_s"] = math.nan, math.nan
+        out["controller_mass_error_lift_max_pct"], out["controller_mass_error_lift_max_at_s"] = math.nan, math.nan
         return out
     window = (np.arange(len(t)) >= lift) & (np.arange(len(t)) <= lifting[-1])
     true_mass = float(config["object"]["mass"])
-    error = 100.0 * np.abs(log["mass_estimate"].astype(float) - true_mass) / true_mass
-    out["mass_error_lift_max_pct"], out["mass_error_lift_max_at_s"] = _worst(error, t, window)
+    for key, channel in (("mass_error_lift_max", "load_mass_estimate"), ("controller_mass_error_lift_max", "mass_estimate")):
+        if channel in log:
+            error = 100.0 * np.abs(log[channel].astype(float) - true_mass) / true_mass
+            out[f"{key}_pct"], out[f"{key}_at_s"] = _worst(error, t, window)
     return out

@@ -27,12 +27,13 @@ class LoadUse:
     """Which uses of the load estimate the controller makes (each a scenario switch, so runs compare).
 
     Attributes:
-        load_com: eq. 4 (and the y task) with the estimated load CoM instead of the palms' midpoint
+        load_com: eq. 4 (x) with the estimated load CoM instead of the palms' midpoint
             (``estimator.load_com``).
         momentum: the controller's mass m̃_obj from the momentum-corrected load estimator instead of
             the paper's F_z formula (``estimator.momentum``); a mass the safety layer froze wins.
-        y_compensation: eq. 4 in y: a CoM y reference that puts the total CoM over the support
-            centre, smoothed as eq. 6 (``planner.y_compensation``; off: y_d = 0, the robot's own CoM).
+        y_compensation: eq. 4 in y with the estimated load CoM y: a CoM y reference that puts the
+            total CoM over the support centre, smoothed as eq. 6 (``planner.y_compensation``; off:
+            y_d = 0, the robot's own CoM over the centre; the palms' midpoint would give the same).
         lever_split: eq. 8's ε·g_obj split by the lever rule (``controller.lever_split``; off: half each).
     """
 
