@@ -58,3 +58,11 @@ def test_a_com_offset_outside_the_box_is_a_config_error():
 def test_grip_offset_of_the_shipped_scenarios():
     assert np.array_equal(grip_offset(load_scenario("pickup")), np.zeros(3))
     assert np.allclose(grip_offset(load_scenario("pickup_offset_long")), (-0.10, 0.0, 0.0))
+
+
+def test_load_eval_names_a_folder_that_is_not_a_run(tmp_path, capsys):
+    from heavylift.cli import main
+
+    assert main(["load-eval", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(tmp_path) in err[0] and "not a run folder" in err[0]

@@ -6,20 +6,23 @@ its momentum changes; what the sensor carries beyond that is the load's. With F,
 plate exerts on the robot about the sensor origin s (world-aligned axes, as
 :func:`heavylift.zmp.zmp_from_wrench` takes it), the momentum theorems of robot + load give
 
-    F = ṗ_rob + m_rob·g·e_z + F_obj,          F_obj = m_obj·(a_obj + g·e_z)
+    F = ṗ_rob + m_rob·g·e_z + F_obj,                   F_obj = m_obj·(a_obj + g·e_z)
     M = Ḣ_rob,s + (c_rob − s) × m_rob·g·e_z + M_obj,   M_obj = (c_obj − s) × F_obj
 
 (p_rob: the robot's linear momentum, H_rob,s: its angular momentum about s, both from the encoders
-through the model; the load's own angular-momentum rate is neglected). Hence
+through the model, MuJoCo's ``mj_subtreeVel``; the load's own angular-momentum rate is neglected).
+Hence, with mid the palms' midpoint and d = c_obj − mid the load's offset from it,
 
-    m̃_obj = F_obj,z / (g + a_obj,z),
-    c_obj,x − s_x = (r_z·F_obj,x − M_obj,y) / F_obj,z,   c_obj,y − s_y = (M_obj,x + r_z·F_obj,y) / F_obj,z,
+    m̃_obj = F_obj,z / (g + a_mid,z),    d × F_obj = M_obj − (mid − s) × F_obj,
+    d_x = −(d × F_obj)_y / F_obj,z,      d_y = (d × F_obj)_x / F_obj,z          (d_z = 0),
 
-with r_z = c_obj,z − s_z, unobservable from one wrench, taken at the palms' midpoint (it multiplies
-the small horizontal F_obj only), and a_obj the palms' midpoint acceleration (the load moves with
-the palms). F, M, p, H, the gravity moment and the midpoint velocity all pass the same first-order
-lag (cutoff ``cutoff_hz``), so lowpass(F − ṗ) = lowpass(F) − d/dt lowpass(p): the momentum rates are
-one-tick differences of low-passed momenta, i.e. of the momentum from low-passed joint velocities.
+a_mid the palms' midpoint acceleration (the load moves with the palms) and d_z, unobservable from
+one wrench, taken as 0 (the palms' height; it multiplies the small horizontal F_obj only). The
+offset d is constant while the palms hold the load, so the estimate c_obj = mid + d does not lag
+the moving palms. F, M, p, H, the gravity moment, (mid − s) × F_obj and the midpoint velocity all
+pass the same first-order lag (cutoff ``cutoff_hz``), so lowpass(F − ṗ) = lowpass(F) − d/dt
+lowpass(p): the momentum rates are one-tick differences of low-passed momenta, i.e. of the momenta
+of low-passed joint velocities.
 
 Only encoders and the F/T wrench go in: never the simulator's object pose or contact forces.
 """
