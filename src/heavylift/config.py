@@ -74,6 +74,8 @@ def _single_folder_name(name: str) -> bool:
 
 
 PLANNER_KINDS = ("bpb", "bp", "fixed", "none")
+CONTROLLER_KINDS = ("jt", "qp")
+QP_SOLVERS = ("daqp", "proxqp", "quadprog")  # dense qpsolvers back-ends (heavylift.qp_controller)
 
 SCHEMA: dict[str, Any] = {
     "name": Field("pickup", str, _single_folder_name,
@@ -107,7 +109,6 @@ SCHEMA: dict[str, Any] = {
         # eq. 1's bound; omitted: the plate radius less planner.margin (resolved by load_scenario)
         "u_x": Field(None, (int, float), lambda v: 0 < v <= 5.0, "in (0, 5] m"),
         "margin": between(0.02, 0.0, 1.0, " m"),
-        "u_x": up_to(0.25, 5.0, " m"),
         "s_x": between(0.56, -5.0, 5.0, " m"),
         "k_x": up_to(0.14, 5.0, " m"),
         "p": up_to(0.30, 10.0),
@@ -144,6 +145,31 @@ SCHEMA: dict[str, Any] = {
         "feedforward_ramp_s": between(1.0, 0.0, 60.0, " s"),
         # eq. 8's feed-forward ε·g_obj split between the palms by the lever rule (issue 19)
         "lever_split": Field(True, bool),
+        # jt: eq. 8 (the paper); qp: the constrained QP whole-body controller (heavylift.qp_controller)
+        "kind": Field("jt", str, lambda v: v in CONTROLLER_KINDS, f"one of {', '.join(CONTROLLER_KINDS)}"),
+        "qp_solver": Field("daqp", str, lambda v: v in QP_SOLVERS, f"one of {', '.join(QP_SOLVERS)}"),
+        "qp_palm_kp": between(400.0, 0.0, 1e5, " 1/s²"),
+        "qp_palm_kd": between(40.0, 0.0, 1e4, " 1/s"),
+        "qp_palm_rot_kp": between(400.0, 0.0, 1e5, " 1/s²"),
+        "qp_palm_rot_kd": between(40.0, 0.0, 1e4, " 1/s"),
+        "qp_com_kp": between(100.0, 0.0, 1e5, " 1/s²"),
+        "qp_com_kd": between(20.0, 0.0, 1e4, " 1/s"),
+        "qp_posture_kp": between(25.0, 0.0, 1e5, " 1/s²"),
+        "qp_posture_kd": between(10.0, 0.0, 1e4, " 1/s"),
+        "qp_palm_weight": between(1.0, 0.0, 1e6),
+        "qp_com_weight": vector([1.0, 1.0, 0.05], 3, lambda v: min(v) >= 0 and max(v) <= 1e6, "all in [0, 1e+06]"),  # x, y, z
+        "qp_posture_weight": up_to(1e-3, 1e6),
+        "qp_torque_weight": between(0.0, 0.0, 1e6),
+        "qp_zmp_margin": between(0.01, 0.0, 1.0, " m"),
+        "qp_polygon_sides": Field(32, int, lambda v: 3 <= v <= 256, "in [3, 256]"),
+        "qp_horizon_s": up_to(0.1, 10.0, " s"),
+        "qp_joint_velocity": up_to(4.0, 100.0, " rad/s"),
+        "qp_squeeze_deadband": between(0.01, 0.0, 1.0, " m"),
+        "qp_load_cutoff_hz": up_to(30.0, 500.0, " Hz"),
+        "qp_zmp_observer_hz": between(0.0, 0.0, 500.0, " Hz"),  # 0: off
+        "qp_zmp_observer_limit": between(0.05, 0.0, 1.0, " m"),
+        "qp_torque_headroom": _num(0.9, lambda v: 0 < v <= 1, "in (0, 1]"),
+        "qp_load_feedforward": Field("epsilon", str, lambda v: v in ("estimate", "epsilon"), "estimate or epsilon"),
     },
     "simulation": {
         "timestep": between(0.001, 0.0001, 0.005, " s"),

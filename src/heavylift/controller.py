@@ -156,6 +156,8 @@ class WholeBodyController:
         self.com_reference_x = 0.0  # eq. 4, robot CoM
         self.com_desired = np.zeros(3)  # eqs. 6-7, robot CoM
         self.mass_estimate = 0.0
+        #: the whole base F/T wrench of this tick, F [N] then M [N·m] (set by the control loop)
+        self.ft_wrench: NDArray[np.float64] | None = None
         #: load CoM (x, y) the controller used this tick [m]: the estimate, or the palms' midpoint
         self.load_com = np.zeros(2)
         #: vertical force commanded at each palm, springs and feed-forward, left/right [N]
@@ -191,13 +193,16 @@ class WholeBodyController:
 
         ``epsilon`` is eq. 8's ε in [0, 1]: the share of the estimated object weight fed forward
         through the palms (0 before the pick-up; the sequencer ramps it to 1). ``wrench``, the
-        whole F/T reading (F [N], M [N·m]), feeds the load estimator.
+        whole F/T reading (F [N], M [N·m]), feeds the load estimator (default: :attr:`ft_wrench`,
+        which the control loop sets every tick).
         """
         robot = self.robot
         robot.update(q, qdot)
         m_obj = self.estimator.update(ft_force_z)
         use = self.load_use
         load = self.load_estimator
+        if wrench is None:
+            wrench = self.ft_wrench
         if load is not None and wrench is not None:
             if self.estimator.frozen != load.frozen:  # the safety layer holds both estimates alike
                 load.freeze() if self.estimator.frozen else load.unfreeze()

@@ -146,7 +146,8 @@ class ControlLoop:
                 ctrl.load_estimator.start_tare()
         elif k == n_tare and n_tare > 0:
             self._apply_tare()
-        tau = ctrl.step(q_use, qdot_use, wrench_use[2], self._targets, epsilon, wrench=wrench_use)
+        ctrl.ft_wrench = wrench_use  # the whole base wrench, for controllers that use more than F_z (QP)
+        tau = ctrl.step(q_use, qdot_use, wrench_use[2], self._targets, epsilon)
         if supervisor is not None:
             tau = supervisor.torques(k, t, q_use, qdot_use, tau)
         if k == 0:

@@ -275,7 +275,16 @@ def summarize(result: RunResult) -> dict[str, Any]:
 
     summary.update(load_summary(dict(log, phases=np.array(result.log.phases)), config))
     add_safety_summary(summary, result, log)
+    add_controller_summary(summary, result)
     return summary
+
+
+def add_controller_summary(summary: dict[str, Any], result: RunResult) -> None:
+    """``controller`` (jt or qp) and the QP's solver keys (null for eq. 8 runs)."""
+    stats = result.controller_stats or {}
+    summary["controller"] = result.config["controller"].get("kind", "jt")
+    for key in ("qp_solver", "qp_solve_failures", "qp_solve_us"):
+        summary[key] = stats.get(key)
 
 
 #: Downward speed of the object that only a fall reaches (planned and abort moves stay below) [m/s].

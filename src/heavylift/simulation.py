@@ -144,14 +144,20 @@ def build_controller(config: dict[str, Any], robot: RobotModel) -> WholeBodyCont
     )
     estimator = MassEstimator(robot.mass, cutoff_hz=config["estimator"]["cutoff_hz"], dt=dt)
     est = config["estimator"]
-    return WholeBodyController(
-        robot, planner, ZPlanner(u_z=p["u_z"], l_z=p["l_z"], s_z=p["s_z"], k_z=p["k_z"]), gains, estimator,
+    args = (robot, planner, ZPlanner(u_z=p["u_z"], l_z=p["l_z"], s_z=p["s_z"], k_z=p["k_z"]), gains, estimator)
+    kwargs: dict[str, Any] = dict(
         smoothing_tau=p["tau"], mass_compensation=p["mass_compensation"] and kind in ("bpb", "bp"), dt=dt,
         friction_compensator=friction_compensator(config, robot),
-        load_estimator=LoadEstimator(robot, cutoff_hz=est["cutoff_hz"], dt=dt),
-        load_use=LoadUse(load_com=est["load_com"], momentum=est["momentum"], y_compensation=p["y_compensation"],
-                         lever_split=c["lever_split"]),
-    )
+        load_estimator=LoadEstimator(robot, cutoff_hz=est["cutoff_hz"], dt=dt))
+    if c.get("kind", "jt") == "qp":  # the constrained QP beside eq. 8 (heavylift.qp_controller)
+        from heavylift.qp_controller import QpController, QpSettings
+
+        return QpController(*args, support_radius=config["plate"]["radius"], settings=QpSettings.from_config(c),
+                            **kwargs)
+    # issue 19's uses of the load estimate, in eq. 8 (the QP has its own load handling)
+    kwargs["load_use"] = LoadUse(load_com=est["load_com"], momentum=est["momentum"],
+                                 y_compensation=p["y_compensation"], lever_split=c["lever_split"])
+    return WholeBodyController(*args, **kwargs)
 
 
 @dataclass
@@ -165,6 +171,8 @@ class RunResult:
     feedforward_start_s: float
     #: what the safety layer saw and did (None with ``safety.enabled: false``)
     safety: SafetyOutcome | None = None
+    #: the QP controller's solver keys (:meth:`heavylift.qp_controller.QpController.stats`); None for eq. 8
+    controller_stats: dict[str, Any] | None = None
 
 
 class FtSensor:
@@ -487,5 +495,7 @@ def run_scenario(config: dict[str, Any], progress: bool = False,
         bar.close()
     if monitor is not None and monitor.plan_lag:
         plan_starts = wall_clock_starts(plan_starts, log)
+    stats = getattr(loop.controller, "stats", None)
     return RunResult(config, log, scene, plan_starts, wall, stopped_early, loop.feedforward_start_s,
-                     safety=monitor.result(injected) if monitor is not None else None)
+                     safety=monitor.result(injected) if monitor is not None else None,
+                     controller_stats=stats() if callable(stats) else None)
