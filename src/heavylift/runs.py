@@ -64,6 +64,9 @@ def write_run(result: RunResult, out_dir: Path, plots: bool = True, video: bool 
 
             full = dict(log, zmp_com=zmp_com, phases=np.array(result.log.phases))
             write_run_figures(staging, full, result.config, summary)
+            from heavylift.reports.load_plots import write_load_figures
+
+            write_load_figures(staging, full, result.config)  # issue 19: the load's mass, CoM and palm shares
         (staging / SUMMARY_FILE).write_text(json.dumps(_json_safe(summary), indent=2) + "\n", encoding="utf-8")
         if video:
             from heavylift.render import render_run

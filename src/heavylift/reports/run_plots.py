@@ -516,7 +516,4 @@ def write_run_figures(
 
     if is_friction_study(config):  # the Table 2 experiment and its variants also get Figs. 10 and 11
         written += write_experiment_figures(out_dir, log, config, summary)
-    from heavylift.reports.load_plots import write_load_figures
-
-    written += write_load_figures(out_dir, log, config)  # issue 19: the load's mass, CoM and palm shares
     return written
