@@ -3,12 +3,13 @@ palms' midpoint, half and half through the palms), on pickup_offset, pickup_offs
 
     uv run python examples/load_compare.py [OUT_DIR] [--reuse]
 
-Three controllers per scenario, nine runs (about 3 minutes on one free core) into OUT_DIR (default
+Four controllers per scenario, twelve runs (about 4 minutes on one free core) into OUT_DIR (default
 runs/load_compare; ``--reuse`` reads run folders already there instead of running), then one
 markdown table:
 
 * ``paper``: every switch off (eq. 4 at the palms' midpoint, no y task, ε·g_obj half and half);
-* ``default``: the shipped defaults (the CoM y task and the lever-rule split on);
+* ``default``: the shipped defaults (the lever-rule split on);
+* ``y_lever``: also the CoM y task (eq. 4 in y with the estimated load CoM y);
 * ``all``: also eq. 4 with the estimated load CoM x and the momentum-corrected mass.
 """
 
@@ -30,7 +31,8 @@ from heavylift.runs import run_to_folder
 SWITCHES = ("estimator.load_com", "estimator.momentum", "planner.y_compensation", "controller.lever_split")
 VARIANTS = {
     "paper": (False, False, False, False),
-    "default": None,  # the schema's defaults
+    "default": None,  # the schema's defaults: the lever-rule split alone
+    "y_lever": (False, False, True, True),
     "all": (True, True, True, True),
 }
 

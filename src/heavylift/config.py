@@ -121,7 +121,7 @@ SCHEMA: dict[str, Any] = {
         "tau": between(0.5, 0.0, 60.0, " s"),
         "mass_compensation": Field(True, bool),
         # eq. 4 in y with the estimated load CoM y: the total CoM over the support centre (issue 19)
-        "y_compensation": Field(True, bool),
+        "y_compensation": Field(False, bool),
     },
     "estimator": {
         "cutoff_hz": up_to(2.0, 500.0, " Hz (and below half the control rate)"),
