@@ -16,7 +16,9 @@ def test_a_tick_is_written_into_its_row_and_a_new_phase_is_named():
     robot = RobotModel()
     robot.update(robot.home_pose(), np.zeros(n))
     ctrl = SimpleNamespace(robot=robot, com_target=np.array([0.1, 0.6]), com_reference_x=0.05,
-                           com_desired=np.array([0.04, 0.0, 0.6]), x_obj=0.5, z_obj=0.3, mass_estimate=12.5)
+                           com_desired=np.array([0.04, 0.0, 0.6]), x_obj=0.5, z_obj=0.3, mass_estimate=12.5,
+                           load_estimator=SimpleNamespace(estimate=11.5, com=np.array([0.52, 0.01])),
+                           palm_force_z=np.array([70.0, 50.0]))
     log = RunLog(4, ["settle"], n)
     rec = LogRecorder(log, sensor_height=0.02)
     targets = HandTargets(position={"left": np.array([0.5, 0.2, 0.3]), "right": np.array([0.5, -0.2, 0.3])},
@@ -32,4 +34,8 @@ def test_a_tick_is_written_into_its_row_and_a_new_phase_is_named():
     # the F/T ZMP is the wrench's centre of pressure on the floor (heavylift.core.zmp)
     assert np.array_equal(log.data["zmp_ft"][0], np.float32(zmp_from_wrench(wrench[:3], wrench[3:], 0.02)))
     assert abs(log.data["zmp_ft"][0, 0]) == np.float32(0.05)  # |M_y| / F_z with no F_x
+    # issue 19's channels: the load estimator's mass and CoM, the palms' commanded vertical forces
+    assert log.data["load_mass_estimate"][0] == 11.5
+    assert np.array_equal(log.data["load_com_estimate"][0], np.float32([0.52, 0.01]))
+    assert np.array_equal(log.data["palm_force_z"][0], np.float32([70.0, 50.0]))
     assert log.data["safety_mode"][0] == 2 and log.data["fault_count"][0] == 1

@@ -118,6 +118,8 @@ class ControlLoop:
         span = len(self._tare) * self._dt
         momentum = robot.mass * (float(robot.com_velocity[2]) - self._tare_vz0) / span
         self.controller.estimator.tare(self._tare - momentum)
+        if self.controller.load_estimator is not None:  # its own window: the whole wrench, its own momenta
+            self.controller.load_estimator.finish_tare()
 
     def step(self, robot: RobotInterface, t: float) -> int:
         """One tick at time ``t`` [s]: read sensors, compute and send torques; returns the log row."""
@@ -141,6 +143,8 @@ class ControlLoop:
         n_tare = len(self._tare)
         if k < n_tare:
             self._tare[k] = wrench_use[2]
+            if k == 0 and ctrl.load_estimator is not None:
+                ctrl.load_estimator.start_tare()
         elif k == n_tare and n_tare > 0:
             self._apply_tare()
         ctrl.ft_wrench = wrench_use  # the whole base wrench, for controllers that use more than F_z (QP)

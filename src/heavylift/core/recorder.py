@@ -70,6 +70,10 @@ class LogRecorder:
         cols["x_obj"][i] = ctrl.x_obj
         cols["z_obj"][i] = ctrl.z_obj
         cols["mass_estimate"][i] = ctrl.mass_estimate
+        if ctrl.load_estimator is not None:
+            cols["load_mass_estimate"][i] = ctrl.load_estimator.estimate
+            cols["load_com_estimate"][i] = ctrl.load_estimator.com
+        cols["palm_force_z"][i] = ctrl.palm_force_z
         wrench = tick.wrench
         cols["ft"][i] = wrench
         sequence = getattr(robot, "wrench_sequence", None)  # as the safety layer read it this tick

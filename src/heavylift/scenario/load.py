@@ -201,6 +201,10 @@ def _check_whole(where: str, config: dict[str, Any]) -> None:
     obj = config["object"]
     if obj["present"] and obj["z"] <= obj["size"][2] / 2:
         raise ConfigError(f"{where}: object.z must leave the box above the floor (> {obj['size'][2] / 2}), got {obj['z']}")
+    for axis, offset, extent in zip("xyz", obj["com_offset"], obj["size"]):
+        if abs(offset) > extent / 2:
+            raise ConfigError(f"{where}: object.com_offset {axis} ({offset} m) must lie inside the box "
+                              f"(|{axis}| <= size/2 = {extent / 2:g} m)")
     if config["plate"]["thickness"] >= config["plate"]["radius"]:
         raise ConfigError(f"{where}: plate.thickness must be smaller than plate.radius")
     check_physical(where, config)

@@ -12,6 +12,8 @@ from numpy.typing import NDArray
 from heavylift.core.controller import ControllerGains, WholeBodyController
 from heavylift.core.estimation import MassEstimator
 from heavylift.core.friction import FrictionCompensator, FrictionSpec, JointFriction
+from heavylift.core.load_estimation import LoadEstimator
+from heavylift.core.load_use import LoadUse
 from heavylift.core.model import (
     RobotModel,
     actuator_indices,
@@ -34,7 +36,7 @@ def scene_spec(config: dict[str, Any]) -> SceneSpec:
         plate=PlateSpec(radius=plate["radius"], thickness=plate["thickness"], mass=plate["mass"],
                         rim_contacts=plate["rim_contacts"], friction=plate["friction"]),
         object=ObjectSpec(mass=obj["mass"], size=tuple(obj["size"]), x=obj["x"], y=obj["y"], z=obj["z"],
-                          friction=obj["friction"]) if obj["present"] else None,
+                          friction=obj["friction"], com_offset=tuple(obj["com_offset"])) if obj["present"] else None,
         robot_path=robot_model_path(config["robot"]["model"]),
         friction=plant_friction(config),
     )
@@ -132,15 +134,20 @@ def build_controller(config: dict[str, Any], robot: RobotModel) -> WholeBodyCont
         joint_damping=c["joint_damping"], posture_stiffness=c["posture_stiffness"],
     )
     estimator = MassEstimator(robot.mass, cutoff_hz=config["estimator"]["cutoff_hz"], dt=dt)
+    est = config["estimator"]
     args = (robot, planner, ZPlanner(u_z=p["u_z"], l_z=p["l_z"], s_z=p["s_z"], k_z=p["k_z"]), gains, estimator)
     kwargs: dict[str, Any] = dict(
         smoothing_tau=p["tau"], mass_compensation=p["mass_compensation"] and kind in ("bpb", "bp"), dt=dt,
-        friction_compensator=friction_compensator(config, robot))
+        friction_compensator=friction_compensator(config, robot),
+        load_estimator=LoadEstimator(robot, cutoff_hz=est["cutoff_hz"], dt=dt))
     if c.get("kind", "jt") == "qp":  # the constrained QP beside eq. 8 (heavylift.core.qp_controller)
         from heavylift.core.qp_controller import QpController, QpSettings
 
         return QpController(*args, support_radius=config["plate"]["radius"], settings=QpSettings.from_config(c),
                             **kwargs)
+    # issue 19's uses of the load estimate, in eq. 8 (the QP has its own load handling)
+    kwargs["load_use"] = LoadUse(load_com=est["load_com"], momentum=est["momentum"],
+                                 y_compensation=p["y_compensation"], lever_split=c["lever_split"])
     return WholeBodyController(*args, **kwargs)
 
 
