@@ -85,6 +85,7 @@ nav:
   - Safety and faults: safety.md
   - Bad input and faults: bad-input.md
   - Sweeps, load charts and tuning: sweeps.md
+  - Where the load's weight sits: load.md
   - The QP controller: qp.md
   - Performance: performance.md
   - The robot: robot.md

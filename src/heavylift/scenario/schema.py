@@ -92,6 +92,8 @@ SCHEMA: dict[str, Any] = {
         "y": between(0.0, -20.0, 20.0, " m (and within the arms' reach)"),
         "z": up_to(0.20, 5.0, " m"),
         "friction": between(0.6, 0.01, 10.0),
+        # where the mass sits, from the box centre in the box frame [m] (checked against size below)
+        "com_offset": vector([0.0, 0.0, 0.0], 3, lambda v: max(abs(x) for x in v) <= 1.0, "all in [-1, 1] m"),
     },
     "planner": {
         "kind": Field("bpb", str, lambda v: v in PLANNER_KINDS, f"one of {', '.join(PLANNER_KINDS)}"),
@@ -109,10 +111,16 @@ SCHEMA: dict[str, Any] = {
         "k_z": up_to(0.40, 5.0, " m"),
         "tau": between(0.5, 0.0, 60.0, " s"),
         "mass_compensation": Field(True, bool),
+        # eq. 4 in y with the estimated load CoM y: the total CoM over the support centre (issue 19)
+        "y_compensation": Field(False, bool),
     },
     "estimator": {
         "cutoff_hz": up_to(2.0, 500.0, " Hz (and below half the control rate)"),
         "tare_s": up_to(1.0, 60.0, " s"),
+        # eq. 4 (x) with the estimated load CoM instead of the palms' midpoint (issue 19)
+        "load_com": Field(False, bool),
+        # the controller's mass from the momentum-corrected load estimator, not F_z alone (issue 19)
+        "momentum": Field(False, bool),
     },
     "sensor": {
         "ft_noise_std": between(0.0, 0.0, 1000.0, " N"),
@@ -126,6 +134,8 @@ SCHEMA: dict[str, Any] = {
         "joint_damping": between(2.0, 0.0, 1000.0, " N·m·s/rad"),
         "posture_stiffness": between(5.0, 0.0, 1e4, " N·m/rad"),
         "feedforward_ramp_s": between(1.0, 0.0, 60.0, " s"),
+        # eq. 8's feed-forward ε·g_obj split between the palms by the lever rule (issue 19)
+        "lever_split": Field(True, bool),
         # jt: eq. 8 (the paper); qp: the constrained QP whole-body controller (heavylift.core.qp_controller)
         "kind": Field("jt", str, lambda v: v in CONTROLLER_KINDS, f"one of {', '.join(CONTROLLER_KINDS)}"),
         "qp_solver": Field("daqp", str, lambda v: v in QP_SOLVERS, f"one of {', '.join(QP_SOLVERS)}"),
