@@ -49,7 +49,7 @@ class Chromium:
         if executable is None:
             raise RuntimeError("Debian's chromium is not installed (apt-get install chromium)")
         self._profile = Path(tempfile.mkdtemp(prefix="heavylift-chromium-"))
-        self._log = open(self._profile / "stderr.log", "wb")
+        self._log = open(self._profile / "stderr.log", "wb")  # noqa: SIM115 - closed in close()
         self._proc = subprocess.Popen(
             [executable, *FLAGS, f"--user-data-dir={self._profile}", f"--window-size={width},{height}", "about:blank"],
             stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=self._log)
@@ -174,7 +174,7 @@ class Chromium:
             self._log.close()
             shutil.rmtree(self._profile, ignore_errors=True)
 
-    def __enter__(self) -> "Chromium":
+    def __enter__(self) -> Chromium:
         return self
 
     def __exit__(self, *exc: object) -> None:

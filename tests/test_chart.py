@@ -64,9 +64,9 @@ def test_every_cell_of_the_default_chart_is_a_valid_scenario():
     n = len(DEFAULT_X) * len(DEFAULT_Z) * 3
     assert len(jobs) == n and len({j.id for j in jobs}) == n
     assert min(DEFAULT_X) == 0.30 and max(DEFAULT_X) == 0.80 and min(DEFAULT_Z) == 0.10 and max(DEFAULT_Z) == 0.60
-    with pytest.raises(ConfigError, match="object.z"):
+    with pytest.raises(ConfigError, match=r"object\.z"):
         chart_jobs(chart_cells([0.6], [0.05]))  # the box would sink into the floor
-    with pytest.raises(ConfigError, match="planner.kind"):
+    with pytest.raises(ConfigError, match=r"planner\.kind"):
         chart_jobs(cells[:1], base={"planner.kind": "bp"})  # the chart sets it itself
 
 

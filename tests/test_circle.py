@@ -261,7 +261,8 @@ def test_run_circle_prints_the_circle_rows_not_the_pickup_rows(tmp_path, capsys)
     summary's own number, and none of the pick-up's object rows."""
     import yaml
 
-    scenario = yaml.safe_load(open(load_scenario("circle")["source"], encoding="utf-8"))
+    with open(load_scenario("circle")["source"], encoding="utf-8") as f:
+        scenario = yaml.safe_load(f)
     scenario["tasks"][2]["circle"].update(turns=1, ramp=0.0)
     path = tmp_path / "one_turn.yaml"
     path.write_text(yaml.safe_dump(scenario), encoding="utf-8")

@@ -138,7 +138,7 @@ def test_smoothing_lags_the_reference_by_tau(tau):
 
 
 def test_bad_gains_name_the_field():
-    with pytest.raises(ParameterError, match="controller.hand_stiffness"):
+    with pytest.raises(ParameterError, match=r"controller\.hand_stiffness"):
         ControllerGains(hand_stiffness=(1, 2, 3))
-    with pytest.raises(ParameterError, match="controller.joint_damping"):
+    with pytest.raises(ParameterError, match=r"controller\.joint_damping"):
         ControllerGains(joint_damping=-1.0)

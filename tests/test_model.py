@@ -61,7 +61,7 @@ def test_joint_order_follows_the_paper(robot):
 def test_jacobians_match_central_differences(robot, seed):
     q = random_poses(robot, 1, seed=seed)[0]
     for side in ("left", "right"):
-        fd_lin = _fd_columns(robot, q, lambda: robot.palm_position(side))
+        fd_lin = _fd_columns(robot, q, lambda: robot.palm_position(side))  # noqa: B023 - called now
         fd_ang = np.array([_rotation_rate(robot, side, q, i) for i in range(19)]).T
         robot.update(q, np.zeros(19))
         jac = robot.palm_jacobian[side]
@@ -127,7 +127,7 @@ def test_mass_scale_scales_gravity():
 
 
 def test_missing_model_file_names_the_file(tmp_path):
-    with pytest.raises(ModelError, match="nope.xml: model file not found"):
+    with pytest.raises(ModelError, match=r"nope\.xml: model file not found"):
         RobotModel(tmp_path / "nope.xml")
 
 

@@ -169,10 +169,9 @@ def test_a_disk_that_fills_while_writing_leaves_nothing(where, user_files, capsy
 
 def test_atomic_writes_leave_the_old_file_on_failure(tmp_path):
     path = write_atomically(tmp_path / "a.txt", "old")
-    with pytest.raises(RuntimeError):
-        with atomic_file(path) as f:
-            f.write("half")
-            raise RuntimeError("killed")
+    with pytest.raises(RuntimeError), atomic_file(path) as f:
+        f.write("half")
+        raise RuntimeError("killed")
     assert path.read_text() == "old" and [p.name for p in tmp_path.iterdir()] == ["a.txt"]
 
 

@@ -5,7 +5,7 @@ These are closed-loop simulations (about 5 s of wall time each); each is run onc
 
 import hashlib
 import json
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import pytest
@@ -17,7 +17,7 @@ from heavylift.runlog import load_log
 from heavylift.simulation import run_scenario
 
 
-@lru_cache(maxsize=None)
+@cache
 def _summary(scenario: str, *overrides: str) -> dict:
     return summarize(run_scenario(load_scenario(scenario, list(overrides))))
 

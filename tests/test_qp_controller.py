@@ -90,7 +90,7 @@ def test_infeasible_constraints_fall_back_to_eq8_and_are_counted() -> None:
     qdot = np.zeros_like(q)
     targets = _targets(ctrl, q, np.zeros(3))
     fz = ctrl.robot.mass * 9.81
-    for k in range(5):
+    for _ in range(5):
         tau = ctrl.step(q, qdot, fz, targets, 0.0).copy()
         tau_eq8 = eq8.step(q, qdot, fz, targets, 0.0)
         assert not ctrl.last_solved

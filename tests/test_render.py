@@ -99,7 +99,7 @@ def test_without_a_gl_library_render_names_the_debian_packages(run_dir: Path, mo
                                                                capsys: pytest.CaptureFixture[str]) -> None:
     monkeypatch.setattr(render, "_find_library", lambda name: None)
     monkeypatch.delenv("MUJOCO_GL", raising=False)
-    with pytest.raises(RenderError, match="libegl1.*libosmesa6"):
+    with pytest.raises(RenderError, match=r"libegl1.*libosmesa6"):
         render.open_gl_context(16, 16)
     before = sorted(p.name for p in run_dir.iterdir())
     assert main(["render", str(run_dir), "--quiet"]) == 2

@@ -179,7 +179,7 @@ def test_not_yaml_and_not_a_mapping(tmp_path):
 
 
 def test_unknown_profile_name_lists_the_shipped_ones():
-    with pytest.raises(RobotSpecError, match="shipped: .*g1.*kist19.*talos"):
+    with pytest.raises(RobotSpecError, match=r"shipped: .*g1.*kist19.*talos"):
         load_robot_spec("nao")
 
 

@@ -146,7 +146,7 @@ def test_a_bias_step_while_lifting_is_caught_when_the_palm_springs_do_not_follow
         tick(phase="lift")
     before = ctrl.estimator.estimate
     window = monitor.settings.ft_step_ticks + int(round(monitor.settings.ft_step_load_window_s / 0.001))
-    for i in range(window + 5):
+    for i in range(window + 5):  # noqa: B007 - the count is read after the loop
         tick(wrench=wrench + [0, 0, 80.0, 0, 0, 0], phase="lift")
         if monitor.outcome.faults:
             break

@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 
 from heavylift.exceptions import ParameterError
-from heavylift.model import RobotModel
 from heavylift.scene import ObjectSpec, PlateSpec, SceneSpec, build_scene
 
 G = 9.81
@@ -73,5 +72,5 @@ def test_bad_plate_parameters_name_the_field(kwargs, name):
 
 
 def test_object_below_the_floor_is_rejected():
-    with pytest.raises(ParameterError, match="object.z"):
+    with pytest.raises(ParameterError, match=r"object\.z"):
         ObjectSpec(z=0.05)

@@ -325,7 +325,7 @@ def test_ray_missing_is_one_clear_line(monkeypatch, tmp_path, capsys):
 
 
 def test_bad_override_in_a_point_names_the_point(tmp_path):
-    with pytest.raises(ConfigError, match="object.z"):
+    with pytest.raises(ConfigError, match=r"object\.z"):
         load_sweep(write_spec(tmp_path, {"scenario": "pickup", "grid": {"object.z": [0.05]}}))
 
 

@@ -98,7 +98,7 @@ def test_the_planner_keeps_its_margin_inside_the_plate_unless_u_x_is_given():
         assert config["planner"]["u_x"] == pytest.approx(u_x)
         ctrl = build_controller(config, RobotModel(base_height=0.02))
         assert ctrl.planner.x_target(10.0) == pytest.approx(u_x)  # eq. 1's bound far out
-    with pytest.raises(ConfigError, match="planner.margin"):
+    with pytest.raises(ConfigError, match=r"planner\.margin"):
         load_scenario("pickup", ["planner.margin=0.3"])
 
 

@@ -104,7 +104,7 @@ class QpSettings:
     zmp_observer_limit: float = 0.05
 
     @classmethod
-    def from_config(cls, section: dict[str, Any]) -> "QpSettings":
+    def from_config(cls, section: dict[str, Any]) -> QpSettings:
         """From a resolved ``controller`` section."""
         values = {f: section[f"qp_{f}"] for f in cls.__dataclass_fields__}
         values["com_weight"] = tuple(values["com_weight"])

@@ -139,7 +139,7 @@ class Plate:
     thickness: float
 
     @classmethod
-    def of(cls, model: mujoco.MjModel) -> "Plate":
+    def of(cls, model: mujoco.MjModel) -> Plate:
         joint = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "plate_free")
         disk = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "plate_disk")
         if joint < 0 or disk < 0:
@@ -402,7 +402,7 @@ class OffscreenView:
         self._option.sitegroup[:] = 0  # sensor and palm sites are markers for code, not for the eye
         self._perturb = mujoco.MjvPerturb()
 
-    def __enter__(self) -> "OffscreenView":
+    def __enter__(self) -> OffscreenView:
         return self
 
     def __exit__(self, kind: type[BaseException] | None, err: BaseException | None, tb: TracebackType | None) -> None:

@@ -465,7 +465,7 @@ class AppendTable:
             self._rewrite()
         else:
             self._rewrite()
-        self._file = open(self.path, "a", newline="", encoding="utf-8")
+        self._file = open(self.path, "a", newline="", encoding="utf-8")  # noqa: SIM115 - kept open for appends, closed by close()
 
     def _readable_text(self) -> str:
         """The file's text, less the lines that are not UTF-8 (counted in :attr:`dropped`)."""
@@ -501,7 +501,7 @@ class AppendTable:
             self._file.close()
             self.columns.extend(new)
             self._rewrite()
-            self._file = open(self.path, "a", newline="", encoding="utf-8")
+            self._file = open(self.path, "a", newline="", encoding="utf-8")  # noqa: SIM115 - kept open for appends, closed by close()
             return
         buffer = io.StringIO()
         csv.DictWriter(buffer, self.columns, restval="", lineterminator="\n").writerow(text_row)
@@ -862,7 +862,7 @@ def _drop_corrupted_rows(table: AppendTable, jobs: dict[str, Job], desc: str) ->
         table.rows = kept
         table._file.close()
         table._rewrite()
-        table._file = open(table.path, "a", newline="", encoding="utf-8")
+        table._file = open(table.path, "a", newline="", encoding="utf-8")  # noqa: SIM115 - kept open for appends, closed by close()
     if why:
         print(f"heavylift: {desc} --resume: {len(why)} corrupted row{'s' if len(why) > 1 else ''} of "
               f"{table.path.name} will run again ({why[0]}{'; ...' if len(why) > 1 else ''})", file=sys.stderr)

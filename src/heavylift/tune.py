@@ -217,9 +217,9 @@ def report(result: TuneResult) -> str:
         lines.append(f"{k + ' [' + unit + ']':<28}" + "".join(f"{t.params[k]:>22.4f}" for _, t in columns))
     lines.append(f"{'mean Στ² [N²m²]':<28}" + "".join(f"{t.torque:>22.0f}" for _, t in columns))
     lines.append(f"{'least ZMP margin [m]':<28}" + "".join(f"{t.margin:>22.4f}" for _, t in columns))
-    lines.append(f"{'all pick-ups succeed':<28}" + "".join(f"{str(t.success):>22}" for _, t in columns))
+    lines.append(f"{'all pick-ups succeed':<28}" + "".join(f"{t.success!s:>22}" for _, t in columns))
     lines.append(f"{'feasible (margin >= ' + format(result.min_margin, 'g') + ' m)':<28}"
-                 + "".join(f"{str(t.feasible(result.min_margin)):>22}" for _, t in columns))
+                 + "".join(f"{t.feasible(result.min_margin)!s:>22}" for _, t in columns))
     if result.best is None:
         lines.append(f"no trial of {len(result.trials)} kept a ZMP margin of {result.min_margin} m in every pick-up")
     elif result.defaults.torque > 0:

@@ -169,7 +169,7 @@ def _decorate_time_axes(
     span = max(t_hi - t_lo, 1e-9)
     # Stagger a label upwards when the previous one would not have ended before it starts.
     last_end, level = -math.inf, 0
-    for name, start, end in segments:
+    for name, start, _end in segments:
         width = len(name) * 0.0085 * span  # rough text width at 7.5 pt on a ~7.5 in wide axis
         x = max(start, t_lo)
         level = level + 1 if x < last_end and level < 1 else 0
