@@ -157,7 +157,8 @@ for key, value in [
 
 for text in ["=5", "nokey", "object..mass=5", ".mass=1", "a" * 300 + "=1"]:
     case(f"run-set-malformed-{text[:20]}", ["run", "pickup", "--set", text])
-case("run-set-cross-by-two", ["run", "pickup", "--set", "estimator.cutoff_hz=150", "--set", "simulation.timestep=0.005"])
+case("run-set-cross-by-two",
+     ["run", "pickup", "--set", "estimator.cutoff_hz=150", "--set", "simulation.timestep=0.005"])
 
 # --------------------------------------------------------------- run: scenario files
 for name in ["bad.yaml", "list.yaml", "unknown.yaml", "bomb8.yaml", "bomb9.yaml", "recursive.yaml", "deep.yaml",
@@ -181,17 +182,20 @@ case("run-bad-planner", ["run", "pickup", "--planner", "magic"])
 case("run-no-scenario", ["run"])
 
 # --------------------------------------------------------------- compare
-for argv in [["compare", "nosuch"], ["compare", "pickup", "--planners", "magic"], ["compare", "pickup", "--planners", ""],
-             ["compare", "pickup", "--planners", "bpb,bpb"], ["compare", "pickup", "--out", "notes"],
+for argv in [["compare", "nosuch"], ["compare", "pickup", "--planners", "magic"],
+             ["compare", "pickup", "--planners", ""], ["compare", "pickup", "--planners", "bpb,bpb"],
+             ["compare", "pickup", "--out", "notes"],
              ["compare", "pickup", "--out", "notes/t.txt"], ["compare", "pickup", "--set", "object.mass=-1"],
              ["compare", "pickup", "--out", "."], ["compare", "pickup", "--seed", "-3"],
-             ["compare", "pickup", "--out", "/proc/x"], ["compare", "bomb9.yaml"], ["compare", "pickup", "--out", "sweepdir"]]:
+             ["compare", "pickup", "--out", "/proc/x"], ["compare", "bomb9.yaml"],
+             ["compare", "pickup", "--out", "sweepdir"]]:
     case("-".join(argv)[:60], argv, "bomb9.yaml", "sweepdir/heavylift.json", "sweepdir/sweep.json")
 
 # --------------------------------------------------------------- plot
 for argv in [["plot", "planner", "--out", "notes"], ["plot", "planner", "--out", "notes/t.txt"],
              ["plot", "planner", "--out", "/proc/x"], ["plot", "planner", "--out", "notes/t.txt/x"],
-             ["plot", "nothing"], ["plot"], ["plot", "planner", "--out", "."], ["plot", "planner", "--out", "data.csv"]]:
+             ["plot", "nothing"], ["plot"], ["plot", "planner", "--out", "."],
+             ["plot", "planner", "--out", "data.csv"]]:
     case("-".join(argv), argv)
 
 # --------------------------------------------------------------- render
@@ -244,8 +248,10 @@ for extra in [["--rounds", "0"], ["--rounds", "-1"], ["--rounds", "x"], ["--out"
     case("bench-" + "-".join(extra), ["bench", *extra])
 
 # --------------------------------------------------------------- model, view, the top level
-for argv in [["model", "--model", "nosuch.xml"], ["model", "--model", "/dev/zero"], ["model", "--model", "notes/t.txt"], ["model", "--model", "notes"],
+for argv in [["model", "--model", "nosuch.xml"], ["model", "--model", "/dev/zero"],
+             ["model", "--model", "notes/t.txt"], ["model", "--model", "notes"],
              ["model", "--model", "robot_bad.xml"], ["model", "--model", "robot_garbage.xml"],
              ["view", "nosuch"], ["view", "pickup", "--speed", "0"], ["view", "pickup", "--set", "object.mass=-1"],
-             ["view", "bomb9.yaml"], ["view", "pickup", "--speed", "1e-9"], [], ["nosuch"], ["run", "pickup", "--nosuch"]]:
+             ["view", "bomb9.yaml"], ["view", "pickup", "--speed", "1e-9"], [], ["nosuch"],
+             ["run", "pickup", "--nosuch"]]:
     case("top-" + "-".join(argv), argv, "robot_bad.xml", "robot_garbage.xml", "bomb9.yaml")

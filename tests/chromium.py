@@ -143,7 +143,8 @@ class Chromium:
         for event in self.events:
             method, params = event["method"], event.get("params", {})
             if method == "Runtime.consoleAPICalled" and params.get("type") in ("error", "assert"):
-                out.append("console: " + " ".join(str(a.get("value", a.get("description", ""))) for a in params["args"]))
+                out.append("console: "
+                           + " ".join(str(a.get("value", a.get("description", ""))) for a in params["args"]))
             elif method == "Runtime.exceptionThrown":
                 out.append("exception: " + str(params["exceptionDetails"].get("text", "")))
             elif method == "Log.entryAdded" and params["entry"].get("level") == "error":

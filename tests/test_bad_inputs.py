@@ -71,7 +71,8 @@ def test_the_probe_is_large_and_its_ids_unique():
     assert len(CASES) >= 150
     assert len(set(ids)) == len(ids)
     commands = {argv[0] for _, argv, _ in CASES if argv}
-    assert commands >= {"run", "compare", "plot", "render", "sweep", "chart", "tune", "faults", "bench", "model", "view"}
+    assert commands >= {"run", "compare", "plot", "render", "sweep", "chart", "tune", "faults", "bench", "model",
+                        "view"}
 
 
 @pytest.mark.parametrize("argv, fixtures", [c[1:] for c in CASES], ids=[c[0] for c in CASES])
@@ -131,7 +132,8 @@ def test_plot_into_a_read_only_folder_is_one_line(tmp_path):
     locked = tmp_path / "locked"
     locked.mkdir()
     prefix = read_only_prefix(locked)
-    proc = subprocess.run([*prefix, sys.executable, "-m", "heavylift.cli", "plot", "planner", "--out", str(locked / "f")],
+    proc = subprocess.run([*prefix, sys.executable, "-m", "heavylift.cli", "plot", "planner",
+                           "--out", str(locked / "f")],
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2 and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
     assert "cannot write in" in proc.stderr and "Traceback" not in proc.stderr

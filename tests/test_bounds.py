@@ -97,6 +97,7 @@ def test_the_docs_state_every_bound_of_the_schema():
     from heavylift.bounds import bounds_table
 
     table = bounds_table()
-    assert table in BOUNDS_PAGE.read_text(encoding="utf-8"), "docs/bad-input.md's bounds table differs from SCHEMA: regenerate it"
+    assert table in BOUNDS_PAGE.read_text(encoding="utf-8"), \
+        "docs/bad-input.md's bounds table differs from SCHEMA: regenerate it"
     assert "simulation.timestep" in table and "object.mass" in table and "plate.rim_contacts" in table
     assert len(table.splitlines()) > 30 and SCHEMA

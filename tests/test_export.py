@@ -47,7 +47,8 @@ def test_parquet_export_holds_every_logged_value_under_its_element_name(run_dir:
     assert table.num_rows == n > 500
     elbow = _joint_column(run_dir, "left_elbow")
     assert np.array_equal(table.column("q_left_elbow").to_numpy(), log["q"][:, elbow])
-    assert np.array_equal(table.column("tau_waist_pitch").to_numpy(), log["tau"][:, _joint_column(run_dir, "waist_pitch")])
+    assert np.array_equal(table.column("tau_waist_pitch").to_numpy(),
+                          log["tau"][:, _joint_column(run_dir, "waist_pitch")])
     assert table.schema.field("tau_waist_pitch").type == pa.float32()  # the log's own type
     assert np.array_equal(table.column("palm_right_z").to_numpy(), log["palm"][:, 1, 2])
     assert np.array_equal(table.column("ft_fz").to_numpy(), log["ft"][:, 2])

@@ -68,7 +68,8 @@ def test_friction_spec_rejects_a_kinetic_level_above_breakaway(tmp_path):
     with pytest.raises(ParameterError, match="coulomb_pct"):
         FrictionSpec(static_pct=1.0, coulomb_pct=2.0)
     path = tmp_path / "bad.yaml"
-    path.write_text("friction: {enabled: true, static_pct: 1.0, coulomb_pct: 2.0}\ntasks:\n  - {phase: settle, hold: 1.0}\n")
+    path.write_text("friction: {enabled: true, static_pct: 1.0, coulomb_pct: 2.0}\n"
+                    "tasks:\n  - {phase: settle, hold: 1.0}\n")
     with pytest.raises(ConfigError, match=r"bad.yaml: friction.coulomb_pct"):
         load_scenario(path)
     assert main(["run", str(path), "--quiet", "--out", str(tmp_path / "out")]) == 2

@@ -92,7 +92,8 @@ def test_without_a_com_task_the_robot_tips():
 
 def test_a_box_the_fixed_planner_cannot_balance_bpb_lifts():
     """x_t = 0 without mass compensation carries 20 kg (see README) but tips with 40 kg."""
-    fixed, bpb = _summary("pickup", "planner.kind=fixed", "object.mass=40", NO_GUARD), _summary("pickup", "object.mass=40")
+    fixed = _summary("pickup", "planner.kind=fixed", "object.mass=40", NO_GUARD)
+    bpb = _summary("pickup", "object.mass=40")
     assert fixed["tipped"] and not fixed["success"]
     assert bpb["success"] and not bpb["tipped"]
 

@@ -17,7 +17,8 @@ def test_hull_is_counter_clockwise_and_holds_every_point():
 
 
 def test_margin_of_a_rectangle_and_a_disk():
-    rect = SupportRegion("feet", None, convex_hull(np.array([[-0.1, -0.2], [0.3, -0.2], [0.3, 0.2], [-0.1, 0.2]])), -1.0)
+    corners = np.array([[-0.1, -0.2], [0.3, -0.2], [0.3, 0.2], [-0.1, 0.2]])
+    rect = SupportRegion("feet", None, convex_hull(corners), -1.0)
     assert rect.front_edge_x == pytest.approx(0.3)
     assert rect.margin(np.array([0.1, 0.0])) == pytest.approx(0.2)   # nearest edges: x = -0.1, 0.3, y = ±0.2
     assert rect.margin(np.array([0.25, 0.0])) == pytest.approx(0.05)

@@ -65,7 +65,8 @@ def test_object_rests_on_its_support():
     assert scene.model.body_mass[scene.object_body] == pytest.approx(20.0)
 
 
-@pytest.mark.parametrize("kwargs, name", [({"radius": -0.1}, "plate.radius"), ({"rim_contacts": 3}, "plate.rim_contacts")])
+@pytest.mark.parametrize("kwargs, name",
+                         [({"radius": -0.1}, "plate.radius"), ({"rim_contacts": 3}, "plate.rim_contacts")])
 def test_bad_plate_parameters_name_the_field(kwargs, name):
     with pytest.raises(ParameterError, match=name):
         PlateSpec(**kwargs)

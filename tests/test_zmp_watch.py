@@ -85,7 +85,8 @@ def test_rim_lift_of_a_plate_rocking_on_its_front_edge_is_2r_sin_tilt():
     phi = np.linspace(0, 2 * np.pi, 3601)
     for k, a in enumerate(tilts):
         rot = np.array([[math.cos(a), 0, math.sin(a)], [0, 1, 0], [-math.sin(a), 0, math.cos(a)]])
-        pts = np.array(pos[k])[:, None] + rot @ np.stack([r * np.cos(phi), r * np.sin(phi), -th / 2 * np.ones_like(phi)])
+        rim = np.stack([r * np.cos(phi), r * np.sin(phi), -th / 2 * np.ones_like(phi)])
+        pts = np.array(pos[k])[:, None] + rot @ rim
         assert lift[k] == pytest.approx(1e3 * pts[2].max(), abs=1e-4)
         assert lift[k] == pytest.approx(1e3 * 2 * r * math.sin(a), rel=0.01, abs=1e-6)
     assert lift[2] == pytest.approx(5.76, abs=0.01)  # the 0.66° plate: its rim ≈ 6 mm off the floor

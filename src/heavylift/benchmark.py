@@ -112,7 +112,7 @@ def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup
         eps = loop.epsilon(k_now[0] * dt)
         _time_calls(lambda: controller.step(q, qdot, fz, targets, eps), per_round, tick)  # noqa: B023 - timed now
         _time_calls(closed_tick, per_round, closed)
-    faults = len(loop.supervisor.outcome.faults) if loop.supervisor is not None else 0
+    faults = len(parts.monitor.outcome.faults) if parts.monitor is not None else 0
 
     wall = time.perf_counter()
     full = run_scenario(config)

@@ -45,7 +45,8 @@ def task_duration(config: dict[str, Any]) -> float:
         total += float(seg.get("move", 0.0)) + float(seg.get("hold", 0.0))
         circle = seg.get("circle")
         if isinstance(circle, dict):
-            total += float(circle.get("period", 0.0)) * float(circle.get("turns", 0.0)) + 2 * float(circle.get("ramp", 0.0))
+            total += (float(circle.get("period", 0.0)) * float(circle.get("turns", 0.0))
+                      + 2 * float(circle.get("ramp", 0.0)))
     return total
 
 
@@ -78,7 +79,7 @@ def arm_reach(model: str, plate_thickness: float) -> dict[str, tuple[tuple[float
     data = mujoco.MjData(mj)
     mujoco.mj_kinematics(mj, data)
     base = mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_BODY, BASE_BODY)
-    out = {}
+    out: dict[str, tuple[tuple[float, float, float], float]] = {}
     for side, site_name in PALM_SITES.items():
         site = mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_SITE, site_name)
         if base < 0:
@@ -94,7 +95,7 @@ def arm_reach(model: str, plate_thickness: float) -> dict[str, tuple[tuple[float
         points = [data.xanchor[j].copy() for j in reversed(joints)] + [data.site_xpos[site].copy()]
         length = float(sum(np.linalg.norm(b - a) for a, b in zip(points[:-1], points[1:])))
         root = points[0] - data.xpos[base] + np.array([0.0, 0.0, plate_thickness])
-        out[side] = (tuple(float(v) for v in root), length)
+        out[side] = ((float(root[0]), float(root[1]), float(root[2])), length)
     return out
 
 

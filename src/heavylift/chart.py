@@ -180,7 +180,7 @@ class CellJob:
     cell: ChartCell
     scenario_config: dict[str, Any]  # the base scenario resolved at mass = resolution
     base: dict[str, Any]
-    box: tuple[float, float, float]
+    box: tuple[float, ...]  # the box's size (x, y, z) [m]
     mass_max: float
     resolution: float
 

@@ -15,7 +15,7 @@ import signal
 import sys
 import threading
 from collections.abc import Iterator
-from typing import Any, Sequence
+from typing import Any, NoReturn, Sequence
 
 from heavylift.commands import COMMANDS
 from heavylift.exceptions import HeavyliftError
@@ -58,7 +58,7 @@ def signals_interrupt() -> Iterator[None]:
 
 
 class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # one line and exit 2, as for every other bad input
+    def error(self, message: str) -> NoReturn:  # one line and exit 2, as for every other bad input
         text = " ".join(message.split())
         if len(text) > 300:
             text = text[:299] + "…"
@@ -78,7 +78,7 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _one_line(text: str, limit: int = 400) -> str:
+def _one_line(text: object, limit: int = 400) -> str:
     text = " ".join(str(text).split())
     return text if len(text) <= limit else text[: limit - 1] + "…"
 

@@ -83,7 +83,8 @@ SCHEMA: dict[str, Any] = {
     "description": Field("", str),
     "seed": Field(0, int, lambda v: 0 <= v < 2**32, "in [0, 2**32)"),
     "robot": {
-        "model": Field("", str),  # empty: the shipped robot; robot_gripper: its Table 2 gripper variant; or an MJCF path
+        # empty: the shipped robot; robot_gripper: its Table 2 gripper variant; or an MJCF path
+        "model": Field("", str),
         "mass_error_kg": _num(0.0, lambda v: abs(v) < 20, "between -20 and 20"),
     },
     "plate": {
@@ -147,7 +148,8 @@ SCHEMA: dict[str, Any] = {
         "qp_posture_kp": between(25.0, 0.0, 1e5, " 1/s²"),
         "qp_posture_kd": between(10.0, 0.0, 1e4, " 1/s"),
         "qp_palm_weight": between(1.0, 0.0, 1e6),
-        "qp_com_weight": vector([1.0, 1.0, 0.05], 3, lambda v: min(v) >= 0 and max(v) <= 1e6, "all in [0, 1e+06]"),  # x, y, z
+        "qp_com_weight": vector([1.0, 1.0, 0.05], 3, lambda v: min(v) >= 0 and max(v) <= 1e6,
+                                "all in [0, 1e+06]"),  # x, y, z
         "qp_posture_weight": up_to(1e-3, 1e6),
         "qp_torque_weight": between(0.0, 0.0, 1e6),
         "qp_zmp_margin": between(0.01, 0.0, 1.0, " m"),
@@ -373,7 +375,8 @@ def _check_tasks(where: str, tasks: list[Any]) -> None:
             raise ConfigError(f"{where}: {key} must be a mapping (phase, left, right, move, hold, ...)")
         unknown = set(seg) - SEGMENT_KEYS
         if unknown:
-            raise ConfigError(f"{where}: unknown key '{key}.{sorted(map(str, unknown))[0]}' (known: {', '.join(sorted(SEGMENT_KEYS))})")
+            raise ConfigError(f"{where}: unknown key '{key}.{sorted(map(str, unknown))[0]}' "
+                              f"(known: {', '.join(sorted(SEGMENT_KEYS))})")
         if not isinstance(seg.get("phase"), str):
             raise ConfigError(f"{where}: {key}.phase must be a string")
         for name in ("left", "right"):
@@ -389,7 +392,8 @@ def _check_tasks(where: str, tasks: list[Any]) -> None:
         if "circle" in seg:
             circle = seg["circle"]
             if not isinstance(circle, dict) or set(circle) - {"x", "z", "diameter", "period", "turns", "y", "ramp"}:
-                raise ConfigError(f"{where}: {key}.circle must map x, z, diameter, period, turns, y (and optional ramp) to numbers")
+                raise ConfigError(f"{where}: {key}.circle must map x, z, diameter, period, turns, y "
+                                  "(and optional ramp) to numbers")
             for name, value in circle.items():
                 _check_leaf(where, f"{key}.circle.{name}", non_negative(0) if name == "ramp" else _num(0), value)
 
@@ -398,7 +402,8 @@ def _check_grip_and_friction(where: str, config: dict[str, Any]) -> None:
     """The gripper commands of the task list and the friction section's cross-field rule."""
     for i, seg in enumerate(config["tasks"]):
         if "grip" in seg and seg["grip"] not in GRIP_COMMANDS:
-            raise ConfigError(f"{where}: tasks[{i}].grip must be one of {', '.join(GRIP_COMMANDS)}, got {excerpt(seg['grip'])}")
+            raise ConfigError(f"{where}: tasks[{i}].grip must be one of {', '.join(GRIP_COMMANDS)}, "
+                              f"got {excerpt(seg['grip'])}")
     friction = config["friction"]
     if friction["coulomb_pct"] > friction["static_pct"]:
         raise ConfigError(f"{where}: friction.coulomb_pct ({friction['coulomb_pct']}) must not exceed "
@@ -443,10 +448,12 @@ def _check_whole(where: str, config: dict[str, Any]) -> None:
                           f"zmp_slow_margin_m, got {balance['zmp_abort_margin_m']}, "
                           f"{balance['zmp_pause_margin_m']}, {balance['zmp_slow_margin_m']}")
     if planner_cfg["u_z"] <= planner_cfg["l_z"]:
-        raise ConfigError(f"{where}: planner.u_z must be > planner.l_z, got {planner_cfg['u_z']} <= {planner_cfg['l_z']}")
+        raise ConfigError(f"{where}: planner.u_z must be > planner.l_z, "
+                          f"got {planner_cfg['u_z']} <= {planner_cfg['l_z']}")
     obj = config["object"]
     if obj["present"] and obj["z"] <= obj["size"][2] / 2:
-        raise ConfigError(f"{where}: object.z must leave the box above the floor (> {obj['size'][2] / 2}), got {obj['z']}")
+        raise ConfigError(f"{where}: object.z must leave the box above the floor (> {obj['size'][2] / 2}), "
+                          f"got {obj['z']}")
     if config["plate"]["thickness"] >= config["plate"]["radius"]:
         raise ConfigError(f"{where}: plate.thickness must be smaller than plate.radius")
     check_physical(where, config)

@@ -119,6 +119,9 @@ class WholeBodyController:
         self.mass_compensation = mass_compensation
         self.dt = dt
         self.friction_compensator = friction_compensator
+        #: This tick's base F/T wrench (F [N], M [N·m]), set by the control loop before ``step``;
+        #: eq. 8 reads only its F_z (the ``fz`` argument), the QP controller the whole wrench.
+        self.ft_wrench: NDArray[np.float64] | None = None
         self._stiffness = np.concatenate([gains.hand_stiffness, gains.hand_stiffness, gains.com_stiffness])
         self._damping = np.concatenate([gains.hand_damping, gains.hand_damping, gains.com_damping])
         self._error = np.zeros(15)

@@ -113,13 +113,15 @@ def check_faults(where: str, faults: Any) -> None:
             raise ConfigError(f"{where}: {key} must be a mapping (sensor, kind, start, ...), got {excerpt(item)}")
         unknown = set(item) - FAULT_KEYS
         if unknown:
-            raise ConfigError(f"{where}: unknown key '{key}.{sorted(map(str, unknown))[0]}' (known: {', '.join(sorted(FAULT_KEYS))})")
+            raise ConfigError(f"{where}: unknown key '{key}.{sorted(map(str, unknown))[0]}' "
+                              f"(known: {', '.join(sorted(FAULT_KEYS))})")
         sensor = item.get("sensor")
         if not isinstance(sensor, str) or sensor not in KINDS:
             raise ConfigError(f"{where}: {key}.sensor must be one of {', '.join(KINDS)}, got {excerpt(sensor)}")
         kind = item.get("kind")
         if kind not in KINDS[sensor]:
-            raise ConfigError(f"{where}: {key}.kind must be one of {', '.join(KINDS[sensor])} for sensor {sensor}, got {excerpt(kind)}")
+            raise ConfigError(f"{where}: {key}.kind must be one of {', '.join(KINDS[sensor])} for sensor {sensor}, "
+                              f"got {excerpt(kind)}")
         if "start" not in item:
             raise ConfigError(f"{where}: {key}.start is required (a time [s] or a [lo, hi] window)")
         start = item["start"]
@@ -148,7 +150,8 @@ def check_faults(where: str, faults: Any) -> None:
                 raise ConfigError(f"{where}: {key}.channel: kind {kind} acts on the whole sensor, it takes no channel")
             allowed = FT_CHANNELS + (("all",) if kind == "nan" else ())
             if item["channel"] not in allowed:
-                raise ConfigError(f"{where}: {key}.channel must be one of {', '.join(allowed)}, got {excerpt(item['channel'])}")
+                raise ConfigError(f"{where}: {key}.channel must be one of {', '.join(allowed)}, "
+                                  f"got {excerpt(item['channel'])}")
         if "joint" in item:
             if sensor != "encoder":
                 raise ConfigError(f"{where}: {key}.joint is for sensor encoder; the F/T sensor takes channel")

@@ -85,5 +85,6 @@ def friction_summary(log: dict[str, NDArray[Any]], config: dict[str, Any], start
 def is_friction_study(config: dict[str, Any]) -> bool:
     """Whether a run's summary and figures carry the friction numbers: friction or its
     compensation is on, or the tasks command a gripper (the Table 2 experiment)."""
-    return bool((config.get("friction") or {}).get("enabled") or (config.get("friction_compensation") or {}).get("enabled")
+    return bool((config.get("friction") or {}).get("enabled")
+                or (config.get("friction_compensation") or {}).get("enabled")
                 or any(isinstance(task, dict) and "grip" in task for task in config.get("tasks") or []))

@@ -27,8 +27,15 @@ TorqueFilter = Callable[[float, NDArray[np.float64], NDArray[np.float64], NDArra
 class Supervisor(Protocol):
     """The safety layer's hooks in a tick (:class:`heavylift.safety.SafetyMonitor`)."""
 
-    mode: int  # logged in the 'safety_mode' channel
-    fault_count: int  # logged in the 'fault_count' channel
+    @property
+    def mode(self) -> int:
+        """The safety mode, logged in the 'safety_mode' channel."""
+        ...
+
+    @property
+    def fault_count(self) -> int:
+        """Faults so far, logged in the 'fault_count' channel."""
+        ...
 
     def screen(self, tick: int, t: float, robot: Any, q: NDArray[np.float64], qdot: NDArray[np.float64],
                wrench: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:

@@ -62,7 +62,8 @@ def task_start_times(config: dict[str, Any]) -> list[float]:
     return starts
 
 
-def circle_windows(config: dict[str, Any], phase_starts: list[tuple[float, str]] | None = None) -> list[tuple[float, float]]:
+def circle_windows(config: dict[str, Any],
+                   phase_starts: list[tuple[float, str]] | None = None) -> list[tuple[float, float]]:
     """(start, end) [s] of the full-speed turns of every circle segment: after the smooth start,
     before the smooth stop. ``phase_starts`` holds one entry per task, in the config's order
     (default: :func:`task_start_times`)."""
@@ -127,7 +128,8 @@ def circle_metrics(log: dict[str, NDArray[Any]], windows: list[tuple[float, floa
     }
 
 
-def rim_lift_mm(plate_pos: NDArray[Any], plate_quat: NDArray[Any], radius: float, thickness: float) -> NDArray[np.float64]:
+def rim_lift_mm(plate_pos: NDArray[Any], plate_quat: NDArray[Any], radius: float,
+                thickness: float) -> NDArray[np.float64]:
     """How far the plate's bottom edge rose above where it rested at the start, per tick [mm].
 
     Ground truth from the simulated plate pose (for the log and the metrics only, never the
@@ -236,9 +238,11 @@ def summarize(result: RunResult) -> dict[str, Any]:
         tail = t >= t[-1] - 1.0
         held = bool(np.max(np.linalg.norm(rel[tail] - rel[-1], axis=1)) < 0.02 and abs(rel[-1, 2]) < 0.1)
         summary["held_at_end"] = held
-        summary["mass_error_pct"] = 100.0 * (summary["mass_estimate_kg"] - summary["mass_true_kg"]) / summary["mass_true_kg"]
+        summary["mass_error_pct"] = (100.0 * (summary["mass_estimate_kg"] - summary["mass_true_kg"])
+                                     / summary["mass_true_kg"])
         # the task's own goal: the object at the last lift target, whatever height it started from
-        target = lift_target(config, {side: log["palm_target"][0, i].astype(float) for i, side in enumerate(("left", "right"))})
+        target = lift_target(config, {side: log["palm_target"][0, i].astype(float)
+                                      for i, side in enumerate(("left", "right"))})
         reached = True
         if target is not None:
             error = float(np.linalg.norm(obj[-1] - target))
@@ -258,7 +262,8 @@ def summarize(result: RunResult) -> dict[str, Any]:
         summary["circle_complete"] = bool(len(t) and t[-1] >= max(end for _, end in windows) - 1e-9)
         summary["success"] = bool(summary["success"] and summary["circle_complete"])
     if is_friction_study(config) and len(t):  # the Table 2 experiment: CoM lag where friction holds
-        summary.update(friction_summary(log, config, start_s=result.phase_starts[min(1, len(result.phase_starts) - 1)][0]))
+        start_s = result.phase_starts[min(1, len(result.phase_starts) - 1)][0]
+        summary.update(friction_summary(log, config, start_s=start_s))
     add_safety_summary(summary, result, log)
     add_controller_summary(summary, result)
     return summary
@@ -329,7 +334,8 @@ def add_safety_summary(summary: dict[str, Any], result: RunResult, log: dict[str
             reason = (f"the object ended {summary['object_target_error_m']:.3f} m from its lift target "
                       f"(tolerance {result.config['success']['target_tolerance_m']} m)")
         elif summary.get("object_lift_m", math.inf) < result.config["success"]["min_lift_m"]:
-            reason = f"the object rose only {summary['object_lift_m']:.3f} m of {result.config['success']['min_lift_m']} m"
+            reason = (f"the object rose only {summary['object_lift_m']:.3f} m "
+                      f"of {result.config['success']['min_lift_m']} m")
         elif summary.get("held_at_end") is False:
             reason = "the object was not held between the palms at the end"
         elif summary.get("circle_complete") is False:

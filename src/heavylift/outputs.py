@@ -86,7 +86,7 @@ def is_heavylift_folder(folder: Path, kind: str) -> bool:
     marked = read_marker(folder)
     if marked is not None:
         return marked == kind
-    legacy = LEGACY_FILES.get(kind)
+    legacy = LEGACY_FILES.get(kind, ())
     return bool(legacy) and all((folder / name).is_file() for name in legacy)
 
 
@@ -218,7 +218,7 @@ def atomic_file(path: str | Path, binary: bool = False) -> Iterator[IO[Any]]:
     path = Path(path)
     tmp = temporary_name(path)
     try:
-        with open(tmp, "xb" if binary else "x", **({} if binary else {"encoding": "utf-8", "newline": ""})) as f:
+        with (open(tmp, "xb") if binary else open(tmp, "x", encoding="utf-8", newline="")) as f:
             yield f
             f.flush()
             os.fsync(f.fileno())

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
-from typing import ClassVar, Protocol, TypeVar
+from typing import ClassVar, Protocol, TypeVar, overload
 
 import numpy as np
 from numpy.typing import NDArray
@@ -223,6 +223,12 @@ class ZPlanner:
         return 0.5 * (mid + span * np.tanh((z - self.s_z) / self.k_z))
 
 
+@overload
+def compensated_reference(x_t: float, x_obj: float, m_obj: float, m_rob: float) -> float: ...
+@overload
+def compensated_reference(
+    x_t: FloatOrArray, x_obj: FloatOrArray, m_obj: FloatOrArray, m_rob: float
+) -> FloatOrArray: ...
 def compensated_reference(
     x_t: FloatOrArray, x_obj: FloatOrArray, m_obj: FloatOrArray, m_rob: float
 ) -> FloatOrArray:

@@ -3,8 +3,9 @@
 Nothing is simulated again. The plant is rebuilt from the run folder's ``scene.xml`` and, for
 every rendered instant, put into the logged state: the 19 joints from ``q`` (the paper's order),
 the loose plate from ``plate_pos``/``plate_quat``, the object from ``object_pos``/
-``object_quat`` and, with grippers, the four finger joints from ``finger_q``; :func:`mujoco.mj_forward` then places every body. On the plate's top face the
-frames show the measured ZMP (``zmp_ft``, red), the robot CoM projected to the floor (``com``,
+``object_quat`` and, with grippers, the four finger joints from ``finger_q``;
+:func:`mujoco.mj_forward` then places every body. On the plate's top face the frames show
+the measured ZMP (``zmp_ft``, red), the robot CoM projected to the floor (``com``,
 black) and the plate's edge, the support boundary (yellow).
 
 ``video.mp4``
@@ -198,7 +199,8 @@ class Replay:
         try:
             self.model = mujoco.MjModel.from_xml_string(scene_path.read_text(encoding="utf-8"))
         except ValueError as err:
-            raise RunFolderError(f"{scene_path}: MuJoCo could not load the scene: {' '.join(str(err).split())}") from None
+            raise RunFolderError(f"{scene_path}: MuJoCo could not load the scene: "
+                                 f"{' '.join(str(err).split())}") from None
         try:
             with np.load(log_path, allow_pickle=False) as npz:
                 missing = [c for c in REPLAY_CHANNELS if c not in npz.files and c not in OPTIONAL_CHANNELS]
@@ -502,7 +504,7 @@ def write_snapshots(view: OffscreenView, path: Path, settings: RenderSettings) -
         ax.set_axis_off()
         t = float(view.replay.log["t"][tick])
         ax.set_title(f"({chr(ord('a') + j)}) t = {t:.1f} s\n{caption}", fontsize=font, linespacing=1.1, pad=4)
-    mark = dict(marker="o", ls="none", markersize=font * 0.8)
+    mark: dict[str, Any] = dict(marker="o", ls="none", markersize=font * 0.8)
     handles = [Line2D([], [], color=ZMP_RGBA[:3], label="measured ZMP (F/T sensor)", **mark),
                Line2D([], [], color=COM_RGBA[:3], label="robot CoM on the floor", **mark),
                Line2D([], [], color=EDGE_RGBA[:3], lw=3, label="plate edge (support boundary)")]

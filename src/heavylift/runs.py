@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -151,7 +152,7 @@ CIRCLE_ROWS: list[SummaryRow] = [
 
 #: The rows each scenario kind shows (:func:`scenario_kind`); the experiment's friction rows
 #: are among the pick-up's, shown only when its summary has them.
-ROWS_BY_KIND: dict[str, list[SummaryRow]] = {"pickup": SUMMARY_ROWS, "circle": CIRCLE_ROWS}
+ROWS_BY_KIND: dict[str, Sequence[SummaryRow]] = {"pickup": SUMMARY_ROWS, "circle": CIRCLE_ROWS}
 
 
 def scenario_kind(summary: dict[str, Any]) -> str:

@@ -306,8 +306,9 @@ class SlipDetector:
     by more than ``fraction`` of it, lasting ``persist_s``, means the grasp changed. Down: the
     object slides out of the palms or rests on something. Up: the palms had been sliding along
     it and only now catch its full weight. (A joint reaching its stop bumps the estimate for a
-    tenth of a second: the 40 kg lift's trunk does; ``persist_s`` lets that pass.) The robot has no tactile sensing, and the object's pose is not known to
-    the controller, so this is what it can see.
+    tenth of a second: the 40 kg lift's trunk does; ``persist_s`` lets that pass.) The robot has
+    no tactile sensing, and the object's pose is not known to the controller, so this is what it
+    can see.
 
     Args:
         holding_kg: estimated mass from which an object counts as held [kg].
@@ -518,7 +519,8 @@ class SafetyMonitor:
         finite = np.isfinite(q) & np.isfinite(qdot)
         qz = np.where(finite, q, 0.0)
         qdz = np.where(finite, qdot, 0.0)
-        outside = (qz < self._lo - s.encoder_tolerance) | (qz > self._hi + s.encoder_tolerance) | (np.abs(qdz) > s.encoder_rate)
+        outside = ((qz < self._lo - s.encoder_tolerance) | (qz > self._hi + s.encoder_tolerance)
+                   | (np.abs(qdz) > s.encoder_rate))
         change = np.zeros(len(qz))
         if self._q_prev is not None:
             prev_ok = np.isfinite(self._q_prev)
@@ -550,7 +552,7 @@ class SafetyMonitor:
     def _fast_encoders_ok(self, q: NDArray[np.float64], qdot: NDArray[np.float64]) -> bool:
         """True when the full encoder screen would find nothing (a NaN makes every test fail)."""
         s = self.settings
-        if self._enc_failed_any:
+        if self._enc_failed_any or self._q_prev is None:
             return False
         # joint_overtravel is the tighter of the two range tests, the speed limit the tighter of two
         past = max(float((self._lo - q).max()), float((q - self._hi).max()))
@@ -608,13 +610,14 @@ class SafetyMonitor:
         if prev is not None:
             if self._step_confirmed(wrench, prev):
                 base, post, channels = self._step_base, np.array(self._step_post), self._step_channels
+                assert base is not None  # a step is confirmed only while it has a candidate's base
                 i = int(np.flatnonzero(channels)[0])
                 unit = "N" if i < 3 else "N·m"
                 size = float(post[:, i].mean() - base[i])
                 # the estimator took the samples since the jump; go back to the estimate before it
                 before = self._estimates[(tick - len(post)) % len(self._estimates)] if tick >= len(post) else 0.0
-                cause = (f"F/T {FT_CHANNELS[i]} jumped by {size:+.1f} {unit} and held it for {len(post)} samples (a jump "
-                         f"over {self._step_jump[i]:g} {unit} that stays within {self._step_flat[i]:g} {unit})")
+                cause = (f"F/T {FT_CHANNELS[i]} jumped by {size:+.1f} {unit} and held it for {len(post)} samples "
+                         f"(a jump over {self._step_jump[i]:g} {unit} that stays within {self._step_flat[i]:g} {unit})")
                 fz_step = float(post[:, 2].mean() - base[2])
                 if (self._load_ticks > 0 and self._load_check is None and self._phase in LOAD_PHASES
                         and channels[2] and tick >= len(post) + LOAD_TREND_TICKS):

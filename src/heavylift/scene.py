@@ -186,7 +186,8 @@ def scene_xml(spec: SceneSpec) -> str:
                       rgba="0.45 0.5 0.45 1")
         box = ET.SubElement(world, "body", name="object", pos=_vec(obj.x, obj.y, obj.z))
         ET.SubElement(box, "freejoint", name="object_free")
-        ET.SubElement(box, "inertial", pos="0 0 0", mass=_vec(obj.mass), diaginertia=_vec(*_box_inertia(obj.mass, obj.size)))
+        ET.SubElement(box, "inertial", pos="0 0 0", mass=_vec(obj.mass),
+                      diaginertia=_vec(*_box_inertia(obj.mass, obj.size)))
         ET.SubElement(box, "geom", name="object", type="box", size=_vec(sx / 2, sy / 2, sz / 2),
                       contype="1", conaffinity="1", condim="3", friction=_vec(obj.friction, 0.005, 0.0001),
                       rgba="0.8 0.55 0.2 1")

@@ -27,7 +27,8 @@ from heavylift.loop import ControlLoop
 from heavylift.faults import FaultInjector, resolve_faults
 from heavylift.runlog import RunLog
 from heavylift.safety import ABORTING, NORMAL, SafetyMonitor, SafetyOutcome, build_safety_monitor
-from heavylift.scene import ObjectSpec, PlateSpec, Scene, SceneSpec, build_scene, finger_qpos_addresses, robot_model_path
+from heavylift.scene import (ObjectSpec, PlateSpec, Scene, SceneSpec, build_scene, finger_qpos_addresses,
+                             robot_model_path)
 from heavylift.sequencer import SIDES, Segment, TaskSequencer
 
 #: Tilt at which a run is stopped early: the robot has fallen, nothing more to learn [deg].
@@ -252,7 +253,7 @@ class SimulatedRobot:
         self.friction = PlantFriction(friction, scene.model, scene.dof_idx) if friction is not None else None
         self.gripper = GripperDrive(scene, data) if len(scene.gripper_actuators) else None
         self.control_period = float(scene.model.opt.timestep)
-        self._palm_sites = [scene.model.site(PALM_SITES[s]).id for s in SIDES]
+        self._palm_sites = [scene.model.site(site).id for site in PALM_SITES.values()]  # left, right
         self._is_rim = np.zeros(scene.model.ngeom, dtype=bool)
         self._pending_row: tuple[NDArray[np.float32], int] | None = None
         self._is_rim[scene.rim_geoms] = True
@@ -393,7 +394,7 @@ def build_control_loop(config: dict[str, Any], spec: SceneSpec | None = None) ->
     controller = build_controller(config, robot_model)
     home = robot_model.home_pose()
     robot_model.update(home, np.zeros(len(home)))
-    start = {side: robot_model.palm_position(side).copy() for side in SIDES}
+    start: dict[str, NDArray[np.float64]] = {side: robot_model.palm_position(side).copy() for side in PALM_SITES}
     sequencer = TaskSequencer(build_segments(config, start), start)
     first = sequencer.segments[0]
     if first.move > 0 or first.circle is not None or first.hold < config["estimator"]["tare_s"] - 1e-9:

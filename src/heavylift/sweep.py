@@ -341,14 +341,16 @@ def _random_points(where: str, scenario: str, spec: Any) -> list[dict[str, Any]]
                 _validate_value(at, scenario, key, end)
             if leaf.kind is int:
                 if not (isinstance(lo, int) and isinstance(hi, int)):
-                    raise ConfigError(f"{at}: {key} is a whole number: the range needs whole ends, got {excerpt(value)}")
-                draws[key] = lambda rng, lo=lo, hi=hi: int(rng.integers(lo, hi, endpoint=True))
+                    raise ConfigError(f"{at}: {key} is a whole number: the range needs whole ends, "
+                                      f"got {excerpt(value)}")
+                # (mypy cannot type a lambda whose defaults bind the loop's values: the ignores below)
+                draws[key] = lambda rng, lo=lo, hi=hi: int(rng.integers(lo, hi, endpoint=True))  # type: ignore[misc]
             else:
-                draws[key] = lambda rng, lo=float(lo), hi=float(hi): float(rng.uniform(lo, hi))
+                draws[key] = lambda rng, lo=float(lo), hi=float(hi): float(rng.uniform(lo, hi))  # type: ignore[misc]
         elif leaf.kind in (str, bool):
             for choice in value:
                 _validate_value(at, scenario, key, choice)
-            draws[key] = lambda rng, choices=tuple(value): choices[int(rng.integers(len(choices)))]
+            draws[key] = lambda rng, choices=tuple(value): choices[int(rng.integers(len(choices)))]  # type: ignore[misc]
         else:
             raise ConfigError(f"{at}: {key} is a list-valued field: sweep it with grid:, not random:")
     rng = np.random.default_rng(seed)
@@ -576,11 +578,11 @@ def _environment(values: dict[str, str]) -> Iterator[None]:
     try:
         yield
     finally:
-        for name, value in saved.items():
-            if value is None:
+        for name, old in saved.items():
+            if old is None:
                 os.environ.pop(name, None)
             else:
-                os.environ[name] = value
+                os.environ[name] = old
 
 
 @dataclass
@@ -742,8 +744,9 @@ def run_jobs(jobs: Sequence[Job], work: Callable[[Any], tuple[dict[str, Any], di
     ``work(payload)`` returns (results, timings); the row is ``point_id``, the job's columns,
     then the results. Rows are appended as jobs finish; when all are done, the table is
     rewritten in job order and written again, typed, as its Parquet twin (``spec``, the text of
-    what was asked for, goes into its metadata; :mod:`heavylift.results_table`). With ``strict``, rows of jobs not in ``jobs`` are an error (the
-    folder holds another sweep); without, they are kept (a search that adds jobs in rounds).
+    what was asked for, goes into its metadata; :mod:`heavylift.results_table`). With ``strict``,
+    rows of jobs not in ``jobs`` are an error (the folder holds another sweep); without, they are
+    kept (a search that adds jobs in rounds).
     """
     out_dir = Path(out_dir)
     ids = [job.id for job in jobs]

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import TypeGuard
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -97,9 +98,9 @@ def zmp_from_wrench(
         if not fz > 0.0:
             return np.array([math.nan, math.nan])
         return np.array([-(float(m[1]) + h * fx) / fz, (float(m[0]) - h * fy) / fz])
-    fz = f[..., 2]
-    loaded = fz > 0.0
-    safe_fz = np.where(loaded, fz, 1.0)
+    fz_all = f[..., 2]
+    loaded = fz_all > 0.0
+    safe_fz = np.where(loaded, fz_all, 1.0)
     p_x = np.where(loaded, -(m[..., 1] + h * f[..., 0]) / safe_fz, np.nan)
     p_y = np.where(loaded, (m[..., 0] - h * f[..., 1]) / safe_fz, np.nan)
     return np.stack(np.broadcast_arrays(p_x, p_y), axis=-1)
@@ -112,7 +113,7 @@ def _as_points(point: ArrayLike) -> NDArray[np.float64]:
     return p
 
 
-def _is_single_point(point: ArrayLike) -> bool:
+def _is_single_point(point: ArrayLike) -> TypeGuard[tuple[float, float] | list[float]]:
     return (
         isinstance(point, (tuple, list))
         and len(point) == 2

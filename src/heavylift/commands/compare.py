@@ -180,7 +180,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("compare", help="run a scenario with several CoM planners and compare them (Fig. 5)")
     p.add_argument("scenario", help="a shipped scenario name (circle, pickup, ...) or a path to a YAML file")
     p.add_argument("--planners", default="bpb,bp",
-                   help=f"comma-separated planners, ratios are first/last [default: bpb,bp; from {', '.join(PLANNER_KINDS)}]")
+                   help="comma-separated planners, ratios are first/last "
+                        f"[default: bpb,bp; from {', '.join(PLANNER_KINDS)}]")
     p.add_argument("--controllers", default=None,
                    help=f"comma-separated controllers, each run with every planner [default: the scenario's; "
                         f"from {', '.join(CONTROLLER_KINDS)}]")

@@ -45,8 +45,8 @@ COM_ACTUAL = "black"
 TAU2_COLOUR = "tab:red"
 NEAR_COLOUR = "tab:green"
 FAR_COLOUR = "tab:purple"
-OUTSIDE = dict(color="0.92", zorder=0, lw=0)
-PAPER_RANGE = dict(color="tab:olive", ls=":", lw=1.6)
+OUTSIDE: dict[str, Any] = dict(color="0.92", zorder=0, lw=0)
+PAPER_RANGE: dict[str, Any] = dict(color="tab:olive", ls=":", lw=1.6)
 
 
 def has_circle(config: dict[str, Any]) -> bool:
@@ -138,7 +138,8 @@ def _fig4(log: dict[str, NDArray[Any]], config: dict[str, Any], summary: dict[st
         value = summary.get(key)
         if isinstance(value, float) and math.isfinite(value):
             numbers.append(text.format(1000 * value))
-    for axis, lo, hi in (("x", "circle_com_x_min_m", "circle_com_x_max_m"), ("z", "circle_com_z_min_m", "circle_com_z_max_m")):
+    for axis, lo, hi in (("x", "circle_com_x_min_m", "circle_com_x_max_m"),
+                         ("z", "circle_com_z_min_m", "circle_com_z_max_m")):
         a, b = summary.get(lo), summary.get(hi)
         if isinstance(a, float) and isinstance(b, float) and math.isfinite(a) and math.isfinite(b):
             numbers.append(f"CoM {axis} {a:.3f} … {b:.3f} m")

@@ -70,7 +70,7 @@ def _series(log: dict[str, NDArray[Any]], name: str, *index: int) -> NDArray[np.
     if arr is None:
         return np.full(n, np.nan)
     arr = np.asarray(arr, dtype=float)
-    return arr[(slice(None), *index)] if index else arr
+    return arr[(slice(None),) + index] if index else arr
 
 
 def _overlay(runs: list[ComparedRun]) -> Figure:
@@ -127,10 +127,11 @@ def _fig5(runs: list[ComparedRun]) -> Figure:
         t = np.asarray(run.log["t"], dtype=float)
         ax.plot(t, tau2(run.log) / TAU2_UNIT, color=_colour(run.planner, k), lw=1.1, label=run.planner.upper())
         s = run.summary
-        vals = [s.get(key) for key in ("tau2_near_Nm2", "tau2_far_Nm2", "tau2_min_Nm2", "tau2_max_Nm2")]
+        vals: list[Any] = [s.get(key) for key in ("tau2_near_Nm2", "tau2_far_Nm2", "tau2_min_Nm2", "tau2_max_Nm2")]
         if all(isinstance(v, float) and math.isfinite(v) for v in vals):
             near, far, lo, hi = (v / TAU2_UNIT for v in vals)
-            lines.append(f"{run.planner.upper():>5}: near mean {near:.3f}, far mean {far:.3f}, min {lo:.3f}, max {hi:.3f}")
+            lines.append(f"{run.planner.upper():>5}: near mean {near:.3f}, far mean {far:.3f}, "
+                         f"min {lo:.3f}, max {hi:.3f}")
     if len(runs) >= 2:
         a, b = runs[0].summary, runs[-1].summary
         for key, name in (("tau2_near_Nm2", "near"), ("tau2_far_Nm2", "far")):
@@ -160,7 +161,8 @@ def _by_joint(runs: list[ComparedRun]) -> Figure:
     width = 0.8 / max(len(runs), 1)
     x = np.arange(len(groups))
     for ax, key, title in zip(axes, ("tau2_near_by_joint_Nm2", "tau2_far_by_joint_Nm2"),
-                              (f"palms near the robot (x < {NEAR_X_M:g} m)", f"palms on the far side (x > {FAR_X_M:g} m)")):
+                              (f"palms near the robot (x < {NEAR_X_M:g} m)",
+                               f"palms on the far side (x > {FAR_X_M:g} m)")):
         for k, run in enumerate(runs):
             per_joint = run.summary.get(key) or {}
             heights = [sum(float(per_joint.get(JOINT_NAMES[j]) or 0.0) for j in idx) for _, idx in groups]

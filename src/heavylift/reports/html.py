@@ -49,7 +49,8 @@ LABELS: dict[str, tuple[str, str]] = {
 STYLE = """
 body { font: 15px/1.45 system-ui, sans-serif; margin: 1.5em auto; max-width: 1320px; padding: 0 1em; color: #222; }
 h1 { font-size: 1.5em; margin-bottom: 0.2em; } h2 { font-size: 1.15em; margin-top: 1.6em; }
-table { border-collapse: collapse; } td, th { padding: 0.15em 0.8em; border-bottom: 1px solid #e4e4e4; text-align: left; }
+table { border-collapse: collapse; }
+td, th { padding: 0.15em 0.8em; border-bottom: 1px solid #e4e4e4; text-align: left; }
 td.value { font-family: ui-monospace, monospace; text-align: right; }
 .ok { color: #1a7f37; font-weight: 600; } .bad { color: #c62828; font-weight: 600; }
 img, video { max-width: 100%; height: auto; border: 1px solid #ddd; }

@@ -69,7 +69,7 @@ def _fig8_reference() -> Figure:
         x_ref = compensated_reference(x_t, _X_OBJ, m_obj, ROBOT_MASS)
         ax.plot(_X_OBJ, x_ref, color=color, lw=2, label=f"CoM planner ($M_{{obj}}$ = {m_obj:g} kg)")
     # The heavy curve's dip is how far back the robot must lean: what Fig. 8 is about.
-    heavy = compensated_reference(x_t, _X_OBJ, max(FIG8_OBJECT_MASSES), ROBOT_MASS)
+    heavy = np.asarray(compensated_reference(x_t, _X_OBJ, max(FIG8_OBJECT_MASSES), ROBOT_MASS))
     lowest = int(np.argmin(heavy))
     x_min, ref_min = float(_X_OBJ[lowest]), float(heavy[lowest])
     ax.plot([x_min], [ref_min], "o", color="tab:red", ms=7)

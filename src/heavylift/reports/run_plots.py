@@ -60,9 +60,9 @@ ZMP_CONTACT = "tab:green"
 ZMP_EQ5 = "tab:blue"
 MASS_COLOUR = "tab:brown"
 TILT_COLOUR = "tab:cyan"
-BOUNDARY = dict(color="0.25", ls="--", lw=1.0)
-PHASE_LINE = dict(color="0.75", lw=0.8, zorder=0)
-STOP_LINE = dict(color="tab:red", ls=":", lw=1.5)
+BOUNDARY: dict[str, Any] = dict(color="0.25", ls="--", lw=1.0)
+PHASE_LINE: dict[str, Any] = dict(color="0.75", lw=0.8, zorder=0)
+STOP_LINE: dict[str, Any] = dict(color="tab:red", ls=":", lw=1.5)
 MINUS = "\N{MINUS SIGN}"
 
 
@@ -82,7 +82,7 @@ def _channel(log: dict[str, NDArray[Any]], name: str, n: int, *index: int) -> ND
     # a per-tick channel with trailing axes: pick the component (if the array has that axis)
     if index and arr.ndim > 1:
         try:
-            arr = arr[(slice(None), *index[: arr.ndim - 1])]
+            arr = arr[(slice(None),) + index[: arr.ndim - 1]]
         except IndexError:
             return np.full(n, np.nan)
     elif arr.ndim > 1:

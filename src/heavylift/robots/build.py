@@ -214,7 +214,8 @@ def _compile(mj: mujoco.MjSpec, spec: RobotSpec) -> mujoco.MjModel:
                              f"'{spec.model.file.name}': {' '.join(str(err).split())}") from None
 
 
-def _exclude_touching(mj: mujoco.MjSpec, model: mujoco.MjModel, qpos: NDArray[np.float64]) -> tuple[tuple[str, str], ...]:
+def _exclude_touching(mj: mujoco.MjSpec, model: mujoco.MjModel,
+                      qpos: NDArray[np.float64]) -> tuple[tuple[str, str], ...]:
     """Add a contact exclude for each body pair in contact at ``qpos``; return the pairs."""
     data = mujoco.MjData(model)
     data.qpos[:] = qpos

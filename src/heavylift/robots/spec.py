@@ -36,7 +36,8 @@ class ModelSource:
     file: Path
     package: str | None = None  #: installed distribution holding the model, if any
     path: str | None = None  #: the model's path inside that distribution's data
-    packages: Mapping[str, Path] = field(default_factory=lambda: MappingProxyType({}))  #: roots for ``package://NAME`` URIs
+    #: roots for ``package://NAME`` URIs
+    packages: Mapping[str, Path] = field(default_factory=lambda: MappingProxyType({}))
 
 
 @dataclass(frozen=True)
@@ -186,7 +187,8 @@ def _model_source(r: _Reader, raw: Any) -> ModelSource:
     m = r.mapping("model", raw, {"file", "package", "path", "packages"})
     packages = {}
     if m.get("packages") is not None:
-        pk = r.mapping("model.packages", m["packages"], set(m["packages"]) if isinstance(m["packages"], dict) else set())
+        names = set(m["packages"]) if isinstance(m["packages"], dict) else set()
+        pk = r.mapping("model.packages", m["packages"], names)
         for k, v in pk.items():
             root = Path(r.text(f"model.packages.{k}", v))
             root = root if root.is_absolute() else r.where.parent / root
