@@ -27,7 +27,8 @@ longest, run = 0, 0
 for repeat in same:
     run = run + 1 if repeat else 0
     longest = max(longest, run)
-print(f"simulated {t[-1]:.1f} s in {summary['wall_time_s']:.0f} s of wall time ({summary['real_time_factor']:.1f}x real time)")
+print(f"simulated {t[-1]:.1f} s in {summary['wall_time_s']:.0f} s of wall time "
+      f"({summary['real_time_factor']:.1f}x real time)")
 print(f"mass estimate: {m[hold][0]:.3f} kg 1 s into the hold, {m[-1]:.3f} kg at the end, "
       f"largest drift {drift:.4f} kg (limit 0.2 kg)")
 print(f"faults: {summary['faults'] or 'none'}; success {summary['success']}; held at the end {summary['held_at_end']}")

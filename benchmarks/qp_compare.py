@@ -6,11 +6,17 @@ Prints JSON: the summary keys of the README's QP table, the palm (3D, plant) and
 RMS over the ``approach`` phase [m], mean Στ² over the run and the hold [N²m²], and the
 median/p99 of every controller ``step`` call of the run [µs].
 """
-import json, sys, time, numpy as np
+import json
+import sys
+import time
+
+import numpy as np
+
 from heavylift.config import load_scenario
 from heavylift import simulation as S
 from heavylift.controller import WholeBodyController
 from heavylift.metrics import summarize
+from heavylift.qp_controller import QpController
 scen, kind = sys.argv[1], sys.argv[2]
 extra = sys.argv[3:]
 cfg = load_scenario(scen, [f"controller.kind={kind}"] + extra)
@@ -18,9 +24,11 @@ ticks = []
 def wrap(cls):
     orig = cls.step
     def step(self, *a):
-        t = time.perf_counter(); r = orig(self, *a); ticks.append(time.perf_counter() - t); return r
+        t = time.perf_counter()
+        r = orig(self, *a)
+        ticks.append(time.perf_counter() - t)
+        return r
     cls.step = step
-from heavylift.qp_controller import QpController
 wrap(QpController if kind == "qp" else WholeBodyController)
 r = S.run_scenario(cfg)
 s = summarize(r)
