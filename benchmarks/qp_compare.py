@@ -12,11 +12,11 @@ import time
 
 import numpy as np
 
-from heavylift.config import load_scenario
-from heavylift import simulation as S
-from heavylift.controller import WholeBodyController
-from heavylift.metrics import summarize
-from heavylift.qp_controller import QpController
+from heavylift.scenario.load import load_scenario
+from heavylift.sim import runner as S
+from heavylift.core.controller import WholeBodyController
+from heavylift.analysis.metrics import summarize
+from heavylift.core.qp_controller import QpController
 scen, kind = sys.argv[1], sys.argv[2]
 extra = sys.argv[3:]
 cfg = load_scenario(scen, [f"controller.kind={kind}"] + extra)

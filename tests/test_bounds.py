@@ -1,4 +1,4 @@
-"""Physical bounds (heavylift.bounds, the SCHEMA's ranges): issue 13 classes 4 (names) and 8 (values a
+"""Physical bounds (heavylift.scenario.bounds, the SCHEMA's ranges): issue 13 classes 4 (names) and 8 (values a
 physical run cannot have are refused, with their bounds, in SCHEMA and in the docs page docs/bad-input.md)."""
 
 from __future__ import annotations
@@ -9,11 +9,12 @@ import mujoco
 import numpy as np
 import pytest
 
-from heavylift.bounds import MAX_LOG_ROWS, arm_reach, log_row_bytes, log_rows
-from heavylift.config import SCHEMA, load_scenario, shipped_scenarios
+from heavylift.scenario.bounds import MAX_LOG_ROWS, arm_reach, log_row_bytes, log_rows
+from heavylift.scenario.load import load_scenario, shipped_scenarios
+from heavylift.scenario.schema import SCHEMA
 from heavylift.exceptions import ConfigError
-from heavylift.model import PALM_SITES, RobotModel
-from heavylift.runlog import RunLog
+from heavylift.core.model import JOINT_NAMES, PALM_SITES, RobotModel
+from heavylift.io.runlog import RunLog
 
 BOUNDS_PAGE = Path(__file__).parent.parent / "docs" / "bad-input.md"  # the README's long sections live in docs/
 
@@ -84,7 +85,7 @@ def test_shipped_scenarios_are_inside_every_bound():
 
 
 def test_the_log_row_size_is_what_the_log_allocates():
-    log = RunLog(100, ["a"])
+    log = RunLog(100, ["a"], len(JOINT_NAMES))
     assert log.nbytes() == 100 * log_row_bytes()
 
 
@@ -94,7 +95,7 @@ def test_a_run_too_long_for_memory_is_refused():
 
 
 def test_the_docs_state_every_bound_of_the_schema():
-    from heavylift.bounds import bounds_table
+    from heavylift.scenario.bounds import bounds_table
 
     table = bounds_table()
     assert table in BOUNDS_PAGE.read_text(encoding="utf-8"), \

@@ -6,8 +6,8 @@ import sys
 
 import pytest
 
-from heavylift.cli import main
-from heavylift.config import load_scenario, shipped_scenarios
+from heavylift.cli.main import main
+from heavylift.scenario.load import load_scenario, shipped_scenarios
 from heavylift.exceptions import ConfigError
 
 
@@ -84,7 +84,7 @@ def test_cli_bad_input_is_one_line_and_exit_2(capsys):
 
 
 def test_cli_unknown_planner_exits_2():
-    proc = subprocess.run([sys.executable, "-m", "heavylift.cli", "run", "pickup", "--planner", "magic"],
+    proc = subprocess.run([sys.executable, "-m", "heavylift.cli.main", "run", "pickup", "--planner", "magic"],
                           capture_output=True, text=True)
     assert proc.returncode == 2 and "invalid choice" in proc.stderr and "Traceback" not in proc.stderr
 
@@ -92,3 +92,21 @@ def test_cli_unknown_planner_exits_2():
 def test_cli_missing_model_file_exits_2(tmp_path, capsys):
     assert main(["model", "--model", str(tmp_path / "nope.xml")]) == 2
     assert "nope.xml: model file not found" in capsys.readouterr().err
+
+
+def test_run_help_lists_every_shipped_scenario(capsys):
+    with pytest.raises(SystemExit):
+        main(["run", "--help"])
+    text = " ".join(capsys.readouterr().out.split())  # argparse wraps the help
+    names = sorted(shipped_scenarios())
+    assert len(names) >= 2 and all(name in text for name in names)
+    assert "pickup, ..." not in text
+
+
+def test_a_qp_comparison_gets_its_own_default_folder():
+    from heavylift.cli.commands.compare import default_compare_dir
+
+    jt, qp = load_scenario("pickup", []), load_scenario("pickup", ["controller.kind=qp"])
+    assert default_compare_dir(jt, [None]).name == "compare-pickup"  # the name the docs use
+    assert default_compare_dir(qp, [None]).name == "compare-pickup-qp"
+    assert default_compare_dir(jt, ["jt", "qp"]).name == "compare-pickup"  # both inside, one folder per run

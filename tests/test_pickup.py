@@ -6,15 +6,17 @@ These are closed-loop simulations (about 5 s of wall time each); each is run onc
 import hashlib
 import json
 from functools import cache
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from heavylift.cli import main
-from heavylift.config import load_scenario
-from heavylift.metrics import summarize
-from heavylift.runlog import load_log
-from heavylift.simulation import run_scenario
+from heavylift.cli.main import main
+from heavylift.scenario.load import load_scenario
+from heavylift.analysis.metrics import summarize
+from heavylift.io.runlog import load_log
+from heavylift.sim.runner import run_scenario
+from heavylift.studies.runs import default_run_dir
 
 
 @cache
@@ -73,14 +75,14 @@ def test_measured_zmp_agrees_with_the_floor_contacts(default_run):
 
 
 def test_the_default_pickup_raises_no_fault(default_run):
-    """The safety layer (heavylift.safety) stays silent on the Table 1 lift: no fault, no abort."""
+    """The safety layer (heavylift.core.safety) stays silent on the Table 1 lift: no fault, no abort."""
     _, _, s, log = default_run
     assert s["faults"] == [] and s["reason"] is None and not s["aborted"]
     assert not log["fault_count"].any() and not log["safety_mode"].any()
     assert s["object_drop_m"] == 0.0 and s["guard_margin_min_m"] > 0.05
 
 
-#: The planner alone, as the paper compares them: without the balance guard of heavylift.safety,
+#: The planner alone, as the paper compares them: without the balance guard of heavylift.core.safety,
 #: which refuses or aborts these lifts before the plate tips (tests/test_safety.py).
 NO_GUARD = "safety.balance.enabled=false"
 
@@ -136,6 +138,27 @@ def test_same_config_and_seed_give_a_bit_identical_log(tmp_path):
     main(["run", str(_short(tmp_path)), "--out", str(other), "--quiet", "--no-plots", "--seed", "4",
           "--set", "object.present=false"])
     assert hashlib.sha256((other / "log.npz").read_bytes()).hexdigest() != digests[0]  # the noise differs
+
+
+def test_a_qp_run_gets_its_own_default_folder_and_the_jt_name_stays():
+    jt = load_scenario("pickup", [])
+    qp = load_scenario("pickup", ["controller.kind=qp"])
+    assert str(default_run_dir(jt)) == str(Path("runs") / "pickup-bpb-seed0")  # the name the docs use
+    assert str(default_run_dir(qp)) == str(Path("runs") / "pickup-bpb-qp-seed0")
+    qp = load_scenario("pickup", ["controller.kind=qp"], planner="bp", seed=4)
+    assert default_run_dir(qp).name == "pickup-bp-qp-seed4"
+
+
+def test_run_says_when_it_replaces_an_earlier_run_and_names_the_controller(tmp_path, capsys):
+    out = tmp_path / "run"
+    args = ["run", str(_short(tmp_path)), "--out", str(out), "--quiet", "--no-plots", "--set", "object.present=false"]
+    assert main(args) == 0
+    first = capsys.readouterr()
+    assert "replacing" not in first.err and "controller" not in first.out  # the jt line as before
+    assert main([*args, "--set", "controller.kind=qp"]) == 0
+    second = capsys.readouterr()
+    assert second.err.count("replacing the earlier run in") == 1 and str(out) in second.err
+    assert "controller qp" in second.out.splitlines()[0]
 
 
 def test_the_controller_cannot_see_the_object_mass(tmp_path):

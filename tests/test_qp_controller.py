@@ -1,4 +1,4 @@
-"""The QP whole-body controller (heavylift.qp_controller, heavylift.qp_problem), issue 18."""
+"""The QP whole-body controller (heavylift.core.qp_controller, heavylift.core.qp_problem), issue 18."""
 
 from __future__ import annotations
 
@@ -8,12 +8,12 @@ import mujoco
 import numpy as np
 import pytest
 
-from heavylift.config import load_scenario
-from heavylift.controller import HandTargets, WholeBodyController
-from heavylift.qp_controller import QpController
-from heavylift.qp_problem import joint_acceleration_bounds, support_polygon, zmp_of_acceleration, ZmpRows
-from heavylift.simulation import build_control_loop, run_scenario
-from heavylift.zmp import zmp_from_wrench
+from heavylift.scenario.load import load_scenario
+from heavylift.core.controller import HandTargets, WholeBodyController
+from heavylift.core.qp_controller import QpController
+from heavylift.core.qp_problem import joint_acceleration_bounds, support_polygon, zmp_of_acceleration, ZmpRows
+from heavylift.sim.runner import build_control_loop, run_scenario
+from heavylift.core.zmp import zmp_from_wrench
 
 SIDES = ("left", "right")
 

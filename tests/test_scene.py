@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from heavylift.exceptions import ParameterError
-from heavylift.scene import ObjectSpec, PlateSpec, SceneSpec, build_scene
+from heavylift.sim.scene import ObjectSpec, PlateSpec, SceneSpec, build_scene
 
 G = 9.81
 

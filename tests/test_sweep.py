@@ -19,11 +19,13 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from heavylift.cli import main
+from heavylift.cli.main import main
 from heavylift.exceptions import ConfigError
-from heavylift.results_table import parquet_path, table_metadata
-from heavylift.sweep import (RESULTS_FILE, TIMINGS_FILE, Job, ProcessBackend, RayBackend, SweepError, load_sweep,
-                             point_id, prepare_out_dir, read_table, run_jobs, run_point, run_sweep, yaml_text)
+from heavylift.io.results_table import parquet_path, table_metadata
+from heavylift.studies.append_table import Job, RESULTS_FILE, TIMINGS_FILE, read_table
+from heavylift.studies.executor import ProcessBackend, RayBackend, prepare_out_dir, run_jobs
+from heavylift.studies.sweep import run_point, run_sweep
+from heavylift.studies.sweep_spec import SweepError, load_sweep, point_id, yaml_text
 
 TINY = {
     "name": "tiny",
@@ -84,7 +86,7 @@ def reference(spec_path, tmp_path_factory) -> Path:
     ({"scenario": "pickup", "grid": {"object.z": [0.15, 0.3], "object.size": [[0.2, 0.3, 0.36]]}}, "point 0"),
 ])
 def test_a_bad_spec_fails_before_any_run_naming_the_key(tmp_path, monkeypatch, capsys, spec, named):
-    import heavylift.sweep as sweep_module
+    import heavylift.studies.sweep as sweep_module
 
     def no_runs(*_):
         raise AssertionError("a run started")
@@ -226,7 +228,7 @@ def test_a_worker_gives_what_an_in_process_run_gives(spec_path, reference):
 
 
 def test_ray_cluster_gives_the_identical_table(spec_path, reference, tmp_path):
-    from heavylift.sweep import import_ray
+    from heavylift.studies.executor import import_ray
 
     ray = import_ray()  # the optional extra heavylift[ray], also in the dev group: plain `uv run pytest` has it
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level="ERROR",
@@ -243,21 +245,26 @@ def test_ray_cluster_gives_the_identical_table(spec_path, reference, tmp_path):
 def test_a_killed_sweep_resumed_has_every_point_exactly_once(spec_path, reference, tmp_path):
     out = tmp_path / "killed"
     table = out / RESULTS_FILE
-    proc = subprocess.Popen([sys.executable, "-m", "heavylift.cli", "sweep", str(spec_path), "--out", str(out),
+    proc = subprocess.Popen([sys.executable, "-m", "heavylift.cli.main", "sweep", str(spec_path), "--out", str(out),
                              "--workers", "1", "--quiet"], start_new_session=True,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 120
     rows = 0
+    # No race between reading the table and the kill: the sweep's whole process group is frozen
+    # (SIGSTOP) while the table is read, and killed while still frozen, so the rows read are the
+    # rows the kill leaves; it runs on (SIGCONT) only while fewer than 3 are done.
     while time.monotonic() < deadline and proc.poll() is None:
-        rows = max(0, len(table.read_text().splitlines()) - 1) if table.exists() else 0
+        os.killpg(proc.pid, signal.SIGSTOP)
+        rows = max(0, table.read_text().count("\n") - 1) if table.exists() else 0  # complete rows
         if rows >= 3:
             break
-        time.sleep(0.005)
+        os.killpg(proc.pid, signal.SIGCONT)
+        time.sleep(0.02)
     assert proc.poll() is None, "the sweep ended before it could be killed"
-    os.killpg(proc.pid, signal.SIGKILL)  # the driver and its worker, mid-run, no clean-up
+    os.killpg(proc.pid, signal.SIGKILL)  # the driver and its worker, frozen mid-run, no clean-up
     proc.wait()
     done_before = read_table(table)
-    assert 3 <= len(done_before) < 8
+    assert 3 <= rows <= len(done_before) < 8
 
     with pytest.raises(SweepError, match="--resume"):
         run_sweep(load_sweep(spec_path), out, ProcessBackend(2), progress=False)
@@ -332,7 +339,7 @@ def test_bad_override_in_a_point_names_the_point(tmp_path):
 def test_a_run_that_raises_stops_the_sweep_with_one_line_naming_the_point(tmp_path, capsys):
     bad_robot = tmp_path / "robot.xml"
     # the shipped robot without its motors: the loader's checks (body, palms, reach) pass, the run breaks
-    from heavylift.model import default_robot_path
+    from heavylift.core.model import default_robot_path
 
     text = default_robot_path().read_text(encoding="utf-8")
     bad_robot.write_text(text[: text.index("<actuator>")] + text[text.index("</actuator>") + len("</actuator>"):],
@@ -391,3 +398,11 @@ def test_resume_of_a_table_whose_header_is_not_utf8_is_one_line(spec_path, refer
     assert main(["sweep", str(spec_path), "--out", str(out), "--resume", "--workers", "1", "--quiet"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "not UTF-8" in err[0] and "Traceback" not in err[0]
+
+
+def test_the_default_sweep_folder_is_under_runs_not_beside_the_spec():
+    from heavylift.cli.commands.sweep import default_sweep_dir
+
+    out = default_sweep_dir(Path("sweeps") / "robustness.yaml")
+    assert out == Path("runs") / "sweep-robustness"
+    assert "sweeps" not in out.parts  # not inside the tracked folder of the spec

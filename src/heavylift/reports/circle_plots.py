@@ -26,7 +26,8 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
-from heavylift.metrics import FAR_X_M, NEAR_X_M, circle_windows
+from heavylift.analysis.metrics import FAR_X_M, NEAR_X_M, circle_windows
+from heavylift.analysis.torque import consumed_torque_per_tick
 from heavylift.reports.figures import save_atomically
 
 __all__ = ["has_circle", "tau2", "turns_mask", "write_circle_figures", "TAU2_UNIT"]
@@ -55,8 +56,8 @@ def has_circle(config: dict[str, Any]) -> bool:
 
 
 def tau2(log: dict[str, NDArray[Any]]) -> NDArray[np.float64]:
-    """Consumed torque of every tick, Σ_i τ_i² over the 19 commanded torques [N²·m²]."""
-    return (np.asarray(log["tau"], dtype=float) ** 2).sum(axis=1)
+    """Consumed torque of every tick, Σ_i τ_i² over the commanded torques [N²·m²]."""
+    return consumed_torque_per_tick(log["tau"])
 
 
 def turns_mask(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> NDArray[np.bool_]:
@@ -187,7 +188,7 @@ def write_circle_figures(out_dir: Path, log: dict[str, NDArray[Any]], config: di
     Args:
         out_dir: An existing folder (the run folder).
         log: The run log (channels ``t``, ``tau``, ``palm``, ``palm_target``, ``com``,
-            ``com_desired`` of :data:`heavylift.runlog.CHANNELS`).
+            ``com_desired`` of :data:`heavylift.io.runlog.CHANNELS`).
         config: The resolved scenario; it must have a circle segment.
         summary: The run's summary (its circle metrics are drawn if present).
     """

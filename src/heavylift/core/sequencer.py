@@ -1,0 +1,275 @@
+"""Task sequencing (SPEC.md item 8): palm targets that move between the rows of a task table.
+
+A sequence is a list of segments, each a smooth (minimum-jerk) move of stated duration to new
+palm targets followed by a hold, or a circle traced by both palms (the paper's Sec. 4.2 test).
+Targets are world-frame positions; the scenario loader resolves object-relative ones.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from heavylift.exceptions import ParameterError
+
+SIDES = ("left", "right")
+
+
+class Circle(NamedTuple):
+    """A circle segment's path: the palms' midpoint turns in the x-z plane (paper Sec. 4.2)."""
+
+    x: float  #: centre x [m]
+    z: float  #: centre z [m]
+    diameter: float  #: [m]
+    period: float  #: one turn [s]
+    turns: float  #: full-speed turns [-]
+    y: float  #: each palm's |y| [m]
+
+
+def minimum_jerk(s: float) -> tuple[float, float]:
+    """Minimum-jerk blend [-] 10s³ − 15s⁴ + 6s⁵ and its derivative d/ds, for s in [0, 1]."""
+    s = min(max(s, 0.0), 1.0)
+    s2 = s * s
+    return s2 * s * (10.0 - 15.0 * s + 6.0 * s2), 30.0 * s2 * (1.0 - 2.0 * s + s2)
+
+
+def minimum_jerk_integral(s: float) -> float:
+    """∫₀ˢ of the minimum-jerk blend: 2.5s⁴ − 3s⁵ + s⁶, for s in [0, 1] (equals ½ at s = 1) [-]."""
+    s = min(max(s, 0.0), 1.0)
+    s4 = s ** 4
+    return s4 * (2.5 - 3.0 * s + s * s)
+
+
+def rotation_y(angle: float) -> NDArray[np.float64]:
+    """Rotation matrix about the world y axis by ``angle`` [rad]."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+#: Palm orientation of every task in the paper: fingers forward (+x), palm normals facing each
+#: other along y (the palm frame's z axis points along the fingers, its y axis out of the palm).
+FINGERS_FORWARD = rotation_y(-math.pi / 2)
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One step of a task table.
+
+    Attributes:
+        phase: label logged with every tick (approach, grasp, lift, hold, circle, ...).
+        left, right: palm targets at the end of the move [m] (None: stay where the last one ended).
+        move: duration of the minimum-jerk move [s] (0 for a pure hold).
+        hold: time spent at the targets after the move [s].
+        circle: for a circle segment, its :class:`Circle` (a plain 6-tuple in that order is accepted).
+        ramp: for a circle segment, the smooth start and stop [s]: the angular speed rises from
+            0 to 2π/period along a minimum-jerk profile over ``ramp`` before the turns, and
+            falls back to 0 the same way after them (each ramp covers ramp/(2·period) of a turn).
+        grip: gripper command from the segment's start on, ``"open"`` or ``"close"`` (None: keep
+            the last one); the fingers take the time the gripper needs, so close in a hold.
+    """
+
+    phase: str
+    left: tuple[float, float, float] | None = None
+    right: tuple[float, float, float] | None = None
+    move: float = 0.0
+    hold: float = 0.0
+    circle: Circle | None = None  # a plain 6-tuple is turned into a Circle (__post_init__)
+    ramp: float = 0.0
+    grip: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.circle is not None and not isinstance(self.circle, Circle):
+            object.__setattr__(self, "circle", Circle(*self.circle))
+        if self.grip not in (None, "open", "close"):
+            raise ParameterError(f"segment '{self.phase}': grip must be 'open' or 'close', got {self.grip!r}")
+        if self.move < 0 or self.hold < 0 or not math.isfinite(self.move + self.hold):
+            raise ParameterError(f"segment '{self.phase}': move and hold must be >= 0 s")
+        if self.ramp < 0 or not math.isfinite(self.ramp):
+            raise ParameterError(f"segment '{self.phase}': circle ramp must be >= 0 s")
+        if self.circle is not None:
+            diameter, period, turns = self.circle.diameter, self.circle.period, self.circle.turns
+            if diameter <= 0 or period <= 0 or turns <= 0:
+                raise ParameterError(f"segment '{self.phase}': circle diameter, period and turns must be > 0")
+
+    @property
+    def circle_span(self) -> float:
+        """Time the palms spend on the circle: ramp up, the turns, ramp down [s] (0 if no circle)."""
+        if self.circle is None:
+            return 0.0
+        return self.circle.period * self.circle.turns + 2.0 * self.ramp
+
+    @property
+    def duration(self) -> float:
+        if self.circle is not None:
+            return self.circle_span + self.hold
+        return self.move + self.hold
+
+
+@dataclass
+class _Compiled:
+    start_time: float
+    segment: Segment
+    start: dict[str, NDArray[np.float64]]
+    end: dict[str, NDArray[np.float64]]
+
+
+class TaskSequencer:
+    """Desired palm positions and velocities against time.
+
+    Args:
+        segments: the task table.
+        start: palm positions at t = 0 [m], keyed by side.
+        rotation: the palm orientation held throughout (3x3).
+    """
+
+    def __init__(
+        self,
+        segments: Sequence[Segment],
+        start: dict[str, NDArray[np.float64]],
+        rotation: NDArray[np.float64] = FINGERS_FORWARD,
+    ) -> None:
+        if not segments:
+            raise ParameterError("a task sequence needs at least one segment")
+        self.rotation = {side: np.array(rotation, dtype=float) for side in SIDES}
+        self._segments: list[_Compiled] = []
+        here = {side: np.asarray(start[side], dtype=float).copy() for side in SIDES}
+        t = 0.0
+        for seg in segments:
+            begin = {side: here[side].copy() for side in SIDES}
+            if seg.circle is not None:
+                end = {side: self.circle_point(seg, side, 0.0)[0] for side in SIDES}
+            else:
+                end = {side: (np.asarray(getattr(seg, side), dtype=float) if getattr(seg, side) is not None
+                              else here[side].copy()) for side in SIDES}
+            self._segments.append(_Compiled(t, seg, begin, end))
+            here = end
+            t += seg.duration
+        self.duration = t
+        self._position = {side: np.zeros(3) for side in SIDES}
+        self._velocity = {side: np.zeros(3) for side in SIDES}
+
+    @property
+    def segments(self) -> list[Segment]:
+        return [c.segment for c in self._segments]
+
+    def grip_command(self, t: float) -> bool | None:
+        """The gripper command in force at time ``t`` [s]: True closed, False open, None never given."""
+        closed = None
+        for compiled in self._segments:
+            if compiled.start_time > t:
+                break
+            if compiled.segment.grip is not None:
+                closed = compiled.segment.grip == "close"
+        return closed
+
+    def phase_starts(self) -> list[tuple[float, str]]:
+        """(start time [s], phase) of every segment."""
+        return [(c.start_time, c.segment.phase) for c in self._segments]
+
+    @staticmethod
+    def circle_progress(seg: Segment, t: float) -> tuple[float, float]:
+        """Angle travelled along the circle [rad] and its rate [rad/s], ``t`` [s] into the segment.
+
+        Full speed ω = 2π/period between the ramps; within a ramp the speed is ω times the
+        minimum-jerk blend, so the palms' target starts and stops with zero velocity and
+        acceleration, and its angle is ω times the blend's integral.
+        """
+        assert seg.circle is not None
+        period, turns = seg.circle.period, seg.circle.turns
+        w, ramp, cruise = 2 * math.pi / period, seg.ramp, period * turns
+        t = min(max(t, 0.0), seg.circle_span)
+        if ramp > 0 and t < ramp:
+            return w * ramp * minimum_jerk_integral(t / ramp), w * minimum_jerk(t / ramp)[0]
+        if ramp > 0 and t > ramp + cruise:
+            left = seg.circle_span - t  # time to the stop, mirrored ramp
+            return w * (ramp + cruise) - w * ramp * minimum_jerk_integral(left / ramp), w * minimum_jerk(left / ramp)[0]
+        return w * (t - ramp / 2), w
+
+    @staticmethod
+    def circle_point(seg: Segment, side: str, t: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        assert seg.circle is not None
+        xc, zc, diameter, y = seg.circle.x, seg.circle.z, seg.circle.diameter, seg.circle.y
+        r = diameter / 2
+        travelled, rate = TaskSequencer.circle_progress(seg, t)
+        # start at the circle's near point (x_c - r) and go over the top, as a hand lifting away
+        angle = math.pi - travelled
+        sign = 1.0 if side == "left" else -1.0
+        pos = np.array([xc + r * math.cos(angle), sign * y, zc + r * math.sin(angle)])
+        vel = np.array([r * rate * math.sin(angle), 0.0, -r * rate * math.cos(angle)])
+        return pos, vel
+
+    def segment_at(self, t: float) -> _Compiled:
+        for compiled in reversed(self._segments):
+            if t >= compiled.start_time:
+                return compiled
+        return self._segments[0]
+
+    def sample(self, t: float) -> tuple[str, dict[str, NDArray[np.float64]], dict[str, NDArray[np.float64]]]:
+        """(phase, positions [m], velocities [m/s]) of the palm targets at time ``t`` [s]."""
+        compiled = self.segment_at(t)
+        seg, local = compiled.segment, t - compiled.start_time
+        for side in SIDES:
+            if seg.circle is not None:
+                span = seg.circle_span
+                pos, vel = self.circle_point(seg, side, min(local, span))
+                if local > span:
+                    vel = np.zeros(3)
+            elif seg.move > 0 and local < seg.move:
+                blend, rate = minimum_jerk(local / seg.move)
+                delta = compiled.end[side] - compiled.start[side]
+                pos = compiled.start[side] + blend * delta
+                vel = delta * (rate / seg.move)
+            else:
+                pos, vel = compiled.end[side], np.zeros(3)
+            self._position[side][:] = pos
+            self._velocity[side][:] = vel
+        return seg.phase, self._position, self._velocity
+
+    def abort(self, t: float, min_move: float = 1.0, pause: float = 0.5, grip_time: float = 1.0,
+              final_hold: float = 1.0, phase: str = "abort") -> list[tuple[float, float, float, float]]:
+        """Replace the plan from time ``t`` [s] on by the way back: every move made so far, undone.
+
+        The moves are retraced in reverse order from the targets of time ``t``, each as a
+        minimum-jerk move as long as it took (at least ``min_move``) followed by ``pause``: for a
+        pick-up that lowers the object back onto its support, releases it (undoing the squeeze)
+        and retreats to the start pose. A gripper command met on the way back is undone too,
+        in a hold of ``grip_time``. A final hold of ``final_hold`` ends the new plan.
+
+        Returns:
+            Per move of the way back: (its start [s], its duration [s], the plan time it leaves
+            from [s], the plan time it returns to [s]), so a caller can retrace other schedules
+            of the plan (such as ε of eq. 8) along with it.
+        """
+        self.sample(t)
+        here = {side: self._position[side].copy() for side in SIDES}
+        done = [c for c in self._segments if c.start_time <= t]
+        way_back: list[_Compiled] = []
+        moves: list[tuple[float, float, float, float]] = []
+        clock = t
+        for index in range(len(done) - 1, -1, -1):
+            compiled = done[index]
+            seg = compiled.segment
+            if seg.grip is not None:
+                before = next((c.segment.grip for c in reversed(done[:index]) if c.segment.grip is not None), "open")
+                if before != seg.grip:
+                    way_back.append(_Compiled(clock, Segment(phase, hold=grip_time, grip=before), here, here))
+                    clock += grip_time
+            span = seg.circle_span if seg.circle is not None else seg.move
+            elapsed = min(t - compiled.start_time, span)
+            target = {side: compiled.start[side].copy() for side in SIDES}
+            if elapsed <= 0 or all(np.allclose(target[s], here[s], atol=1e-9) for s in SIDES):
+                continue
+            duration = max(min_move, elapsed)
+            back = Segment(phase, left=tuple(target["left"]), right=tuple(target["right"]), move=duration, hold=pause)
+            way_back.append(_Compiled(clock, back, here, target))
+            moves.append((clock, float(duration), compiled.start_time + elapsed, compiled.start_time))
+            clock += back.duration
+            here = target
+        way_back.append(_Compiled(clock, Segment(phase, hold=final_hold), here, here))
+        self._segments = done + way_back
+        self.duration = clock + final_hold
+        return moves

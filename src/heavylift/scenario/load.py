@@ -1,0 +1,256 @@
+"""Scenario files: YAML data validated at load against a schema, with ``--set`` overrides.
+
+The schema is :data:`SCHEMA`: every key a scenario may hold, its type and its valid range, and
+its default. A scenario file gives any subset of it; :func:`load_scenario` merges the file over
+the defaults, applies ``--set KEY=VALUE`` overrides (YAML-typed values), and checks every field,
+so a mistake is one line that names the file (or the ``--set`` argument) and the dotted key.
+YAML is read with a bounded safe loader (:mod:`heavylift.io.safe_yaml`): a scenario file is data,
+can never run code, and cannot exhaust the machine.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import re
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from heavylift.core.faults import check_faults
+from heavylift.exceptions import ConfigError, excerpt
+from heavylift.io.safe_yaml import load_yaml, read_yaml_file
+from heavylift.scenario.schema import GRIP_COMMANDS, SCHEMA, SEGMENT_KEYS, Field, number, non_negative, vector
+
+
+def shipped_scenarios() -> dict[str, Path]:
+    """Names and paths of the scenarios shipped inside the package."""
+    folder = Path(str(resources.files("heavylift.scenario") / "scenarios"))
+    return {p.stem: p for p in sorted(folder.glob("*.yaml"))}
+
+
+def _defaults(schema: dict[str, Any]) -> dict[str, Any]:
+    return {k: (_defaults(v) if isinstance(v, dict) else copy.deepcopy(v.default)) for k, v in schema.items()}
+
+
+#: A number in scientific notation that YAML 1.1 (PyYAML) reads as text: 1e6, 2.5E-3 (no dot or no sign).
+_SCIENTIFIC = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
+
+
+def _as_number(value: Any) -> Any:
+    """``value``, or the float it spells if it is scientific notation that YAML left as a string."""
+    if isinstance(value, str) and _SCIENTIFIC.fullmatch(value.strip()):
+        return float(value)
+    return value
+
+
+def _check_leaf(where: str, key: str, spec: Field, value: Any) -> Any:
+    def fail(why: str) -> ConfigError:
+        return ConfigError(f"{where}: {key}: {why}, got {excerpt(value)}")
+
+    if spec.kind == (int, float) or (spec.kind is list and spec.length is not None):
+        value = [_as_number(v) for v in value] if isinstance(value, list) else _as_number(value)
+    if spec.kind == (int, float):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise fail("must be a number")
+        try:
+            value = float(value)
+        except OverflowError:
+            raise fail("must be finite") from None
+        if not math.isfinite(value):
+            raise fail("must be finite")
+    elif spec.kind is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise fail("must be a whole number")
+    elif spec.kind is bool:
+        if not isinstance(value, bool):
+            raise fail("must be true or false")
+    elif spec.kind is str:
+        if not isinstance(value, str):
+            raise fail("must be a string")
+    elif spec.kind is list and spec.length is not None:
+        if (not isinstance(value, list) or len(value) != spec.length
+                or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value)):
+            raise fail(f"must be a list of {spec.length} numbers")
+        try:
+            value = [float(v) for v in value]
+        except OverflowError:
+            raise fail("must be finite") from None
+        if not all(math.isfinite(v) for v in value):
+            raise fail("must be finite")
+    elif spec.kind is list and not isinstance(value, list):
+        raise fail("must be a list")
+    if spec.check is not None and not spec.check(value):
+        raise fail(f"must be {spec.rule}")
+    return value
+
+
+def _validate(where: str, schema: dict[str, Any], data: Any, prefix: str = "") -> dict[str, Any]:
+    if not isinstance(data, dict):
+        raise ConfigError(f"{where}: {prefix.rstrip('.') or 'the file'} must be a mapping of keys to values")
+    out: dict[str, Any] = {}
+    for key, value in data.items():
+        dotted = f"{prefix}{key}"
+        if key not in schema:
+            known = ", ".join(sorted(f"{prefix}{k}" for k in schema))
+            raise ConfigError(f"{where}: unknown key '{dotted}' (known here: {known})")
+        spec = schema[key]
+        if isinstance(spec, dict):
+            out[key] = _validate(where, spec, value, dotted + ".")
+        else:
+            out[key] = _check_leaf(where, dotted, spec, value)
+    return out
+
+
+def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
+    merged = copy.deepcopy(base)
+    for key, value in over.items():
+        if isinstance(value, dict) and isinstance(merged.get(key), dict):
+            merged[key] = _merge(merged[key], value)
+        else:
+            merged[key] = copy.deepcopy(value)
+    return merged
+
+
+#: Longest ``--set`` value [characters]: a value, not a document.
+MAX_OVERRIDE_CHARS = 10_000
+
+
+def parse_override(text: str) -> tuple[list[str], Any]:
+    """Split ``KEY=VALUE`` into the dotted key path and the YAML-typed value."""
+    if "=" not in text:
+        raise ConfigError(f"--set {excerpt(text)}: expected KEY=VALUE, e.g. object.mass=25")
+    key, raw = text.split("=", 1)
+    key = key.strip()
+    if not key:
+        raise ConfigError(f"--set {excerpt(text)}: the key is empty")
+    if len(key) > 200 or any(not part for part in key.split(".")):
+        raise ConfigError(f"--set {excerpt(key)}: not a dotted key of the scenario schema (e.g. object.mass)")
+    if len(raw) > MAX_OVERRIDE_CHARS:
+        raise ConfigError(f"--set {key}: the value is longer than {MAX_OVERRIDE_CHARS} characters")
+    value = load_yaml(raw, f"--set {key}") if raw.strip() else ""
+    return key.split("."), value
+
+
+def _nested(path: list[str], value: Any) -> dict[str, Any]:
+    out: dict[str, Any] = {path[-1]: value}
+    for part in reversed(path[:-1]):
+        out = {part: out}
+    return out
+
+
+def _check_tasks(where: str, tasks: list[Any]) -> None:
+    for i, seg in enumerate(tasks):
+        key = f"tasks[{i}]"
+        if not isinstance(seg, dict):
+            raise ConfigError(f"{where}: {key} must be a mapping (phase, left, right, move, hold, ...)")
+        unknown = set(seg) - SEGMENT_KEYS
+        if unknown:
+            raise ConfigError(f"{where}: unknown key '{key}.{sorted(map(str, unknown))[0]}' "
+                              f"(known: {', '.join(sorted(SEGMENT_KEYS))})")
+        if not isinstance(seg.get("phase"), str):
+            raise ConfigError(f"{where}: {key}.phase must be a string")
+        for name in ("left", "right"):
+            if name in seg:
+                _check_leaf(where, f"{key}.{name}", vector([0, 0, 0], 3), seg[name])
+        for name in ("move", "hold", "raise"):
+            if name in seg:
+                _check_leaf(where, f"{key}.{name}", non_negative(0), seg[name])
+        if not isinstance(seg.get("feedforward", False), bool):
+            raise ConfigError(f"{where}: {key}.feedforward must be true or false")
+        if seg.get("frame", "world") not in ("world", "object"):
+            raise ConfigError(f"{where}: {key}.frame must be 'world' or 'object', got {excerpt(seg['frame'])}")
+        if "circle" in seg:
+            circle = seg["circle"]
+            if not isinstance(circle, dict) or set(circle) - {"x", "z", "diameter", "period", "turns", "y", "ramp"}:
+                raise ConfigError(f"{where}: {key}.circle must map x, z, diameter, period, turns, y "
+                                  "(and optional ramp) to numbers")
+            for name, value in circle.items():
+                _check_leaf(where, f"{key}.circle.{name}", non_negative(0) if name == "ramp" else number(0), value)
+
+
+def _check_grip_and_friction(where: str, config: dict[str, Any]) -> None:
+    """The gripper commands of the task list and the friction section's cross-field rule."""
+    for i, seg in enumerate(config["tasks"]):
+        if "grip" in seg and seg["grip"] not in GRIP_COMMANDS:
+            raise ConfigError(f"{where}: tasks[{i}].grip must be one of {', '.join(GRIP_COMMANDS)}, "
+                              f"got {excerpt(seg['grip'])}")
+    friction = config["friction"]
+    if friction["coulomb_pct"] > friction["static_pct"]:
+        raise ConfigError(f"{where}: friction.coulomb_pct ({friction['coulomb_pct']}) must not exceed "
+                          f"friction.static_pct ({friction['static_pct']}): a joint cannot slip harder than it sticks")
+
+
+def _check_whole(where: str, config: dict[str, Any]) -> None:
+    """The rules across fields of a merged config, and its physical bounds (:mod:`heavylift.scenario.bounds`)."""
+    from heavylift.scenario.bounds import check_physical
+
+    _check_tasks(where, config["tasks"])
+    check_faults(where, config["faults"])
+    _check_grip_and_friction(where, config)
+    if not config["tasks"]:
+        raise ConfigError(f"{where}: tasks: the scenario needs at least one task segment")
+    planner_cfg = config["planner"]
+    if planner_cfg["u_x"] is None and planner_cfg["margin"] >= config["plate"]["radius"]:
+        raise ConfigError(f"{where}: planner.margin ({planner_cfg['margin']} m) must be smaller than "
+                          f"plate.radius ({config['plate']['radius']} m)")
+    balance = config["safety"]["balance"]
+    if not balance["zmp_abort_margin_m"] < balance["zmp_pause_margin_m"] <= balance["zmp_slow_margin_m"]:
+        raise ConfigError(f"{where}: safety.balance needs zmp_abort_margin_m < zmp_pause_margin_m <= "
+                          f"zmp_slow_margin_m, got {balance['zmp_abort_margin_m']}, "
+                          f"{balance['zmp_pause_margin_m']}, {balance['zmp_slow_margin_m']}")
+    if planner_cfg["u_z"] <= planner_cfg["l_z"]:
+        raise ConfigError(f"{where}: planner.u_z must be > planner.l_z, "
+                          f"got {planner_cfg['u_z']} <= {planner_cfg['l_z']}")
+    obj = config["object"]
+    if obj["present"] and obj["z"] <= obj["size"][2] / 2:
+        raise ConfigError(f"{where}: object.z must leave the box above the floor (> {obj['size'][2] / 2}), "
+                          f"got {obj['z']}")
+    if config["plate"]["thickness"] >= config["plate"]["radius"]:
+        raise ConfigError(f"{where}: plate.thickness must be smaller than plate.radius")
+    check_physical(where, config)
+
+
+def load_scenario(
+    scenario: str | Path,
+    overrides: list[str] | tuple[str, ...] = (),
+    planner: str | None = None,
+    seed: int | None = None,
+) -> dict[str, Any]:
+    """Resolve a scenario (shipped name or YAML path) into a complete, validated config dict."""
+    shipped = shipped_scenarios()
+    path = shipped.get(str(scenario)) or Path(scenario)
+    if not path.is_file():
+        names = ", ".join(shipped) or "none"
+        raise ConfigError(f"{scenario}: no such scenario file and not a shipped scenario (shipped: {names})")
+    data = read_yaml_file(path, "scenario file")
+    where = str(path)
+    config = _merge(_defaults(SCHEMA), _validate(where, SCHEMA, data if data is not None else {}))
+    steps: list[tuple[str, dict[str, Any]]] = [(where, config)]  # the config after each argument
+    for text in overrides:
+        keys, value = parse_override(text)
+        config = _merge(config, _validate(f"--set {'.'.join(keys)}", SCHEMA, _nested(keys, value)))
+        if keys == ["faults"]:  # name the override, not the file, when its list is wrong
+            check_faults("--set faults", value)
+        elif keys == ["tasks"]:
+            _check_tasks("--set tasks", value)
+        steps.append((f"--set {text if len(text) <= 80 else text[:79] + '…'}", config))
+    if planner is not None:
+        config = _merge(config, _validate("--planner", SCHEMA, {"planner": {"kind": planner}}))
+        steps.append((f"--planner {planner}", config))
+    if seed is not None:
+        config = _merge(config, _validate("--seed", SCHEMA, {"seed": seed}))
+        steps.append((f"--seed {seed}", config))
+    try:
+        _check_whole(where, config)
+    except ConfigError:
+        # a rule across fields: name the argument that broke it (the file, or the first --set after
+        # which the config no longer holds), not always the file
+        for culprit, partial in steps:
+            _check_whole(culprit, partial)
+        raise
+    planner_cfg = config["planner"]
+    if planner_cfg["u_x"] is None:  # the planner keeps planner.margin inside the plate (eq. 1's bound)
+        planner_cfg["u_x"] = config["plate"]["radius"] - planner_cfg["margin"]
+    config["source"] = str(path)
+    return config

@@ -1,0 +1,174 @@
+"""The closed loop: the MuJoCo plant, the sensors a real robot has, the controller at 1 kHz.
+
+The controller is handed joint encoders and the base F/T wrench (with optional noise and bias)
+and nothing else: never the object's mass, the contact forces or the plate's pose. Those are read
+from the plant only to log ground truth beside what the controller believed.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from heavylift.core.faults import FaultInjector, resolve_faults
+from heavylift.core.loop import ControlLoop
+from heavylift.core.model import (
+    PALM_SITES,
+    RobotModel,
+)
+from heavylift.core.safety import ABORTING, NORMAL, SafetyMonitor, SafetyOutcome
+from heavylift.core.sequencer import TaskSequencer
+from heavylift.exceptions import ConfigError
+from heavylift.io.runlog import RunLog
+from heavylift.sim.factories import build_controller, build_safety_monitor, build_segments, naming_the_model, scene_spec
+from heavylift.sim.plant import FtSensor, SimulatedRobot, settle_plant
+from heavylift.sim.scene import Scene, SceneSpec, build_scene
+
+#: Tilt at which a run is stopped early: the robot has fallen, nothing more to learn [deg].
+FALLEN_TILT_DEG = 30.0
+
+
+@dataclass
+class RunResult:
+    config: dict[str, Any]
+    log: RunLog
+    scene: Scene
+    phase_starts: list[tuple[float, str]]
+    wall_time_s: float
+    stopped_early: bool
+    feedforward_start_s: float
+    #: what the safety layer saw and did (None with ``safety.enabled: false``)
+    safety: SafetyOutcome | None = None
+    #: the QP controller's solver keys (:meth:`heavylift.core.qp_controller.QpController.stats`); None for eq. 8
+    controller_stats: dict[str, Any] | None = None
+
+
+@dataclass
+class Assembly:
+    """Everything a scenario config builds besides the plant: the controller side of a run."""
+
+    robot_model: RobotModel
+    loop: ControlLoop
+    sequencer: TaskSequencer
+    home: NDArray[np.float64]
+    monitor: SafetyMonitor | None = None
+
+
+def build_control_loop(config: dict[str, Any], spec: SceneSpec | None = None) -> Assembly:
+    """The controller, sequencer and control loop of a resolved scenario config.
+
+    Used by the simulator and by every other :class:`~heavylift.core.robot_interface.RobotInterface`
+    (a replayed log, a hardware driver): one construction, one code path.
+    """
+    with naming_the_model(config):
+        spec = spec or scene_spec(config)
+        robot_model = RobotModel(spec.robot_path, base_height=spec.plate.thickness,
+                                 mass_error_kg=config["robot"]["mass_error_kg"])
+    dt = config["simulation"]["timestep"]
+    controller = build_controller(config, robot_model)
+    home = robot_model.home_pose()
+    robot_model.update(home, np.zeros(len(home)))
+    start: dict[str, NDArray[np.float64]] = {side: robot_model.palm_position(side).copy() for side in PALM_SITES}
+    sequencer = TaskSequencer(build_segments(config, start), start)
+    first = sequencer.segments[0]
+    if first.move > 0 or first.circle is not None or first.hold < config["estimator"]["tare_s"] - 1e-9:
+        raise ConfigError(f"{config['source']}: estimator.tare_s ({config['estimator']['tare_s']} s) must fit in "
+                          f"the first task segment, a hold with nothing in the palms (tasks[0] holds {first.hold} s)")
+    starts = [t for t, _ in sequencer.phase_starts()]
+    ff_start = next((starts[i] for i, task in enumerate(config["tasks"]) if task.get("feedforward")), math.inf)
+    steps = int(round(sequencer.duration / dt)) + 1
+    log = RunLog(steps, list(dict.fromkeys(seg.phase for seg in sequencer.segments)), robot_model.num_joints)
+    loop = ControlLoop(controller, sequencer, log, sensor_height=spec.plate.thickness,
+                       tare_s=config["estimator"]["tare_s"], feedforward_start_s=ff_start,
+                       feedforward_ramp_s=config["controller"]["feedforward_ramp_s"])
+    loop.supervisor = monitor = build_safety_monitor(config, controller, sequencer, loop.epsilon)
+    return Assembly(robot_model, loop, sequencer, home, monitor)
+
+
+def wall_clock_starts(plan_starts: list[tuple[float, str]], log: RunLog) -> list[tuple[float, str]]:
+    """The plan's (start [s], phase) rows on the run's own clock: each segment starts at the first
+    logged tick whose plan time reached its start (the balance guard slows the plan clock)."""
+    t = log.data["t"][: log.size]
+    plan = log.data["plan_time"][: log.size]
+    out = []
+    for start, phase in plan_starts:
+        i = int(np.searchsorted(plan, start - 1e-9, side="left"))  # the plan clock never runs back
+        out.append((float(t[i]) if i < len(t) else start + float(t[-1] - plan[-1]) if len(t) else start, phase))
+    return out
+
+
+def run_scenario(config: dict[str, Any], progress: bool = False,
+                 on_step: Callable[[mujoco.MjModel, mujoco.MjData], bool] | None = None) -> RunResult:
+    """Simulate a resolved scenario config in closed loop and return its log.
+
+    ``on_step(model, data)``, if given, is called after every physics step (e.g. to draw the
+    plant in a viewer); the run ends early when it returns False.
+    """
+    with naming_the_model(config):
+        spec = scene_spec(config)
+        scene = build_scene(spec)
+    model = scene.model
+    dt = config["simulation"]["timestep"]
+    model.opt.timestep = dt
+    data = mujoco.MjData(model)
+    parts = build_control_loop(config, spec)
+    loop, log, sequencer = parts.loop, parts.loop.log, parts.sequencer
+    settle_plant(scene, data, parts.home)
+    rng = np.random.default_rng(config["seed"])
+    injected = resolve_faults(config["faults"], config["seed"])
+    faults = FaultInjector(injected) if injected else None
+    robot = SimulatedRobot(scene, data, FtSensor(scene, config["sensor"]["ft_noise_std"],
+                                                 config["sensor"]["ft_bias_z"], rng, faults=faults),
+                           friction=spec.friction, faults=faults)
+    monitor = parts.monitor
+    plan_starts = sequencer.phase_starts()
+    if any("grip" in task for task in config["tasks"]) and robot.gripper is None:
+        raise ConfigError(f"{config['source']}: the tasks command a gripper (grip), but the robot model has none "
+                          "(set robot.model: robot_gripper)")
+    steps = log.capacity
+    stopped_early = False
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        # counts tenths of simulated seconds; off automatically when stderr is not a terminal
+        bar = tqdm(total=steps // 100, desc=config["name"], leave=False, disable=None, mininterval=0.25,
+                   bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed}<{remaining}")
+    wall = time.perf_counter()
+    k = 0
+    while k < steps:
+        i = loop.step(robot, k * dt)
+        if robot.observe(log, i) > FALLEN_TILT_DEG:
+            stopped_early = True
+            break
+        if monitor is not None:
+            if monitor.mode != NORMAL and monitor.finished(k * dt):
+                break
+            lag = monitor.plan_lag
+            if lag or monitor.mode == ABORTING:  # a slowed plan, or the way back, may outlast the plan
+                need = int(round((sequencer.duration + lag) / dt)) + 1
+                if need > steps:
+                    steps = need
+                    if steps > log.capacity:
+                        log.reserve(steps + 1000)
+        robot.wait_for_next_tick()
+        if on_step is not None and not on_step(model, data):
+            break
+        if bar is not None and k % 100 == 99:
+            bar.update(1)
+        k += 1
+    wall = time.perf_counter() - wall
+    if bar is not None:
+        bar.close()
+    if monitor is not None and monitor.plan_lag:
+        plan_starts = wall_clock_starts(plan_starts, log)
+    stats = getattr(loop.controller, "stats", None)
+    return RunResult(config, log, scene, plan_starts, wall, stopped_early, loop.feedforward_start_s,
+                     safety=monitor.result(injected) if monitor is not None else None,
+                     controller_stats=stats() if callable(stats) else None)
