@@ -52,5 +52,6 @@ for k in range(steps):
     plant.wait_for_next_tick()
 
 out = log.arrays()
-print(f"{mass:.0f} kg box: estimated {out['mass_estimate'][-1]:.2f} kg, raised to z = {out['object_pos'][-1, 2]:.2f} m, "
+print(f"{mass:.0f} kg box: estimated {out['mass_estimate'][-1]:.2f} kg, "
+      f"raised to z = {out['object_pos'][-1, 2]:.2f} m, "
       f"peak |ZMP x| {np.nanmax(np.abs(out['zmp_contact'][:, 0])):.3f} m of {plate.radius} m")

@@ -24,5 +24,5 @@ def test_the_accepted_values_pass():
     require_positive("a", 1e-300)
     require_non_negative("b", 0.0)
     require_finite("c", -1e300)
-    with pytest.raises(ParameterError, match="^c must be finite"):
+    with pytest.raises(ParameterError, match=r"^c must be finite"):
         require_finite("c", -math.inf)

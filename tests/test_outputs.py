@@ -142,7 +142,8 @@ def test_a_full_disk_is_refused_before_the_run(user_files, capsys, monkeypatch):
     import heavylift.studies.runs
 
     monkeypatch.setattr(heavylift.studies.runs, "run_scenario", lambda *a, **k: pytest.fail("simulated"))
-    monkeypatch.setattr(heavylift.io.outputs.shutil, "disk_usage", lambda p: shutil._ntuple_diskusage(10**9, 10**9, 2**20))
+    monkeypatch.setattr(heavylift.io.outputs.shutil, "disk_usage",
+                        lambda p: shutil._ntuple_diskusage(10**9, 10**9, 2**20))
     assert main(["run", "tiny.yaml", "--out", "r"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "MiB free" in err[0]
@@ -169,10 +170,9 @@ def test_a_disk_that_fills_while_writing_leaves_nothing(where, user_files, capsy
 
 def test_atomic_writes_leave_the_old_file_on_failure(tmp_path):
     path = write_atomically(tmp_path / "a.txt", "old")
-    with pytest.raises(RuntimeError):
-        with atomic_file(path) as f:
-            f.write("half")
-            raise RuntimeError("killed")
+    with pytest.raises(RuntimeError), atomic_file(path) as f:
+        f.write("half")
+        raise RuntimeError("killed")
     assert path.read_text() == "old" and [p.name for p in tmp_path.iterdir()] == ["a.txt"]
 
 
@@ -269,7 +269,8 @@ def test_the_one_atomic_write_gives_0644_and_leaves_no_temporary(tmp_path):
         with atomic_file(tmp_path / "b.txt") as f:
             f.write("y")
         with pytest.raises(RuntimeError):
-            write_via(tmp_path / "c.bin", lambda p: (Path(p).write_bytes(b"half"), (_ for _ in ()).throw(RuntimeError())))
+            write_via(tmp_path / "c.bin",
+                      lambda p: (Path(p).write_bytes(b"half"), (_ for _ in ()).throw(RuntimeError())))
     finally:
         os.umask(old)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.bin", "b.txt"]

@@ -5,7 +5,7 @@ These are closed-loop simulations (about 5 s of wall time each); each is run onc
 
 import hashlib
 import json
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -19,7 +19,7 @@ from heavylift.sim.runner import run_scenario
 from heavylift.studies.runs import default_run_dir
 
 
-@lru_cache(maxsize=None)
+@cache
 def _summary(scenario: str, *overrides: str) -> dict:
     return summarize(run_scenario(load_scenario(scenario, list(overrides))))
 
@@ -94,7 +94,8 @@ def test_without_a_com_task_the_robot_tips():
 
 def test_a_box_the_fixed_planner_cannot_balance_bpb_lifts():
     """x_t = 0 without mass compensation carries 20 kg (see README) but tips with 40 kg."""
-    fixed, bpb = _summary("pickup", "planner.kind=fixed", "object.mass=40", NO_GUARD), _summary("pickup", "object.mass=40")
+    fixed = _summary("pickup", "planner.kind=fixed", "object.mass=40", NO_GUARD)
+    bpb = _summary("pickup", "object.mass=40")
     assert fixed["tipped"] and not fixed["success"]
     assert bpb["success"] and not bpb["tipped"]
 
@@ -144,7 +145,8 @@ def test_a_qp_run_gets_its_own_default_folder_and_the_jt_name_stays():
     qp = load_scenario("pickup", ["controller.kind=qp"])
     assert str(default_run_dir(jt)) == str(Path("runs") / "pickup-bpb-seed0")  # the name the docs use
     assert str(default_run_dir(qp)) == str(Path("runs") / "pickup-bpb-qp-seed0")
-    assert default_run_dir(load_scenario("pickup", ["controller.kind=qp"], planner="bp", seed=4)).name == "pickup-bp-qp-seed4"
+    qp = load_scenario("pickup", ["controller.kind=qp"], planner="bp", seed=4)
+    assert default_run_dir(qp).name == "pickup-bp-qp-seed4"
 
 
 def test_run_says_when_it_replaces_an_earlier_run_and_names_the_controller(tmp_path, capsys):

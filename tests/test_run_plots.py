@@ -129,7 +129,8 @@ def test_rewriting_replaces_the_files(tmp_path: Path) -> None:
 def _line(fig, axis: int, label: str):
     """The line labelled ``label`` on the figure's axis ``axis``."""
     lines = [line for line in fig.axes[axis].get_lines() if line.get_label() == label]
-    assert len(lines) == 1, f"no single line {label!r} on axis {axis}: {[l.get_label() for l in fig.axes[axis].get_lines()]}"
+    labels = [line.get_label() for line in fig.axes[axis].get_lines()]
+    assert len(lines) == 1, f"no single line {label!r} on axis {axis}: {labels}"
     return lines[0]
 
 
@@ -152,6 +153,7 @@ def test_fig7_zmp_plots_the_ft_zmp_of_the_log():
     config = load_scenario("pickup")
     fig = fig7_zmp_com(log, config, {})
     found = [line for ax in fig.axes for line in ax.get_lines()
-             if len(line.get_ydata()) == len(log["t"]) and np.array_equal(line.get_ydata(), log["zmp_ft"][:, 0].astype(float))]
+             if len(line.get_ydata()) == len(log["t"])
+             and np.array_equal(line.get_ydata(), log["zmp_ft"][:, 0].astype(float))]
     assert found, "the F/T ZMP x of the log is not plotted"
     assert np.array_equal(found[0].get_xdata(), log["t"])

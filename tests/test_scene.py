@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 
 from heavylift.exceptions import ParameterError
-from heavylift.core.model import RobotModel
 from heavylift.sim.scene import ObjectSpec, PlateSpec, SceneSpec, build_scene
 
 G = 9.81
@@ -66,12 +65,13 @@ def test_object_rests_on_its_support():
     assert scene.model.body_mass[scene.object_body] == pytest.approx(20.0)
 
 
-@pytest.mark.parametrize("kwargs, name", [({"radius": -0.1}, "plate.radius"), ({"rim_contacts": 3}, "plate.rim_contacts")])
+@pytest.mark.parametrize("kwargs, name",
+                         [({"radius": -0.1}, "plate.radius"), ({"rim_contacts": 3}, "plate.rim_contacts")])
 def test_bad_plate_parameters_name_the_field(kwargs, name):
     with pytest.raises(ParameterError, match=name):
         PlateSpec(**kwargs)
 
 
 def test_object_below_the_floor_is_rejected():
-    with pytest.raises(ParameterError, match="object.z"):
+    with pytest.raises(ParameterError, match=r"object\.z"):
         ObjectSpec(z=0.05)

@@ -86,7 +86,8 @@ def test_rim_lift_of_a_plate_rocking_on_its_front_edge_is_2r_sin_tilt():
     phi = np.linspace(0, 2 * np.pi, 3601)
     for k, a in enumerate(tilts):
         rot = np.array([[math.cos(a), 0, math.sin(a)], [0, 1, 0], [-math.sin(a), 0, math.cos(a)]])
-        pts = np.array(pos[k])[:, None] + rot @ np.stack([r * np.cos(phi), r * np.sin(phi), -th / 2 * np.ones_like(phi)])
+        rim = np.stack([r * np.cos(phi), r * np.sin(phi), -th / 2 * np.ones_like(phi)])
+        pts = np.array(pos[k])[:, None] + rot @ rim
         assert lift[k] == pytest.approx(1e3 * pts[2].max(), abs=1e-4)
         assert lift[k] == pytest.approx(1e3 * 2 * r * math.sin(a), rel=0.01, abs=1e-6)
     assert lift[2] == pytest.approx(5.76, abs=0.01)  # the issue's 0.66° plate: its rim ≈ 6 mm off the floor
@@ -99,7 +100,7 @@ def test_the_planner_keeps_its_margin_inside_the_plate_unless_u_x_is_given():
         assert config["planner"]["u_x"] == pytest.approx(u_x)
         ctrl = build_controller(config, RobotModel(base_height=0.02))
         assert ctrl.planner.x_target(10.0) == pytest.approx(u_x)  # eq. 1's bound far out
-    with pytest.raises(ConfigError, match="planner.margin"):
+    with pytest.raises(ConfigError, match=r"planner\.margin"):
         load_scenario("pickup", ["planner.margin=0.3"])
 
 

@@ -133,13 +133,17 @@ class WholeBodyController:
             raise ParameterError("the load estimate's uses (load_com, momentum, y_compensation, lever_split) need a "
                                  "load estimator")
         self._lag_y = FirstOrderLag(smoothing_tau, dt)
+        #: This tick's base F/T wrench (F [N], M [N·m]), set by the control loop before ``step``;
+        #: eq. 8 reads only its F_z (the ``fz`` argument), the QP controller the whole wrench.
+        self.ft_wrench: NDArray[np.float64] | None = None
         #: eq. 8's Cartesian tasks, stacked once in the rows of the model's Jacobian
         self.tasks = TaskStack([PalmTask("left", tuple(gains.hand_stiffness), tuple(gains.hand_damping)),
                                 PalmTask("right", tuple(gains.hand_stiffness), tuple(gains.hand_damping)),
                                 ComTask(tuple(gains.com_stiffness), tuple(gains.com_damping))])
         stack = self.tasks
         if stack.size != robot.jacobian.shape[0]:
-            raise ParameterError(f"the task stack has {stack.size} rows, the robot's Jacobian {robot.jacobian.shape[0]}")
+            raise ParameterError(f"the task stack has {stack.size} rows, "
+                                 f"the robot's Jacobian {robot.jacobian.shape[0]}")
         self._stiffness, self._damping = stack.stiffness, stack.damping
         self._error = np.zeros(stack.size)
         self._rate = np.zeros(stack.size)

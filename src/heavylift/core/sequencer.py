@@ -77,7 +77,7 @@ class Segment:
     right: tuple[float, float, float] | None = None
     move: float = 0.0
     hold: float = 0.0
-    circle: Circle | tuple[float, float, float, float, float, float] | None = None
+    circle: Circle | None = None  # a plain 6-tuple is turned into a Circle (__post_init__)
     ramp: float = 0.0
     grip: str | None = None
 

@@ -10,7 +10,7 @@ and rate into those rows.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import ClassVar, Sequence, Union
+from typing import ClassVar, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -71,7 +71,7 @@ class PostureTask:
     target: NDArray[np.float64] = field(repr=False)
 
 
-CartesianTask = Union[PalmTask, ComTask]
+CartesianTask = PalmTask | ComTask
 
 #: Row sizes of the stacked Jacobian's tasks, in :attr:`TaskStack.LAYOUT` order.
 LAYOUT_SIZES: tuple[tuple[str, int], ...] = (("left_palm", PalmTask.size), ("right_palm", PalmTask.size),

@@ -158,12 +158,12 @@ def export_log(run_dir: str | Path, fmt: str = "parquet", out: str | Path | None
     if fmt == "parquet":
         import pyarrow.parquet as pq
 
-        def write(tmp: str) -> None:
+        def write(tmp: Path) -> None:
             pq.write_table(table, tmp)
     else:
         import pyarrow.csv as pcsv
 
-        def write(tmp: str) -> None:
+        def write(tmp: Path) -> None:
             pcsv.write_csv(table, tmp)
     try:
         write_via(target, write)

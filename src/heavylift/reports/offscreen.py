@@ -89,7 +89,7 @@ class OffscreenView:
         self._option.sitegroup[:] = 0  # sensor and palm sites are markers for code, not for the eye
         self._perturb = mujoco.MjvPerturb()
 
-    def __enter__(self) -> "OffscreenView":
+    def __enter__(self) -> OffscreenView:
         return self
 
     def __exit__(self, kind: type[BaseException] | None, err: BaseException | None, tb: TracebackType | None) -> None:

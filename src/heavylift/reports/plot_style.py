@@ -55,13 +55,13 @@ MASS_COLOUR = "tab:brown"
 TILT_COLOUR = "tab:cyan"
 
 
-BOUNDARY = dict(color="0.25", ls="--", lw=1.0)
+BOUNDARY: dict[str, Any] = dict(color="0.25", ls="--", lw=1.0)
 
 
-PHASE_LINE = dict(color="0.75", lw=0.8, zorder=0)
+PHASE_LINE: dict[str, Any] = dict(color="0.75", lw=0.8, zorder=0)
 
 
-STOP_LINE = dict(color="tab:red", ls=":", lw=1.5)
+STOP_LINE: dict[str, Any] = dict(color="tab:red", ls=":", lw=1.5)
 
 
 MINUS = "\N{MINUS SIGN}"
@@ -78,7 +78,7 @@ def channel(log: dict[str, NDArray[Any]], name: str, n: int, *index: int) -> NDA
     # a per-tick channel with trailing axes: pick the component (if the array has that axis)
     if index and arr.ndim > 1:
         try:
-            arr = arr[(slice(None), *index[: arr.ndim - 1])]
+            arr = arr[(slice(None),) + index[: arr.ndim - 1]]
         except IndexError:
             return np.full(n, np.nan)
     elif arr.ndim > 1:
@@ -165,7 +165,7 @@ def decorate_time_axes(
     span = max(t_hi - t_lo, 1e-9)
     # Stagger a label upwards when the previous one would not have ended before it starts.
     last_end, level = -math.inf, 0
-    for name, start, end in segments:
+    for name, start, _end in segments:
         width = len(name) * 0.0085 * span  # rough text width at 7.5 pt on a ~7.5 in wide axis
         x = max(start, t_lo)
         level = level + 1 if x < last_end and level < 1 else 0

@@ -3,8 +3,9 @@
 Nothing is simulated again. The plant is rebuilt from the run folder's ``scene.xml`` and, for
 every rendered instant, put into the logged state: the 19 joints from ``q`` (the paper's order),
 the loose plate from ``plate_pos``/``plate_quat``, the object from ``object_pos``/
-``object_quat`` and, with grippers, the four finger joints from ``finger_q``; :func:`mujoco.mj_forward` then places every body. On the plate's top face the
-frames show the measured ZMP (``zmp_ft``, red), the robot CoM projected to the floor (``com``,
+``object_quat`` and, with grippers, the four finger joints from ``finger_q``;
+:func:`mujoco.mj_forward` then places every body. On the plate's top face the frames show
+the measured ZMP (``zmp_ft``, red), the robot CoM projected to the floor (``com``,
 black) and the plate's edge, the support boundary (yellow).
 
 ``video.mp4``
@@ -24,7 +25,7 @@ import os
 import secrets
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
+from typing import Any, Callable
 
 from heavylift.exceptions import ParameterError, RunFolderError
 from heavylift.reports.offscreen import OffscreenView
@@ -136,7 +137,7 @@ def write_snapshots(view: OffscreenView, path: Path, settings: RenderSettings) -
         ax.set_axis_off()
         t = float(view.replay.log["t"][tick])
         ax.set_title(f"({chr(ord('a') + j)}) t = {t:.1f} s\n{caption}", fontsize=font, linespacing=1.1, pad=4)
-    mark = dict(marker="o", ls="none", markersize=font * 0.8)
+    mark: dict[str, Any] = dict(marker="o", ls="none", markersize=font * 0.8)
     handles = [Line2D([], [], color=ZMP_RGBA[:3], label="measured ZMP (F/T sensor)", **mark),
                Line2D([], [], color=COM_RGBA[:3], label="robot CoM on the floor", **mark),
                Line2D([], [], color=EDGE_RGBA[:3], lw=3, label="plate edge (support boundary)")]

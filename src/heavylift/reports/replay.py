@@ -88,7 +88,7 @@ class Plate:
     thickness: float
 
     @classmethod
-    def of(cls, model: mujoco.MjModel) -> "Plate":
+    def of(cls, model: mujoco.MjModel) -> Plate:
         joint = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "plate_free")
         disk = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "plate_disk")
         if joint < 0 or disk < 0:
@@ -147,7 +147,8 @@ class Replay:
         try:
             self.model = mujoco.MjModel.from_xml_string(scene_path.read_text(encoding="utf-8"))
         except ValueError as err:
-            raise RunFolderError(f"{scene_path}: MuJoCo could not load the scene: {' '.join(str(err).split())}") from None
+            raise RunFolderError(f"{scene_path}: MuJoCo could not load the scene: "
+                                 f"{' '.join(str(err).split())}") from None
         try:
             with np.load(log_path, allow_pickle=False) as npz:
                 missing = [c for c in REPLAY_CHANNELS if c not in npz.files and c not in OPTIONAL_CHANNELS]

@@ -8,6 +8,7 @@ name (:func:`label_of`), so the page and the terminal say the same thing in the 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Any
 
 from heavylift.analysis.metrics import FAR_X_M, NEAR_X_M
@@ -65,7 +66,7 @@ CIRCLE_ROWS: list[SummaryRow] = [
 
 #: The rows each scenario kind shows (:func:`scenario_kind`); the experiment's friction rows
 #: are among the pick-up's, shown only when its summary has them.
-ROWS_BY_KIND: dict[str, list[SummaryRow]] = {"pickup": SUMMARY_ROWS, "circle": CIRCLE_ROWS}
+ROWS_BY_KIND: dict[str, Sequence[SummaryRow]] = {"pickup": SUMMARY_ROWS, "circle": CIRCLE_ROWS}
 
 
 def scenario_kind(summary: dict[str, Any]) -> str:

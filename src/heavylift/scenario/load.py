@@ -146,7 +146,8 @@ def _check_tasks(where: str, tasks: list[Any]) -> None:
             raise ConfigError(f"{where}: {key} must be a mapping (phase, left, right, move, hold, ...)")
         unknown = set(seg) - SEGMENT_KEYS
         if unknown:
-            raise ConfigError(f"{where}: unknown key '{key}.{sorted(map(str, unknown))[0]}' (known: {', '.join(sorted(SEGMENT_KEYS))})")
+            raise ConfigError(f"{where}: unknown key '{key}.{sorted(map(str, unknown))[0]}' "
+                              f"(known: {', '.join(sorted(SEGMENT_KEYS))})")
         if not isinstance(seg.get("phase"), str):
             raise ConfigError(f"{where}: {key}.phase must be a string")
         for name in ("left", "right"):
@@ -162,7 +163,8 @@ def _check_tasks(where: str, tasks: list[Any]) -> None:
         if "circle" in seg:
             circle = seg["circle"]
             if not isinstance(circle, dict) or set(circle) - {"x", "z", "diameter", "period", "turns", "y", "ramp"}:
-                raise ConfigError(f"{where}: {key}.circle must map x, z, diameter, period, turns, y (and optional ramp) to numbers")
+                raise ConfigError(f"{where}: {key}.circle must map x, z, diameter, period, turns, y "
+                                  "(and optional ramp) to numbers")
             for name, value in circle.items():
                 _check_leaf(where, f"{key}.circle.{name}", non_negative(0) if name == "ramp" else number(0), value)
 
@@ -171,7 +173,8 @@ def _check_grip_and_friction(where: str, config: dict[str, Any]) -> None:
     """The gripper commands of the task list and the friction section's cross-field rule."""
     for i, seg in enumerate(config["tasks"]):
         if "grip" in seg and seg["grip"] not in GRIP_COMMANDS:
-            raise ConfigError(f"{where}: tasks[{i}].grip must be one of {', '.join(GRIP_COMMANDS)}, got {excerpt(seg['grip'])}")
+            raise ConfigError(f"{where}: tasks[{i}].grip must be one of {', '.join(GRIP_COMMANDS)}, "
+                              f"got {excerpt(seg['grip'])}")
     friction = config["friction"]
     if friction["coulomb_pct"] > friction["static_pct"]:
         raise ConfigError(f"{where}: friction.coulomb_pct ({friction['coulomb_pct']}) must not exceed "
@@ -197,10 +200,12 @@ def _check_whole(where: str, config: dict[str, Any]) -> None:
                           f"zmp_slow_margin_m, got {balance['zmp_abort_margin_m']}, "
                           f"{balance['zmp_pause_margin_m']}, {balance['zmp_slow_margin_m']}")
     if planner_cfg["u_z"] <= planner_cfg["l_z"]:
-        raise ConfigError(f"{where}: planner.u_z must be > planner.l_z, got {planner_cfg['u_z']} <= {planner_cfg['l_z']}")
+        raise ConfigError(f"{where}: planner.u_z must be > planner.l_z, "
+                          f"got {planner_cfg['u_z']} <= {planner_cfg['l_z']}")
     obj = config["object"]
     if obj["present"] and obj["z"] <= obj["size"][2] / 2:
-        raise ConfigError(f"{where}: object.z must leave the box above the floor (> {obj['size'][2] / 2}), got {obj['z']}")
+        raise ConfigError(f"{where}: object.z must leave the box above the floor (> {obj['size'][2] / 2}), "
+                          f"got {obj['z']}")
     for axis, offset, extent in zip("xyz", obj["com_offset"], obj["size"]):
         if abs(offset) > extent / 2:
             raise ConfigError(f"{where}: object.com_offset {axis} ({offset} m) must lie inside the box "

@@ -74,7 +74,8 @@ SCHEMA: dict[str, Any] = {
     "description": Field("", str),
     "seed": Field(0, int, lambda v: 0 <= v < 2**32, "in [0, 2**32)"),
     "robot": {
-        "model": Field("", str),  # empty: the shipped robot; robot_gripper: its Table 2 gripper variant; or an MJCF path
+        # empty: the shipped robot; robot_gripper: its Table 2 gripper variant; or an MJCF path
+        "model": Field("", str),
         "mass_error_kg": number(0.0, lambda v: abs(v) < 20, "between -20 and 20"),
     },
     "plate": {
@@ -148,7 +149,8 @@ SCHEMA: dict[str, Any] = {
         "qp_posture_kp": between(25.0, 0.0, 1e5, " 1/s²"),
         "qp_posture_kd": between(10.0, 0.0, 1e4, " 1/s"),
         "qp_palm_weight": between(1.0, 0.0, 1e6),
-        "qp_com_weight": vector([1.0, 1.0, 0.05], 3, lambda v: min(v) >= 0 and max(v) <= 1e6, "all in [0, 1e+06]"),  # x, y, z
+        "qp_com_weight": vector([1.0, 1.0, 0.05], 3, lambda v: min(v) >= 0 and max(v) <= 1e6,
+                                "all in [0, 1e+06]"),  # x, y, z
         "qp_posture_weight": up_to(1e-3, 1e6),
         "qp_torque_weight": between(0.0, 0.0, 1e6),
         "qp_zmp_margin": between(0.01, 0.0, 1.0, " m"),

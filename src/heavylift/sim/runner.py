@@ -19,10 +19,11 @@ from numpy.typing import NDArray
 from heavylift.core.faults import FaultInjector, resolve_faults
 from heavylift.core.loop import ControlLoop
 from heavylift.core.model import (
+    PALM_SITES,
     RobotModel,
 )
 from heavylift.core.safety import ABORTING, NORMAL, SafetyMonitor, SafetyOutcome
-from heavylift.core.sequencer import SIDES, TaskSequencer
+from heavylift.core.sequencer import TaskSequencer
 from heavylift.exceptions import ConfigError
 from heavylift.io.runlog import RunLog
 from heavylift.sim.factories import build_controller, build_safety_monitor, build_segments, naming_the_model, scene_spec
@@ -73,7 +74,7 @@ def build_control_loop(config: dict[str, Any], spec: SceneSpec | None = None) ->
     controller = build_controller(config, robot_model)
     home = robot_model.home_pose()
     robot_model.update(home, np.zeros(len(home)))
-    start = {side: robot_model.palm_position(side).copy() for side in SIDES}
+    start: dict[str, NDArray[np.float64]] = {side: robot_model.palm_position(side).copy() for side in PALM_SITES}
     sequencer = TaskSequencer(build_segments(config, start), start)
     first = sequencer.segments[0]
     if first.move > 0 or first.circle is not None or first.hold < config["estimator"]["tare_s"] - 1e-9:

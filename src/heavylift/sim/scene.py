@@ -19,8 +19,8 @@ from numpy.typing import NDArray
 
 from heavylift.exceptions import ModelError, ParameterError
 from heavylift.core.friction import SOLIMP_FRICTION, SOLREF_FRICTION, JointFriction
-from heavylift.core.model import (BASE_BODY, FT_SITE, JOINT_NAMES, actuated_indices, actuator_indices, default_robot_path,
-                             load_mjcf)
+from heavylift.core.model import (BASE_BODY, FT_SITE, JOINT_NAMES, actuated_indices, actuator_indices,
+                                  default_robot_path, load_mjcf)
 
 #: Robot models shipped in ``heavylift/assets``, by the name a scenario's ``robot.model`` may give.
 #: The gripper variant's finger position servos (robot_gripper.xml), both hands.
@@ -182,7 +182,8 @@ def scene_xml(spec: SceneSpec) -> str:
                       rgba="0.45 0.5 0.45 1")
         box = ET.SubElement(world, "body", name="object", pos=_vec(obj.x, obj.y, obj.z))
         ET.SubElement(box, "freejoint", name="object_free")
-        ET.SubElement(box, "inertial", pos=_vec(*obj.com_offset), mass=_vec(obj.mass), diaginertia=_vec(*_box_inertia(obj.mass, obj.size)))
+        ET.SubElement(box, "inertial", pos=_vec(*obj.com_offset), mass=_vec(obj.mass),
+                      diaginertia=_vec(*_box_inertia(obj.mass, obj.size)))
         ET.SubElement(box, "geom", name="object", type="box", size=_vec(sx / 2, sy / 2, sz / 2),
                       contype="1", conaffinity="1", condim="3", friction=_vec(obj.friction, 0.005, 0.0001),
                       rgba="0.8 0.55 0.2 1")

@@ -74,11 +74,11 @@ def _environment(values: dict[str, str]) -> Iterator[None]:
     try:
         yield
     finally:
-        for name, value in saved.items():
-            if value is None:
+        for name, old in saved.items():
+            if old is None:
                 os.environ.pop(name, None)
             else:
-                os.environ[name] = value
+                os.environ[name] = old
 
 
 @dataclass
@@ -228,8 +228,9 @@ def run_jobs(jobs: Sequence[Job], work: Callable[[Any], tuple[dict[str, Any], di
     ``work(payload)`` returns (results, timings); the row is ``point_id``, the job's columns,
     then the results. Rows are appended as jobs finish; when all are done, the table is
     rewritten in job order and written again, typed, as its Parquet twin (``spec``, the text of
-    what was asked for, goes into its metadata; :mod:`heavylift.io.results_table`). With ``strict``, rows of jobs not in ``jobs`` are an error (the
-    folder holds another sweep); without, they are kept (a search that adds jobs in rounds).
+    what was asked for, goes into its metadata; :mod:`heavylift.io.results_table`). With ``strict``,
+    rows of jobs not in ``jobs`` are an error (the folder holds another sweep); without, they are
+    kept (a search that adds jobs in rounds).
     """
     out_dir = Path(out_dir)
     ids = [job.id for job in jobs]

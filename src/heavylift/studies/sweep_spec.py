@@ -298,14 +298,16 @@ def _random_points(where: str, scenario: str, spec: Any) -> list[dict[str, Any]]
                 _validate_value(at, scenario, key, end)
             if leaf.kind is int:
                 if not (isinstance(lo, int) and isinstance(hi, int)):
-                    raise ConfigError(f"{at}: {key} is a whole number: the range needs whole ends, got {excerpt(value)}")
-                draws[key] = lambda rng, lo=lo, hi=hi: int(rng.integers(lo, hi, endpoint=True))
+                    raise ConfigError(f"{at}: {key} is a whole number: the range needs whole ends, "
+                                      f"got {excerpt(value)}")
+                # (mypy cannot type a lambda whose defaults bind the loop's values: the ignores below)
+                draws[key] = lambda rng, lo=lo, hi=hi: int(rng.integers(lo, hi, endpoint=True))  # type: ignore[misc]
             else:
-                draws[key] = lambda rng, lo=float(lo), hi=float(hi): float(rng.uniform(lo, hi))
+                draws[key] = lambda rng, lo=float(lo), hi=float(hi): float(rng.uniform(lo, hi))  # type: ignore[misc]
         elif leaf.kind in (str, bool):
             for choice in value:
                 _validate_value(at, scenario, key, choice)
-            draws[key] = lambda rng, choices=tuple(value): choices[int(rng.integers(len(choices)))]
+            draws[key] = lambda rng, choices=tuple(value): choices[int(rng.integers(len(choices)))]  # type: ignore[misc]
         else:
             raise ConfigError(f"{at}: {key} is a list-valued field: sweep it with grid:, not random:")
     rng = np.random.default_rng(seed)

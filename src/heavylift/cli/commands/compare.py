@@ -14,6 +14,7 @@ import json
 import math
 import multiprocessing
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -113,7 +114,7 @@ def format_table(summaries: dict[str, dict[str, Any]], planners: list[str]) -> s
     return "\n".join(rows)
 
 
-def default_compare_dir(config: dict[str, Any], controllers: list[str | None]) -> Path:
+def default_compare_dir(config: dict[str, Any], controllers: Sequence[str | None]) -> Path:
     """``runs/compare-SCENARIO``; without ``--controllers`` (``[None]``) every run has the scenario's
     controller, and a qp comparison is ``runs/compare-SCENARIO-qp`` so it does not replace the jt one."""
     from heavylift.studies.runs import controller_tag
@@ -195,7 +196,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("compare", help="run a scenario with several CoM planners and compare them (Fig. 5)")
     p.add_argument("scenario", help="a shipped scenario name (circle, pickup, ...) or a path to a YAML file")
     p.add_argument("--planners", default="bpb,bp",
-                   help=f"comma-separated planners, ratios are first/last [default: bpb,bp; from {', '.join(PLANNER_KINDS)}]")
+                   help="comma-separated planners, ratios are first/last "
+                        f"[default: bpb,bp; from {', '.join(PLANNER_KINDS)}]")
     p.add_argument("--controllers", default=None,
                    help=f"comma-separated controllers, each run with every planner [default: the scenario's; "
                         f"from {', '.join(CONTROLLER_KINDS)}]")

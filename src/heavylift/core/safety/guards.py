@@ -103,8 +103,9 @@ class SlipDetector:
     by more than ``fraction`` of it, lasting ``persist_s``, means the grasp changed. Down: the
     object slides out of the palms or rests on something. Up: the palms had been sliding along
     it and only now catch its full weight. (A joint reaching its stop bumps the estimate for a
-    tenth of a second: the 40 kg lift's trunk does; ``persist_s`` lets that pass.) The robot has no tactile sensing, and the object's pose is not known to
-    the controller, so this is what it can see.
+    tenth of a second: the 40 kg lift's trunk does; ``persist_s`` lets that pass.) The robot has
+    no tactile sensing, and the object's pose is not known to the controller, so this is what it
+    can see.
 
     Args:
         holding_kg: estimated mass from which an object counts as held [kg].
