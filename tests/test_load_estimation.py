@@ -19,7 +19,8 @@ def _loaded_model(offset=(0.05, 0.06, 0.0)) -> mujoco.MjModel:
     """The shipped robot, base at the plate's top, with a compact load fixed in its left palm body."""
     root = ET.parse(default_robot_path()).getroot()
     palm = root.find(".//body[@name='left_palm']")
-    load = ET.SubElement(palm, "body", name="load", pos=" ".join(str(0.0 + v) for v in (offset[0], offset[1], -0.07 + offset[2])))
+    load_pos = " ".join(str(0.0 + v) for v in (offset[0], offset[1], -0.07 + offset[2]))
+    load = ET.SubElement(palm, "body", name="load", pos=load_pos)
     ET.SubElement(load, "inertial", pos="0 0 0", mass=str(LOAD_KG), diaginertia="0.002 0.002 0.002")
     model = mujoco.MjModel.from_xml_string(ET.tostring(root, encoding="unicode"))
     model.body_pos[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, BASE_BODY)] = (0, 0, DEFAULT_BASE_HEIGHT)
@@ -59,7 +60,8 @@ def _estimator(momentum: bool = True, robot: RobotModel | None = None) -> LoadEs
 def _tare(est: LoadEstimator, q, ticks: int = 300) -> None:
     """Tare on the load-free robot's own wrench at pose q."""
     bare = _Plant(mujoco.MjModel.from_xml_path(str(default_robot_path())))
-    bare.model.body_pos[mujoco.mj_name2id(bare.model, mujoco.mjtObj.mjOBJ_BODY, BASE_BODY)] = (0, 0, DEFAULT_BASE_HEIGHT)
+    base_id = mujoco.mj_name2id(bare.model, mujoco.mjtObj.mjOBJ_BODY, BASE_BODY)
+    bare.model.body_pos[base_id] = (0, 0, DEFAULT_BASE_HEIGHT)
     zero = np.zeros(len(q))
     w = bare.wrench(q, zero, zero)
     est.start_tare()

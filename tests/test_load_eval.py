@@ -46,12 +46,12 @@ def test_com_offset_places_the_inertia_and_zero_keeps_the_scene_text():
     assert 'pos="0 0 0" mass="20"' in scene_xml(SceneSpec())
     scene = build_scene(SceneSpec(object=ObjectSpec(com_offset=(0.01, 0.08, -0.02))))
     assert np.allclose(scene.model.body_ipos[scene.object_body], (0.01, 0.08, -0.02))
-    with pytest.raises(ParameterError, match="com_offset.y"):
+    with pytest.raises(ParameterError, match=r"com_offset\.y"):
         ObjectSpec(com_offset=(0.0, 0.2, 0.0))  # outside the 0.30 m wide box
 
 
 def test_a_com_offset_outside_the_box_is_a_config_error():
-    with pytest.raises(ConfigError, match="object.com_offset y"):
+    with pytest.raises(ConfigError, match=r"object\.com_offset y"):
         load_scenario("pickup", ["object.com_offset=[0.0, 0.16, 0.0]"])
 
 

@@ -12,13 +12,11 @@ of its stand (the support carries nothing after it); the lift lasts to the last 
 from __future__ import annotations
 
 import math
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.exceptions import HeavyliftError
 from heavylift.core.load_estimation import LoadEstimator
 
 __all__ = ["replay_load_estimates", "true_load_com", "lift_off_index", "evaluate_load"]
@@ -182,8 +180,10 @@ def load_summary(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> dict[s
         return out
     window = (np.arange(len(t)) >= lift) & (np.arange(len(t)) <= lifting[-1])
     true_mass = float(config["object"]["mass"])
-    for key, channel in (("mass_error_lift_max", "load_mass_estimate"), ("controller_mass_error_lift_max", "mass_estimate")):
+    channels = (("mass_error_lift_max", "load_mass_estimate"), ("controller_mass_error_lift_max", "mass_estimate"))
+    for key, channel in channels:
         if channel in log:
-            error = 100.0 * np.abs(log[channel].astype(float) - true_mass) / true_mass
+            estimate = log[channel].astype(float)
+            error = 100.0 * np.abs(estimate - true_mass) / true_mass
             out[f"{key}_pct"], out[f"{key}_at_s"] = _worst(error, t, window)
     return out

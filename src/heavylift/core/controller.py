@@ -171,8 +171,6 @@ class WholeBodyController:
         self.com_reference_x = 0.0  # eq. 4, robot CoM
         self.com_desired = np.zeros(3)  # eqs. 6-7, robot CoM
         self.mass_estimate = 0.0
-        #: the whole base F/T wrench of this tick, F [N] then M [N·m] (set by the control loop)
-        self.ft_wrench: NDArray[np.float64] | None = None
         #: load CoM (x, y) the controller used this tick [m]: the estimate, or the palms' midpoint
         self.load_com = np.zeros(2)
         #: vertical force commanded at each palm, springs and feed-forward, left/right [N]

@@ -165,9 +165,9 @@ class QpController(WholeBodyController):
 
     # -- the tick -------------------------------------------------------------------------------
     def step(self, q: NDArray[np.float64], qdot: NDArray[np.float64], ft_force_z: float,
-             targets: HandTargets, epsilon: float) -> NDArray[np.float64]:
+             targets: HandTargets, epsilon: float, wrench: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
         """One tick: eq. 8 (reference chain and fallback), then the QP; torques [N·m] out."""
-        tau_jt = super().step(q, qdot, ft_force_z, targets, epsilon)
+        tau_jt = super().step(q, qdot, ft_force_z, targets, epsilon, wrench)
         est = self.estimator
         raw = (ft_force_z - est.bias) / GRAVITY - est.robot_mass
         self.load_mass = est.estimate if est.frozen else max(0.0, self._load_lag.step(raw))
