@@ -74,7 +74,8 @@ def run_variant(scenario: str, label: str, out: Path, reuse: bool = False) -> di
 
 
 def main(out: Path, reuse: bool = False) -> None:
-    print("| scenario | controller | success | least ZMP margin [m] | least ZMP y margin r−\\|y\\| [m] | ZMP at the end x, y [m] | "
+    print("| scenario | controller | success | least ZMP margin [m] | least ZMP y margin r−\\|y\\| [m] | "
+          "ZMP at the end x, y [m] | "
           "box roll at the end [°] | left arm: peak τ held [N·m] (joint); final RSS | right arm: same | "
           "mass error in the lift, max [%]: load estimator; controller's | load CoM error, end [m] |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
@@ -83,7 +84,8 @@ def main(out: Path, reuse: bool = False) -> None:
             r = run_variant(scenario, label, out, reuse)
             s, arms = r["summary"], r["arms"]
             left, right = arms["left"], arms["right"]
-            print(f"| {scenario} | {label} | {s['success']} | {s['zmp_margin_min_m']:.4f} | {s['zmp_y_margin_min_m']:.4f} | "
+            print(f"| {scenario} | {label} | {s['success']} | {s['zmp_margin_min_m']:.4f} | "
+                  f"{s['zmp_y_margin_min_m']:.4f} | "
                   f"{r['zmp_end'][0]:.3f}, {r['zmp_end'][1]:.3f} | {r['roll']:+.2f} | "
                   f"{left[0]:.0f} ({left[1]}); {left[2]:.0f} | {right[0]:.0f} ({right[1]}); {right[2]:.0f} | "
                   f"{s['mass_error_lift_max_pct']:.2f}; {s['controller_mass_error_lift_max_pct']:.2f} | "
