@@ -27,15 +27,8 @@ from heavylift.studies.executor import ProcessBackend, RayBackend, prepare_out_d
 from heavylift.studies.sweep import run_point, run_sweep
 from heavylift.studies.sweep_spec import SweepError, load_sweep, point_id, yaml_text
 
-TINY = {
-    "name": "tiny",
-    "object": {"present": True, "mass": 5.0},
-    "estimator": {"tare_s": 0.1},
-    "tasks": [
-        {"phase": "settle", "hold": 0.2},
-        {"phase": "approach", "frame": "object", "left": [0.0, 0.20, 0.0], "right": [0.0, -0.20, 0.0], "move": 0.6},
-    ],
-}
+from bad_inputs import TINY  # the tiny scenario the probe and the output tests use too
+
 
 SPEC = {
     "scenario": "tiny.yaml",
