@@ -197,3 +197,9 @@ def test_invalid_polygons_raise(vertices: list, message: str) -> None:
 def test_invalid_disk_raises_naming_the_radius() -> None:
     with pytest.raises(ParameterError, match=r"^radius must be > 0, got -0\.25$"):
         DiskSupport(-0.25)
+
+
+def test_front_edge_of_a_disk_and_a_polygon() -> None:
+    assert DiskSupport(0.25).front_x == 0.25
+    assert DiskSupport(0.2, center=(0.05, 0.0)).front_x == pytest.approx(0.25)
+    assert PolygonSupport([[-0.1, -0.2], [0.3, -0.1], [0.2, 0.2]]).front_x == pytest.approx(0.3)

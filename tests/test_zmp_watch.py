@@ -118,3 +118,25 @@ def test_a_box_that_starts_high_or_low_succeeds_when_it_reaches_the_target(z):
     # the rise is whatever the start asks: the high box rises less than the old fixed 0.30 m
     assert s["object_lift_m"] == pytest.approx(obj[-1, 2] - z, abs=0.003)
     assert (s["object_lift_m"] < 0.30) == (z > 0.30)
+
+
+def test_on_feet_the_watch_measures_the_margin_to_the_nearest_edge_of_the_soles_hull():
+    from heavylift.core.zmp import PolygonSupport
+
+    # the hull of two feet side by side: x from -0.12 to 0.09 m, y from -0.15 to 0.15 m; the
+    # combined ankle sensors sit at the base origin, 1.02 m above the floor
+    hull = PolygonSupport([[-0.12, -0.15], [0.09, -0.15], [0.09, 0.15], [-0.12, 0.15]])
+    h = 1.02
+    w = watch(radius=None, support=hull, sensor_height=h)
+    for (px, py), expected in (((0.07, 0.10), 0.02),     # 2 cm behind the front edge, 5 cm from the side
+                               ((0.0, 0.14), 0.01),      # nearest: the outer side
+                               ((0.12, 0.19), -0.05)):   # beyond the front-left corner: 3-4-5
+        wrench = np.array([4.0, -3.0, 850.0, 0.0, 0.0, 0.0])
+        wrench[4] = -px * wrench[2] - h * wrench[0]       # p_x = −(M_y + h·F_x)/F_z
+        wrench[3] = py * wrench[2] + h * wrench[1]        # p_y = (M_x − h·F_y)/F_z
+        w.margin = math.nan
+        w.measure(wrench)
+        assert w.margin == pytest.approx(expected, abs=1e-12)
+    assert hull.front_x == pytest.approx(0.09)
+    w.margin = -0.05
+    assert "support polygon" in w.update(0.0)

@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 from heavylift.core.checks import require_finite, require_positive
 from heavylift.exceptions import ParameterError
 
-__all__ = ["DiskSupport", "PolygonSupport", "zmp_from_com", "zmp_from_wrench"]
+__all__ = ["DiskSupport", "PolygonSupport", "SupportShape", "zmp_from_com", "zmp_from_wrench"]
 
 FloatOrArray = float | NDArray[np.float64]
 
@@ -149,6 +149,15 @@ class DiskSupport:
         """Centre (x, y) [m]."""
         return self._center
 
+    @property
+    def front_x(self) -> float:
+        """Largest x of the disk, its front edge [m]: the planners' default u_x (SPEC.md)."""
+        return self._center[0] + self._radius
+
+    def describe(self) -> str:
+        """The region in words, for a message."""
+        return f"the {self._radius:g} m plate"
+
     def margin(self, point: ArrayLike) -> FloatOrArray:
         """Signed distance [m] from ``point`` (x, y) [m] to the rim: > 0 inside, < 0 outside.
 
@@ -223,6 +232,17 @@ class PolygonSupport:
         """Corners (x, y) [m], shape (N, 2), counter-clockwise (a copy)."""
         return self._vertices.copy()
 
+    @property
+    def front_x(self) -> float:
+        """Largest x of the polygon, its front edge [m]: the planners' default u_x (SPEC.md)."""
+        return float(np.max(self._vertices[:, 0]))
+
+    def describe(self) -> str:
+        """The region in words, for a message."""
+        lo, hi = self._vertices.min(axis=0), self._vertices.max(axis=0)
+        return (f"the support polygon (x {lo[0]:+.3f} to {hi[0]:+.3f} m, "
+                f"y {lo[1]:+.3f} to {hi[1]:+.3f} m)")
+
     def margin(self, point: ArrayLike) -> FloatOrArray:
         """Signed distance [m] from ``point`` (x, y) [m] to the boundary: > 0 inside, < 0 outside.
 
@@ -247,3 +267,7 @@ class PolygonSupport:
 
     def __repr__(self) -> str:
         return f"PolygonSupport(vertices={self._vertices.tolist()})"
+
+
+#: A support region in the floor plane: the plate's disk or the soles' convex hull.
+SupportShape = DiskSupport | PolygonSupport

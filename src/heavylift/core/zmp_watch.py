@@ -8,8 +8,11 @@ measures: the ZMP of the base F/T wrench,
 
     p_x = −(M_y + h·F_x)/F_z,   p_y = (M_x − h·F_y)/F_z   (:func:`heavylift.core.zmp.zmp_from_wrench`),
 
-low-passed over ``filter_s``, and its margin to the plate's edge, r − |p|. It is the robot-only
-ZMP (the plate's own weight, which the controller does not rely on, is not in it).
+low-passed over ``filter_s``, and its margin to the support region's boundary: r − |p| on the
+plate, the signed distance to the nearest edge of the soles' convex hull on feet
+(:class:`heavylift.core.zmp.PolygonSupport`; the ankle sensors' wrenches summed into one,
+:class:`heavylift.core.wrench_sum.FtArray`). It is the robot-only ZMP (the plate's own weight,
+or the feet's below the ankle sensors, which the controller does not rely on, is not in it).
 
 It acts on the task's clock, not on the controller: the sequencer's plan time advances at a
 rate in [0, 1] (the palm targets move along the same path, slower, their velocities scaled by
@@ -33,6 +36,9 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
+from heavylift.core.zmp import DiskSupport, SupportShape
+from heavylift.exceptions import ParameterError
+
 #: Below this F_z [N] the wrench says nothing about a ZMP (the robot is off the sensor).
 MIN_FZ = 1.0
 
@@ -41,7 +47,7 @@ class ZmpWatch:
     """Measured-ZMP margin watch and the task's time scale.
 
     Args:
-        radius: plate radius [m].
+        radius: plate radius [m] (the support disk about the origin), unless ``support`` is given.
         sensor_height: height of the F/T sensor above the floor [m].
         dt: control period [s].
         filter_s: time constant of the first-order low-pass on the margin [s].
@@ -51,10 +57,17 @@ class ZmpWatch:
         pause_max_s: a pause longer than this is unrecoverable [s].
         slow_down_s: shortest time for the rate to fall from 1 to 0 [s].
         speed_up_s: shortest time for the rate to rise from 0 to 1 [s].
+        support: the support region the margin is measured to (default: the disk of ``radius``).
     """
 
-    def __init__(self, radius: float, sensor_height: float, dt: float, filter_s: float, slow: float, pause: float,
-                 abort: float, pause_max_s: float, slow_down_s: float = 0.2, speed_up_s: float = 1.0) -> None:
+    def __init__(self, radius: float | None, sensor_height: float, dt: float, filter_s: float, slow: float,
+                 pause: float, abort: float, pause_max_s: float, slow_down_s: float = 0.2, speed_up_s: float = 1.0,
+                 support: SupportShape | None = None) -> None:
+        if support is None:
+            if radius is None:
+                raise ParameterError("ZmpWatch needs a radius or a support region")
+            support = DiskSupport(radius)
+        self.support = support
         self.radius = radius
         self.h = sensor_height
         self.dt = dt
@@ -85,7 +98,7 @@ class ZmpWatch:
             return
         px = -(float(wrench[4]) + self.h * float(wrench[0])) / fz
         py = (float(wrench[3]) - self.h * float(wrench[1])) / fz
-        margin = self.radius - math.hypot(px, py)
+        margin = float(self.support.margin((px, py)))
         if math.isnan(self.margin):
             self.margin = margin
         else:
@@ -107,7 +120,7 @@ class ZmpWatch:
             return None
         self.margin_min = min(self.margin_min, m)
         if m < self.abort_margin:
-            return (f"balance guard: the measured ZMP margin inside the {self.radius} m plate fell to {m:+.4f} m "
+            return (f"balance guard: the measured ZMP margin inside {self.support.describe()} fell to {m:+.4f} m "
                     f"(below {self.abort_margin:+.3f} m): task aborted")
         target = self.target_rate()
         if target < self.rate:

@@ -29,18 +29,22 @@ class BalanceGuard:
     Args:
         controller: the eq. 8 controller (its planner, model mass and compensation setting).
         sequencer: the plan, sampled once here for the palm-midpoint x ahead of every time.
-        radius: plate radius [m].
+        radius: front edge of the support region, x [m]: the plate's radius, or the front edge of
+            the soles' convex hull (``region`` then names it in the messages).
         margin: ZMP margin kept while holding [m].
         com_x_min: the farthest back the robot's own CoM gets [m].
         holding_kg: estimated mass from which an object counts as held [kg].
         persist_ticks: ticks in a row the prediction must be past the limit (the estimate's
             bump when a joint reaches its stop must not abort a feasible lift) [-].
         sample_s: period at which the plan is sampled [s].
+        region: the region in words for the messages (None: the plate of ``radius``).
     """
 
     def __init__(self, controller: WholeBodyController, sequencer: TaskSequencer, radius: float, margin: float,
-                 com_x_min: float, holding_kg: float, persist_ticks: int = 1, sample_s: float = 0.05) -> None:
+                 com_x_min: float, holding_kg: float, persist_ticks: int = 1, sample_s: float = 0.05,
+                 region: str | None = None) -> None:
         self.controller = controller
+        self.region = region
         self.persist_ticks = max(1, persist_ticks)
         self._over = 0
         self.radius = radius
@@ -84,15 +88,18 @@ class BalanceGuard:
         self._over += 1
         if self._over < self.persist_ticks:
             return None
+        edge = (f"plate radius {self.radius} m" if self.region is None
+                else f"front edge x {self.radius:.3f} m of {self.region}")
+        outside = f"the {self.radius} m plate" if self.region is None else self.region
         if holding:
             return (f"balance guard: holding {m_obj:.1f} kg (estimated) at x_obj {x:.2f} m the ZMP would reach "
-                    f"x {zmp:.3f} m, past {limit:.3f} m (plate radius {self.radius} m less the {self.margin} m "
+                    f"x {zmp:.3f} m, past {limit:.3f} m ({edge} less the {self.margin} m "
                     "margin): lift aborted, object set back down")
         if self.controller.planner is None:
-            return (f"balance guard: with no CoM task the robot's CoM is at x {zmp:.3f} m, outside the "
-                    f"{self.radius} m plate: task refused")
+            return (f"balance guard: with no CoM task the robot's CoM is at x {zmp:.3f} m, outside "
+                    f"{outside}: task refused")
         return (f"balance guard: the plan takes the palms to x_obj {x:.2f} m, where the CoM would be at x {zmp:.3f} m, "
-                f"outside the {self.radius} m plate: task refused")
+                f"outside {outside}: task refused")
 
 
 class SlipDetector:

@@ -48,7 +48,9 @@ from heavylift.core.safety.modes import (
 )
 from heavylift.core.safety.screens import SensorScreens
 from heavylift.core.sequencer import SIDES, TaskSequencer, minimum_jerk
+from heavylift.core.zmp import DiskSupport, SupportShape
 from heavylift.core.zmp_watch import ZmpWatch
+from heavylift.exceptions import ParameterError
 
 
 class SafetyMonitor(SensorScreens):
@@ -59,14 +61,23 @@ class SafetyMonitor(SensorScreens):
         controller: the eq. 8 controller (its model, estimator and planner).
         sequencer: the plan; aborted through :meth:`~heavylift.core.sequencer.TaskSequencer.abort`.
         epsilon: ε of eq. 8 against plan time (the loop's schedule), retraced on an abort.
-        radius: plate radius [m] for the balance guard.
+        radius: plate radius [m] for the balance guard (the support disk), unless ``support`` is given.
         watch_from_s: the balance guard and the slip detector start at this time [s] (the end of
             the F/T tare: before it the mass estimate means nothing).
+        sensor_height: height of the (combined) F/T sensor above the floor [m].
+        support: the support region (:class:`heavylift.core.zmp.PolygonSupport` for a robot on
+            its feet): the balance guard's limit is its front edge, the ZMP watch's margin the
+            distance to its boundary.
     """
 
     def __init__(self, settings: SafetySettings, controller: WholeBodyController, sequencer: TaskSequencer,
-                 epsilon: Callable[[float], float], radius: float, watch_from_s: float = 0.0,
-                 sensor_height: float = 0.0) -> None:
+                 epsilon: Callable[[float], float], radius: float | None = None, watch_from_s: float = 0.0,
+                 sensor_height: float = 0.0, support: SupportShape | None = None) -> None:
+        if support is None:
+            if radius is None:
+                raise ParameterError("SafetyMonitor needs a radius or a support region")
+            support = DiskSupport(radius)
+        self.support = support
         self.settings = settings
         self.watch_from_s = watch_from_s
         self.controller = controller
@@ -77,12 +88,14 @@ class SafetyMonitor(SensorScreens):
         self._lo, self._hi = robot.joint_range[:, 0].copy(), robot.joint_range[:, 1].copy()
         self._limit = robot.torque_limit.copy()
         self._rate_step = settings.torque_rate * self._limit * self._dt
-        self.guard = (BalanceGuard(controller, sequencer, radius, settings.balance_margin, settings.com_x_min,
-                                   settings.holding_kg, int(round(settings.balance_persist_s / self._dt)))
+        self.guard = (BalanceGuard(controller, sequencer, support.front_x, settings.balance_margin, settings.com_x_min,
+                                   settings.holding_kg, int(round(settings.balance_persist_s / self._dt)),
+                                   region=None if isinstance(support, DiskSupport) else support.describe())
                       if settings.balance else None)
         #: the measured-ZMP watch and the plan clock (heavylift.core.zmp_watch)
         self.watch = (ZmpWatch(radius, sensor_height, self._dt, settings.zmp_filter_s, settings.zmp_slow_margin_m,
-                               settings.zmp_pause_margin_m, settings.zmp_abort_margin_m, settings.pause_max_s)
+                               settings.zmp_pause_margin_m, settings.zmp_abort_margin_m, settings.pause_max_s,
+                               support=support)
                       if settings.balance and settings.zmp_watch else None)
         self._tp = 0.0  # plan time of the tick [s]
         self._phase = ""

@@ -1,0 +1,113 @@
+"""A robot on its own feet in the plant (``support.kind: feet``): free base, soles on the floor.
+
+The compiled robot (:func:`heavylift.robots.build_robot`) has its base welded at the origin;
+here the base gets a free joint instead and starts at the height that puts the soles on the
+floor (world z = 0, world x, y = the base frame's at the start). Each sole is a thin box of the
+mapping's size whose bottom face is the sole plane: the only robot geoms that touch the floor
+(the floor and the soles share contact bit :data:`FLOOR_BIT`, which no other robot geom
+has, so foot meshes never collide with it; an object that should land on the floor sets it too).
+MuJoCo's box–plane contact puts a point at each touching corner, so the floor contacts' centre
+of pressure is well defined while both soles are flat.
+
+Ground truth for the log only (never for the controller): the floor contacts' centre of
+pressure, and the soles' lift (:func:`sole_lift_mm`) from the base pose.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from heavylift.exceptions import ModelError
+from heavylift.robots import BuiltRobot, FeetSupport
+
+#: Thickness of the added sole boxes [m] (inside the foot, above the sole plane).
+SOLE_THICKNESS = 0.01
+#: Contact bit of the floor and the soles (robot geoms use bit 1).
+FLOOR_BIT = 2
+#: Name of the free joint given to the base.
+BASE_FREE = "hl_base_free"
+
+
+@dataclass(frozen=True)
+class FeetLayout:
+    """Where the soles are: per sole, its four bottom corners in the base frame [m], (4, 3)."""
+
+    sole_bodies: tuple[str, ...]
+    corners: tuple[NDArray[np.float64], ...]
+    base_height: float  #: height of the base origin above the floor at the start [m]
+
+
+def feet_layout(robot: BuiltRobot) -> FeetLayout:
+    """The soles' corners in the (fixed-base) model's base frame and the base's height [m]."""
+    support = robot.spec.support
+    if not isinstance(support, FeetSupport):
+        raise ModelError(f"{robot.spec.source}: support: kind is not feet")
+    model = robot.model
+    data = mujoco.MjData(model)
+    data.qpos[robot.qpos_adr] = robot.home
+    mujoco.mj_kinematics(model, data)
+    corners = []
+    for sole in support.soles:
+        if sole.size is None or sole.pos is None:
+            raise ModelError(f"{robot.spec.source}: support.soles: '{sole.body}' needs {{body, pos, size}} "
+                             "to stand on the floor in the plant")
+        bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, sole.body)
+        hx, hy = sole.size[0] / 2, sole.size[1] / 2
+        local = np.array([[sx * hx, sy * hy, 0.0] for sx in (-1, 1) for sy in (-1, 1)]) + np.asarray(sole.pos)
+        corners.append(data.xpos[bid] + local @ data.xmat[bid].reshape(3, 3).T)
+    assert robot.support.floor_z is not None
+    return FeetLayout(tuple(s.body for s in support.soles), tuple(corners), -float(robot.support.floor_z))
+
+
+def stand_on_feet(robot: BuiltRobot, friction: float) -> mujoco.MjSpec:
+    """A copy of the robot's spec standing on a floor: free base, sole boxes, the floor plane.
+
+    Args:
+        robot: the compiled robot (``support.kind: feet``).
+        friction: sole–floor sliding friction coefficient [-].
+    """
+    layout = feet_layout(robot)
+    support = robot.spec.support
+    assert isinstance(support, FeetSupport)
+    mj = robot.mjspec.copy()
+    base = mj.body(robot.spec.base)
+    base.pos = [0.0, 0.0, layout.base_height]
+    base.add_freejoint(name=BASE_FREE)
+    for sole in support.soles:
+        assert sole.size is not None and sole.pos is not None
+        geom = mj.body(sole.body).add_geom(
+            name=f"hl_sole_{sole.body}", type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=[sole.size[0] / 2, sole.size[1] / 2, SOLE_THICKNESS / 2],
+            pos=[sole.pos[0], sole.pos[1], sole.pos[2] + SOLE_THICKNESS / 2],
+            contype=FLOOR_BIT, conaffinity=FLOOR_BIT, rgba=[0.25, 0.25, 0.3, 1.0])
+        geom.condim = 3
+        geom.friction = [friction, 0.005, 0.0001]
+    floor = mj.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[4.0, 4.0, 0.1],
+                                  contype=FLOOR_BIT, conaffinity=FLOOR_BIT)
+    floor.condim = 3
+    floor.friction = [friction, 0.005, 0.0001]
+    return mj
+
+
+def sole_lift_mm(base_pos: NDArray[np.float64], base_quat: NDArray[np.float64],
+                 layout: FeetLayout) -> NDArray[np.float64]:
+    """Per tick, how far the highest sole corner rose above where it rested at the first tick [mm].
+
+    The soles are rigid with the base (legs locked): a corner c in the base frame is at
+    p + R(quat)·c in the world. A robot rocking onto its toes lifts its heels: a sole leaving the
+    floor is the feet's tipping (the plate's rim lift, :func:`heavylift.analysis.metrics.rim_lift_mm`).
+    """
+    pos = np.asarray(base_pos, dtype=float)
+    quat = np.asarray(base_quat, dtype=float)
+    if not len(pos):
+        return np.zeros(0)
+    w, x, y, z = quat[:, 0], quat[:, 1], quat[:, 2], quat[:, 3]
+    r_z = np.stack([2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)], axis=1)
+    corners = np.vstack(layout.corners)  # (4·N, 3)
+    height = pos[:, 2:3] + r_z @ corners.T  # world z of every corner, per tick
+    rise = height - height[0]
+    return 1e3 * np.maximum(rise.max(axis=1), 0.0)
