@@ -36,7 +36,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from heavylift.exceptions import ParameterError
-from heavylift.core.model import BASE_BODY, FT_SITE, PALM_SITES, RobotModel
+from heavylift.core.model import RobotModel
 
 __all__ = ["LoadEstimator"]
 
@@ -92,11 +92,13 @@ class LoadEstimator:
         self.robot_mass = robot.mass
         tau = 1.0 / (2.0 * math.pi * cutoff_hz)
         self.alpha = 1.0 - math.exp(-self.dt / tau)  # exact discretisation of the first-order lag
-        self._base = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, BASE_BODY)
-        self._ft = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, FT_SITE)
+        layout = robot.layout
+        self._base = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, layout.base)
+        self._ft = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, layout.ft_sites[0])
         if self._ft < 0:
-            raise ParameterError(f"{robot.path}: robot model has no site named '{FT_SITE}'")
-        self._palms = [mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, n) for n in PALM_SITES.values()]
+            raise ParameterError(f"{robot.path}: robot model has no site named '{layout.ft_sites[0]}'")
+        self._palms = [mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_SITE, layout.palm_sites[s])
+                       for s in ("left", "right")]
         self._qadr, self._dadr = robot._qadr, robot._dadr
         # filtered channels, one vector: F (3), M (3), p (3), H_s (3), gravity moment (3), v_mid (3),
         # the load force's moment about the palms' midpoint (3)

@@ -2,11 +2,14 @@
 
 A real controller knows its robot's geometry and masses but not where its loose base plate is:
 it works in the fixed-base view, the plate welded to the world. :class:`RobotModel` holds its own
-``MjModel``/``MjData`` built from the shipped MJCF with the base at the plate's top face, so its
-world frame is the scenario's world frame (origin at the centre of the plate's bottom face).
+``MjModel``/``MjData`` of a robot (:class:`heavylift.robots.RobotLayout`: the shipped MJCF, or any
+mapped URDF/MJCF compiled with its locked joints removed) with the base at its height above the
+plate's top face, so its world frame is the scenario's world frame (origin at the centre of the
+plate's bottom face).
 
-Every vector and matrix is in the paper's joint order ``[left arm 8, right arm 8, trunk 3]``
-(the text under eq. 8), not MuJoCo's tree order.
+Every vector and matrix is in the paper's joint order ``[left arm, right arm, trunk]`` (the text
+under eq. 8), not MuJoCo's tree order. The module constants below describe the default robot
+(``kist19``); a :class:`RobotModel` carries its own (:attr:`RobotModel.joint_names`, ...).
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from numpy.typing import NDArray
 from heavylift.core.tasks import stacked_rows
 from heavylift.exceptions import ModelError
 from heavylift.robots import RobotSpec, load_robot_spec
+from heavylift.robots.layout import RobotLayout, load_mjcf_file, robot_layout
 
 Side = Literal["left", "right"]
 
@@ -51,10 +55,17 @@ def default_robot_path() -> Path:
 
 
 @functools.lru_cache(maxsize=8)
-def nominal_robot_mass(model: str = "") -> float:
-    """m_rob [kg] of the robot a scenario's ``robot.model`` names (``""``: the shipped one): the
-    mass the base F/T sensor carries with nothing in the palms, from the MJCF."""
-    return RobotModel(robot_model_path(model)).nominal_mass
+def nominal_robot_mass(model: str = "", robot: str = "") -> float:
+    """m_rob [kg] of the robot a scenario's ``robot.spec`` (``""``: the default robot) and
+    ``robot.model`` name: the mass the F/T sensors carry with nothing in the palms, from the model."""
+    return RobotModel(robot=layout_for(robot, model)).nominal_mass
+
+
+def layout_for(spec: str | Path = "", model: str = "") -> RobotLayout:
+    """The robot a scenario's ``robot.spec`` (a profile name or mapping YAML; ``""``: the default
+    robot) and ``robot.model`` (an MJCF variant written for heavylift; ``""``: the mapping's own)
+    name."""
+    return robot_layout(spec or DEFAULT_SPEC, robot_model_path(model))
 
 
 def robot_model_path(model: str) -> Path | None:
@@ -69,24 +80,19 @@ def robot_model_path(model: str) -> Path | None:
 
 def load_mjcf(path: str | Path) -> mujoco.MjModel:
     """Load an MJCF file, turning every failure into one :class:`ModelError` line."""
-    path = Path(path)
-    if not path.is_file():
-        raise ModelError(f"{path}: model file not found")
-    try:
-        return mujoco.MjModel.from_xml_path(str(path))
-    except ValueError as err:  # MuJoCo reports parse and compile errors as ValueError
-        message = " ".join(str(err).split())
-        raise ModelError(f"{path}: MuJoCo could not load the model: {message}") from None
+    return load_mjcf_file(path)
 
 
-def actuated_indices(model: mujoco.MjModel) -> tuple[NDArray[np.int_], NDArray[np.int_]]:
-    """qpos and dof addresses of the 19 actuated joints, in the paper's order.
+def actuated_indices(model: mujoco.MjModel, names: tuple[str, ...] = JOINT_NAMES
+                     ) -> tuple[NDArray[np.int_], NDArray[np.int_]]:
+    """qpos and dof addresses of the actuated joints ``names`` (default: the default robot's), in
+    the paper's order.
 
     Works on the robot alone and on a scene whose free joints (plate, object) add extra
     coordinates, which is why joints are found by name and ``jnt_qposadr``/``jnt_dofadr``.
     """
     qpos, dof = [], []
-    for name in JOINT_NAMES:
+    for name in names:
         jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
         if jid < 0:
             raise ModelError(f"robot model has no joint named '{name}'")
@@ -97,11 +103,11 @@ def actuated_indices(model: mujoco.MjModel) -> tuple[NDArray[np.int_], NDArray[n
     return np.asarray(qpos), np.asarray(dof)
 
 
-def actuator_indices(model: mujoco.MjModel) -> NDArray[np.int_]:
-    """Index of the torque actuator driving each joint, in the paper's order."""
+def actuator_indices(model: mujoco.MjModel, names: tuple[str, ...] = JOINT_NAMES) -> NDArray[np.int_]:
+    """Index of the torque actuator driving each joint of ``names``, in the paper's order."""
     by_joint = {int(model.actuator_trnid[a, 0]): a for a in range(model.nu)}
     out = []
-    for name in JOINT_NAMES:
+    for name in names:
         jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
         if jid not in by_joint:
             raise ModelError(f"joint '{name}' has no actuator")
@@ -110,18 +116,22 @@ def actuator_indices(model: mujoco.MjModel) -> NDArray[np.int_]:
 
 
 class RobotModel:
-    """Fixed-base model of the 19-DOF robot: palm poses, Jacobians, CoM, gravity torques.
+    """Fixed-base model of a mapped robot: palm poses, Jacobians, CoM, gravity torques.
 
     Call :meth:`update` with encoder readings once per control tick, then read the attributes;
     they are views into preallocated arrays, valid until the next :meth:`update`.
 
     Args:
-        model_path: MJCF of the robot (default: the shipped one).
-        base_height: height of the robot base (the F/T sensor) above the floor [m].
+        model_path: an MJCF of the default robot written for heavylift (default: the shipped one);
+            ignored when ``robot`` is given.
+        base_height: height of the plate's top face above the floor [m]; the robot's base sits
+            :attr:`heavylift.robots.RobotLayout.lift` above it (0 for the shipped robot).
         mass_scale: multiplies every body's mass and inertia, to study a controller whose model
             is off (e.g. 53/52 for a robot 1 kg heavier than the controller thinks).
         mass_error_kg: the same as a mass in kg: the model's mass becomes its nominal mass (the
             MJCF's, :attr:`nominal_mass`) plus this [kg], every body scaled alike.
+        robot: the robot (:func:`heavylift.robots.layout.robot_layout`); default: the default
+            robot with ``model_path``.
     """
 
     def __init__(
@@ -130,15 +140,22 @@ class RobotModel:
         base_height: float = DEFAULT_BASE_HEIGHT,
         mass_scale: float = 1.0,
         mass_error_kg: float = 0.0,
+        robot: RobotLayout | None = None,
     ) -> None:
         if not mass_scale > 0:
             raise ModelError(f"mass_scale must be > 0, got {mass_scale}")
-        self.path = Path(model_path) if model_path is not None else default_robot_path()
-        self.model = load_mjcf(self.path)
+        if robot is None:
+            robot = robot_layout(DEFAULT_SPEC, Path(model_path) if model_path is not None else None)
+        #: the robot this model is of (names of its joints, palms, F/T sensors; its support)
+        self.layout = robot
+        self.path = robot.source
+        self.model = robot.model()
         self.data = mujoco.MjData(self.model)
-        base = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, BASE_BODY)
+        #: the actuated joints in the paper's order [left arm, right arm, trunk]
+        self.joint_names: tuple[str, ...] = robot.joint_names
+        base = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, robot.base)
         if base < 0:
-            raise ModelError(f"{self.path}: robot model has no body named '{BASE_BODY}'")
+            raise ModelError(f"{self.path}: robot model has no body named '{robot.base}'")
         self._base = base
         #: m_rob of the MJCF as written, before any mass error [kg]
         self.nominal_mass: float = float(self.model.body_subtreemass[base])
@@ -146,21 +163,24 @@ class RobotModel:
             mass_scale *= (self.nominal_mass + mass_error_kg) / self.nominal_mass
             if not mass_scale > 0:
                 raise ModelError(f"mass_error_kg {mass_error_kg} leaves the robot no mass")
-        self.model.body_pos[base] = (0.0, 0.0, base_height)
+        #: height of the robot base, and of a plate's F/T sensor under it, above the floor [m]
+        self.base_height = float(base_height + robot.lift)
+        self.model.body_pos[base] = (0.0, 0.0, self.base_height)
         self.model.body_mass[:] *= mass_scale
         self.model.body_inertia[:] *= mass_scale
         mujoco.mj_setConst(self.model, self.data)
-        self.base_height = float(base_height)
         try:
-            self._qadr, self._dadr = actuated_indices(self.model)
+            self._qadr, self._dadr = actuated_indices(self.model, self.joint_names)
         except ModelError as err:  # name the file, as every other model error does
             raise ModelError(f"{self.path}: {err}") from None
-        self._palm = {s: self._site(n) for s, n in PALM_SITES.items()}
+        self._palm = {s: self._site(n) for s, n in robot.palm_sites.items()}
+        #: the F/T sites (one under a plate's base, one per sole for feet), in the mapping's order
+        self.ft_sites: tuple[int, ...] = tuple(self._site(n) for n in robot.ft_sites)
         self.mass: float = float(self.model.body_subtreemass[base])
         self.joint_range: NDArray[np.float64] = self.model.jnt_range[
             [self.model.dof_jntid[d] for d in self._dadr]
         ].copy()
-        act = actuator_indices(self.model)
+        act = actuator_indices(self.model, self.joint_names)
         self.torque_limit: NDArray[np.float64] = np.abs(self.model.actuator_ctrlrange[act]).max(axis=1)
         nv = self.model.nv
         # MuJoCo writes Jacobians in its tree order (trunk first); they are stacked here so one
@@ -169,18 +189,18 @@ class RobotModel:
         self._jac_tree = np.zeros((stack_size, nv))
         self._bias = np.zeros(nv)
         #: number of actuated joints (of the robot spec's mapping)
-        self.num_joints = len(JOINT_NAMES)
+        self.num_joints = len(self.joint_names)
         self.q = np.zeros(self.num_joints)
         self.qdot = np.zeros(self.num_joints)
         #: All task Jacobians stacked (rows x joints): left palm (linear, angular), right palm, CoM
         #: (:func:`heavylift.core.tasks.stacked_rows`).
         self.jacobian = np.zeros((stack_size, self.num_joints))
-        #: Palm Jacobians 6x19 (rows: linear [m/s], angular [rad/s]) at the palm-centre sites
+        #: Palm Jacobians 6xn (rows: linear [m/s], angular [rad/s]) at the palm-centre sites
         #: (views into :attr:`jacobian`).
         self.palm_jacobian: dict[Side, NDArray[np.float64]] = {
             "left": self.jacobian[rows["left_palm"]], "right": self.jacobian[rows["right_palm"]],
         }
-        #: Robot CoM Jacobian, 3x19 [m/rad] (a view into :attr:`jacobian`).
+        #: Robot CoM Jacobian, 3xn [m/rad] (a view into :attr:`jacobian`).
         self.com_jacobian = self.jacobian[rows["com"]]
         #: Gravity torques g(q) of the robot alone [N·m] (eq. 8's g_rob).
         self.gravity = np.zeros(self.num_joints)

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple, Sequence
+from collections.abc import Mapping
+from typing import Any, NamedTuple, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -53,6 +54,30 @@ def rotation_y(angle: float) -> NDArray[np.float64]:
 #: Palm orientation of every task in the paper: fingers forward (+x), palm normals facing each
 #: other along y (the palm frame's z axis points along the fingers, its y axis out of the palm).
 FINGERS_FORWARD = rotation_y(-math.pi / 2)
+#: The palm frame :data:`FINGERS_FORWARD` is written for: fingers along its −z axis, the pad's
+#: outward normal along −y (left palm) or +y (right palm).
+FINGER_AXIS = np.array([0.0, 0.0, -1.0])
+NORMAL_AXIS = {"left": np.array([0.0, -1.0, 0.0]), "right": np.array([0.0, 1.0, 0.0])}
+
+
+def palm_orientation(side: str, finger: NDArray[np.float64], normal: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The paper's fingers-forward target for a palm whose fingers point along ``finger`` and whose
+    pad faces ``normal`` in its own frame (both unit, orthogonal; from the robot's mapping).
+
+    :data:`FINGERS_FORWARD` times the change of basis from that palm frame to the one it is
+    written for (:data:`FINGER_AXIS`, :data:`NORMAL_AXIS`); entries within 1e-12 of an integer
+    are taken as that integer, so an axis-aligned mapping gets an exact permutation (and a palm
+    already in that frame gets :data:`FINGERS_FORWARD` itself).
+    """
+    ref = np.column_stack([FINGER_AXIS, NORMAL_AXIS[side], np.cross(FINGER_AXIS, NORMAL_AXIS[side])])
+    own = np.column_stack([finger, normal, np.cross(finger, normal)])
+    change = ref @ own.T
+    rounded = np.round(change)
+    near = np.abs(change - rounded) < 1e-12
+    change[near] = rounded[near]
+    if np.array_equal(change, np.eye(3)):
+        return FINGERS_FORWARD.copy()
+    return np.asarray(FINGERS_FORWARD @ change)
 
 
 @dataclass(frozen=True)
@@ -123,18 +148,19 @@ class TaskSequencer:
     Args:
         segments: the task table.
         start: palm positions at t = 0 [m], keyed by side.
-        rotation: the palm orientation held throughout (3x3).
+        rotation: the palm orientation held throughout (3x3), or one per side.
     """
 
     def __init__(
         self,
         segments: Sequence[Segment],
         start: dict[str, NDArray[np.float64]],
-        rotation: NDArray[np.float64] = FINGERS_FORWARD,
+        rotation: NDArray[np.float64] | Mapping[Any, NDArray[np.float64]] = FINGERS_FORWARD,
     ) -> None:
         if not segments:
             raise ParameterError("a task sequence needs at least one segment")
-        self.rotation = {side: np.array(rotation, dtype=float) for side in SIDES}
+        per_side = rotation if isinstance(rotation, Mapping) else dict.fromkeys(SIDES, rotation)
+        self.rotation = {side: np.array(per_side[side], dtype=float) for side in SIDES}
         self._segments: list[_Compiled] = []
         here = {side: np.asarray(start[side], dtype=float).copy() for side in SIDES}
         t = 0.0

@@ -22,9 +22,11 @@ locked:   # Unitree's default standing pose [rad]; every other unmapped joint at
   right_hip_pitch_joint: -0.1
   right_knee_joint: 0.3
   right_ankle_pitch_joint: -0.2
-home:
+home:     # elbows bent 1 rad, wrists pitched back as much: the palms face each other, fingers forward
   left_elbow_joint: 1.0
   right_elbow_joint: 1.0
+  left_wrist_pitch_joint: -1.0
+  right_wrist_pitch_joint: -1.0
 torque_limits: {}   # all from the URDF's effort (waist roll/pitch 35, wrists 25/5 N·m)
 support:
   kind: plate

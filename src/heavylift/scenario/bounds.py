@@ -63,27 +63,30 @@ def run_folder_bytes(config: dict[str, Any], video: bool = False) -> int:
 
 
 @functools.lru_cache(maxsize=8)
-def arm_reach(model: str, plate_thickness: float) -> dict[str, tuple[tuple[float, float, float], float]]:
+def arm_reach(model: str, plate_thickness: float, spec: str = ""
+              ) -> dict[str, tuple[tuple[float, float, float], float]]:
     """Per arm: the world position of its chain's first joint axis [m] and the chain's length [m].
 
-    The chain runs from the palm site's body up to the robot base; its length is the sum of the
-    distances between consecutive joint anchors and from the last one to the palm site, in the
-    MJCF's rest pose (the distances do not depend on the pose).
+    The robot is the one ``robot.spec`` and ``robot.model`` name. The chain runs from the palm
+    site's body up to the robot base; its length is the sum of the distances between consecutive
+    joint anchors and from the last one to the palm site, in the model's rest pose (the distances
+    do not depend on the pose).
     """
     import mujoco
 
-    from heavylift.core.model import BASE_BODY, PALM_SITES, default_robot_path, load_mjcf, robot_model_path
+    from heavylift.core.model import layout_for
 
-    path = robot_model_path(model) or default_robot_path()
-    mj = load_mjcf(path)
+    layout = layout_for(spec, model)
+    path = layout.source
+    mj = layout.model()
     data = mujoco.MjData(mj)
     mujoco.mj_kinematics(mj, data)
-    base = mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_BODY, BASE_BODY)
+    base = mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_BODY, layout.base)
     out: dict[str, tuple[tuple[float, float, float], float]] = {}
-    for side, site_name in PALM_SITES.items():
+    for side, site_name in layout.palm_sites.items():
         site = mujoco.mj_name2id(mj, mujoco.mjtObj.mjOBJ_SITE, site_name)
         if base < 0:
-            raise ModelError(f"{path}: robot model has no body named '{BASE_BODY}'")
+            raise ModelError(f"{path}: robot model has no body named '{layout.base}'")
         if site < 0:
             raise ModelError(f"{path}: robot model has no site named '{site_name}'")
         joints: list[int] = []
@@ -94,7 +97,7 @@ def arm_reach(model: str, plate_thickness: float) -> dict[str, tuple[tuple[float
             body = int(mj.body_parentid[body])
         points = [data.xanchor[j].copy() for j in reversed(joints)] + [data.site_xpos[site].copy()]
         length = float(sum(np.linalg.norm(b - a) for a, b in zip(points[:-1], points[1:])))
-        root = points[0] - data.xpos[base] + np.array([0.0, 0.0, plate_thickness])
+        root = points[0] - data.xpos[base] + np.array([0.0, 0.0, plate_thickness + layout.lift])
         out[side] = ((float(root[0]), float(root[1]), float(root[2])), length)
     return out
 
@@ -122,7 +125,7 @@ def _targets(config: dict[str, Any]) -> list[tuple[str, str, np.ndarray]]:
 
 def check_reach(where: str, config: dict[str, Any]) -> None:
     """The box and every palm target within the arms' reach (see the module docstring)."""
-    reach = arm_reach(config["robot"]["model"], float(config["plate"]["thickness"]))
+    reach = arm_reach(config["robot"]["model"], float(config["plate"]["thickness"]), config["robot"]["spec"])
     if not reach:
         return
     obj = config["object"]

@@ -74,7 +74,9 @@ SCHEMA: dict[str, Any] = {
     "description": Field("", str),
     "seed": Field(0, int, lambda v: 0 <= v < 2**32, "in [0, 2**32)"),
     "robot": {
-        # empty: the shipped robot; robot_gripper: its Table 2 gripper variant; or an MJCF path
+        # empty: the default robot (kist19); a shipped profile name (g1) or a mapping YAML path
+        "spec": Field("", str),
+        # empty: the mapping's own model; robot_gripper: kist19's Table 2 gripper variant; or an MJCF path
         "model": Field("", str),
         "mass_error_kg": number(0.0, lambda v: abs(v) < 20, "between -20 and 20"),
     },

@@ -14,18 +14,30 @@ from heavylift.core.estimation import MassEstimator
 from heavylift.core.friction import FrictionCompensator, FrictionSpec, JointFriction
 from heavylift.core.load_estimation import LoadEstimator
 from heavylift.core.load_use import LoadUse
-from heavylift.core.model import (
-    RobotModel,
-    actuator_indices,
-    default_robot_path,
-    load_mjcf,
-    robot_model_path,
-)
+from heavylift.core.model import RobotModel, actuator_indices, layout_for, robot_model_path
 from heavylift.core.planning import ZPlanner, make_planner
 from heavylift.core.safety import SafetyMonitor, SafetySettings
 from heavylift.core.sequencer import SIDES, Circle, Segment, TaskSequencer
 from heavylift.exceptions import ConfigError, ModelError
+from heavylift.robots import SupportRegion
+from heavylift.robots.layout import RobotLayout
 from heavylift.sim.scene import ObjectSpec, PlateSpec, SceneSpec
+
+
+def robot_of(config: dict[str, Any]) -> RobotLayout:
+    """The robot of a resolved scenario config: ``robot.spec`` (a profile name or mapping YAML;
+    empty: the default robot) with ``robot.model`` (an MJCF variant of it written for heavylift)."""
+    robot = config["robot"]
+    return layout_for(robot.get("spec", ""), robot["model"])
+
+
+def support_of(config: dict[str, Any]) -> SupportRegion:
+    """The support region of a run: the scenario's plate (a disk of ``plate.radius``) for a robot
+    on a plate, the robot's own soles' hull for ``support.kind: feet``."""
+    layout = robot_of(config)
+    if layout.support.kind == "plate":
+        return SupportRegion("plate", float(config["plate"]["radius"]), None, None)
+    return layout.support
 
 
 def scene_spec(config: dict[str, Any]) -> SceneSpec:
@@ -39,6 +51,7 @@ def scene_spec(config: dict[str, Any]) -> SceneSpec:
                           friction=obj["friction"], com_offset=tuple(obj["com_offset"])) if obj["present"] else None,
         robot_path=robot_model_path(config["robot"]["model"]),
         friction=plant_friction(config),
+        robot=robot_of(config),
     )
 
 
@@ -53,8 +66,10 @@ def plant_friction(config: dict[str, Any]) -> JointFriction | None:
     """The plant's joint friction (None when ``friction.enabled`` is false), from its torque limits."""
     if not config["friction"]["enabled"]:
         return None
-    model = load_mjcf(robot_model_path(config["robot"]["model"]) or default_robot_path())
-    return friction_spec(config).per_joint(np.abs(model.actuator_ctrlrange[actuator_indices(model)]).max(axis=1))
+    layout = robot_of(config)
+    model = layout.model()
+    limits = np.abs(model.actuator_ctrlrange[actuator_indices(model, layout.joint_names)]).max(axis=1)
+    return friction_spec(config).per_joint(limits)
 
 
 def friction_compensator(config: dict[str, Any], robot: RobotModel) -> FrictionCompensator | None:
@@ -110,9 +125,10 @@ def build_segments(config: dict[str, Any], start: dict[str, NDArray[np.float64]]
 
 
 def planner_bound(config: dict[str, Any]) -> float:
-    """u_x of eq. 1 [m]: ``planner.u_x`` if given, else the plate radius less ``planner.margin``."""
+    """u_x of eq. 1 [m]: ``planner.u_x`` if given, else the support region's front edge (the plate
+    radius) less ``planner.margin``."""
     p = config["planner"]
-    return float(p["u_x"]) if p["u_x"] is not None else float(config["plate"]["radius"] - p["margin"])
+    return float(p["u_x"]) if p["u_x"] is not None else float(support_of(config).front_edge_x - p["margin"])
 
 
 def build_controller(config: dict[str, Any], robot: RobotModel) -> WholeBodyController:
@@ -171,4 +187,4 @@ def build_safety_monitor(config: dict[str, Any], controller: WholeBodyController
         return None
     return SafetyMonitor(SafetySettings.from_config(section), controller, sequencer, epsilon,
                          radius=config["plate"]["radius"], watch_from_s=config["estimator"]["tare_s"],
-                         sensor_height=config["plate"]["thickness"])
+                         sensor_height=controller.robot.base_height)

@@ -12,9 +12,6 @@ from numpy.typing import NDArray
 
 from heavylift.core.faults import FaultInjector
 from heavylift.core.friction import JointFriction, PlantFriction
-from heavylift.core.model import (
-    PALM_SITES,
-)
 from heavylift.exceptions import ConfigError
 from heavylift.io.runlog import RunLog
 from heavylift.sim.scene import Scene, finger_qpos_addresses
@@ -105,7 +102,7 @@ class SimulatedRobot:
         self.friction = PlantFriction(friction, scene.model, scene.dof_idx) if friction is not None else None
         self.gripper = GripperDrive(scene, data) if len(scene.gripper_actuators) else None
         self.control_period = float(scene.model.opt.timestep)
-        self._palm_sites = [scene.model.site(site).id for site in PALM_SITES.values()]  # left, right
+        self._palm_sites = list(scene.palm_sites)  # left, right
         self._is_rim = np.zeros(scene.model.ngeom, dtype=bool)
         self._pending_row: tuple[NDArray[np.float32], int] | None = None
         self._is_rim[scene.rim_geoms] = True

@@ -18,12 +18,10 @@ from numpy.typing import NDArray
 
 from heavylift.core.faults import FaultInjector, resolve_faults
 from heavylift.core.loop import ControlLoop
-from heavylift.core.model import (
-    PALM_SITES,
-    RobotModel,
-)
+from heavylift.core.model import RobotModel
 from heavylift.core.safety import ABORTING, NORMAL, SafetyMonitor, SafetyOutcome
-from heavylift.core.sequencer import TaskSequencer
+from heavylift.core.sequencer import TaskSequencer, palm_orientation
+from heavylift.robots.spec import SIDES
 from heavylift.exceptions import ConfigError
 from heavylift.io.runlog import RunLog
 from heavylift.sim.factories import build_controller, build_safety_monitor, build_segments, naming_the_model, scene_spec
@@ -68,14 +66,16 @@ def build_control_loop(config: dict[str, Any], spec: SceneSpec | None = None) ->
     """
     with naming_the_model(config):
         spec = spec or scene_spec(config)
-        robot_model = RobotModel(spec.robot_path, base_height=spec.plate.thickness,
-                                 mass_error_kg=config["robot"]["mass_error_kg"])
+        robot_model = RobotModel(base_height=spec.plate.thickness, mass_error_kg=config["robot"]["mass_error_kg"],
+                                 robot=spec.layout())
     dt = config["simulation"]["timestep"]
     controller = build_controller(config, robot_model)
     home = robot_model.home_pose()
     robot_model.update(home, np.zeros(len(home)))
-    start: dict[str, NDArray[np.float64]] = {side: robot_model.palm_position(side).copy() for side in PALM_SITES}
-    sequencer = TaskSequencer(build_segments(config, start), start)
+    start: dict[str, NDArray[np.float64]] = {side: robot_model.palm_position(side).copy() for side in SIDES}
+    layout = robot_model.layout
+    rotation = {side: palm_orientation(side, layout.palm_finger[side], layout.palm_normal[side]) for side in SIDES}
+    sequencer = TaskSequencer(build_segments(config, start), start, rotation)
     first = sequencer.segments[0]
     if first.move > 0 or first.circle is not None or first.hold < config["estimator"]["tare_s"] - 1e-9:
         raise ConfigError(f"{config['source']}: estimator.tare_s ({config['estimator']['tare_s']} s) must fit in "
@@ -84,7 +84,7 @@ def build_control_loop(config: dict[str, Any], spec: SceneSpec | None = None) ->
     ff_start = next((starts[i] for i, task in enumerate(config["tasks"]) if task.get("feedforward")), math.inf)
     steps = int(round(sequencer.duration / dt)) + 1
     log = RunLog(steps, list(dict.fromkeys(seg.phase for seg in sequencer.segments)), robot_model.num_joints)
-    loop = ControlLoop(controller, sequencer, log, sensor_height=spec.plate.thickness,
+    loop = ControlLoop(controller, sequencer, log, sensor_height=robot_model.base_height,
                        tare_s=config["estimator"]["tare_s"], feedforward_start_s=ff_start,
                        feedforward_ramp_s=config["controller"]["feedforward_ramp_s"])
     loop.supervisor = monitor = build_safety_monitor(config, controller, sequencer, loop.epsilon)

@@ -1,8 +1,11 @@
 """The simulated plant: the robot on its loose base plate, a floor, an object and its support.
 
-The robot MJCF stays the single source of the robot; this module wraps its ``base`` body into a
-free-floating plate and adds the world around it, as MJCF text (kept in every run folder, so a
-run can be re-opened in MuJoCo's viewer as it was simulated).
+The robot's model stays the single source of the robot (:class:`heavylift.robots.RobotLayout`);
+this module wraps its base body into a free-floating plate and adds the world around it. An MJCF
+written for heavylift (the shipped robot) is spliced in as MJCF text; a robot compiled from its
+mapping (:func:`heavylift.robots.build_robot`) is attached to the plate through MuJoCo's
+``MjSpec`` (exact numbers: MJCF text keeps 6 digits). The scene's MJCF text is kept in every run
+folder, so a run can be re-opened in MuJoCo's viewer as it was simulated.
 """
 
 from __future__ import annotations
@@ -19,8 +22,18 @@ from numpy.typing import NDArray
 
 from heavylift.exceptions import ModelError, ParameterError
 from heavylift.core.friction import SOLIMP_FRICTION, SOLREF_FRICTION, JointFriction
-from heavylift.core.model import (BASE_BODY, FT_SITE, JOINT_NAMES, actuated_indices, actuator_indices,
-                                  default_robot_path, load_mjcf)
+from heavylift.core.model import DEFAULT_SPEC, actuated_indices, actuator_indices
+from heavylift.robots.layout import RobotLayout, robot_layout
+
+#: Simulation options of a scene whose robot file brings none (a URDF): the shipped robot's
+#: (robot.xml's ``<option>``): implicit damping, elliptic friction cones, a high impedance ratio
+#: so a squeeze grasp does not creep (MuJoCo's ``impratio``).
+SCENE_OPTION = {"timestep": "0.001", "integrator": "implicitfast", "cone": "elliptic", "impratio": "100"}
+#: Rotor inertia reflected through the gearbox [kg·m²] given to a mapped joint whose model file
+#: has none (URDF has no armature): a real joint drive always has some, and without it a light
+#: wrist link would make the 1 kHz joint-damping loop unstable. The shipped robot's wrist value
+#: (robot.xml's ``wrist`` class). The plant's only: the controller's eq. 8 needs no mass matrix.
+DEFAULT_ARMATURE = 0.02
 
 #: Robot models shipped in ``heavylift/assets``, by the name a scenario's ``robot.model`` may give.
 #: The gripper variant's finger position servos (robot_gripper.xml), both hands.
@@ -99,6 +112,12 @@ class SceneSpec:
     robot_path: Path | None = None
     #: Joint friction of the plant (None: the MJCF's joint damping only).
     friction: JointFriction | None = None
+    #: The robot (None: the default robot, ``robot_path`` its MJCF variant).
+    robot: RobotLayout | None = None
+
+    def layout(self) -> RobotLayout:
+        """The robot of this scene."""
+        return self.robot if self.robot is not None else robot_layout(DEFAULT_SPEC, self.robot_path)
 
 
 def _positive(name: str, value: float) -> None:
@@ -122,22 +141,52 @@ def _box_inertia(mass: float, size: tuple[float, float, float]) -> tuple[float, 
 
 def scene_xml(spec: SceneSpec) -> str:
     """MJCF text of the whole plant for ``spec``."""
-    robot_path = spec.robot_path or default_robot_path()
+    layout = spec.layout()
+    if layout.path is None:
+        return _attached_scene(spec, layout)[0]
+    return ET.tostring(_spliced_root(spec, layout), encoding="unicode")
+
+
+def _spliced_root(spec: SceneSpec, layout: RobotLayout) -> ET.Element:
+    """The scene with an MJCF robot written for heavylift spliced in as XML."""
+    assert layout.path is not None
+    robot_path = layout.path
     try:
         robot = ET.parse(robot_path).getroot()
     except (OSError, ET.ParseError) as err:
         raise ModelError(f"{robot_path}: cannot read the robot model: {err}") from None
-    base = robot.find(f"./worldbody/body[@name='{BASE_BODY}']")
+    base = robot.find(f"./worldbody/body[@name='{layout.base}']")
     if base is None:
-        raise ModelError(f"{robot_path}: no top-level body named '{BASE_BODY}' in <worldbody>")
+        raise ModelError(f"{robot_path}: no top-level body named '{layout.base}' in <worldbody>")
+    root, body = _world(spec, robot)
+    robot_base = copy.deepcopy(base)
+    robot_base.set("pos", _vec(0, 0, spec.plate.thickness / 2 + layout.lift))
+    if spec.friction is not None:
+        _write_joint_friction(robot_base, spec.friction, layout)
+    body.append(robot_base)
+    _add_object(root.find("worldbody"), spec.object)  # type: ignore[arg-type]
+    for tag in ("contact", "actuator", "sensor"):
+        node = robot.find(tag)
+        if node is not None:
+            root.append(copy.deepcopy(node))
+    ET.indent(root)
+    return root
+
+
+def _world(spec: SceneSpec, robot: ET.Element | None) -> tuple[ET.Element, ET.Element]:
+    """The scene's root (compiler, option and defaults of ``robot``, else :data:`SCENE_OPTION`),
+    floor, lights, cameras and the free plate; returns (root, plate body)."""
     plate = spec.plate
     half_t = plate.thickness / 2
 
     root = ET.Element("mujoco", model="heavylift_scene")
-    for tag in ("compiler", "option", "default"):
-        node = robot.find(tag)
-        if node is not None:
-            root.append(copy.deepcopy(node))
+    if robot is not None:
+        for tag in ("compiler", "option", "default"):
+            node = robot.find(tag)
+            if node is not None:
+                root.append(copy.deepcopy(node))
+    else:
+        ET.SubElement(root, "option", dict(SCENE_OPTION))
     visual = ET.SubElement(root, "visual")
     ET.SubElement(visual, "global", offwidth="1280", offheight="720")
     ET.SubElement(visual, "headlight", ambient="0.35 0.35 0.35", diffuse="0.5 0.5 0.5")
@@ -165,51 +214,90 @@ def scene_xml(spec: SceneSpec) -> str:
         ET.SubElement(body, "geom", name=f"plate_rim_{i}", type="sphere", size=_vec(sphere),
                       pos=_vec(r * math.cos(angle), r * math.sin(angle), -half_t + sphere),
                       contype="1", conaffinity="1", condim="3", rgba="0.3 0.25 0.2 1")
-    robot_base = copy.deepcopy(base)
-    robot_base.set("pos", _vec(0, 0, half_t))
-    if spec.friction is not None:
-        _write_joint_friction(robot_base, spec.friction, robot_path)
-    body.append(robot_base)
+    return root, body
 
-    obj = spec.object
-    if obj is not None:
-        sx, sy, sz = obj.size
-        bottom = obj.z - sz / 2
-        stand = ET.SubElement(world, "body", name="support", pos=_vec(obj.x, obj.y, bottom / 2))
-        # narrower than the box in y so the palms close on the box, never on the stand
-        ET.SubElement(stand, "geom", name="support", type="box", size=_vec(sx / 2 * 0.8, sy / 2 * 0.6, bottom / 2),
-                      contype="1", conaffinity="1", condim="3", friction="0.5 0.005 0.0001",
-                      rgba="0.45 0.5 0.45 1")
-        box = ET.SubElement(world, "body", name="object", pos=_vec(obj.x, obj.y, obj.z))
-        ET.SubElement(box, "freejoint", name="object_free")
-        ET.SubElement(box, "inertial", pos=_vec(*obj.com_offset), mass=_vec(obj.mass),
-                      diaginertia=_vec(*_box_inertia(obj.mass, obj.size)))
-        ET.SubElement(box, "geom", name="object", type="box", size=_vec(sx / 2, sy / 2, sz / 2),
-                      contype="1", conaffinity="1", condim="3", friction=_vec(obj.friction, 0.005, 0.0001),
-                      rgba="0.8 0.55 0.2 1")
-        ET.SubElement(box, "site", name="object_centre", size="0.01", rgba="1 1 0 1")
 
-    for tag in ("contact", "actuator", "sensor"):
-        node = robot.find(tag)
-        if node is not None:
-            root.append(copy.deepcopy(node))
+def _add_object(world: ET.Element, obj: ObjectSpec | None) -> None:
+    """The box and the stand it rests on."""
+    if obj is None:
+        return
+    sx, sy, sz = obj.size
+    bottom = obj.z - sz / 2
+    stand = ET.SubElement(world, "body", name="support", pos=_vec(obj.x, obj.y, bottom / 2))
+    # narrower than the box in y so the palms close on the box, never on the stand
+    ET.SubElement(stand, "geom", name="support", type="box", size=_vec(sx / 2 * 0.8, sy / 2 * 0.6, bottom / 2),
+                  contype="1", conaffinity="1", condim="3", friction="0.5 0.005 0.0001",
+                  rgba="0.45 0.5 0.45 1")
+    box = ET.SubElement(world, "body", name="object", pos=_vec(obj.x, obj.y, obj.z))
+    ET.SubElement(box, "freejoint", name="object_free")
+    ET.SubElement(box, "inertial", pos=_vec(*obj.com_offset), mass=_vec(obj.mass),
+                  diaginertia=_vec(*_box_inertia(obj.mass, obj.size)))
+    ET.SubElement(box, "geom", name="object", type="box", size=_vec(sx / 2, sy / 2, sz / 2),
+                  contype="1", conaffinity="1", condim="3", friction=_vec(obj.friction, 0.005, 0.0001),
+                  rgba="0.8 0.55 0.2 1")
+    ET.SubElement(box, "site", name="object_centre", size="0.01", rgba="1 1 0 1")
+
+
+def _attached_scene(spec: SceneSpec, layout: RobotLayout) -> tuple[str, mujoco.MjModel]:
+    """The scene with a compiled robot attached to the plate through ``MjSpec``: (MJCF text, model)."""
+    import warnings
+
+    root, _ = _world(spec, None)
+    _add_object(root.find("worldbody"), spec.object)  # type: ignore[arg-type]
     ET.indent(root)
-    return ET.tostring(root, encoding="unicode")
+    scene = mujoco.MjSpec.from_string(ET.tostring(root, encoding="unicode"))
+    robot = layout.mjspec()
+    assert robot is not None
+    # names stay the robot's own: no prefix on the attached body, and MuJoCo's notice about that
+    # (from Python and from C) is not for the user
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(lambda _message: None)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)
+            return _attach(scene, robot, spec, layout)
+    finally:
+        mujoco.set_mju_user_warning(previous)
 
 
-def _write_joint_friction(robot_base: ET.Element, friction: JointFriction, robot_path: Path) -> None:
-    """Write the breakaway level and the viscous friction onto the 19 joints (heavylift.core.friction).
+def _attach(scene: mujoco.MjSpec, robot: mujoco.MjSpec, spec: SceneSpec, layout: RobotLayout
+            ) -> tuple[str, mujoco.MjModel]:
+    frame = scene.body("plate").add_frame(pos=[0.0, 0.0, spec.plate.thickness / 2 + layout.lift])
+    frame.attach_body(robot.body(layout.base), "", "")
+    for name in layout.joint_names:
+        joint = scene.joint(name)
+        if not joint.armature:
+            joint.armature = DEFAULT_ARMATURE
+    if spec.friction is not None:
+        alone = layout.model()
+        for i, name in enumerate(layout.joint_names):
+            joint = scene.joint(name)
+            dof = alone.jnt_dofadr[mujoco.mj_name2id(alone, mujoco.mjtObj.mjOBJ_JOINT, name)]
+            joint.frictionloss = float(spec.friction.static[i])
+            joint.damping = float(alone.dof_damping[dof] + spec.friction.viscous[i])
+            joint.solref_friction = list(SOLREF_FRICTION)
+            joint.solimp_friction = list(SOLIMP_FRICTION)
+    try:
+        model = scene.compile()
+    except ValueError as err:
+        raise ModelError(f"{layout.source}: MuJoCo rejected the scene: {' '.join(str(err).split())}") from None
+    return str(scene.to_xml()), model
+
+
+def _write_joint_friction(robot_base: ET.Element, friction: JointFriction, layout: RobotLayout) -> None:
+    """Write the breakaway level and the viscous friction onto the mapped joints (heavylift.core.friction).
 
     The damping written is the MJCF's own (resolved through its default classes by compiling
     the robot alone) plus the friction's viscous coefficient, so ``scene.xml`` states the
     plant as simulated; the per-tick Stribeck drop of ``frictionloss`` happens at run time.
     """
-    alone = load_mjcf(robot_path)
+    robot_path = layout.source
+    alone = layout.model()
     joints = {j.get("name"): j for j in robot_base.iter("joint")}
-    for i, name in enumerate(JOINT_NAMES):
+    for i, name in enumerate(layout.joint_names):
         joint = joints.get(name)
         if joint is None:
-            raise ModelError(f"{robot_path}: no joint named '{name}' under '{BASE_BODY}'")
+            raise ModelError(f"{robot_path}: no joint named '{name}' under '{layout.base}'")
         dof = alone.jnt_dofadr[mujoco.mj_name2id(alone, mujoco.mjtObj.mjOBJ_JOINT, name)]
         joint.set("frictionloss", _vec(friction.static[i]))
         joint.set("damping", _vec(alone.dof_damping[dof] + friction.viscous[i]))
@@ -237,35 +325,49 @@ class Scene:
     object_qpos_adr: int
     #: The gripper's finger servos (:data:`GRIPPER_ACTUATORS`), empty for the flat-palm robot.
     gripper_actuators: NDArray[np.int_] = field(default_factory=lambda: np.zeros(0, dtype=int))
+    #: (force, torque) sensordata addresses of every F/T sensor, in the mapping's order (the
+    #: first is :attr:`ft_force_adr`/:attr:`ft_torque_adr`)
+    ft_adrs: tuple[tuple[int, int], ...] = ()
+    #: the palm sites, left and right
+    palm_sites: tuple[int, int] = (-1, -1)
+    #: the robot
+    robot: RobotLayout | None = None
 
 
 def build_scene(spec: SceneSpec | None = None) -> Scene:
     """Compile the plant for ``spec`` (default: Table 1's 20 kg box on a 0.25 m plate).
 
-    Every :class:`ModelError` names the robot's MJCF file.
+    Every :class:`ModelError` names the robot's model file.
     """
     spec = spec or SceneSpec()
     try:
-        return _build_scene(spec)
+        layout = spec.layout()
+        return _build_scene(spec, layout)
     except ModelError as err:
-        path = str(spec.robot_path or default_robot_path())
+        robot = spec.robot.source if spec.robot is not None else None
+        path = str(robot or spec.robot_path or robot_layout(DEFAULT_SPEC).source)
         raise (err if str(err).startswith(path) else ModelError(f"{path}: {err}")) from None
 
 
-def _build_scene(spec: SceneSpec) -> Scene:
-    xml = scene_xml(spec)
-    try:
-        model = mujoco.MjModel.from_xml_string(xml)
-    except ValueError as err:
-        raise ModelError(f"{spec.robot_path or default_robot_path()}: MuJoCo rejected the scene: "
-                         + " ".join(str(err).split())) from None
+def _build_scene(spec: SceneSpec, layout: RobotLayout) -> Scene:
+    if layout.path is None:
+        xml, model = _attached_scene(spec, layout)
+    else:
+        xml = ET.tostring(_spliced_root(spec, layout), encoding="unicode")
+        try:
+            model = mujoco.MjModel.from_xml_string(xml)
+        except ValueError as err:
+            raise ModelError(f"{layout.source}: MuJoCo rejected the scene: " + " ".join(str(err).split())) from None
     name2id = lambda kind, name: mujoco.mj_name2id(model, kind, name)  # noqa: E731
-    qpos_idx, dof_idx = actuated_indices(model)
+    qpos_idx, dof_idx = actuated_indices(model, layout.joint_names)
     rim = np.array([name2id(mujoco.mjtObj.mjOBJ_GEOM, f"plate_rim_{i}") for i in range(spec.plate.rim_contacts)])
-    force = name2id(mujoco.mjtObj.mjOBJ_SENSOR, "ft_force")
-    torque = name2id(mujoco.mjtObj.mjOBJ_SENSOR, "ft_torque")
-    if force < 0 or torque < 0:
-        raise ModelError(f"robot model needs force and torque sensors 'ft_force'/'ft_torque' at site '{FT_SITE}'")
+    adrs = []
+    for force_name, torque_name in layout.ft_sensors:
+        force = name2id(mujoco.mjtObj.mjOBJ_SENSOR, force_name)
+        torque = name2id(mujoco.mjtObj.mjOBJ_SENSOR, torque_name)
+        if force < 0 or torque < 0:
+            raise ModelError(f"robot model needs force and torque sensors '{force_name}'/'{torque_name}'")
+        adrs.append((int(model.sensor_adr[force]), int(model.sensor_adr[torque])))
     obj_body = name2id(mujoco.mjtObj.mjOBJ_BODY, "object")
     obj_joint = name2id(mujoco.mjtObj.mjOBJ_JOINT, "object_free")
     return Scene(
@@ -274,16 +376,20 @@ def _build_scene(spec: SceneSpec) -> Scene:
         model=model,
         qpos_idx=qpos_idx,
         dof_idx=dof_idx,
-        actuator_idx=actuator_indices(model),
+        actuator_idx=actuator_indices(model, layout.joint_names),
         plate_body=name2id(mujoco.mjtObj.mjOBJ_BODY, "plate"),
         object_body=obj_body,
         floor_geom=name2id(mujoco.mjtObj.mjOBJ_GEOM, "floor"),
         rim_geoms=rim,
-        ft_force_adr=int(model.sensor_adr[force]),
-        ft_torque_adr=int(model.sensor_adr[torque]),
+        ft_force_adr=adrs[0][0],
+        ft_torque_adr=adrs[0][1],
         plate_qpos_adr=int(model.jnt_qposadr[name2id(mujoco.mjtObj.mjOBJ_JOINT, "plate_free")]),
         object_qpos_adr=int(model.jnt_qposadr[obj_joint]) if obj_joint >= 0 else -1,
         gripper_actuators=_gripper_actuators(model),
+        ft_adrs=tuple(adrs),
+        palm_sites=(name2id(mujoco.mjtObj.mjOBJ_SITE, layout.palm_sites["left"]),
+                    name2id(mujoco.mjtObj.mjOBJ_SITE, layout.palm_sites["right"])),
+        robot=layout,
     )
 
 

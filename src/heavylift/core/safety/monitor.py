@@ -35,7 +35,6 @@ from numpy.typing import NDArray
 
 from heavylift.core.controller import HandTargets, WholeBodyController
 from heavylift.core.faults import Fault
-from heavylift.core.model import JOINT_NAMES
 from heavylift.core.safety.guards import BalanceGuard, SlipDetector
 from heavylift.core.safety.modes import (
     ABORTING,
@@ -76,6 +75,8 @@ class SafetyMonitor(SensorScreens):
         self._dt = controller.dt
         self._lo, self._hi = robot.joint_range[:, 0].copy(), robot.joint_range[:, 1].copy()
         self._limit = robot.torque_limit.copy()
+        #: the robot's joints in the paper's order, for the messages
+        self.joint_names: tuple[str, ...] = robot.joint_names
         self._rate_step = settings.torque_rate * self._limit * self._dt
         self.guard = (BalanceGuard(controller, sequencer, radius, settings.balance_margin, settings.com_x_min,
                                    settings.holding_kg, int(round(settings.balance_persist_s / self._dt)))
@@ -207,14 +208,14 @@ class SafetyMonitor(SensorScreens):
         finite = np.isfinite(out) if not plain else None
         if finite is not None and not finite.all():
             j = int(np.flatnonzero(~finite)[0])
-            self.fault(tick, t, "command_nonfinite", "command", f"{JOINT_NAMES[j]} commanded {out[j]} N·m")
+            self.fault(tick, t, "command_nonfinite", "command", f"{self.joint_names[j]} commanded {out[j]} N·m")
             gravity = self.controller.robot.gravity
             out[~finite] = np.where(np.isfinite(gravity), gravity, 0.0)[~finite]
         over = np.abs(out) > self._limit * (1.0 + 1e-9) if not plain else None
         if over is not None and over.any():
             j = int(np.flatnonzero(over)[0])
             self.fault(tick, t, "command_range", "command",
-                       f"{JOINT_NAMES[j]} commanded {out[j]:.1f} N·m, beyond its {self._limit[j]:.0f} N·m limit")
+                       f"{self.joint_names[j]} commanded {out[j]:.1f} N·m, beyond its {self._limit[j]:.0f} N·m limit")
         if self.mode == SAFE and s.safe_damping > 0:
             out -= s.safe_damping * qdot
         if self._enc_failed_any and self._tau_prev is not None:

@@ -17,7 +17,6 @@ from numpy.typing import NDArray
 
 from heavylift.core.controller import WholeBodyController
 from heavylift.core.faults import FT_CHANNELS
-from heavylift.core.model import JOINT_NAMES
 from heavylift.core.safety.modes import (
     LOAD_PHASES,
     LOAD_TREND_TICKS,
@@ -42,6 +41,7 @@ class SensorScreens:
     _lo: NDArray[np.float64]
     _hi: NDArray[np.float64]
     _dt: float
+    joint_names: tuple[str, ...]
 
     def _init_screens(self, settings: SafetySettings, n: int) -> None:
         """The screens' state for ``n`` joints."""
@@ -107,7 +107,7 @@ class SensorScreens:
         self._q_prev = np.array(q, dtype=float)
         bad = (~finite | outside | jump) & ~self._enc_failed
         for j in np.flatnonzero(bad):
-            name = JOINT_NAMES[j]
+            name = self.joint_names[j]
             if not finite[j]:
                 self.fault(tick, t, "encoder_nan", f"encoder:{name}", f"{name} read q = {q[j]}, qdot = {qdot[j]}")
             elif outside[j]:
@@ -146,12 +146,12 @@ class SensorScreens:
         near = good & ((q < self._lo - s.joint_overtravel) | (q > self._hi + s.joint_overtravel))
         fast = good & (np.abs(qdot) > s.joint_velocity)
         for j in np.flatnonzero(near):
-            name = JOINT_NAMES[j]
+            name = self.joint_names[j]
             self.fault(tick, t, "joint_position", f"joint:{name}",
                        f"{name} at {q[j]:.4f} rad, more than {s.joint_overtravel} rad past its range "
                        f"{self._lo[j]:.3f} … {self._hi[j]:.3f} rad")
         for j in np.flatnonzero(fast):
-            name = JOINT_NAMES[j]
+            name = self.joint_names[j]
             self.fault(tick, t, "joint_velocity", f"joint:{name}",
                        f"{name} moving at {qdot[j]:+.3f} rad/s, over the {s.joint_velocity} rad/s limit")
 

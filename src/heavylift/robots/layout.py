@@ -1,0 +1,220 @@
+"""One robot as a run needs it: the model both the controller and the plant are built from, and the
+names of the frames and sensors they read (SPEC.md, "Robot mapping files").
+
+:func:`robot_layout` turns a mapping (a shipped profile name or a YAML path) into a
+:class:`RobotLayout`. Two kinds of model file reach a run:
+
+* an MJCF **written for heavylift** — it carries an ``ft_sensor`` site on the base body with
+  ``ft_force``/``ft_torque`` sensors, a site on each palm body at the mapping's palm ``pos`` and a
+  motor on each mapped joint (the shipped ``robot.xml`` and its gripper variant): it is used as
+  written, so the shipped robot simulates exactly as it always has;
+* any other URDF or MJCF: compiled by :func:`heavylift.robots.build_robot` (locked joints
+  removed, palm sites and pads, F/T sites and sensors, one motor per mapped joint).
+
+Either way the controller's model is the same robot with its base welded at the origin, and the
+plant adds the plate (or floor) around that same model; nothing here names a particular robot.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from heavylift.exceptions import ModelError
+from heavylift.robots.build import BuiltRobot, build_robot
+from heavylift.robots.spec import SIDES, FeetSupport, RobotSpec, Side, load_robot_spec
+from heavylift.robots.support import SupportRegion, support_region
+
+#: Names a heavylift-ready MJCF uses for its base F/T sensor (see the module docstring).
+NATIVE_FT_SITE = "ft_sensor"
+NATIVE_FT_SENSORS = ("ft_force", "ft_torque")
+#: Palm site positions must match the mapping's ``pos`` this closely to be the palm sites [m].
+_SITE_MATCH = 1e-9
+
+
+@dataclass(frozen=True, eq=False)
+class RobotLayout:
+    """A robot ready to be simulated and controlled (see the module docstring).
+
+    Vectors are in the paper's joint order ``[left arm, right arm, trunk]`` (:attr:`joint_names`).
+    """
+
+    spec: RobotSpec
+    #: the MJCF used as written, or None for a compiled robot (:attr:`built`)
+    path: Path | None
+    built: BuiltRobot | None
+    palm_sites: Mapping[Side, str]
+    #: outward pad normal of each palm in its palm frame [-] (unit)
+    palm_normal: Mapping[Side, NDArray[np.float64]]
+    #: direction from the palm body's origin to the palm centre, in the palm plane [-] (unit): the
+    #: way the fingers point
+    palm_finger: Mapping[Side, NDArray[np.float64]]
+    ft_sites: tuple[str, ...]
+    ft_sensors: tuple[tuple[str, str], ...]
+    #: height of the base body above what the robot stands on (the plate's top face) [m]: 0 when
+    #: the base sits on it, the soles' depth below the base for a humanoid standing on the plate
+    lift: float
+    support: SupportRegion
+
+    @property
+    def name(self) -> str:
+        """The profile's name (the mapping's ``name``)."""
+        return self.spec.name
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return self.spec.joint_names
+
+    @property
+    def base(self) -> str:
+        return self.spec.base
+
+    @property
+    def source(self) -> Path:
+        """The model file a mistake is about."""
+        return self.path if self.path is not None else self.spec.model.file
+
+    def model(self) -> mujoco.MjModel:
+        """A fresh copy of the robot alone, its base welded at the origin."""
+        if self.built is not None:
+            return copy_model(self.built.model)
+        assert self.path is not None
+        return load_mjcf_file(self.path)
+
+    def mjspec(self) -> mujoco.MjSpec | None:
+        """A copy of the compiled robot's ``MjSpec`` (None for an MJCF used as written)."""
+        return self.built.mjspec.copy() if self.built is not None else None
+
+
+def copy_model(model: mujoco.MjModel) -> mujoco.MjModel:
+    """An independent copy of ``model``."""
+    import copy
+
+    return copy.deepcopy(model)
+
+
+def load_mjcf_file(path: str | Path) -> mujoco.MjModel:
+    """Load an MJCF file, turning every failure into one :class:`ModelError` line."""
+    path = Path(path)
+    if not path.is_file():
+        raise ModelError(f"{path}: model file not found")
+    try:
+        return mujoco.MjModel.from_xml_path(str(path))
+    except ValueError as err:  # MuJoCo reports parse and compile errors as ValueError
+        raise ModelError(f"{path}: MuJoCo could not load the model: {' '.join(str(err).split())}") from None
+
+
+def _unit(v: NDArray[np.float64]) -> NDArray[np.float64]:
+    return np.asarray(v / np.linalg.norm(v), dtype=float)
+
+
+def _finger(spec: RobotSpec, side: Side) -> NDArray[np.float64]:
+    palm = spec.palms[side]
+    pos, normal = np.asarray(palm.pos, dtype=float), np.asarray(palm.normal, dtype=float)
+    inplane = pos - (pos @ normal) * normal
+    if np.linalg.norm(inplane) < 1e-6:
+        raise ModelError(f"{spec.source}: palms.{side}.pos: the palm centre lies on its body's origin "
+                         "along the normal; the finger direction is undefined")
+    return _unit(inplane)
+
+
+def _native_sites(spec: RobotSpec, model: mujoco.MjModel) -> dict[Side, str] | None:
+    """Palm site names of an MJCF written for heavylift, or None if ``model`` is not one."""
+    obj = mujoco.mjtObj
+    ft = mujoco.mj_name2id(model, obj.mjOBJ_SITE, NATIVE_FT_SITE)
+    base = mujoco.mj_name2id(model, obj.mjOBJ_BODY, spec.base)
+    if ft < 0 or base < 0 or model.site_bodyid[ft] != base:
+        return None
+    if any(mujoco.mj_name2id(model, obj.mjOBJ_SENSOR, n) < 0 for n in NATIVE_FT_SENSORS):
+        return None
+    driven = {int(model.actuator_trnid[a, 0]) for a in range(model.nu)}
+    if any(mujoco.mj_name2id(model, obj.mjOBJ_JOINT, n) not in driven for n in spec.joint_names):
+        return None
+    sites: dict[Side, str] = {}
+    for side in SIDES:
+        palm = spec.palms[side]
+        body = mujoco.mj_name2id(model, obj.mjOBJ_BODY, palm.body)
+        match = [s for s in range(model.nsite) if model.site_bodyid[s] == body
+                 and np.abs(model.site_pos[s] - palm.pos).max() < _SITE_MATCH]
+        if len(match) != 1:
+            return None
+        sites[side] = mujoco.mj_id2name(model, obj.mjOBJ_SITE, match[0])
+    return sites
+
+
+def _lowest_point(model: mujoco.MjModel, qpos: NDArray[np.float64]) -> float:
+    """Lowest z of the robot's collision geoms at ``qpos``, base at the origin [m] (bounding boxes)."""
+    data = mujoco.MjData(model)
+    data.qpos[:] = qpos
+    mujoco.mj_kinematics(model, data)
+    low = 0.0
+    for g in range(model.ngeom):
+        if not (model.geom_contype[g] or model.geom_conaffinity[g]):
+            continue
+        centre, half = model.geom_aabb[g, :3], model.geom_aabb[g, 3:]
+        corners = centre + np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * half
+        world = data.geom_xpos[g] + corners @ data.geom_xmat[g].reshape(3, 3).T
+        low = min(low, float(world[:, 2].min()))
+    return low
+
+
+def _lift(built: BuiltRobot) -> float:
+    """Base height above the surface the robot stands on [m].
+
+    Feet: the soles' depth below the base. Plate: the lowest collision point of the robot at its
+    home pose if it hangs below the base (a humanoid's locked legs: the plate goes under its
+    soles), else 0 (the base sits on the plate, as in the paper).
+    """
+    if isinstance(built.spec.support, FeetSupport):
+        assert built.support.floor_z is not None
+        return -built.support.floor_z
+    qpos = np.zeros(built.model.nq)
+    qpos[built.qpos_adr] = built.home
+    return -_lowest_point(built.model, qpos)
+
+
+@functools.lru_cache(maxsize=16)
+def robot_layout(name_or_path: str | Path, model_file: str | Path | None = None) -> RobotLayout:
+    """The :class:`RobotLayout` of a mapping (a shipped profile name or a YAML path).
+
+    ``model_file`` replaces the mapping's model by another MJCF written for heavylift of the same
+    robot (a scenario's ``robot.model``: the gripper variant of the shipped robot, say).
+
+    Raises:
+        RobotSpecError: a mistake in the mapping (one line naming file and key).
+        ModelError: ``model_file`` is missing, unreadable or not written for heavylift.
+    """
+    spec = load_robot_spec(name_or_path)
+    fingers = {s: _finger(spec, s) for s in SIDES}
+    normals = {s: np.asarray(spec.palms[s].normal, dtype=float) for s in SIDES}
+    candidate = Path(model_file) if model_file is not None else spec.model.file
+    if candidate.suffix.lower() == ".xml":
+        model = load_mjcf_file(candidate)
+        sites = _native_sites(spec, model)
+        if sites is not None:
+            data = mujoco.MjData(model)
+            mujoco.mj_kinematics(model, data)
+            region = support_region(spec.support, model, data)
+            return RobotLayout(spec, candidate, None, sites, normals, fingers, (NATIVE_FT_SITE,),
+                               (NATIVE_FT_SENSORS,), 0.0, region)
+    if model_file is not None:
+        raise ModelError(f"{model_file}: robot.model must be an MJCF written for heavylift for the mapping "
+                         f"'{spec.name}' (an '{NATIVE_FT_SITE}' site on '{spec.base}' with sensors "
+                         f"{'/'.join(NATIVE_FT_SENSORS)}, palm sites at the mapping's palm pos, a motor per joint)")
+    built = build_robot(spec)
+    palm = {s: mujoco.mj_id2name(built.model, mujoco.mjtObj.mjOBJ_SITE, built.palm_site[s]) for s in SIDES}
+    ft = tuple(mujoco.mj_id2name(built.model, mujoco.mjtObj.mjOBJ_SITE, s) for s in built.ft_sites)
+    return RobotLayout(spec, None, built, palm, normals, fingers, ft, built.ft_sensors, _lift(built),
+                       built.support)
+
+
+def palm_basis(layout: RobotLayout, side: Side) -> NDArray[np.float64]:
+    """Columns (finger, normal, finger × normal) of a palm, in its palm frame [-]."""
+    f, n = layout.palm_finger[side], layout.palm_normal[side]
+    return np.column_stack([f, n, np.cross(f, n)])
