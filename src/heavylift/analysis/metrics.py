@@ -12,6 +12,8 @@ from heavylift.analysis.friction_metrics import friction_summary, is_friction_st
 from heavylift.analysis.torque import consumed_torque_per_tick
 from heavylift.core.model import JOINT_NAMES
 from heavylift.core.sequencer import Circle, Segment
+from heavylift.robots import SupportRegion
+from heavylift.sim.factories import support_of
 from heavylift.sim.runner import RunResult
 
 GRAVITY = 9.81
@@ -84,7 +86,8 @@ def _mean(values: NDArray[np.float64]) -> float:
     return float(np.mean(values)) if values.size else math.nan
 
 
-def circle_metrics(log: dict[str, NDArray[Any]], windows: list[tuple[float, float]]) -> dict[str, Any]:
+def circle_metrics(log: dict[str, NDArray[Any]], windows: list[tuple[float, float]],
+                   joint_names: tuple[str, ...] = JOINT_NAMES) -> dict[str, Any]:
     """The circle test's numbers (paper Figs. 4 and 5), over the ticks inside ``windows``.
 
     Consumed torque is Σ_i τ_i² (:mod:`heavylift.analysis.torque`) over the (saturated) torques of a tick [N²·m²], as
@@ -109,7 +112,7 @@ def circle_metrics(log: dict[str, NDArray[Any]], windows: list[tuple[float, floa
     empty = not inside.any()
 
     def by_joint(mask: NDArray[np.bool_]) -> dict[str, float]:
-        return {name: _mean(tau2_joint[mask, j]) for j, name in enumerate(JOINT_NAMES)}
+        return {name: _mean(tau2_joint[mask, j]) for j, name in enumerate(joint_names)}
 
     return {
         "circle_time_s": float(inside.sum() * np.median(np.diff(t))) if len(t) > 1 else 0.0,
@@ -190,18 +193,37 @@ def grip_offset(config: dict[str, Any]) -> NDArray[np.float64]:
     return mid
 
 
+def support_margins(region: SupportRegion, points: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Distance of each floor point (rows x, y) inside the support region's boundary [m]
+    (negative outside): for a plate, its radius less the distance from the centre."""
+    if region.polygon is None:
+        assert region.radius is not None
+        return np.asarray(region.radius - np.linalg.norm(points, axis=1))
+    return np.array([region.margin(p) for p in points], dtype=float)
+
+
+def support_reach(region: SupportRegion) -> float:
+    """``support_radius_m``: a plate's radius, or the distance from a polygon's centre (the mean
+    of its corners) to its front edge along x [m]."""
+    if region.polygon is None:
+        assert region.radius is not None
+        return float(region.radius)
+    return float(region.front_edge_x - region.polygon[:, 0].mean())
+
+
 def summarize(result: RunResult) -> dict[str, Any]:
     """The summary.json of a run (keys as in the pick-up issue, plus a few more)."""
     config = result.config
     log = result.log.arrays()
     t = log["t"]
+    region = support_of(config)
     radius = config["plate"]["radius"]
     tilt = log["plate_tilt"].astype(float)
     max_tilt = float(np.nanmax(tilt)) if len(tilt) else math.nan
     tipped = bool(max_tilt >= config["success"]["max_tilt_deg"])
     zmp = log["zmp_ft"].astype(float)
     valid = np.isfinite(zmp).all(axis=1)
-    margin_raw = radius - np.linalg.norm(zmp[valid], axis=1)
+    margin_raw = support_margins(region, zmp[valid])
     # the balance guard's view: the F/T ZMP margin low-passed as it filters it (heavylift.core.zmp_watch);
     # one sample of 3 N F/T noise moves the ZMP by ~4 mm
     margin = lowpass(margin_raw, config["simulation"]["timestep"], config["safety"]["balance"]["zmp_filter_s"])
@@ -211,11 +233,14 @@ def summarize(result: RunResult) -> dict[str, Any]:
         "scenario": config["name"],
         "planner": config["planner"]["kind"],
         "seed": config["seed"],
+        "robot": result.scene.spec.layout().name,
+        "support": region.kind,
         "success": False,
         "tipped": tipped,
         "stopped_early": result.stopped_early,
         "max_plate_tilt_deg": max_tilt,
-        "support_radius_m": radius,
+        # the plate's radius; for a polygon the distance from its centre to its front edge
+        "support_radius_m": support_reach(region),
         "zmp_x_peak_m": float(np.max(zmp[valid, 0])) if valid.any() else math.nan,
         "zmp_margin_min_m": float(np.min(margin)) if valid.any() else math.nan,
         "zmp_margin_min_raw_m": float(np.min(margin_raw)) if valid.any() else math.nan,
@@ -233,7 +258,7 @@ def summarize(result: RunResult) -> dict[str, Any]:
     contact = log["zmp_contact"].astype(float)
     cvalid = np.isfinite(contact).all(axis=1)
     summary["zmp_contact_x_peak_m"] = float(np.max(contact[cvalid, 0])) if cvalid.any() else math.nan
-    summary["floor_cop_margin_min_m"] = (float(np.min(radius - np.linalg.norm(contact[cvalid], axis=1)))
+    summary["floor_cop_margin_min_m"] = (float(np.min(support_margins(region, contact[cvalid])))
                                          if cvalid.any() else math.nan)
     if config["object"]["present"] and len(t):
         obj = log["object_pos"].astype(float)
@@ -271,7 +296,7 @@ def summarize(result: RunResult) -> dict[str, Any]:
         summary["success"] = bool(not tipped and not result.stopped_early)
     windows = circle_windows(config, result.phase_starts)
     if windows:
-        summary.update(circle_metrics(log, windows))
+        summary.update(circle_metrics(log, windows, result.scene.spec.layout().joint_names))
         # the circle's task is its turns: a run that ended before them (fall, safe state) failed
         summary["circle_complete"] = bool(len(t) and t[-1] >= max(end for _, end in windows) - 1e-9)
         summary["success"] = bool(summary["success"] and summary["circle_complete"])

@@ -199,5 +199,6 @@ def planner_from_config(planner: dict[str, Any]) -> BpbPlanner | BpPlanner | Fix
 
 
 def robot_mass(config: dict[str, Any]) -> float:
-    """m_rob [kg] of the run's robot (its MJCF's nominal mass), for the eq. 4 reference curves."""
-    return nominal_robot_mass(config.get("robot", {}).get("model", ""))
+    """m_rob [kg] of the run's robot (its model's nominal mass), for the eq. 4 reference curves."""
+    robot = config.get("robot", {})
+    return nominal_robot_mass(robot.get("model", ""), robot.get("spec", ""))

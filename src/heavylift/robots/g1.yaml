@@ -12,8 +12,8 @@ arms:
   right: [right_shoulder_pitch_joint, right_shoulder_roll_joint, right_shoulder_yaw_joint,
           right_elbow_joint, right_wrist_roll_joint, right_wrist_pitch_joint, right_wrist_yaw_joint]
 palms:
-  left:  {body: left_wrist_yaw_link,  pos: [0.10, 0.0, 0.0], normal: [0, -1, 0], pad: [0.08, 0.06, 0.01]}
-  right: {body: right_wrist_yaw_link, pos: [0.10, 0.0, 0.0], normal: [0,  1, 0], pad: [0.08, 0.06, 0.01]}
+  left:  {body: left_wrist_yaw_link,  pos: [0.10, -0.05, 0.0], normal: [0, -1, 0], pad: [0.08, 0.06, 0.01]}
+  right: {body: right_wrist_yaw_link, pos: [0.10, 0.05, 0.0], normal: [0,  1, 0], pad: [0.08, 0.06, 0.01]}
 base: pelvis
 locked:   # Unitree's default standing pose [rad]; every other unmapped joint at 0
   left_hip_pitch_joint: -0.1

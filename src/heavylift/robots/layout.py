@@ -5,8 +5,8 @@ names of the frames and sensors they read (SPEC.md, "Robot mapping files").
 :class:`RobotLayout`. Two kinds of model file reach a run:
 
 * an MJCF **written for heavylift** — it carries an ``ft_sensor`` site on the base body with
-  ``ft_force``/``ft_torque`` sensors, a site on each palm body at the mapping's palm ``pos`` and a
-  motor on each mapped joint (the shipped ``robot.xml`` and its gripper variant): it is used as
+  ``ft_force``/``ft_torque`` sensors, a site on each palm body at the mapping's palm ``pos`` (or
+  that body's only site) and a motor on each mapped joint (the shipped ``robot.xml`` and its gripper variant): it is used as
   written, so the shipped robot simulates exactly as it always has;
 * any other URDF or MJCF: compiled by :func:`heavylift.robots.build_robot` (locked joints
   removed, palm sites and pads, F/T sites and sensors, one motor per mapped joint).
@@ -140,8 +140,10 @@ def _native_sites(spec: RobotSpec, model: mujoco.MjModel) -> dict[Side, str] | N
     for side in SIDES:
         palm = spec.palms[side]
         body = mujoco.mj_name2id(model, obj.mjOBJ_BODY, palm.body)
-        match = [s for s in range(model.nsite) if model.site_bodyid[s] == body
-                 and np.abs(model.site_pos[s] - palm.pos).max() < _SITE_MATCH]
+        on_body = [s for s in range(model.nsite) if model.site_bodyid[s] == body]
+        match = [s for s in on_body if np.abs(model.site_pos[s] - palm.pos).max() < _SITE_MATCH]
+        if len(match) != 1:  # a variant of the robot (a gripper hand) may put its one palm site elsewhere
+            match = on_body
         if len(match) != 1:
             return None
         sites[side] = mujoco.mj_id2name(model, obj.mjOBJ_SITE, match[0])

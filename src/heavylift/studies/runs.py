@@ -90,7 +90,9 @@ def write_run(result: RunResult, out_dir: Path, plots: bool = True, video: bool 
         make_staging(staging, out_dir)
         log = result.log.arrays()
         dt = result.config["simulation"]["timestep"]
-        zmp_com = zmp_from_com_log(log, dt, nominal_robot_mass(result.config["robot"]["model"])).astype(np.float32)
+        robot = result.config["robot"]
+        m_rob = nominal_robot_mass(robot["model"], robot.get("spec", ""))
+        zmp_com = zmp_from_com_log(log, dt, m_rob).astype(np.float32)
         result.log.save(staging / LOG_FILE, extra={"zmp_com": zmp_com})
         config = {k: v for k, v in result.config.items()}
         (staging / CONFIG_FILE).write_text(yaml.safe_dump(config, sort_keys=False), encoding="utf-8")

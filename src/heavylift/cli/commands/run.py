@@ -18,6 +18,15 @@ def add_scenario_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a scenario field, e.g. --set object.mass=25 (repeatable)")
+    p.add_argument("--robot", default=None, metavar="NAME|FILE.yaml",
+                   help="swap the robot: a shipped profile (heavylift robots) or a mapping YAML "
+                        "(the same as --set robot.spec=...)")
+
+
+def scenario_overrides(args: argparse.Namespace) -> list[str]:
+    """The --set overrides with --robot in front (a later --set robot.spec wins)."""
+    robot = getattr(args, "robot", None)
+    return ([f"robot.spec={robot}"] if robot else []) + list(args.overrides)
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -26,7 +35,7 @@ def _run(args: argparse.Namespace) -> int:
 
     if args.out is not None:
         check_output_dir(args.out, "run")
-    config = load_scenario(args.scenario, args.overrides, planner=args.planner, seed=args.seed)
+    config = load_scenario(args.scenario, scenario_overrides(args), planner=args.planner, seed=args.seed)
     out = Path(args.out) if args.out is not None else default_run_dir(config)
     check_output_dir(out, "run")
     if earlier_folder(out):

@@ -4,7 +4,7 @@
 # 5 N·m wrist pitch/yaw limits: a 2.5 kg box hangs 12 N on each palm, 0.10 m ahead of the wrist.
 name: pickup_g1
 description: >-
-  Unitree G1: approach, squeeze and lift a 2.5 kg box of unknown mass, 0.24 m wide, at x 0.30 m,
+  Unitree G1: approach, squeeze and lift a 2.5 kg box of unknown mass, 0.18 m wide, at x 0.32 m,
   centre height 0.85 m, standing on a 0.20 m-radius loose plate; BPB planner, F/T under the pelvis.
 seed: 0
 robot:
@@ -13,8 +13,8 @@ plate:
   radius: 0.20
 object:
   mass: 2.5
-  size: [0.16, 0.24, 0.16]
-  x: 0.30
+  size: [0.16, 0.18, 0.16]
+  x: 0.32
   z: 0.85
 planner:
   kind: bpb
@@ -23,11 +23,11 @@ planner:
   tau: 0.5
 tasks:
   - {phase: settle, hold: 1.0}
-  # palms 5 cm off the box's side faces, then 3.5 cm past them: the y springs (1000 N/m)
-  # squeeze with about 35 N a side, 3.5 N·m on the wrists
-  - {phase: approach, frame: object, left: [0.0, 0.17, 0.0], right: [0.0, -0.17, 0.0], move: 3.0, hold: 1.0}
-  - {phase: grasp, frame: object, left: [0.0, 0.085, 0.0], right: [0.0, -0.085, 0.0], move: 2.0, hold: 1.5}
+  # palms 5 cm off the box's side faces, then 2.5 cm past them: the y springs (1000 N/m)
+  # squeeze with about 25 N a side (twice the friction the 12 N weight share needs), 2.5 N·m on the 5 N·m wrist yaws
+  - {phase: approach, frame: object, left: [0.0, 0.14, 0.0], right: [0.0, -0.14, 0.0], move: 3.0, hold: 1.0}
+  - {phase: grasp, frame: object, left: [0.0, 0.065, 0.0], right: [0.0, -0.065, 0.0], move: 2.0, hold: 1.5}
   - {phase: lift, raise: 0.06, move: 5.0, hold: 1.0}
   # towards the chest and up; eps of eq. 8 ramps to 1 from here
-  - {phase: lift, left: [0.24, 0.085, 1.00], right: [0.24, -0.085, 1.00], move: 5.0, feedforward: true}
+  - {phase: lift, left: [0.26, 0.065, 1.00], right: [0.26, -0.065, 1.00], move: 5.0, feedforward: true}
   - {phase: hold, hold: 6.0}
