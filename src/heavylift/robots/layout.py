@@ -6,8 +6,8 @@ names of the frames and sensors they read (SPEC.md, "Robot mapping files").
 
 * an MJCF **written for heavylift** — it carries an ``ft_sensor`` site on the base body with
   ``ft_force``/``ft_torque`` sensors, a site on each palm body at the mapping's palm ``pos`` (or
-  that body's only site) and a motor on each mapped joint (the shipped ``robot.xml`` and its gripper variant): it is used as
-  written, so the shipped robot simulates exactly as it always has;
+  that body's only site) and a motor on each mapped joint (the shipped ``robot.xml`` and its
+  gripper variant): it is used as written, so the shipped robot simulates exactly as it always has;
 * any other URDF or MJCF: compiled by :func:`heavylift.robots.build_robot` (locked joints
   removed, palm sites and pads, F/T sites and sensors, one motor per mapped joint).
 
