@@ -56,3 +56,63 @@ def test_a_robot_rocking_onto_its_toes_lifts_its_heels_by_length_times_sin_tilt(
     assert lift[0] == 0.0
     # the heel corners, (toe − heel) behind the pivot and (nearly) on the floor, rise by (toe − heel)·sin θ
     assert lift[1:] == pytest.approx(1e3 * (toe - heel) * np.sin(theta[1:]), rel=1e-2)
+
+
+def test_the_plant_stands_talos_on_its_soles_and_the_ankle_sensors_sum_to_the_weight_above_them() -> None:
+    from heavylift.core.zmp import zmp_from_wrench
+    from heavylift.scenario.load import load_scenario
+    from heavylift.sim.factories import scene_spec
+    from heavylift.sim.feet import AnkleFtSensors, sole_geoms
+    from heavylift.sim.plant import floor_centre_of_pressure
+    from heavylift.sim.scene import build_scene
+
+    config = load_scenario("pickup_talos")
+    scene = build_scene(scene_spec(config))
+    model = scene.model
+    assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "plate") < 0  # no plate on feet
+    layout = scene.spec.layout()
+    built = layout.built
+    assert scene.plate_body == model.body(built.spec.base).id  # the base stands for the plate
+    data = mujoco.MjData(model)
+    data.qpos[scene.qpos_idx] = built.home
+    for _ in range(2000):  # joints held by gravity compensation: the robot comes to rest on its soles
+        mujoco.mj_forward(model, data)
+        data.qfrc_applied[scene.dof_idx] = data.qfrc_bias[scene.dof_idx]
+        mujoco.mj_step(model, data)
+    mujoco.mj_forward(model, data)
+    sensors = AnkleFtSensors(model, built, noise_std=0.0, bias_z=0.0, rng=np.random.default_rng(0))
+    wrench = sensors.read(data)
+    assert wrench[2] == pytest.approx(built.mass_above_ft * 9.81, rel=1e-5)
+    # the summed wrench's ZMP at the base's height is the floor contacts' centre of pressure, to
+    # within the feet's own weight (1.6 kg each, near the soles' centres)
+    is_sole = np.zeros(model.ngeom, dtype=bool)
+    is_sole[sole_geoms(model)] = True
+    cop = np.array(floor_centre_of_pressure(scene, data, is_sole))
+    base = data.xpos[scene.plate_body]
+    zmp = zmp_from_wrench(wrench[:3], wrench[3:], float(base[2]))
+    assert np.linalg.norm(zmp + base[:2] - cop) < 5e-3
+
+
+def test_torque_limit_share_counts_ticks_with_any_joint_at_its_limit() -> None:
+    from heavylift.analysis.metrics import torque_limit_share
+
+    limit = np.array([10.0, 3.0])
+    tau = np.array([[1.0, 1.0], [-10.0, 0.0], [9.99, 2.9999], [0.0, 3.0], [5.0, -2.0]], dtype=np.float32)
+    assert torque_limit_share(tau, limit) == pytest.approx(100.0 * 3 / 5)
+
+
+def test_on_feet_the_planner_bound_is_the_soles_front_edge_and_the_estimate_weighs_above_the_ankles() -> None:
+    from heavylift.core.model import RobotModel
+    from heavylift.core.zmp import PolygonSupport
+    from heavylift.scenario.load import load_scenario
+    from heavylift.sim.factories import planner_bound, robot_of, sensed_mass, support_of, support_shape
+
+    config = load_scenario("pickup_talos")
+    region = support_of(config)
+    shape = support_shape(region)
+    assert isinstance(shape, PolygonSupport) and shape.front_x == pytest.approx(region.polygon[:, 0].max())
+    assert planner_bound(config) == pytest.approx(shape.front_x - config["planner"]["margin"])
+    model = RobotModel(base_height=0.0, robot=robot_of(config))
+    built = robot_of(config).built
+    assert sensed_mass(model) == pytest.approx(built.mass_above_ft, rel=1e-12)
+    assert sensed_mass(model) < model.mass

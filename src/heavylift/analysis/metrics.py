@@ -14,6 +14,7 @@ from heavylift.core.model import JOINT_NAMES
 from heavylift.core.sequencer import Circle, Segment
 from heavylift.robots import SupportRegion
 from heavylift.sim.factories import support_of
+from heavylift.sim.feet import feet_layout, sole_lift_mm
 from heavylift.sim.runner import RunResult
 
 GRAVITY = 9.81
@@ -211,6 +212,16 @@ def support_reach(region: SupportRegion) -> float:
     return float(region.front_edge_x - region.polygon[:, 0].mean())
 
 
+def torque_limit_share(tau: NDArray[Any], limit: NDArray[np.float64], rel: float = 1e-4) -> float:
+    """Share of ticks [%] with a command at a joint's torque limit: the controller saturates there,
+    so what eq. 8 asked for was beyond the model's effort limit. ``tau``: ticks x joints [N·m] as
+    logged (float32, hence the relative tolerance ``rel``)."""
+    t = np.abs(np.asarray(tau, dtype=float))
+    if not len(t):
+        return math.nan
+    return float(100.0 * (t >= np.asarray(limit, dtype=float) * (1.0 - rel)).any(axis=1).mean())
+
+
 def summarize(result: RunResult) -> dict[str, Any]:
     """The summary.json of a run (keys as in the pick-up issue, plus a few more)."""
     config = result.config
@@ -227,8 +238,15 @@ def summarize(result: RunResult) -> dict[str, Any]:
     # the balance guard's view: the F/T ZMP margin low-passed as it filters it (heavylift.core.zmp_watch);
     # one sample of 3 N F/T noise moves the ZMP by ~4 mm
     margin = lowpass(margin_raw, config["simulation"]["timestep"], config["safety"]["balance"]["zmp_filter_s"])
-    rim = rim_lift_mm(log["plate_pos"], log["plate_quat"], radius, config["plate"]["thickness"])
+    layout = result.scene.spec.layout()
+    if region.kind == "feet" and layout.built is not None:
+        # on feet the logged 'plate' pose is the base's; a sole leaving the floor is the tipping
+        rim = sole_lift_mm(log["plate_pos"], log["plate_quat"], feet_layout(layout.built))
+    else:
+        rim = rim_lift_mm(log["plate_pos"], log["plate_quat"], radius, config["plate"]["thickness"])
     rim_max = float(np.nanmax(rim)) if len(rim) else math.nan
+    if region.kind == "feet":
+        tipped = tipped or bool(rim_max > config["success"]["max_rim_lift_mm"])
     summary: dict[str, Any] = {
         "scenario": config["name"],
         "planner": config["planner"]["kind"],
@@ -244,8 +262,11 @@ def summarize(result: RunResult) -> dict[str, Any]:
         "zmp_x_peak_m": float(np.max(zmp[valid, 0])) if valid.any() else math.nan,
         "zmp_margin_min_m": float(np.min(margin)) if valid.any() else math.nan,
         "zmp_margin_min_raw_m": float(np.min(margin_raw)) if valid.any() else math.nan,
+        # on feet: the highest sole corner's rise off the floor (a sole leaving it: tipped)
         "rim_lift_max_mm": rim_max,
         "rocked": bool(rim_max > config["success"]["max_rim_lift_mm"]),
+        "torque_limit_ticks_pct": torque_limit_share(
+            log["tau"], np.abs(result.scene.model.actuator_ctrlrange[result.scene.actuator_idx]).max(axis=1)),
         "mass_true_kg": config["object"]["mass"] if config["object"]["present"] else 0.0,
         "mass_estimate_kg": float(log["mass_estimate"][-1]) if len(t) else math.nan,
         "com_x_final_m": float(log["com"][-1, 0]) if len(t) else math.nan,

@@ -73,8 +73,19 @@ def _zmp_top_view(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Figur
     radius = config["plate"]["radius"]
     fig = Figure(figsize=(7.0, 7.0), dpi=100, layout="constrained")
     ax = fig.subplots()
-    angle = np.linspace(0, 2 * np.pi, 361)
-    ax.plot(radius * np.cos(angle), radius * np.sin(angle), color="0.25", lw=1.2, label=f"plate rim (r {radius} m)")
+    polygon = None
+    if (config.get("robot") or {}).get("spec", ""):
+        from heavylift.sim.factories import support_of
+
+        polygon = support_of(config).polygon
+    if polygon is not None:  # on feet: the soles' convex hull
+        closed = np.vstack([polygon, polygon[:1]])
+        ax.plot(closed[:, 0], closed[:, 1], color="0.25", lw=1.2, label="support polygon (soles' hull)")
+        radius = 1.2 * float(np.abs(polygon).max())
+    else:
+        angle = np.linspace(0, 2 * np.pi, 361)
+        ax.plot(radius * np.cos(angle), radius * np.sin(angle), color="0.25", lw=1.2,
+                label=f"plate rim (r {radius} m)")
     dt = config["simulation"]["timestep"]
     tau = config["safety"]["balance"]["zmp_filter_s"]
     zmp = log["zmp_ft"].astype(float)

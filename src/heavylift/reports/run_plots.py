@@ -135,6 +135,30 @@ def _radius(config: dict[str, Any]) -> float | None:
     return r if math.isfinite(r) and r > 0 else None
 
 
+def _x_bounds(config: dict[str, Any]) -> tuple[float, float] | None:
+    """The support region's back and front edge x [m]: ±plate.radius, or the soles' hull's x range."""
+    spec = (config.get("robot") or {}).get("spec", "")
+    if spec:
+        from heavylift.exceptions import HeavyliftError
+        from heavylift.sim.factories import support_of
+
+        try:
+            region = support_of(config)
+        except (HeavyliftError, KeyError):  # a log whose robot cannot be built here: no boundary drawn
+            return None
+        if region.polygon is not None:
+            return float(region.polygon[:, 0].min()), float(region.polygon[:, 0].max())
+    radius = _radius(config)
+    return None if radius is None else (-radius, radius)
+
+
+def _boundary_label(bounds: tuple[float, float]) -> str:
+    lo, hi = bounds
+    if lo == -hi:
+        return f"support boundary ±{hi:g} m"
+    return f"support boundary {lo:+.3f} / {hi:+.3f} m"
+
+
 def _object_mass(config: dict[str, Any]) -> float | None:
     obj = config.get("object") or {}
     if not obj.get("present", True):
@@ -185,7 +209,7 @@ def fig7_palms(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Figure:
 def fig7_zmp_com(log: dict[str, NDArray[Any]], config: dict[str, Any], summary: dict[str, Any]) -> Figure:
     t = channel(log, "t", len(log.get("t", [])))
     n = len(t)
-    radius = _radius(config)
+    bounds = _x_bounds(config)
     fig = Figure(figsize=FIGSIZE, dpi=DPI, layout="constrained")
     grid = fig.add_gridspec(4, 2, height_ratios=(3.0, 3.0, 2.0, 1.6), width_ratios=(4.2, 1.3))
     ax_zmp = fig.add_subplot(grid[0, 0])
@@ -197,10 +221,10 @@ def fig7_zmp_com(log: dict[str, NDArray[Any]], config: dict[str, Any], summary: 
     limits = time_axis(t, config)
 
     def boundary(ax: Axes) -> None:
-        if radius is None:
+        if bounds is None:
             return
-        ax.axhline(radius, label=f"support boundary ±{radius:g} m", **BOUNDARY)
-        ax.axhline(-radius, **BOUNDARY)
+        ax.axhline(bounds[1], label=_boundary_label(bounds), **BOUNDARY)
+        ax.axhline(bounds[0], **BOUNDARY)
         ax.axhline(0.0, color="0.6", lw=0.6, zorder=0)
 
     # (a) ZMP x
@@ -271,7 +295,7 @@ def fig8_com_vs_xobj(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Fi
     x_obj = channel(log, "x_obj", n)
     com_actual = channel(log, "com", n, 0)
     com_desired = channel(log, "com_desired", n, 0)
-    radius = _radius(config)
+    bounds = _x_bounds(config)
     planner_cfg = config.get("planner") or {}
     kind = planner_cfg.get("kind", "bpb")
     m_true = _object_mass(config)
@@ -318,15 +342,16 @@ def fig8_com_vs_xobj(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Fi
     ax.plot([], [], "o", ms=7, mfc="white", mec="0.3", mew=2, ls="none", label="start of run")
     ax.plot([], [], "s", ms=7, color="0.3", ls="none", label="end of run")
 
-    if radius is not None:
-        ax.axhline(radius, label=f"support boundary ±{radius:g} m", **BOUNDARY)
-        ax.axhline(-radius, **BOUNDARY)
+    if bounds is not None:
+        ax.axhline(bounds[1], label=_boundary_label(bounds), **BOUNDARY)
+        ax.axhline(bounds[0], **BOUNDARY)
         # the boundary with some room, widened if the run (or a curve) went past it
         seen = np.concatenate([com_actual, com_desired, *[line.get_ydata() for line in ax.lines]])
         seen = np.asarray(seen, dtype=float)
         seen = seen[np.isfinite(seen)]
-        lo = min(-1.2 * radius, float(seen.min()) - 0.02) if seen.size else -1.2 * radius
-        hi = max(1.2 * radius, float(seen.max()) + 0.02) if seen.size else 1.2 * radius
+        room = 0.2 * max(abs(bounds[0]), abs(bounds[1]))
+        lo = min(bounds[0] - room, float(seen.min()) - 0.02) if seen.size else bounds[0] - room
+        hi = max(bounds[1] + room, float(seen.max()) + 0.02) if seen.size else bounds[1] + room
         ax.set_ylim(lo, hi)
     ax.axhline(0.0, color="0.6", lw=0.6, zorder=0)
     if n == 0:

@@ -12,8 +12,10 @@ arms:
   right: [arm_right_1_joint, arm_right_2_joint, arm_right_3_joint, arm_right_4_joint,
           arm_right_5_joint, arm_right_6_joint, arm_right_7_joint]
 palms:
-  left:  {body: arm_left_7_link,  pos: [0.0, 0.0, -0.10], normal: [0, -1, 0], pad: [0.08, 0.06, 0.01]}
-  right: {body: arm_right_7_link, pos: [0.0, 0.0, -0.10], normal: [0,  1, 0], pad: [0.08, 0.06, 0.01]}
+  # a flat pad on the inner side of each gripper, just outside its housing (the gripper's motor
+  # link reaches 0.101 m from the wrist axis towards the box): a pad inside it would never touch
+  left:  {body: arm_left_7_link,  pos: [0.0, -0.108, -0.10], normal: [0, -1, 0], pad: [0.10, 0.08, 0.01]}
+  right: {body: arm_right_7_link, pos: [0.0,  0.108, -0.10], normal: [0,  1, 0], pad: [0.10, 0.08, 0.01]}
 base: base_link
 locked:   # talos.srdf "half_sitting" [rad]
   leg_left_3_joint: -0.411354

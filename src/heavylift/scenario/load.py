@@ -181,6 +181,26 @@ def _check_grip_and_friction(where: str, config: dict[str, Any]) -> None:
                           f"friction.static_pct ({friction['static_pct']}): a joint cannot slip harder than it sticks")
 
 
+def on_feet(config: dict[str, Any]) -> bool:
+    """Whether the scenario's robot stands on its own soles (its mapping's ``support.kind: feet``)."""
+    spec = config["robot"].get("spec", "")
+    if not spec:  # the default robot, on the scenario's plate
+        return False
+    from heavylift.core.model import layout_for
+
+    return layout_for(spec, config["robot"]["model"]).support.kind == "feet"
+
+
+def support_front(config: dict[str, Any]) -> float:
+    """The support region's front edge x [m]: ``plate.radius``, or the soles' hull's largest x on feet
+    (SPEC.md, "Robot mapping files": the planners' default u_x, less ``planner.margin``)."""
+    if not on_feet(config):
+        return float(config["plate"]["radius"])
+    from heavylift.core.model import layout_for
+
+    return float(layout_for(config["robot"]["spec"], config["robot"]["model"]).support.front_edge_x)
+
+
 def _check_whole(where: str, config: dict[str, Any]) -> None:
     """The rules across fields of a merged config, and its physical bounds (:mod:`heavylift.scenario.bounds`)."""
     from heavylift.scenario.bounds import check_physical
@@ -191,9 +211,10 @@ def _check_whole(where: str, config: dict[str, Any]) -> None:
     if not config["tasks"]:
         raise ConfigError(f"{where}: tasks: the scenario needs at least one task segment")
     planner_cfg = config["planner"]
-    if planner_cfg["u_x"] is None and planner_cfg["margin"] >= config["plate"]["radius"]:
+    if planner_cfg["u_x"] is None and planner_cfg["margin"] >= support_front(config):
         raise ConfigError(f"{where}: planner.margin ({planner_cfg['margin']} m) must be smaller than "
-                          f"plate.radius ({config['plate']['radius']} m)")
+                          + (f"plate.radius ({config['plate']['radius']} m)" if not on_feet(config) else
+                             f"the soles' front edge x ({support_front(config):.3f} m)"))
     balance = config["safety"]["balance"]
     if not balance["zmp_abort_margin_m"] < balance["zmp_pause_margin_m"] <= balance["zmp_slow_margin_m"]:
         raise ConfigError(f"{where}: safety.balance needs zmp_abort_margin_m < zmp_pause_margin_m <= "
@@ -254,7 +275,7 @@ def load_scenario(
             _check_whole(culprit, partial)
         raise
     planner_cfg = config["planner"]
-    if planner_cfg["u_x"] is None:  # the planner keeps planner.margin inside the plate (eq. 1's bound)
-        planner_cfg["u_x"] = config["plate"]["radius"] - planner_cfg["margin"]
+    if planner_cfg["u_x"] is None:  # the planner keeps planner.margin inside the support (eq. 1's bound)
+        planner_cfg["u_x"] = support_front(config) - planner_cfg["margin"]
     config["source"] = str(path)
     return config

@@ -18,6 +18,7 @@ from heavylift.core.model import RobotModel, actuator_indices, layout_for, robot
 from heavylift.core.planning import ZPlanner, make_planner
 from heavylift.core.safety import SafetyMonitor, SafetySettings
 from heavylift.core.sequencer import SIDES, Circle, Segment, TaskSequencer
+from heavylift.core.zmp import DiskSupport, PolygonSupport, SupportShape
 from heavylift.exceptions import ConfigError, ModelError
 from heavylift.robots import SupportRegion
 from heavylift.robots.layout import RobotLayout
@@ -38,6 +39,28 @@ def support_of(config: dict[str, Any]) -> SupportRegion:
     if layout.support.kind == "plate":
         return SupportRegion("plate", float(config["plate"]["radius"]), None, None)
     return layout.support
+
+
+def support_shape(region: SupportRegion) -> SupportShape:
+    """The controller-side shape of a support region (:mod:`heavylift.core.zmp`): the plate's disk
+    about the origin, or the soles' hull as a convex polygon."""
+    if region.polygon is None:
+        assert region.radius is not None
+        return DiskSupport(region.radius)
+    return PolygonSupport(region.polygon)
+
+
+def sensed_mass(robot: RobotModel) -> float:
+    """m_rob of the mass estimate (Sec. 3.2) [kg]: the mass the F/T sensors carry with nothing held.
+
+    Under the base (a plate) the whole robot; above ankle sensors (feet) the robot less its feet,
+    which stand on the floor below the sensors (:attr:`heavylift.robots.BuiltRobot.mass_above_ft`),
+    scaled as the model's mass is (``robot.mass_error_kg``).
+    """
+    built = robot.layout.built
+    if built is None or built.spec.support.kind != "feet":
+        return robot.mass
+    return robot.mass * built.mass_above_ft / built.mass
 
 
 def scene_spec(config: dict[str, Any]) -> SceneSpec:
@@ -149,7 +172,7 @@ def build_controller(config: dict[str, Any], robot: RobotModel) -> WholeBodyCont
         com_stiffness=tuple(c["com_stiffness"]), com_damping=tuple(c["com_damping"]),
         joint_damping=c["joint_damping"], posture_stiffness=c["posture_stiffness"],
     )
-    estimator = MassEstimator(robot.mass, cutoff_hz=config["estimator"]["cutoff_hz"], dt=dt)
+    estimator = MassEstimator(sensed_mass(robot), cutoff_hz=config["estimator"]["cutoff_hz"], dt=dt)
     est = config["estimator"]
     args = (robot, planner, ZPlanner(u_z=p["u_z"], l_z=p["l_z"], s_z=p["s_z"], k_z=p["k_z"]), gains, estimator)
     kwargs: dict[str, Any] = dict(
@@ -187,4 +210,4 @@ def build_safety_monitor(config: dict[str, Any], controller: WholeBodyController
         return None
     return SafetyMonitor(SafetySettings.from_config(section), controller, sequencer, epsilon,
                          radius=config["plate"]["radius"], watch_from_s=config["estimator"]["tare_s"],
-                         sensor_height=controller.robot.base_height)
+                         sensor_height=controller.robot.base_height, support=support_shape(support_of(config)))

@@ -5,6 +5,7 @@ records of the plant's ground truth (palms, plate, object, the floor's centre of
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -15,6 +16,9 @@ from heavylift.core.friction import JointFriction, PlantFriction
 from heavylift.exceptions import ConfigError
 from heavylift.io.runlog import RunLog
 from heavylift.sim.scene import Scene, finger_qpos_addresses
+
+if TYPE_CHECKING:
+    from heavylift.sim.feet import AnkleFtSensors
 
 
 class FtSensor:
@@ -92,7 +96,7 @@ class SimulatedRobot:
     the joints' dry friction follows the Stribeck curve tick by tick.
     """
 
-    def __init__(self, scene: Scene, data: mujoco.MjData, sensor: FtSensor,
+    def __init__(self, scene: Scene, data: mujoco.MjData, sensor: FtSensor | AnkleFtSensors,
                  friction: JointFriction | None = None, faults: FaultInjector | None = None) -> None:
         self.scene = scene
         self.faults = faults

@@ -25,6 +25,7 @@ from heavylift.robots.spec import SIDES
 from heavylift.exceptions import ConfigError
 from heavylift.io.runlog import RunLog
 from heavylift.sim.factories import build_controller, build_safety_monitor, build_segments, naming_the_model, scene_spec
+from heavylift.sim.feet import AnkleFtSensors
 from heavylift.sim.plant import FtSensor, SimulatedRobot, settle_plant
 from heavylift.sim.scene import Scene, SceneSpec, build_scene
 
@@ -66,8 +67,10 @@ def build_control_loop(config: dict[str, Any], spec: SceneSpec | None = None) ->
     """
     with naming_the_model(config):
         spec = spec or scene_spec(config)
-        robot_model = RobotModel(base_height=spec.plate.thickness, mass_error_kg=config["robot"]["mass_error_kg"],
-                                 robot=spec.layout())
+        layout = spec.layout()
+        on_feet = layout.support.kind == "feet"  # on its own soles: no plate, the floor at z = 0
+        robot_model = RobotModel(base_height=0.0 if on_feet else spec.plate.thickness,
+                                 mass_error_kg=config["robot"]["mass_error_kg"], robot=layout)
     dt = config["simulation"]["timestep"]
     controller = build_controller(config, robot_model)
     home = robot_model.home_pose()
@@ -123,9 +126,15 @@ def run_scenario(config: dict[str, Any], progress: bool = False,
     rng = np.random.default_rng(config["seed"])
     injected = resolve_faults(config["faults"], config["seed"])
     faults = FaultInjector(injected) if injected else None
-    robot = SimulatedRobot(scene, data, FtSensor(scene, config["sensor"]["ft_noise_std"],
-                                                 config["sensor"]["ft_bias_z"], rng, faults=faults),
-                           friction=spec.friction, faults=faults)
+    sensor = config["sensor"]
+    layout = spec.layout()
+    ft: FtSensor | AnkleFtSensors
+    if layout.support.kind == "feet":  # one F/T per ankle, summed at the base (heavylift.sim.feet)
+        assert layout.built is not None
+        ft = AnkleFtSensors(model, layout.built, sensor["ft_noise_std"], sensor["ft_bias_z"], rng, faults=faults)
+    else:
+        ft = FtSensor(scene, sensor["ft_noise_std"], sensor["ft_bias_z"], rng, faults=faults)
+    robot = SimulatedRobot(scene, data, ft, friction=spec.friction, faults=faults)
     monitor = parts.monitor
     plan_starts = sequencer.phase_starts()
     if any("grip" in task for task in config["tasks"]) and robot.gripper is None:

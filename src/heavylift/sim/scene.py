@@ -24,6 +24,7 @@ from heavylift.exceptions import ModelError, ParameterError
 from heavylift.core.friction import SOLIMP_FRICTION, SOLREF_FRICTION, JointFriction
 from heavylift.core.model import DEFAULT_SPEC, actuated_indices, actuator_indices
 from heavylift.robots.layout import RobotLayout, robot_layout
+from heavylift.sim.feet import BASE_FREE, attach_on_feet, sole_geoms
 
 #: Simulation options of a scene whose robot file brings none (a URDF): the shipped robot's
 #: (robot.xml's ``<option>``): implicit damping, elliptic friction cones, a high impedance ratio
@@ -262,8 +263,12 @@ def _attached_scene(spec: SceneSpec, layout: RobotLayout) -> tuple[str, mujoco.M
 
 def _attach(scene: mujoco.MjSpec, robot: mujoco.MjSpec, spec: SceneSpec, layout: RobotLayout
             ) -> tuple[str, mujoco.MjModel]:
-    frame = scene.body("plate").add_frame(pos=[0.0, 0.0, spec.plate.thickness / 2 + layout.lift])
-    frame.attach_body(robot.body(layout.base), "", "")
+    if layout.support.kind == "feet":  # on its own soles, no plate (heavylift.sim.feet)
+        assert layout.built is not None
+        attach_on_feet(scene, robot, layout.built, spec.plate.friction)
+    else:
+        frame = scene.body("plate").add_frame(pos=[0.0, 0.0, spec.plate.thickness / 2 + layout.lift])
+        frame.attach_body(robot.body(layout.base), "", "")
     for name in layout.joint_names:
         joint = scene.joint(name)
         if not joint.armature:
@@ -361,6 +366,11 @@ def _build_scene(spec: SceneSpec, layout: RobotLayout) -> Scene:
     name2id = lambda kind, name: mujoco.mj_name2id(model, kind, name)  # noqa: E731
     qpos_idx, dof_idx = actuated_indices(model, layout.joint_names)
     rim = np.array([name2id(mujoco.mjtObj.mjOBJ_GEOM, f"plate_rim_{i}") for i in range(spec.plate.rim_contacts)])
+    # on feet the base stands for the plate (its pose logged, its tilt watched), the soles for the rim
+    feet = layout.support.kind == "feet"
+    if feet:
+        rim = sole_geoms(model)
+    support_body, support_joint = (layout.base, BASE_FREE) if feet else ("plate", "plate_free")
     adrs = []
     for force_name, torque_name in layout.ft_sensors:
         force = name2id(mujoco.mjtObj.mjOBJ_SENSOR, force_name)
@@ -377,13 +387,13 @@ def _build_scene(spec: SceneSpec, layout: RobotLayout) -> Scene:
         qpos_idx=qpos_idx,
         dof_idx=dof_idx,
         actuator_idx=actuator_indices(model, layout.joint_names),
-        plate_body=name2id(mujoco.mjtObj.mjOBJ_BODY, "plate"),
+        plate_body=name2id(mujoco.mjtObj.mjOBJ_BODY, support_body),
         object_body=obj_body,
         floor_geom=name2id(mujoco.mjtObj.mjOBJ_GEOM, "floor"),
         rim_geoms=rim,
         ft_force_adr=adrs[0][0],
         ft_torque_adr=adrs[0][1],
-        plate_qpos_adr=int(model.jnt_qposadr[name2id(mujoco.mjtObj.mjOBJ_JOINT, "plate_free")]),
+        plate_qpos_adr=int(model.jnt_qposadr[name2id(mujoco.mjtObj.mjOBJ_JOINT, support_joint)]),
         object_qpos_adr=int(model.jnt_qposadr[obj_joint]) if obj_joint >= 0 else -1,
         gripper_actuators=_gripper_actuators(model),
         ft_adrs=tuple(adrs),
