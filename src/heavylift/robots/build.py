@@ -21,6 +21,7 @@ Nothing about a particular robot is written here: names, masses and limits come 
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -207,11 +208,25 @@ def _strip(mj: mujoco.MjSpec) -> None:
 
 
 def _compile(mj: mujoco.MjSpec, spec: RobotSpec) -> mujoco.MjModel:
-    try:
-        return mj.compile()
-    except ValueError as err:
-        raise RobotSpecError(f"{spec.source}: model: MuJoCo cannot compile "
-                             f"'{spec.model.file.name}': {' '.join(str(err).split())}") from None
+    """Compile; a mesh MuJoCo finds too thin for a volume inertia gets a shell inertia instead.
+
+    Only where the geoms carry no mass (``inertiafromgeom="false"``, every URDF here): the mesh's
+    own inertia is then never used, and an open or flat mesh (a scanned hand cap) must not stop
+    the model from compiling. Every other compile error is one line naming the mapping.
+    """
+    while True:
+        try:
+            return mj.compile()
+        except ValueError as err:
+            text = " ".join(str(err).split())
+            thin = re.search(r"mesh volume is too small: (\S+)", text)
+            mesh = mj.mesh(thin.group(1)) if thin else None
+            if (mesh is not None and mesh.inertia != mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL
+                    and mj.compiler.inertiafromgeom == mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE):
+                mesh.inertia = mujoco.mjtMeshInertia.mjMESH_INERTIA_SHELL
+                continue
+            raise RobotSpecError(f"{spec.source}: model: MuJoCo cannot compile "
+                                 f"'{spec.model.file.name}': {text}") from None
 
 
 def _exclude_touching(mj: mujoco.MjSpec, model: mujoco.MjModel,

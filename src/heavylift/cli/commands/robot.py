@@ -6,7 +6,49 @@ import argparse
 
 import numpy as np
 
+from heavylift.exceptions import RobotSpecError
 from heavylift.robots import BuiltRobot, build_robot, load_robot_spec
+from heavylift.robots.envelope import reach_envelope, suggest_planner_bounds, trunk_com_range
+from heavylift.scenario.schema import SCHEMA
+
+#: eq. 1's margin inside the support region and the plate's thickness: the scenario defaults
+MARGIN = float(SCHEMA["planner"]["margin"].default)
+PLATE_THICKNESS = float(SCHEMA["plate"]["thickness"].default)
+
+
+def _range(lo: float, hi: float) -> str:
+    return f"{lo:.3f} … {hi:.3f}"
+
+
+def capability_report(built: BuiltRobot, margin: float = MARGIN, plate_thickness: float = PLATE_THICKNESS,
+                      robot: str | None = None) -> str:
+    """Reach envelope, trunk CoM range and suggested planner bounds (``heavylift.robots.envelope``)."""
+    trunk = ", ".join(built.spec.trunk) or "none"
+    lines = ["", "palms' reach in the sagittal plane (x forward, z up, base frame [m]; each arm over its joint "
+             "ranges, self-collision ignored):", "| palm | trunk | x | z | farthest from the shoulder [m] |",
+             "|---|---|---|---|---|"]
+    for side in ("left", "right"):
+        for with_trunk in (False, True):
+            env = reach_envelope(built, side, with_trunk=with_trunk)
+            radius = "—" if with_trunk else f"{env.max_radius:.3f}"
+            lines.append(f"| {side} | {'moving' if with_trunk else 'at home'} | {_range(*env.x_range)} | "
+                         f"{_range(*env.z_range)} | {radius} |")
+    com = trunk_com_range(built)
+    lines += ["", f"robot CoM at home: x = {com.home[0]:.3f} m, z = {com.home[2]:.3f} m (base frame); over the "
+              f"trunk's ranges ({trunk}), arms at home: x {_range(*com.x)} m, z {_range(*com.z)} m"]
+    try:
+        pb = suggest_planner_bounds(built, margin, plate_thickness)
+    except ValueError as err:
+        raise RobotSpecError(f"{built.spec.source}: support: {err}") from None
+    base = (f"the soles {pb.base_height:.3f} m below the base" if built.support.floor_z is not None
+            else f"base {pb.base_height:.3f} m above the floor on a {plate_thickness} m plate")
+    lines += ["", f"suggested planner bounds (margin {margin} m; {base}):",
+              f"  u_x = front edge − margin = {pb.u_x:.3f} m",
+              f"  l_z = {pb.l_z:.3f} m, u_z = {pb.u_z:.3f} m above the floor: the robot's lowest and highest CoM "
+              f"over trunk poses keeping it {margin} m inside the support region (arms at home, no load)",
+              f"  heavylift run pickup --robot {robot or built.spec.source} --set planner.u_x={pb.u_x:.3f} "
+              f"--set planner.l_z={pb.l_z:.3f} --set planner.u_z={pb.u_z:.3f}"]
+    return "\n".join(lines)
 
 
 def check_report(built: BuiltRobot) -> str:
@@ -38,8 +80,20 @@ def check_report(built: BuiltRobot) -> str:
     return "\n".join(lines)
 
 
+def _non_negative(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number [m], got {text!r}") from None
+    if not (value >= 0 and np.isfinite(value)):
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0 [m], got {text!r}")
+    return value
+
+
 def _check(args: argparse.Namespace) -> int:
-    print(check_report(build_robot(load_robot_spec(args.robot))))
+    built = build_robot(load_robot_spec(args.robot))
+    report = check_report(built) + "\n" + capability_report(built, args.margin, args.plate_thickness, args.robot)
+    print(report)
     return 0
 
 
@@ -48,4 +102,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     tools = p.add_subparsers(dest="robot_command", required=True, metavar="TOOL", parser_class=type(p))
     c = tools.add_parser("check", help="validate a robot mapping and print its joints, mass and support")
     c.add_argument("robot", help="a shipped profile name (kist19, g1, talos) or a mapping YAML file")
+    c.add_argument("--margin", type=_non_negative, default=MARGIN,
+                   help=f"planner margin inside the support region [m] (default {MARGIN}, planner.margin)")
+    c.add_argument("--plate-thickness", type=_non_negative, default=PLATE_THICKNESS,
+                   help=f"plate under the base for support: plate [m] (default {PLATE_THICKNESS}, plate.thickness)")
     c.set_defaults(func=_check)
