@@ -1,6 +1,8 @@
 """The compiled robots against Pinocchio loading the same URDF directly, and against the shipped MJCF.
 
-For g1 and talos, Pinocchio reads the unmodified URDF (``buildModelFromUrdf``), locks every
+For g1, talos and the worked example mapping of a robot we do not ship (Boardwalk Alex,
+``examples/robots/alex.yaml``: its palms on fixed-joint links, a mesh MuJoCo compiles with a shell
+inertia), Pinocchio reads the unmodified URDF (``buildModelFromUrdf``), locks every
 unmapped joint at the mapping's value (``buildReducedModel``), and must agree with the MuJoCo
 model compiled by :func:`heavylift.robots.build_robot` at 20 random poses of the mapped joints:
 palm positions and orientations, palm Jacobians (6×n), robot CoM, CoM Jacobian and gravity
@@ -8,6 +10,8 @@ torques, to 1e-9.
 """
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -18,9 +22,11 @@ from heavylift.core.model import JOINT_NAMES, RobotModel
 from heavylift.robots import build_robot, load_robot_spec
 
 TOL = 1e-9
+#: a user's mapping, not a shipped profile (README "Your robot")
+ALEX = str(Path(__file__).resolve().parents[1] / "examples" / "robots" / "alex.yaml")
 
 
-@pytest.fixture(scope="module", params=["g1", "talos"])
+@pytest.fixture(scope="module", params=["g1", "talos", ALEX], ids=lambda r: Path(r).stem)
 def robot_pair(request):
     spec = load_robot_spec(request.param)
     built = build_robot(spec)
@@ -201,7 +207,7 @@ def test_ankle_sensors_carry_the_robot_less_its_feet():
     assert g1.mass_above_ft == g1.mass and m.site_bodyid[talos.ft_sites[0]] != talos.base_body
 
 
-@pytest.mark.parametrize("name", ["kist19", "g1", "talos"])
+@pytest.mark.parametrize("name", ["kist19", "g1", "talos", ALEX], ids=lambda r: Path(r).stem)
 def test_no_self_contact_at_home(name):
     """Overlapping link meshes at the home pose are excluded, and only robot-internal pairs."""
     built = build_robot(load_robot_spec(name))

@@ -38,6 +38,8 @@ Objective = Callable[[Vector], tuple[float, Vector]]
 
 #: Directions of the sagittal-plane support function (a multiple of 4: ±x and ±z are among them).
 DIRECTIONS = 16
+#: Best samples each maximisation starts from.
+STARTS = 3
 
 
 @dataclass(frozen=True)
@@ -226,7 +228,7 @@ def reach_envelope(built: BuiltRobot, side: Side, with_trunk: bool = False, samp
         return n, (r / max(n, 1e-12)) @ jac
 
     def best(f: Objective, scores: Vector) -> tuple[Vector, float]:
-        results = [maximise(f, poses[i], lo, hi, free) for i in np.argsort(scores)[-3:]]
+        results = [maximise(f, poses[i], lo, hi, free) for i in np.argsort(scores)[-STARTS:]]
         return max(results, key=lambda qv: qv[1])
 
     support, points, arg = np.empty(k), np.empty((k, 3)), np.empty((k, built.dof))
