@@ -175,3 +175,26 @@ def test_cli_check_margin_too_large_is_one_line(capsys):
     assert exc.value.code == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "--margin" in err
+
+
+def test_no_trunk_leaves_the_home_com_and_the_arms_reach(tmp_path):
+    """A mapping with an empty trunk: the CoM range is the home CoM; reach with or without trunk agree."""
+    import yaml
+
+    from heavylift.core.model import default_robot_path
+    from heavylift.robots import shipped_profiles
+
+    data = yaml.safe_load(shipped_profiles()["kist19"].read_text())
+    data["model"] = {"file": str(default_robot_path())}
+    for joint in data["trunk"]:
+        data["home"].pop(joint, None)
+    data["trunk"] = []
+    path = tmp_path / "armsonly.yaml"
+    path.write_text(yaml.safe_dump(data))
+    armsonly = build_robot(load_robot_spec(path))
+    com = trunk_com_range(armsonly)
+    assert com.x == (com.home[0], com.home[0]) and com.z == (com.home[2], com.home[2])
+    pb = suggest_planner_bounds(armsonly, 0.02, 0.02)
+    assert pb.l_z == pb.u_z == pytest.approx(com.home[2] + 0.02, abs=1e-15)
+    a, b = reach_envelope(armsonly, "right"), reach_envelope(armsonly, "right", with_trunk=True)
+    np.testing.assert_array_equal(a.support, b.support)
