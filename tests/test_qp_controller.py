@@ -151,3 +151,17 @@ def test_closed_loop_quick_lift_keeps_zmp_torque_and_joint_limits(quick_lift: tu
     assert ok.sum() > 0.9 * len(ok)
     assert np.max(np.linalg.norm(zmp[ok], axis=1)) <= reach + 0.025
     assert stats["qp_solve_failures"] < 0.01 * len(log["t"])
+
+
+def test_polygon_edges_keep_the_margin_from_every_side_of_a_rectangle():
+    from heavylift.core.qp_problem import polygon_edges
+
+    rect = np.array([[-0.12, -0.15], [0.09, -0.15], [0.09, 0.15], [-0.12, 0.15]])  # counter-clockwise
+    normals, offsets = polygon_edges(rect, 0.02)
+    np.testing.assert_allclose(np.abs(normals).sum(axis=1), 1.0, atol=1e-15)  # axis-aligned unit normals
+    inside = lambda p: bool(np.all(normals @ p <= offsets + 1e-12))  # noqa: E731
+    assert inside(np.array([0.07, 0.0])) and not inside(np.array([0.0701, 0.0]))   # front edge 0.09 − 0.02
+    assert inside(np.array([-0.10, 0.13])) and not inside(np.array([-0.1001, 0.0]))
+    assert not inside(np.array([0.0, 0.1301]))
+    with pytest.raises(ValueError, match="no support region"):
+        polygon_edges(rect, 0.11)

@@ -42,8 +42,8 @@ from numpy.typing import NDArray
 from heavylift.exceptions import ConfigError
 from heavylift.core.controller import GRAVITY, HandTargets, WholeBodyController
 from heavylift.core.smoothing import FirstOrderLag
-from heavylift.core.qp_problem import (FixedBaseDynamics, ZmpRows, joint_acceleration_bounds, support_polygon,
-                                  zmp_of_acceleration)
+from heavylift.core.qp_problem import (FixedBaseDynamics, ZmpRows, joint_acceleration_bounds, polygon_edges,
+                                      support_polygon, zmp_of_acceleration)
 from heavylift.core.zmp import zmp_from_wrench
 
 log = logging.getLogger(__name__)
@@ -113,9 +113,11 @@ class QpSettings:
 
 class QpController(WholeBodyController):
     """The QP whole-body controller; the constructor's extra arguments are the support radius
-    [m] (the plate disk) and the :class:`QpSettings`. Everything else is eq. 8's."""
+    [m] (the plate disk), the :class:`QpSettings` and, for a robot on its feet, the soles' hull
+    (corners counter-clockwise [m]) in place of the disk. Everything else is eq. 8's."""
 
-    def __init__(self, *args: Any, support_radius: float, settings: QpSettings, **kwargs: Any) -> None:
+    def __init__(self, *args: Any, support_radius: float, settings: QpSettings,
+                 support_polygon_xy: NDArray[np.float64] | None = None, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         import qpsolvers
 
@@ -128,7 +130,9 @@ class QpController(WholeBodyController):
         n = len(robot.q)
         self._n = n
         self.dynamics = FixedBaseDynamics(robot)
-        self.zmp = ZmpRows(*support_polygon(support_radius, s.zmp_margin, s.polygon_sides))
+        # the plate's disk as an inscribed polygon, or (on feet) the soles' hull itself
+        self.zmp = ZmpRows(*(support_polygon(support_radius, s.zmp_margin, s.polygon_sides)
+                             if support_polygon_xy is None else polygon_edges(support_polygon_xy, s.zmp_margin)))
         self._kp = np.concatenate([np.full(3, s.palm_kp), np.full(3, s.palm_rot_kp)] * 2 + [np.full(3, s.com_kp)])
         self._kd = np.concatenate([np.full(3, s.palm_kd), np.full(3, s.palm_rot_kd)] * 2 + [np.full(3, s.com_kd)])
         self._weights = np.concatenate([np.full(12, s.palm_weight), np.asarray(s.com_weight, dtype=float)])

@@ -85,6 +85,21 @@ def support_polygon(radius: float, margin: float, sides: int) -> tuple[NDArray[n
     return normals, np.full(sides, reach * math.cos(math.pi / sides))
 
 
+def polygon_edges(vertices: NDArray[np.float64], margin: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The edges of a convex polygon (corners counter-clockwise, (N, 2) [m]) moved ``margin`` [m] in.
+
+    Returns the outward unit normals (N×2) and offsets [m]: n_kᵀ·p ≤ n_kᵀ·v_k − margin, the
+    region a ZMP keeps ``margin`` from every edge of (the soles' hull on feet).
+    """
+    v = np.asarray(vertices, dtype=float)
+    edge = np.roll(v, -1, axis=0) - v
+    normals = np.column_stack([edge[:, 1], -edge[:, 0]]) / np.linalg.norm(edge, axis=1)[:, None]
+    offsets = np.einsum("ij,ij->i", normals, v) - margin
+    if np.any(normals @ v.mean(axis=0) >= offsets):  # the corners' mean is no longer inside
+        raise ValueError(f"the ZMP margin ({margin} m) leaves no support region inside the polygon")
+    return normals, offsets
+
+
 class ZmpRows:
     """The ZMP-in-polygon constraint as rows G·q̈ ≤ b (the base wrench's floor CoP, z = 0).
 

@@ -183,7 +183,7 @@ def build_controller(config: dict[str, Any], robot: RobotModel) -> WholeBodyCont
         from heavylift.core.qp_controller import QpController, QpSettings
 
         return QpController(*args, support_radius=config["plate"]["radius"], settings=QpSettings.from_config(c),
-                            **kwargs)
+                            support_polygon_xy=support_of(config).polygon, **kwargs)
     # issue 19's uses of the load estimate, in eq. 8 (the QP has its own load handling)
     kwargs["load_use"] = LoadUse(load_com=est["load_com"], momentum=est["momentum"],
                                  y_compensation=p["y_compensation"], lever_split=c["lever_split"])
