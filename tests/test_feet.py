@@ -93,14 +93,6 @@ def test_the_plant_stands_talos_on_its_soles_and_the_ankle_sensors_sum_to_the_we
     assert np.linalg.norm(zmp + base[:2] - cop) < 5e-3
 
 
-def test_torque_limit_share_counts_ticks_with_any_joint_at_its_limit() -> None:
-    from heavylift.analysis.metrics import torque_limit_share
-
-    limit = np.array([10.0, 3.0])
-    tau = np.array([[1.0, 1.0], [-10.0, 0.0], [9.99, 2.9999], [0.0, 3.0], [5.0, -2.0]], dtype=np.float32)
-    assert torque_limit_share(tau, limit) == pytest.approx(100.0 * 3 / 5)
-
-
 def test_on_feet_the_planner_bound_is_the_soles_front_edge_and_the_estimate_weighs_above_the_ankles() -> None:
     from heavylift.core.model import RobotModel
     from heavylift.core.zmp import PolygonSupport

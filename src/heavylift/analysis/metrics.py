@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from heavylift.analysis.friction_metrics import friction_summary, is_friction_study
-from heavylift.analysis.torque import consumed_torque_per_tick
+from heavylift.analysis.torque import consumed_torque_per_tick, torque_limit_share
 from heavylift.core.model import JOINT_NAMES
 from heavylift.core.sequencer import Circle, Segment
 from heavylift.robots import SupportRegion
@@ -210,16 +210,6 @@ def support_reach(region: SupportRegion) -> float:
         assert region.radius is not None
         return float(region.radius)
     return float(region.front_edge_x - region.polygon[:, 0].mean())
-
-
-def torque_limit_share(tau: NDArray[Any], limit: NDArray[np.float64], rel: float = 1e-4) -> float:
-    """Share of ticks [%] with a command at a joint's torque limit: the controller saturates there,
-    so what eq. 8 asked for was beyond the model's effort limit. ``tau``: ticks x joints [N·m] as
-    logged (float32, hence the relative tolerance ``rel``)."""
-    t = np.abs(np.asarray(tau, dtype=float))
-    if not len(t):
-        return math.nan
-    return float(100.0 * (t >= np.asarray(limit, dtype=float) * (1.0 - rel)).any(axis=1).mean())
 
 
 def summarize(result: RunResult) -> dict[str, Any]:

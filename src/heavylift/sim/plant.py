@@ -192,19 +192,32 @@ def floor_centre_of_pressure(scene: Scene, data: mujoco.MjData, is_rim: NDArray[
     return float(normal @ pos[:, 0] / total), float(normal @ pos[:, 1] / total)
 
 
-def settle_plant(scene: Scene, data: mujoco.MjData, q: NDArray[np.float64], seconds: float = 0.3) -> None:
+def settle_plant(scene: Scene, data: mujoco.MjData, q: NDArray[np.float64], seconds: float = 0.3,
+                 powered: bool = False) -> None:
     """Let the plate (and object) come to rest on their contacts with the robot held at ``q``.
 
     MJCF places the plate exactly touching the floor, where soft contacts carry no load yet:
     without this the first ticks would be a short free fall that the F/T sensor would see.
     The robot's joints are held kinematically, as brakes would hold them before power-on.
+
+    ``powered``: the joints also carry their gravity torques while held, and the first reading
+    is taken so: the sensors start from the robot at rest instead of the instant its arms would
+    start to fall (a robot on its own feet, whose ankle sensors see that as a 50 N horizontal
+    jerk). The torques are a hold for the settling only: cleared before the first tick.
     """
     model = scene.model
+    dofs = scene.dof_idx
     for _ in range(int(round(seconds / model.opt.timestep))):
         data.qpos[scene.qpos_idx] = q
-        data.qvel[scene.dof_idx] = 0.0
+        data.qvel[dofs] = 0.0
+        if powered:
+            data.qfrc_applied[dofs] = data.qfrc_bias[dofs]
         mujoco.mj_step(model, data)
     data.qpos[scene.qpos_idx] = q
     data.qvel[:] = 0.0
     data.time = 0.0
     mujoco.mj_forward(model, data)
+    if powered:
+        data.qfrc_applied[dofs] = data.qfrc_bias[dofs]
+        mujoco.mj_forward(model, data)
+        data.qfrc_applied[dofs] = 0.0

@@ -122,7 +122,7 @@ def run_scenario(config: dict[str, Any], progress: bool = False,
     data = mujoco.MjData(model)
     parts = build_control_loop(config, spec)
     loop, log, sequencer = parts.loop, parts.loop.log, parts.sequencer
-    settle_plant(scene, data, parts.home)
+    settle_plant(scene, data, parts.home, powered=spec.layout().support.kind == "feet")
     rng = np.random.default_rng(config["seed"])
     injected = resolve_faults(config["faults"], config["seed"])
     faults = FaultInjector(injected) if injected else None
