@@ -99,3 +99,34 @@ def test_figures_are_written_from_a_table(tmp_path):
     assert [p.name for p in paths] == ["load_chart_heatmap.png", "load_chart_curves.png"]
     assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in paths)
     assert CHART_BOX[1] == 0.30  # the Table 1 squeeze needs the 0.30 m width
+
+
+# ------------------------------------------------------------------ another robot (issue 16)
+def test_a_robot_is_charted_from_its_own_pickup():
+    from heavylift.studies.chart import robot_pickup, shifted_tasks
+
+    pickup = robot_pickup("g1")
+    own = load_scenario("pickup_g1")
+    assert pickup.scenario == "pickup_g1" and pickup.box == tuple(own["object"]["size"])
+    assert 30.0 < pickup.robot_mass < 40.0  # G1 29-DOF: 33.3 kg from its URDF's inertials
+    # a box 0.10 m lower: the world-frame targets go down with it, the object-frame ones are relative
+    low = shifted_tasks(pickup.tasks, -0.10)
+    for before, after in zip(pickup.tasks, low):
+        for side in ("left", "right"):
+            if side not in before:
+                continue
+            shift = 0.0 if before.get("frame") == "object" else -0.10
+            assert after[side][:2] == before[side][:2]
+            assert after[side][2] == pytest.approx(before[side][2] + shift)
+    cell = ChartCell("bpb", pickup.radius, pickup.x, pickup.z - 0.10)
+    (job,) = chart_jobs([cell], robot="g1", mass_max=8.0, resolution=1.0)
+    config = job.payload.scenario_config
+    assert config["robot"]["spec"] == "g1" and config["object"]["z"] == pytest.approx(pickup.z - 0.10)
+    assert job.payload.robot_mass == pytest.approx(pickup.robot_mass)
+
+
+def test_chart_figures_carry_the_payload_ratio(tmp_path):
+    rows = [{"planner": "bpb", "plate.radius": "0.2", "object.x": "0.3", "object.z": z, "mass_max_kg": "4.0",
+             "limited_by": "tipped", "payload_ratio": str(4.0 / 33.3)} for z in ("0.75", "0.85")]
+    paths = write_chart_figures(tmp_path, rows, robot_mass=33.3, table1=False)
+    assert all(p.stat().st_size > 10_000 for p in paths)

@@ -1,6 +1,7 @@
 """The load chart's figures: a heat map per planner and plate, and capacity-against-reach curves.
 
-Both mark the paper's Table 1 pick-up (20 kg at x 0.60, z 0.20 m). Drawn with
+Both mark the paper's Table 1 pick-up (20 kg at x 0.60, z 0.20 m) on the paper's robot; given the
+robot's mass m_rob, both also give the payload-to-robot mass ratio (issue 16). Drawn with
 :class:`matplotlib.figure.Figure` on the Agg canvas: no pyplot state, no display.
 """
 
@@ -51,10 +52,11 @@ class ChartTable:
             self.limit[i] = r.get("limited_by", "")
 
 
-def _edges(centres: Sequence[float], lo: float, hi: float) -> np.ndarray:
+def _edges(centres: Sequence[float], half: float = 0.05) -> np.ndarray:
+    """Cell edges about the centres; a single centre gets a cell ``half`` [m] to each side."""
     c = np.asarray(centres, dtype=float)
     if len(c) == 1:
-        return np.array([lo, hi])
+        return np.array([c[0] - half, c[0] + half])
     mid = (c[1:] + c[:-1]) / 2
     return np.concatenate([[c[0] - (mid[0] - c[0])], mid, [c[-1] + (c[-1] - mid[-1])]])
 
@@ -63,14 +65,14 @@ def _step(centres: Sequence[float]) -> float:
     return float(np.min(np.diff(centres))) if len(centres) > 1 else 0.5
 
 
-def _heatmap(table: ChartTable) -> Figure:
+def _heatmap(table: ChartTable, robot_mass: float | None = None, table1: bool = True) -> Figure:
     n_rows, n_cols = len(table.radii), len(table.planners)
     fig = Figure(figsize=(max(3.9 * n_cols + 1.2, 8.0), 3.5 * n_rows + 0.6), dpi=120, layout="constrained")
     axes = np.atleast_2d(fig.subplots(n_rows, n_cols, squeeze=False))
     finite = table.mass[np.isfinite(table.mass)]
-    norm = Normalize(0.0, max(float(finite.max()) if finite.size else 1.0, TABLE1[2]))
-    x_edges = _edges(table.xs, 0.25, 0.85)
-    z_edges = np.clip(_edges(table.zs, 0.05, 0.65), 0.0, None)  # nothing stands below the floor
+    norm = Normalize(0.0, max(float(finite.max()) if finite.size else 1.0, TABLE1[2] if table1 else 0.0))
+    x_edges = _edges(table.xs)
+    z_edges = np.clip(_edges(table.zs), 0.0, None)  # nothing stands below the floor
     mesh = None
     for j, radius in enumerate(table.radii):
         for i, planner in enumerate(table.planners):
@@ -88,29 +90,34 @@ def _heatmap(table: ChartTable) -> Figure:
                         continue
                     mark = _LIMIT_MARKS.get(limit, "≥" if limit.startswith("none") else "")
                     text = f"≥{mass:.1f}" if mark == "≥" else f"{mass:.1f} {mark}"
+                    if robot_mass:
+                        text += f"\n{mass / robot_mass:.3f} m_rob"
                     light = norm(mass) > 0.6
                     # keep the number off the Table 1 star when the star falls near it: move it away
-                    near = abs(x - TABLE1[0]) < 0.08 and abs(z - TABLE1[1]) < 0.06  # [m]: a label's size
+                    near = table1 and abs(x - TABLE1[0]) < 0.08 and abs(z - TABLE1[1]) < 0.06  # [m]: a label's size
                     away = -1.0 if TABLE1[0] > x else 1.0
                     ax.text(x + (away * 0.3 * _step(table.xs) if near else 0.0), z, text, ha="center",
                             va="center", fontsize=9, color="black" if light else "white")
-            ax.plot(TABLE1[0], TABLE1[1], marker="*", ms=14, mfc="none", mec="red", mew=1.8, ls="none",
-                    label="Table 1: 20 kg")
+            if table1:
+                ax.plot(TABLE1[0], TABLE1[1], marker="*", ms=14, mfc="none", mec="red", mew=1.8, ls="none",
+                        label="Table 1: 20 kg")
             ax.set_title(f"{planner.upper()} planner, plate r = {radius:.2f} m", fontsize=10)
             ax.set_xlabel("box centre x [m]")
             ax.set_ylabel("box centre z [m]")
             ax.set_xlim(x_edges[0], x_edges[-1])
             ax.set_ylim(z_edges[0], z_edges[-1])
-    axes[0, 0].legend(loc="upper right", fontsize=8, framealpha=0.9)
+    if table1:
+        axes[0, 0].legend(loc="upper right", fontsize=8, framealpha=0.9)
     if mesh is not None:
         fig.colorbar(mesh, ax=axes, label="largest mass lifted [kg]", shrink=0.9)
-    fig.suptitle("Load chart: the largest box lifted without tipping or dropping it [kg]\n"
+    ratio = f" and over the robot's {robot_mass:.1f} kg" if robot_mass else ""
+    fig.suptitle(f"Load chart: the largest box lifted without tipping or dropping it [kg]{ratio}\n"
                  "what failed at the next mass tried: T tipped, D dropped, L not lifted; ≥: none failed",
                  fontsize=10)
     return fig
 
 
-def _curves(table: ChartTable) -> Figure:
+def _curves(table: ChartTable, robot_mass: float | None = None, table1: bool = True) -> Figure:
     n = len(table.radii)
     fig = Figure(figsize=(6.4 * n, 4.4), dpi=120, layout="constrained")
     axes = np.atleast_1d(fig.subplots(1, n, squeeze=False)[0])
@@ -121,10 +128,15 @@ def _curves(table: ChartTable) -> Figure:
                 ax.plot(table.xs, table.mass[i, j, zi], color=_PLANNER_COLOURS.get(planner, f"C{i}"),
                         ls=_Z_STYLES[zi % len(_Z_STYLES)], marker="o", ms=4,
                         label=f"{planner.upper()}, z = {z:.2f} m")
-        ax.plot(TABLE1[0], TABLE1[2], marker="*", ms=15, color="red", ls="none", label="Table 1 (20 kg, z 0.20)")
+        if table1:
+            ax.plot(TABLE1[0], TABLE1[2], marker="*", ms=15, color="red", ls="none", label="Table 1 (20 kg, z 0.20)")
         ax.set_title(f"plate radius {radius:.2f} m", fontsize=10)
         ax.set_xlabel("box centre x [m]")
         ax.set_ylabel("largest mass lifted [kg]")
+        if robot_mass:
+            m = float(robot_mass)
+            side = ax.secondary_yaxis("right", functions=(lambda kg, m=m: kg / m, lambda r, m=m: r * m))
+            side.set_ylabel(f"payload / robot mass ({m:.1f} kg) [-]")
         ax.set_ylim(bottom=0)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, ncol=2)
@@ -132,9 +144,11 @@ def _curves(table: ChartTable) -> Figure:
     return fig
 
 
-def write_chart_figures(out_dir: Path, rows: Sequence[dict[str, str]]) -> list[Path]:
-    """Write ``load_chart_heatmap.png`` and ``load_chart_curves.png`` into ``out_dir``."""
+def write_chart_figures(out_dir: Path, rows: Sequence[dict[str, str]], robot_mass: float | None = None,
+                        table1: bool = True) -> list[Path]:
+    """Write ``load_chart_heatmap.png`` and ``load_chart_curves.png`` into ``out_dir``
+    (``robot_mass`` [kg]: add the payload-to-robot mass ratio; ``table1``: mark Table 1's pick-up)."""
     out_dir = Path(out_dir)
     table = ChartTable(rows)
-    return [save_atomically(_heatmap(table), out_dir / "load_chart_heatmap.png"),
-            save_atomically(_curves(table), out_dir / "load_chart_curves.png")]
+    return [save_atomically(_heatmap(table, robot_mass, table1), out_dir / "load_chart_heatmap.png"),
+            save_atomically(_curves(table, robot_mass, table1), out_dir / "load_chart_curves.png")]

@@ -125,6 +125,8 @@ def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup
     b, c, cl = Timing(np.array(bare)), Timing(np.array(tick)), Timing(np.array(closed))
     return {
         "scenario": scenario,
+        "robot": spec.layout().name,
+        "dof": len(spec.layout().joint_names),
         "controller": config["controller"]["kind"],
         "state_time_s": STATE_TIME_S,
         "samples_each": rounds * per_round,

@@ -14,6 +14,11 @@ the Table 1 squeeze) × 0.18 m tall: shallow enough to stand in front of a 0.25 
 x = 0.30 m and low enough to stand (on a 1 cm support) at z = 0.10 m, neither of which the
 0.20 m Table 1 box can. A place where the box would overlap the plate is left out (``n/a``).
 
+Another robot (``robot``: a profile name or mapping YAML, issue 16) is charted from its own
+pick-up: its shipped ``pickup_NAME`` scenario (else ``pickup`` with ``robot.spec``), with that
+scenario's box and task list, the world-frame targets moved up with the box
+(:func:`shifted_tasks`); each row also gives the payload-to-robot mass ratio.
+
 Success is assumed monotone in mass (what a lighter box cannot do, a heavier one cannot
 either): each cell costs one probe at ``resolution`` (if even that fails the cell is 0 kg, done)
 plus ``log2(mass_max / resolution)`` probes.
@@ -91,8 +96,55 @@ def box_fits(cell: ChartCell, box: Sequence[float] = CHART_BOX) -> bool:
     return cell.x - box[0] / 2 >= cell.radius - 1e-9
 
 
-def probe_overrides(cell: ChartCell, mass: float, box: Sequence[float] = CHART_BOX) -> dict[str, Any]:
-    """The scenario overrides of one probe: a box of ``mass`` [kg] at the cell."""
+def shifted_tasks(tasks: Sequence[dict[str, Any]], dz: float) -> list[dict[str, Any]]:
+    """A robot's own pick-up task list for a box ``dz`` [m] higher than its scenario's: world-frame
+    palm targets (and circle centres) move up by ``dz``; object-frame ones move with the box."""
+    out = []
+    for task in tasks:
+        task = {k: (list(v) if isinstance(v, list) else dict(v) if isinstance(v, dict) else v) for k, v in task.items()}
+        if task.get("frame", "world") == "world":
+            for side in ("left", "right"):
+                if side in task:
+                    task[side] = [float(task[side][0]), float(task[side][1]), round(float(task[side][2]) + dz, 6)]
+            if "circle" in task:
+                task["circle"]["z"] = round(float(task["circle"]["z"]) + dz, 6)
+        out.append(task)
+    return out
+
+
+@dataclass(frozen=True)
+class RobotPickup:
+    """What a robot is charted and benchmarked from (see the module docstring)."""
+
+    scenario: str
+    overrides: tuple[str, ...]  #: ``--set`` strings naming the robot, if its scenario does not
+    box: tuple[float, float, float]  #: the scenario's box [m]
+    x: float  #: the scenario's box centre x [m]
+    z: float  #: the scenario's box centre height [m]
+    radius: float  #: the scenario's plate radius [m]
+    tasks: tuple[dict[str, Any], ...]  #: the scenario's task list
+    robot_mass: float  #: m_rob [kg]
+
+
+def robot_pickup(robot: str) -> RobotPickup:
+    """The pick-up ``robot`` (a shipped profile name or a mapping YAML) is charted from."""
+    from heavylift.core.model import nominal_robot_mass
+    from heavylift.scenario.load import shipped_scenarios
+
+    own = f"pickup_{robot}"
+    scenario, overrides = (own, ()) if own in shipped_scenarios() else ("pickup", (f"robot.spec={robot}",))
+    config = load_scenario(scenario, list(overrides))
+    obj = config["object"]
+    return RobotPickup(scenario, overrides, tuple(float(v) for v in obj["size"]), float(obj["x"]),  # type: ignore[arg-type]
+                       float(obj["z"]), float(config["plate"]["radius"]), tuple(config["tasks"]),
+                       nominal_robot_mass(config["robot"]["model"], config["robot"]["spec"]))
+
+
+def probe_overrides(cell: ChartCell, mass: float, box: Sequence[float] = CHART_BOX,
+                    pickup: RobotPickup | None = None) -> dict[str, Any]:
+    """The scenario overrides of one probe: a box of ``mass`` [kg] at the cell (with ``pickup``:
+    that robot's own task list, moved with the box; else Table 1's, :func:`chart_tasks`)."""
+    tasks = chart_tasks(cell.z) if pickup is None else shifted_tasks(pickup.tasks, cell.z - pickup.z)
     return {
         "planner.kind": cell.planner,
         "plate.radius": cell.radius,
@@ -102,7 +154,7 @@ def probe_overrides(cell: ChartCell, mass: float, box: Sequence[float] = CHART_B
         "object.z": cell.z,
         "object.size": [float(v) for v in box],
         "object.mass": float(mass),
-        "tasks": chart_tasks(cell.z),
+        "tasks": tasks,
         # the chart maps what each planner itself can balance: the safety layer (heavylift.core.safety)
         # would refuse or abort the heavy probes before they tip
         "safety.enabled": False,
@@ -185,6 +237,7 @@ class CellJob:
     box: tuple[float, ...]  # the box's size (x, y, z) [m]
     mass_max: float
     resolution: float
+    robot_mass: float = math.nan  #: m_rob [kg], for the payload ratio
 
 
 def _config_for(job: CellJob, mass: float) -> dict[str, Any]:
@@ -200,7 +253,9 @@ def chart_cell(job: CellJob) -> tuple[dict[str, Any], dict[str, Any]]:
         result = CellResult(math.nan, math.nan, NO_ROOM, 0, "", math.nan)
     else:
         result = largest_mass(lambda m: run_config(_config_for(job, m))[0], job.mass_max, job.resolution)
-    return asdict(result), {"wall_time_s": time.perf_counter() - start}
+    row = asdict(result)
+    row["payload_ratio"] = result.mass_max_kg / job.robot_mass  # largest payload over m_rob [-]
+    return row, {"wall_time_s": time.perf_counter() - start}
 
 
 def chart_cells(xs: Sequence[float], zs: Sequence[float], planners: Sequence[str] = CHART_PLANNERS,
@@ -211,9 +266,18 @@ def chart_cells(xs: Sequence[float], zs: Sequence[float], planners: Sequence[str
 
 def chart_jobs(cells: Sequence[ChartCell], scenario: str = "pickup", base: dict[str, Any] | None = None,
                box: Sequence[float] = CHART_BOX, mass_max: float = DEFAULT_MASS_MAX,
-               resolution: float = DEFAULT_RESOLUTION) -> list[Job]:
-    """The engine's jobs, every cell's scenario resolved and checked before anything runs."""
+               resolution: float = DEFAULT_RESOLUTION, robot: str = "") -> list[Job]:
+    """The engine's jobs, every cell's scenario resolved and checked before anything runs
+    (``robot``: chart that robot from its own pick-up, :func:`robot_pickup`; ``scenario`` is then
+    unused)."""
+    from heavylift.core.model import nominal_robot_mass
+
     base = dict(base or {})
+    pickup = robot_pickup(robot) if robot else None
+    if pickup is not None:
+        scenario = pickup.scenario
+        base.update(dict(o.split("=", 1) for o in pickup.overrides))
+        box = pickup.box if box is CHART_BOX else box
     if not resolution > 0 or not mass_max > resolution:
         raise ConfigError(f"chart: need 0 < --resolution < --mass-max, got {resolution} and {mass_max}")
     if "object.size" in base:  # the one probe key a user may choose: checked as --set checks it
@@ -228,7 +292,7 @@ def chart_jobs(cells: Sequence[ChartCell], scenario: str = "pickup", base: dict[
     jobs = []
     box_t = tuple(float(v) for v in box)
     for cell in cells:
-        overrides = {**base, **probe_overrides(cell, resolution, box_t)}
+        overrides = {**base, **probe_overrides(cell, resolution, box_t, pickup)}
         try:
             config = load_scenario(scenario, override_strings(overrides))
         except ConfigError as err:
@@ -237,19 +301,23 @@ def chart_jobs(cells: Sequence[ChartCell], scenario: str = "pickup", base: dict[
         identity = {"planner": cell.planner, "plate.radius": cell.radius, "object.x": cell.x, "object.z": cell.z,
                     "box": list(box_t), "mass_max": mass_max, "resolution": resolution, "base": sorted(base.items())}
         columns = {"planner": cell.planner, "plate.radius": cell.radius, "object.x": cell.x, "object.z": cell.z}
-        jobs.append(Job(point_id(identity), columns, CellJob(cell, config, base, box_t, mass_max, resolution)))
+        m_rob = nominal_robot_mass(config["robot"]["model"], config["robot"]["spec"])
+        jobs.append(Job(point_id(identity), columns,
+                        CellJob(cell, config, base, box_t, mass_max, resolution, m_rob)))
     return jobs
 
 
 def load_chart(cells: Sequence[ChartCell], out_dir: str | Path, backend: Backend | None = None,
                scenario: str = "pickup", base: dict[str, Any] | None = None, box: Sequence[float] = CHART_BOX,
                mass_max: float = DEFAULT_MASS_MAX, resolution: float = DEFAULT_RESOLUTION,
-               resume: bool = False, progress: bool = True) -> list[dict[str, str]]:
+               resume: bool = False, progress: bool = True, robot: str = "") -> list[dict[str, str]]:
     """Chart ``cells`` into ``out_dir/chart.csv`` (one row per cell, resumable); returns its rows."""
     out_dir = Path(out_dir)
-    jobs = chart_jobs(cells, scenario, base, box, mass_max, resolution)
+    jobs = chart_jobs(cells, scenario, base, box, mass_max, resolution, robot)
     meta = {"chart_scenario": str(scenario), "base": sorted((k, str(v)) for k, v in (base or {}).items()),
             "box": list(box), "mass_max": mass_max, "resolution": resolution}
+    if robot:
+        meta["robot"] = robot
     prepare_out_dir(out_dir, meta, resume, CHART_FILE, kind="chart")
     owned = backend is None
     backend = backend or ProcessBackend()

@@ -32,7 +32,13 @@ def _run(args: argparse.Namespace) -> int:
         raise ParameterError(f"--sweep-runs must be in [1, {MAX_SWEEP_RUNS}], got {args.sweep_runs}")
     if args.out is not None:  # before a minute of timing, not after it
         check_output_file(args.out, is_bench_json, "a heavylift bench JSON file")
-    result = measure_loop(rounds=args.rounds, overrides=args.overrides)
+    scenario, extra = "pickup", []
+    if args.robot:  # that robot's own pick-up (heavylift.studies.chart.robot_pickup)
+        from heavylift.studies.chart import robot_pickup
+
+        pickup = robot_pickup(args.robot)
+        scenario, extra = pickup.scenario, list(pickup.overrides)
+    result = measure_loop(rounds=args.rounds, scenario=scenario, overrides=extra + list(args.overrides))
     if args.sweep:
         from heavylift.studies.throughput import throughput_report
 
@@ -52,6 +58,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--rounds", type=int, default=40, help="interleaved rounds of 100 ticks each [default: 40]")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a pickup scenario field, e.g. --set controller.kind=qp (repeatable)")
+    p.add_argument("--robot", default=None, metavar="NAME|FILE.yaml",
+                   help="time this robot's own pick-up (pickup_NAME if shipped, else pickup with robot.spec)")
     p.add_argument("--sweep", action="store_true",
                    help="also measure sweep throughput: runs/minute with 1 and 2 worker processes")
     p.add_argument("--sweep-runs", type=int, default=3, help="pick-ups per worker for --sweep [default: 3]")

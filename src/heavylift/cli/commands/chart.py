@@ -9,6 +9,8 @@ from heavylift.cli.commands.sweep import add_backend_arguments
 from heavylift.exceptions import ConfigError
 
 
+#: Box x of a robot's default grid, about its own pick-up's box [m].
+ROBOT_DX = (-0.04, 0.0, 0.04, 0.08)
 #: Bounds of the chart's arguments.
 MAX_CELLS = 10_000
 MAX_MASS_KG = 1000.0
@@ -43,8 +45,20 @@ def _chart(args: argparse.Namespace) -> int:
     from heavylift.reports.chart_plots import write_chart_figures
     from heavylift.studies.executor import make_backend
 
-    xs, zs = parse_values("x", args.x), parse_values("z", args.z)
-    radii = parse_values("radii", args.radii)
+    from heavylift.studies.chart import DEFAULT_X, DEFAULT_Z, robot_pickup
+
+    pickup = robot_pickup(args.robot) if args.robot else None
+    grid_x: tuple[float, ...]
+    grid_z: tuple[float, ...]
+    grid_r: tuple[float, ...]
+    if pickup is None:
+        grid_x, grid_z, grid_r = DEFAULT_X, DEFAULT_Z, (0.25,)
+    else:  # about the robot's own pick-up: reach in x, a box 0.10 m lower, its plate
+        grid_x = tuple(round(pickup.x + dx, 3) for dx in ROBOT_DX)
+        grid_z, grid_r = (round(pickup.z - 0.10, 3), pickup.z), (pickup.radius,)
+    xs = parse_values("x", args.x) if args.x is not None else list(grid_x)
+    zs = parse_values("z", args.z) if args.z is not None else list(grid_z)
+    radii = parse_values("radii", args.radii) if args.radii is not None else list(grid_r)
     planners = [p.strip() for p in args.planners.split(",") if p.strip()]
     for p in planners:
         if p not in PLANNER_KINDS:
@@ -65,19 +79,22 @@ def _chart(args: argparse.Namespace) -> int:
     cells = chart_cells(xs, zs, planners, radii)
     if len(cells) > MAX_CELLS:
         raise ConfigError(f"--x, --z, --planners, --radii: {len(cells)} cells, more than {MAX_CELLS}")
-    chart_jobs(cells, args.scenario, base, mass_max=args.mass_max, resolution=args.resolution)  # checked first
+    robot = args.robot or ""
+    chart_jobs(cells, args.scenario, base, mass_max=args.mass_max, resolution=args.resolution, robot=robot)  # first
     out = check_output_dir(args.out, "chart")
     backend = make_backend(args.workers, args.ray)
     try:
         rows = load_chart(cells, out, backend, scenario=args.scenario, base=base, mass_max=args.mass_max,
-                          resolution=args.resolution, resume=args.resume, progress=not args.quiet)
+                          resolution=args.resolution, resume=args.resume, progress=not args.quiet, robot=robot)
     finally:
         backend.close()
-    figures = write_chart_figures(out, rows)
-    print(f"{'planner':<8}{'radius':>7}{'z':>6}{'x':>6}{'max kg':>9}  limited by")
+    figures = write_chart_figures(out, rows, robot_mass=pickup.robot_mass if pickup is not None else None,
+                                  table1=pickup is None)
+    print(f"{'planner':<8}{'radius':>7}{'z':>6}{'x':>6}{'max kg':>9}{'/m_rob':>8}  limited by")
     for row in rows:
+        ratio = float(row.get("payload_ratio") or "nan")
         print(f"{row['planner']:<8}{float(row['plate.radius']):>7.2f}{float(row['object.z']):>6.2f}"
-              f"{float(row['object.x']):>6.2f}{float(row['mass_max_kg']):>9.1f}  {row['limited_by']}")
+              f"{float(row['object.x']):>6.2f}{float(row['mass_max_kg']):>9.1f}{ratio:>8.3f}  {row['limited_by']}")
     print(f"-> {out / CHART_FILE}")
     for path in figures:
         print(f"-> {path}")
@@ -91,12 +108,16 @@ def register(sub: argparse._SubParsersAction) -> None:
         return ",".join(f"{v:.2f}" for v in values)
 
     p = sub.add_parser("chart", help="load chart: the largest box lifted at each place, per planner and plate")
-    p.add_argument("--x", default=listing(DEFAULT_X), help="box centre x values [m]: START:STOP:COUNT or A,B,C "
-                   f"[default: {listing(DEFAULT_X)}]")
-    p.add_argument("--z", default=listing(DEFAULT_Z), help="box centre heights [m], as --x "
-                   f"[default: {listing(DEFAULT_Z)}]")
+    p.add_argument("--x", default=None, help="box centre x values [m]: START:STOP:COUNT or A,B,C "
+                   f"[default: {listing(DEFAULT_X)}; with --robot: its pick-up's x -0.04 ... +0.08]")
+    p.add_argument("--z", default=None, help="box centre heights [m], as --x "
+                   f"[default: {listing(DEFAULT_Z)}; with --robot: its pick-up's z and 0.10 m lower]")
     p.add_argument("--planners", default="bpb,bp,none", help="comma-separated planners [default: bpb,bp,none]")
-    p.add_argument("--radii", default="0.25", help="plate radii [m], as --x [default: 0.25]")
+    p.add_argument("--radii", default=None, help="plate radii [m], as --x [default: 0.25; with --robot: its "
+                   "pick-up's plate]")
+    p.add_argument("--robot", default=None, metavar="NAME|FILE.yaml",
+                   help="chart this robot from its own pick-up (pickup_NAME if shipped, else pickup with "
+                        "robot.spec); rows add the payload-to-robot mass ratio")
     p.add_argument("--mass-max", type=float, default=DEFAULT_MASS_MAX,
                    help=f"heaviest box tried [kg] [default: {DEFAULT_MASS_MAX:g}]")
     p.add_argument("--resolution", type=float, default=DEFAULT_RESOLUTION,
