@@ -124,29 +124,38 @@ def _finger(spec: RobotSpec, side: Side) -> NDArray[np.float64]:
     return _unit(inplane)
 
 
-def _native_sites(spec: RobotSpec, model: mujoco.MjModel) -> dict[Side, str] | None:
-    """Palm site names of an MJCF written for heavylift, or None if ``model`` is not one."""
+def _native_sites(spec: RobotSpec, model: mujoco.MjModel) -> dict[Side, str] | str:
+    """Palm site names of an MJCF written for heavylift, or why ``model`` is not one."""
     obj = mujoco.mjtObj
-    ft = mujoco.mj_name2id(model, obj.mjOBJ_SITE, NATIVE_FT_SITE)
     base = mujoco.mj_name2id(model, obj.mjOBJ_BODY, spec.base)
-    if ft < 0 or base < 0 or model.site_bodyid[ft] != base:
-        return None
-    if any(mujoco.mj_name2id(model, obj.mjOBJ_SENSOR, n) < 0 for n in NATIVE_FT_SENSORS):
-        return None
+    if base < 0:
+        return f"robot model has no body named '{spec.base}'"
     driven = {int(model.actuator_trnid[a, 0]) for a in range(model.nu)}
-    if any(mujoco.mj_name2id(model, obj.mjOBJ_JOINT, n) not in driven for n in spec.joint_names):
-        return None
+    for name in spec.joint_names:
+        jid = mujoco.mj_name2id(model, obj.mjOBJ_JOINT, name)
+        if jid < 0:
+            return f"robot model has no joint named '{name}'"
+        if model.jnt_type[jid] != mujoco.mjtJoint.mjJNT_HINGE:
+            return f"joint '{name}' must be revolute (hinge)"
+        if jid not in driven:
+            return f"joint '{name}' has no actuator"
     sites: dict[Side, str] = {}
     for side in SIDES:
         palm = spec.palms[side]
         body = mujoco.mj_name2id(model, obj.mjOBJ_BODY, palm.body)
-        on_body = [s for s in range(model.nsite) if model.site_bodyid[s] == body]
+        on_body = [s for s in range(model.nsite) if model.site_bodyid[s] == body] if body >= 0 else []
         match = [s for s in on_body if np.abs(model.site_pos[s] - palm.pos).max() < _SITE_MATCH]
         if len(match) != 1:  # a variant of the robot (a gripper hand) may put its one palm site elsewhere
             match = on_body
         if len(match) != 1:
-            return None
+            return f"robot model has no palm site on body '{palm.body}' (at {list(palm.pos)} m, or its only site)"
         sites[side] = mujoco.mj_id2name(model, obj.mjOBJ_SITE, match[0])
+    ft = mujoco.mj_name2id(model, obj.mjOBJ_SITE, NATIVE_FT_SITE)
+    if ft < 0 or model.site_bodyid[ft] != base:
+        return f"robot model has no site named '{NATIVE_FT_SITE}' on '{spec.base}'"
+    if any(mujoco.mj_name2id(model, obj.mjOBJ_SENSOR, n) < 0 for n in NATIVE_FT_SENSORS):
+        return (f"robot model needs force and torque sensors '{NATIVE_FT_SENSORS[0]}'/'{NATIVE_FT_SENSORS[1]}' "
+                f"at site '{NATIVE_FT_SITE}'")
     return sites
 
 
@@ -196,19 +205,21 @@ def robot_layout(name_or_path: str | Path, model_file: str | Path | None = None)
     fingers = {s: _finger(spec, s) for s in SIDES}
     normals = {s: np.asarray(spec.palms[s].normal, dtype=float) for s in SIDES}
     candidate = Path(model_file) if model_file is not None else spec.model.file
-    if candidate.suffix.lower() == ".xml":
+    why = "not an MJCF file"
+    if model_file is not None or candidate.suffix.lower() == ".xml":
         model = load_mjcf_file(candidate)
         sites = _native_sites(spec, model)
-        if sites is not None:
+        if isinstance(sites, str):
+            why = sites
+        else:
             data = mujoco.MjData(model)
             mujoco.mj_kinematics(model, data)
             region = support_region(spec.support, model, data)
             return RobotLayout(spec, candidate, None, sites, normals, fingers, (NATIVE_FT_SITE,),
                                (NATIVE_FT_SENSORS,), 0.0, region)
     if model_file is not None:
-        raise ModelError(f"{model_file}: robot.model must be an MJCF written for heavylift for the mapping "
-                         f"'{spec.name}' (an '{NATIVE_FT_SITE}' site on '{spec.base}' with sensors "
-                         f"{'/'.join(NATIVE_FT_SENSORS)}, palm sites at the mapping's palm pos, a motor per joint)")
+        raise ModelError(f"{model_file}: {why} (robot.model must be an MJCF of the robot '{spec.name}' written "
+                         "for heavylift)")
     built = build_robot(spec)
     palm = {s: mujoco.mj_id2name(built.model, mujoco.mjtObj.mjOBJ_SITE, built.palm_site[s]) for s in SIDES}
     ft = tuple(mujoco.mj_id2name(built.model, mujoco.mjtObj.mjOBJ_SITE, s) for s in built.ft_sites)
