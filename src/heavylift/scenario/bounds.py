@@ -102,6 +102,17 @@ def arm_reach(model: str, plate_thickness: float, spec: str = ""
     return out
 
 
+def support_front_edge(config: dict[str, Any]) -> float:
+    """The support region's front edge x [m] (the planners' default u_x before the margin): the
+    plate's radius for a robot on a plate, the soles' hull's front edge for ``support.kind: feet``."""
+    from heavylift.core.model import layout_for
+
+    layout = layout_for(config["robot"]["spec"], config["robot"]["model"])
+    if layout.support.kind == "plate":
+        return float(config["plate"]["radius"])
+    return float(layout.support.front_edge_x)
+
+
 def _targets(config: dict[str, Any]) -> list[tuple[str, str, np.ndarray]]:
     """(field, side, point) of every palm target the task list names, in the world frame [m]."""
     obj = config["object"]

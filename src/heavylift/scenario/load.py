@@ -254,7 +254,9 @@ def load_scenario(
             _check_whole(culprit, partial)
         raise
     planner_cfg = config["planner"]
-    if planner_cfg["u_x"] is None:  # the planner keeps planner.margin inside the plate (eq. 1's bound)
-        planner_cfg["u_x"] = config["plate"]["radius"] - planner_cfg["margin"]
+    if planner_cfg["u_x"] is None:  # the planner keeps planner.margin inside the support (eq. 1's bound)
+        from heavylift.scenario.bounds import support_front_edge
+
+        planner_cfg["u_x"] = support_front_edge(config) - planner_cfg["margin"]
     config["source"] = str(path)
     return config
