@@ -99,14 +99,14 @@ def run_joint_names(run_dir: Path) -> list[str]:
     """The names of the log's joints, in its order, from the run folder's ``scene.xml``."""
     import mujoco
 
-    from heavylift.core.model import actuated_indices
+    from heavylift.core.model import actuated_indices, run_robot
 
     path = run_dir / SCENE_FILE
     try:
         model = mujoco.MjModel.from_xml_string(path.read_text(encoding="utf-8"))
     except (OSError, ValueError) as err:
         raise RunFolderError(f"{path}: cannot read the run's scene: {' '.join(str(err).split())}") from None
-    qpos = actuated_indices(model)[0]
+    qpos = actuated_indices(model, run_robot(run_dir).joint_names)[0]
     hinge = {int(model.jnt_qposadr[j]): j for j in range(model.njnt)}
     return [str(model.joint(hinge[int(adr)]).name) for adr in qpos]
 

@@ -13,7 +13,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.core.model import BASE_BODY, actuated_indices
+from heavylift.core.model import actuated_indices, run_robot
 from heavylift.exceptions import ModelError, RunFolderError
 from heavylift.sim.scene import finger_qpos_addresses
 
@@ -160,7 +160,8 @@ class Replay:
         if len(self.log["t"]) == 0:
             raise RunFolderError(f"{log_path}: the log is empty")
         self.data = mujoco.MjData(self.model)
-        self.qpos_idx = actuated_indices(self.model)[0]
+        layout = run_robot(self.run_dir)
+        self.qpos_idx = actuated_indices(self.model, layout.joint_names)[0]
         self.plate_adr = self._free_joint_adr("plate_free")
         self.object_adr = self._free_joint_adr("object_free")
         self.object_body = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, "object")
@@ -173,7 +174,7 @@ class Replay:
         except RunFolderError as err:
             raise RunFolderError(f"{scene_path}: {err}") from None
         self.phases = [str(p) for p in np.atleast_1d(self.log["phases"])]
-        base = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, BASE_BODY)
+        base = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, layout.base)
         self.model.geom_rgba[self.model.geom_bodyid == base, 3] = BASE_ALPHA
 
     def _free_joint_adr(self, name: str) -> int:
