@@ -29,7 +29,8 @@ from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
 from heavylift.analysis.metrics import FAR_X_M, NEAR_X_M
-from heavylift.core.model import ARM_JOINTS, JOINT_NAMES, TRUNK_JOINTS
+from heavylift.core.model import ARM_JOINTS, DEFAULT_SPEC, JOINT_NAMES, TRUNK_JOINTS, layout_for
+from heavylift.robots import RobotSpec
 from heavylift.reports.circle_plots import (
     FAR_COLOUR, NEAR_COLOUR, TAU2_UNIT, has_circle, palm_mid_x, save_atomically, shade_mask,
     shade_outside_turns, tau2, turns_mask,
@@ -58,10 +59,19 @@ def _colour(planner: str, k: int) -> str:
     return PLANNER_COLOURS.get(planner, EXTRA_COLOURS[k % len(EXTRA_COLOURS)])
 
 
-def joint_groups() -> list[tuple[str, list[int]]]:
-    """Joint types with the indices they cover in the paper's order (the two arms' joints together)."""
-    groups = [(name, [JOINT_NAMES.index(f"left_{name}"), JOINT_NAMES.index(f"right_{name}")]) for name in ARM_JOINTS]
-    return groups + [(name, [JOINT_NAMES.index(name)]) for name in TRUNK_JOINTS]
+def joint_groups(robot: RobotSpec | None = None) -> list[tuple[str, list[int]]]:
+    """Joint types with the indices they cover in the paper's order (the two arms' i-th joints
+    together, labelled by the left one's name without its side), then the trunk joints; of
+    ``robot`` (default: the default robot)."""
+    if robot is None:
+        groups = [(name, [JOINT_NAMES.index(f"left_{name}"), JOINT_NAMES.index(f"right_{name}")])
+                  for name in ARM_JOINTS]
+        return groups + [(name, [JOINT_NAMES.index(name)]) for name in TRUNK_JOINTS]
+    left, right = robot.arms["left"], robot.arms["right"]
+    out = [(name.replace("left_", "").replace("_left", ""), [i, len(left) + i])
+           for i, name in enumerate(left) if i < len(right)]
+    start = len(left) + len(right)
+    return out + [(name, [start + k]) for k, name in enumerate(robot.trunk)]
 
 
 def _series(log: dict[str, NDArray[Any]], name: str, *index: int) -> NDArray[np.float64]:
@@ -155,7 +165,9 @@ def _fig5(runs: list[ComparedRun]) -> Figure:
 
 
 def _by_joint(runs: list[ComparedRun]) -> Figure:
-    groups = joint_groups()
+    robot = layout_for(runs[0].config["robot"].get("spec", ""), runs[0].config["robot"]["model"]) if runs else None
+    groups = joint_groups(robot.spec if robot is not None and robot.spec.name != DEFAULT_SPEC else None)
+    names = robot.joint_names if robot is not None else JOINT_NAMES
     fig = Figure(figsize=(11.0, 6.5), dpi=100, layout="constrained")
     axes = fig.subplots(2, 1)
     width = 0.8 / max(len(runs), 1)
@@ -165,7 +177,7 @@ def _by_joint(runs: list[ComparedRun]) -> Figure:
                                f"palms on the far side (x > {FAR_X_M:g} m)")):
         for k, run in enumerate(runs):
             per_joint = run.summary.get(key) or {}
-            heights = [sum(float(per_joint.get(JOINT_NAMES[j]) or 0.0) for j in idx) for _, idx in groups]
+            heights = [sum(float(per_joint.get(names[j]) or 0.0) for j in idx) for _, idx in groups]
             total = sum(heights)
             bars = ax.bar(x + (k - (len(runs) - 1) / 2) * width, heights, width, color=_colour(run.planner, k),
                           label=f"{run.planner.upper()} (Σ = {total:.0f} N²m²)")
