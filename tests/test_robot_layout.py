@@ -117,3 +117,24 @@ def test_a_non_heavylift_model_variant_is_refused():
 
     with pytest.raises(ModelError, match="written for heavylift"):
         robot_layout("g1", layout_for().path)
+
+
+def test_support_margins_and_reach_of_a_polygon_and_a_plate():
+    from heavylift.analysis.metrics import support_margins, support_reach
+    from heavylift.robots import SupportRegion
+
+    square = SupportRegion("feet", None, np.array([[-0.1, -0.2], [0.3, -0.2], [0.3, 0.2], [-0.1, 0.2]]), -1.0)
+    points = np.array([[0.1, 0.0], [0.25, 0.0], [0.4, 0.0], [0.1, 0.19]])
+    assert np.allclose(support_margins(square, points), [0.2, 0.05, -0.1, 0.01])
+    assert support_reach(square) == pytest.approx(0.2)  # centre x 0.1 to the front edge at 0.3
+    plate = SupportRegion("plate", 0.25, None, None)
+    assert np.allclose(support_margins(plate, np.array([[0.0, 0.0], [0.3, 0.4]])), [0.25, -0.25])
+    assert support_reach(plate) == 0.25
+
+
+def test_a_run_folder_names_its_robot(tmp_path):
+    from heavylift.core.model import run_robot
+
+    assert run_robot(tmp_path).name == "kist19"  # no config.yaml: a folder from before robot.spec
+    (tmp_path / "config.yaml").write_text("robot: {spec: g1, model: ''}\n", encoding="utf-8")
+    assert run_robot(tmp_path).joint_names == robot_layout("g1").joint_names
