@@ -40,3 +40,25 @@ def test_the_page_shows_labelled_keys_by_label_and_unknown_keys_raw(tmp_path: Pa
     assert heads[:3] == [labels[k][0] for k in ("success", "guard_plan_lag_s", "zmp_margin_min_raw_m")]
     assert heads[3] == "some_new_key"
     assert "final-name" in report_html(tmp_path, "final-name")
+
+
+def test_on_feet_the_rows_name_the_soles_and_on_a_plate_the_plate():
+    summary = {"success": True, "tipped": False, "max_plate_tilt_deg": 0.1, "rim_lift_max_mm": 0.07,
+               "rocked": False, "support_radius_m": 0.091}
+    plate = summary_table({**summary, "support": "plate"})
+    feet = summary_table({**summary, "support": "feet"})
+    assert plate == summary_table(summary)  # a plate, or a summary without the key: the plate's words
+    assert "plate radius [m]" in plate and "plate tipped" in plate and "sole" not in plate
+    assert "plate" not in feet and "sole lift off the floor, largest [mm]" in feet
+    assert "support front edge" in feet
+    # the numbers are the same, row by row: only the labels change
+    assert [line.split()[-1] for line in plate.splitlines()] == [line.split()[-1] for line in feet.splitlines()]
+
+
+
+def test_the_page_words_the_feet_rows_as_the_cli(tmp_path: Path):
+    summary = {"scenario": "s", "planner": "bpb", "seed": 0, "support": "feet", "success": True,
+               "rim_lift_max_mm": 0.07, "support_radius_m": 0.091}
+    (tmp_path / "summary.json").write_text(json.dumps(summary), encoding="utf-8")
+    heads = re.findall(r'<th scope="row">([^<]*)</th>', report_html(tmp_path, "r"))
+    assert "sole lift off the floor, largest [mm]" in heads and "plate radius [m]" not in heads

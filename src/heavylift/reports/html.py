@@ -14,7 +14,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from heavylift.reports.summary_rows import ROWS_BY_KIND, row_labels, scenario_kind
+from heavylift.reports.summary_rows import ROWS_BY_KIND, row_labels, scenario_kind, support_label
 
 __all__ = ["REPORT_FILE", "write_report", "report_html"]
 
@@ -50,9 +50,10 @@ def _data_uri(path: Path, mime: str) -> str:
     return f"data:{mime};base64," + base64.b64encode(path.read_bytes()).decode("ascii")
 
 
-def _format(key: str, value: Any) -> tuple[str, str]:
-    """(label, text) of one summary entry."""
+def _format(key: str, value: Any, summary: dict[str, Any] | None = None) -> tuple[str, str]:
+    """(label, text) of one summary entry (its label worded for ``summary``'s support kind)."""
     label, fmt = LABELS.get(key, (key, "{:.4g}"))
+    label = support_label(key, label, summary or {})
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
         return label, "n/a"
     if isinstance(value, (list, tuple)):
@@ -72,7 +73,7 @@ def _summary_rows(summary: dict[str, Any]) -> str:
                                                 and k not in ("scenario", "planner", "seed")]
     rows = []
     for key in keys:
-        label, text = _format(key, summary[key])
+        label, text = _format(key, summary[key], summary)
         css = ""
         if key == "success":
             css = " ok" if summary[key] else " bad"

@@ -64,6 +64,23 @@ CIRCLE_ROWS: list[SummaryRow] = [
     *_pick(SUMMARY_ROWS, "sim_time_s", "wall_time_s", "real_time_factor"),
 ]
 
+#: On a robot's own feet (``summary["support"] == "feet"``) there is no plate: the logged tilt is
+#: the base's, the "rim" is the highest sole corner and ``support_radius_m`` the distance from the
+#: soles' hull centre to its front edge (:func:`heavylift.analysis.metrics.summarize`).
+FEET_LABELS: dict[str, str] = {
+    "tipped": "tipped (a sole lifted > limit, or tilt >= limit)",
+    "max_plate_tilt_deg": "max base tilt [deg]",
+    "rim_lift_max_mm": "sole lift off the floor, largest [mm]",
+    "rocked": "a sole lifted (sole lift > limit)",
+    "support_radius_m": "support front edge, from the soles' centre [m]",
+}
+
+
+def support_label(key: str, label: str, summary: dict[str, Any]) -> str:
+    """``label`` worded for the run's support kind: :data:`FEET_LABELS` on feet, else unchanged."""
+    return FEET_LABELS.get(key, label) if summary.get("support") == "feet" else label
+
+
 #: The rows each scenario kind shows (:func:`scenario_kind`); the experiment's friction rows
 #: are among the pick-up's, shown only when its summary has them.
 ROWS_BY_KIND: dict[str, Sequence[SummaryRow]] = {"pickup": SUMMARY_ROWS, "circle": CIRCLE_ROWS}
@@ -87,6 +104,7 @@ def summary_table(summary: dict[str, Any]) -> str:
         if any(v is None for v in values):
             continue
         finite = all(not (isinstance(v, float) and not math.isfinite(v)) for v in values)
+        label = support_label(key, label, summary) if isinstance(key, str) else label
         lines.append(f"  {label:<{LABEL_WIDTH}} {fmt.format(*values) if finite else 'n/a'}")
     return "\n".join(lines)
 
