@@ -130,3 +130,23 @@ def test_chart_figures_carry_the_payload_ratio(tmp_path):
              "limited_by": "tipped", "payload_ratio": str(4.0 / 33.3)} for z in ("0.75", "0.85")]
     paths = write_chart_figures(tmp_path, rows, robot_mass=33.3, table1=False)
     assert all(p.stat().st_size > 10_000 for p in paths)
+
+
+def test_a_box_the_arms_cannot_hold_is_charted_as_torque_bound_with_its_reason():
+    from heavylift.studies.chart import TORQUE, failure_mode
+
+    def lift(mass: float) -> dict:
+        ok = mass <= 2.5
+        return {"success": ok, "tipped": False, "rocked": False, "held_at_end": ok, "zmp_margin_min_m": 0.15,
+                "torque_limit_ticks_pct": 0.1 if ok else 12.0,
+                "reason": None if ok else "the object fell 0.80 m"}
+
+    result = largest_mass(lift, mass_max=8.0, resolution=0.5)
+    assert result.mass_max_kg == 2.5 and result.mass_fail_kg == 3.0
+    assert result.limited_by == TORQUE
+    assert result.reason == "the object fell 0.80 m; torque at a limit 12.0 % of ticks; least ZMP margin 0.150 m"
+    # below the 1 % share a drop is a drop, and a tip is a tip whatever the torque
+    assert failure_mode({"held_at_end": False, "torque_limit_ticks_pct": 0.5}) == "dropped"
+    assert failure_mode({"tipped": True, "torque_limit_ticks_pct": 50.0}) == TIPPED
+    # nothing failed up to mass_max: no reason
+    assert largest_mass(lambda m: lift(0.0), mass_max=4.0, resolution=1.0).reason == ""

@@ -57,6 +57,12 @@ DEFAULT_RESOLUTION = 0.5
 
 #: What ended the lift at the first mass that failed.
 TIPPED, ROCKED, DROPPED, NOT_LIFTED = "tipped", "rocked", "dropped", "not lifted"
+#: A box dropped or not lifted while the arms' commands sat at their torque limits (on G1 and
+#: TALOS the 3-6.6 N·m wrists, issue 16): the arms, not balance, were the limit.
+TORQUE = "torque"
+TORQUE_SHARE_PCT = 1.0
+"""Share of ticks with a command at a joint's limit above which a failed lift was torque-bound [%]
+(issue 16: "no torque command beyond the model's effort limits for more than 1 % of ticks")."""
 NONE_FOUND = "none up to mass_max"
 NO_ROOM = "n/a: the box would overlap the plate"
 
@@ -162,14 +168,30 @@ def probe_overrides(cell: ChartCell, mass: float, box: Sequence[float] = CHART_B
 
 
 def failure_mode(summary: dict[str, Any]) -> str:
-    """Why a probe failed: the plate tipped, the box slipped out, or it never came up."""
+    """Why a probe failed: the plate tipped (or rocked), the arms ran out of torque, the box slipped
+    out, or it never came up."""
     if summary.get("tipped") or summary.get("stopped_early"):
         return TIPPED
     if summary.get("rocked"):
         return ROCKED
+    if float(summary.get("torque_limit_ticks_pct") or 0.0) > TORQUE_SHARE_PCT:
+        return TORQUE
     if not summary.get("held_at_end", True):
         return DROPPED
     return NOT_LIFTED
+
+
+def fail_reason(summary: dict[str, Any]) -> str:
+    """One line on why a probe failed: the summary's ``reason`` (else the failure mode), with the
+    share of ticks that had a command at a torque limit and the least ZMP margin [m]."""
+    text = str(summary.get("reason") or failure_mode(summary))
+    share = summary.get("torque_limit_ticks_pct")
+    if share is not None and math.isfinite(float(share)):
+        text += f"; torque at a limit {float(share):.1f} % of ticks"
+    margin = summary.get("zmp_margin_min_m")
+    if margin is not None and math.isfinite(float(margin)):
+        text += f"; least ZMP margin {float(margin):.3f} m"
+    return text
 
 
 @dataclass
@@ -182,6 +204,7 @@ class CellResult:
     runs: int
     probes: str  # "mass:outcome" of each probe, in order
     zmp_margin_at_max_m: float  # least ZMP margin of the run at mass_max_kg [m]
+    reason: str = ""  # the summary's ``reason`` at mass_fail_kg, and its share of ticks at a torque limit
 
 
 def largest_mass(lift: Callable[[float], dict[str, Any]], mass_max: float = DEFAULT_MASS_MAX,
@@ -196,6 +219,7 @@ def largest_mass(lift: Callable[[float], dict[str, Any]], mass_max: float = DEFA
         raise ConfigError(f"chart: need 0 < resolution < mass_max, got {resolution} and {mass_max}")
     log: list[str] = []
     best: dict[str, Any] = {}
+    failed_at: dict[float, str] = {}
 
     def probe(mass: float) -> str:
         summary = lift(mass)
@@ -205,11 +229,13 @@ def largest_mass(lift: Callable[[float], dict[str, Any]], mass_max: float = DEFA
         if outcome == "ok":
             best.clear()
             best.update(summary)
+        else:
+            failed_at[mass] = fail_reason(summary)
         return outcome
 
     first = probe(resolution)
     if first != "ok":
-        return CellResult(0.0, resolution, first, 1, " ".join(log), math.nan)
+        return CellResult(0.0, resolution, first, 1, " ".join(log), math.nan, failed_at[resolution])
     left, right = 0.0, mass_max  # left: liftable; right: failed, or the ceiling never probed
     right_outcome = NONE_FOUND
     while right - left > resolution:
@@ -224,7 +250,8 @@ def largest_mass(lift: Callable[[float], dict[str, Any]], mass_max: float = DEFA
             right, right_outcome = mid, outcome
     failed = right_outcome != NONE_FOUND
     return CellResult(max(left, resolution), right if failed else math.nan, right_outcome, len(log),
-                      " ".join(log), float(best.get("zmp_margin_min_m", math.nan)))
+                      " ".join(log), float(best.get("zmp_margin_min_m", math.nan)),
+                      failed_at.get(right, "") if failed else "")
 
 
 @dataclass(frozen=True)

@@ -94,7 +94,8 @@ def _chart(args: argparse.Namespace) -> int:
     for row in rows:
         ratio = float(row.get("payload_ratio") or "nan")
         print(f"{row['planner']:<8}{float(row['plate.radius']):>7.2f}{float(row['object.z']):>6.2f}"
-              f"{float(row['object.x']):>6.2f}{float(row['mass_max_kg']):>9.1f}{ratio:>8.3f}  {row['limited_by']}")
+              f"{float(row['object.x']):>6.2f}{float(row['mass_max_kg']):>9.1f}{ratio:>8.3f}  {row['limited_by']}"
+              + (f" at {float(row['mass_fail_kg']):g} kg: {row['reason']}" if row.get("reason") else ""))
     print(f"-> {out / CHART_FILE}")
     for path in figures:
         print(f"-> {path}")
