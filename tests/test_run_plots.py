@@ -157,3 +157,15 @@ def test_fig7_zmp_plots_the_ft_zmp_of_the_log():
              and np.array_equal(line.get_ydata(), log["zmp_ft"][:, 0].astype(float))]
     assert found, "the F/T ZMP x of the log is not plotted"
     assert np.array_equal(found[0].get_xdata(), log["t"])
+
+
+def test_the_support_boundary_drawn_is_the_plate_rim_or_the_soles_hull():
+    from heavylift.reports.run_plots import boundary_label, support_x_bounds
+    from heavylift.scenario.load import load_scenario
+
+    plate = support_x_bounds(load_scenario("pickup"))
+    assert plate == (-0.25, 0.25) and boundary_label(plate) == "support boundary ±0.25 m"
+    lo, hi = support_x_bounds(load_scenario("pickup_talos"))
+    # TALOS's soles' hull: its back edge farther behind the ankles than its front edge ahead of them
+    assert -0.13 < lo < -0.10 and 0.08 < hi < 0.10 and lo != -hi
+    assert boundary_label((lo, hi)) == f"support boundary {lo:+.3f} / {hi:+.3f} m"

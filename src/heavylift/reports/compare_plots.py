@@ -31,6 +31,7 @@ from numpy.typing import NDArray
 from heavylift.analysis.metrics import FAR_X_M, NEAR_X_M
 from heavylift.core.model import ARM_JOINTS, DEFAULT_SPEC, JOINT_NAMES, TRUNK_JOINTS, layout_for
 from heavylift.robots import RobotSpec
+from heavylift.reports.run_plots import boundary_label, support_x_bounds
 from heavylift.reports.circle_plots import (
     FAR_COLOUR, NEAR_COLOUR, TAU2_UNIT, has_circle, palm_mid_x, save_atomically, shade_mask,
     shade_outside_turns, tau2, turns_mask,
@@ -88,7 +89,7 @@ def _overlay(runs: list[ComparedRun]) -> Figure:
     axes = fig.subplots(4, 1, sharex=True)
     ax_zmp, ax_com, ax_tilt, ax_tau = axes
     config = runs[0].config
-    radius = (config.get("plate") or {}).get("radius")
+    bounds = support_x_bounds(config)
     circle = has_circle(config)
     for k, run in enumerate(runs):
         t = np.asarray(run.log["t"], dtype=float)
@@ -100,12 +101,16 @@ def _overlay(runs: list[ComparedRun]) -> Figure:
             ax_com.plot(t, desired, color=c, lw=1.3, ls="--", alpha=0.8, label=f"{run.planner} desired")
         ax_tilt.plot(t, _series(run.log, "plate_tilt"), color=c, lw=1.0, label=run.planner)
         ax_tau.plot(t, tau2(run.log) / TAU2_UNIT, color=c, lw=0.9, label=run.planner)
-    if isinstance(radius, (int, float)):
+    if bounds is not None:  # a plate: ±radius; feet: the soles' hull's back and front edge
+        lo, hi = bounds
+        label = f"support boundary {hi:g} m" if lo == -hi else boundary_label(bounds)
         for ax in (ax_zmp, ax_com):
-            ax.axhline(radius, color="0.25", ls="--", lw=1.0, label=f"support boundary {radius:g} m")
-            ax.axhline(-radius, color="0.25", ls="--", lw=1.0)
+            ax.axhline(hi, color="0.25", ls="--", lw=1.0, label=label)
+            ax.axhline(lo, color="0.25", ls="--", lw=1.0)
     t0 = np.asarray(runs[0].log["t"], dtype=float)
-    for ax, label in zip(axes, ("(a) F/T ZMP x [m]", "(b) robot CoM x [m]", "(c) plate tilt [deg]",
+    feet = bounds is not None and bounds[0] != -bounds[1]  # a polygon: the soles' hull, no plate
+    for ax, label in zip(axes, ("(a) F/T ZMP x [m]", "(b) robot CoM x [m]",
+                                "(c) base tilt [deg]" if feet else "(c) plate tilt [deg]",
                                 "(d) $\\Sigma\\tau_i^2$ [10⁴ N²m²]")):
         if circle:
             shade_outside_turns(ax, t0, config)

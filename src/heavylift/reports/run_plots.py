@@ -135,7 +135,7 @@ def _radius(config: dict[str, Any]) -> float | None:
     return r if math.isfinite(r) and r > 0 else None
 
 
-def _x_bounds(config: dict[str, Any]) -> tuple[float, float] | None:
+def support_x_bounds(config: dict[str, Any]) -> tuple[float, float] | None:
     """The support region's back and front edge x [m]: ±plate.radius, or the soles' hull's x range."""
     spec = (config.get("robot") or {}).get("spec", "")
     if spec:
@@ -152,7 +152,7 @@ def _x_bounds(config: dict[str, Any]) -> tuple[float, float] | None:
     return None if radius is None else (-radius, radius)
 
 
-def _boundary_label(bounds: tuple[float, float]) -> str:
+def boundary_label(bounds: tuple[float, float]) -> str:
     lo, hi = bounds
     if lo == -hi:
         return f"support boundary ±{hi:g} m"
@@ -209,7 +209,7 @@ def fig7_palms(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Figure:
 def fig7_zmp_com(log: dict[str, NDArray[Any]], config: dict[str, Any], summary: dict[str, Any]) -> Figure:
     t = channel(log, "t", len(log.get("t", [])))
     n = len(t)
-    bounds = _x_bounds(config)
+    bounds = support_x_bounds(config)
     fig = Figure(figsize=FIGSIZE, dpi=DPI, layout="constrained")
     grid = fig.add_gridspec(4, 2, height_ratios=(3.0, 3.0, 2.0, 1.6), width_ratios=(4.2, 1.3))
     ax_zmp = fig.add_subplot(grid[0, 0])
@@ -223,7 +223,7 @@ def fig7_zmp_com(log: dict[str, NDArray[Any]], config: dict[str, Any], summary: 
     def boundary(ax: Axes) -> None:
         if bounds is None:
             return
-        ax.axhline(bounds[1], label=_boundary_label(bounds), **BOUNDARY)
+        ax.axhline(bounds[1], label=boundary_label(bounds), **BOUNDARY)
         ax.axhline(bounds[0], **BOUNDARY)
         ax.axhline(0.0, color="0.6", lw=0.6, zorder=0)
 
@@ -295,7 +295,7 @@ def fig8_com_vs_xobj(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Fi
     x_obj = channel(log, "x_obj", n)
     com_actual = channel(log, "com", n, 0)
     com_desired = channel(log, "com_desired", n, 0)
-    bounds = _x_bounds(config)
+    bounds = support_x_bounds(config)
     planner_cfg = config.get("planner") or {}
     kind = planner_cfg.get("kind", "bpb")
     m_true = _object_mass(config)
@@ -343,7 +343,7 @@ def fig8_com_vs_xobj(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Fi
     ax.plot([], [], "s", ms=7, color="0.3", ls="none", label="end of run")
 
     if bounds is not None:
-        ax.axhline(bounds[1], label=_boundary_label(bounds), **BOUNDARY)
+        ax.axhline(bounds[1], label=boundary_label(bounds), **BOUNDARY)
         ax.axhline(bounds[0], **BOUNDARY)
         # the boundary with some room, widened if the run (or a curve) went past it
         seen = np.concatenate([com_actual, com_desired, *[line.get_ydata() for line in ax.lines]])
