@@ -130,6 +130,11 @@ def test_chart_figures_carry_the_payload_ratio(tmp_path):
              "limited_by": "tipped", "payload_ratio": str(4.0 / 33.3)} for z in ("0.75", "0.85")]
     paths = write_chart_figures(tmp_path, rows, robot_mass=33.3, table1=False)
     assert all(p.stat().st_size > 10_000 for p in paths)
+    # a robot on its feet, a torque-bound cell: drawn too
+    rows[0]["limited_by"] = "torque"
+    (tmp_path / "feet").mkdir()
+    feet = write_chart_figures(tmp_path / "feet", rows, robot_mass=90.3, table1=False, support="feet")
+    assert all(p.stat().st_size > 10_000 for p in feet)
 
 
 def test_a_box_the_arms_cannot_hold_is_charted_as_torque_bound_with_its_reason():

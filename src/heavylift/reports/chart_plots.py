@@ -23,7 +23,7 @@ TABLE1 = (0.60, 0.20, 20.0)
 """Box centre x, z [m] and mass [kg] of the paper's Table 1 pick-up."""
 
 _PLANNER_COLOURS = {"bpb": "tab:red", "bp": "tab:blue", "none": "tab:gray", "fixed": "tab:green"}
-_LIMIT_MARKS = {"tipped": "T", "dropped": "D", "not lifted": "L"}
+_LIMIT_MARKS = {"tipped": "T", "dropped": "D", "not lifted": "L", "torque": "τ"}
 _Z_STYLES = ("-", "--", ":", "-.")
 
 
@@ -65,7 +65,13 @@ def _step(centres: Sequence[float]) -> float:
     return float(np.min(np.diff(centres))) if len(centres) > 1 else 0.5
 
 
-def _heatmap(table: ChartTable, robot_mass: float | None = None, table1: bool = True) -> Figure:
+def _support_title(radius: float, feet: bool, short: bool = True) -> str:
+    if feet:  # no plate: plate.radius is unused
+        return "on its own feet"
+    return f"plate r = {radius:.2f} m" if short else f"plate radius {radius:.2f} m"
+
+
+def _heatmap(table: ChartTable, robot_mass: float | None = None, table1: bool = True, feet: bool = False) -> Figure:
     n_rows, n_cols = len(table.radii), len(table.planners)
     fig = Figure(figsize=(max(3.9 * n_cols + 1.2, 8.0), 3.5 * n_rows + 0.6), dpi=120, layout="constrained")
     axes = np.atleast_2d(fig.subplots(n_rows, n_cols, squeeze=False))
@@ -101,7 +107,7 @@ def _heatmap(table: ChartTable, robot_mass: float | None = None, table1: bool = 
             if table1:
                 ax.plot(TABLE1[0], TABLE1[1], marker="*", ms=14, mfc="none", mec="red", mew=1.8, ls="none",
                         label="Table 1: 20 kg")
-            ax.set_title(f"{planner.upper()} planner, plate r = {radius:.2f} m", fontsize=10)
+            ax.set_title(f"{planner.upper()} planner, {_support_title(radius, feet)}", fontsize=10)
             ax.set_xlabel("box centre x [m]")
             ax.set_ylabel("box centre z [m]")
             ax.set_xlim(x_edges[0], x_edges[-1])
@@ -112,12 +118,13 @@ def _heatmap(table: ChartTable, robot_mass: float | None = None, table1: bool = 
         fig.colorbar(mesh, ax=axes, label="largest mass lifted [kg]", shrink=0.9)
     ratio = f" and over the robot's {robot_mass:.1f} kg" if robot_mass else ""
     fig.suptitle(f"Load chart: the largest box lifted without tipping or dropping it [kg]{ratio}\n"
-                 "what failed at the next mass tried: T tipped, D dropped, L not lifted; ≥: none failed",
+                 "what failed at the next mass tried: T tipped, D dropped, L not lifted, τ at torque limits; "
+                 "≥: none failed",
                  fontsize=10)
     return fig
 
 
-def _curves(table: ChartTable, robot_mass: float | None = None, table1: bool = True) -> Figure:
+def _curves(table: ChartTable, robot_mass: float | None = None, table1: bool = True, feet: bool = False) -> Figure:
     n = len(table.radii)
     fig = Figure(figsize=(6.4 * n, 4.4), dpi=120, layout="constrained")
     axes = np.atleast_1d(fig.subplots(1, n, squeeze=False)[0])
@@ -130,7 +137,7 @@ def _curves(table: ChartTable, robot_mass: float | None = None, table1: bool = T
                         label=f"{planner.upper()}, z = {z:.2f} m")
         if table1:
             ax.plot(TABLE1[0], TABLE1[2], marker="*", ms=15, color="red", ls="none", label="Table 1 (20 kg, z 0.20)")
-        ax.set_title(f"plate radius {radius:.2f} m", fontsize=10)
+        ax.set_title(_support_title(radius, feet, short=False), fontsize=10)
         ax.set_xlabel("box centre x [m]")
         ax.set_ylabel("largest mass lifted [kg]")
         if robot_mass:
@@ -145,10 +152,12 @@ def _curves(table: ChartTable, robot_mass: float | None = None, table1: bool = T
 
 
 def write_chart_figures(out_dir: Path, rows: Sequence[dict[str, str]], robot_mass: float | None = None,
-                        table1: bool = True) -> list[Path]:
+                        table1: bool = True, support: str = "plate") -> list[Path]:
     """Write ``load_chart_heatmap.png`` and ``load_chart_curves.png`` into ``out_dir``
-    (``robot_mass`` [kg]: add the payload-to-robot mass ratio; ``table1``: mark Table 1's pick-up)."""
+    (``robot_mass`` [kg]: add the payload-to-robot mass ratio; ``table1``: mark Table 1's pick-up;
+    ``support``: the robot's support kind, ``feet`` titles the panels without a plate)."""
     out_dir = Path(out_dir)
     table = ChartTable(rows)
-    return [save_atomically(_heatmap(table, robot_mass, table1), out_dir / "load_chart_heatmap.png"),
-            save_atomically(_curves(table, robot_mass, table1), out_dir / "load_chart_curves.png")]
+    feet = support == "feet"
+    return [save_atomically(_heatmap(table, robot_mass, table1, feet), out_dir / "load_chart_heatmap.png"),
+            save_atomically(_curves(table, robot_mass, table1, feet), out_dir / "load_chart_curves.png")]

@@ -88,8 +88,14 @@ def _chart(args: argparse.Namespace) -> int:
                           resolution=args.resolution, resume=args.resume, progress=not args.quiet, robot=robot)
     finally:
         backend.close()
+    support = "plate"
+    if pickup is not None:
+        from heavylift.scenario.load import load_scenario
+        from heavylift.sim.factories import support_of
+
+        support = support_of(load_scenario(pickup.scenario, list(pickup.overrides))).kind
     figures = write_chart_figures(out, rows, robot_mass=pickup.robot_mass if pickup is not None else None,
-                                  table1=pickup is None)
+                                  table1=pickup is None, support=support)
     print(f"{'planner':<8}{'radius':>7}{'z':>6}{'x':>6}{'max kg':>9}{'/m_rob':>8}  limited by")
     for row in rows:
         ratio = float(row.get("payload_ratio") or "nan")
