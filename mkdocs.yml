@@ -90,6 +90,7 @@ nav:
   - Performance: performance.md
   - The robot: robot.md
   - Robot mapping files: robot-mapping.md
+  - Planners and load charts on G1 and TALOS: robots-compared.md
   - Using it as a library: library.md
   - Architecture: architecture.md
   - Development: development.md
