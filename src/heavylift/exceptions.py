@@ -6,6 +6,8 @@ Every error a user can cause (a bad file, field, argument or value) is a subclas
 
 from __future__ import annotations
 
+from typing import Any, Collection
+
 
 class HeavyliftError(Exception):
     """Base class of every error heavylift raises on purpose."""
@@ -58,3 +60,15 @@ def excerpt(value: object, limit: int = 60) -> str:
     except (ValueError, RecursionError):  # e.g. an integer too long to print
         text = f"<{type(value).__name__}>"
     return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
+def check_known_keys(where: str, key: str, mapping: dict[Any, Any], known: Collection[str]) -> None:
+    """Every key of ``mapping`` (the item ``key`` of a list) is one of ``known``, else one :class:`ConfigError` line.
+
+    The message names the first unknown key (sorted) and lists the known ones, e.g.
+    ``FILE: unknown key 'tasks[2].mvoe' (known: circle, feedforward, ...)``.
+    """
+    unknown = set(mapping) - set(known)
+    if unknown:
+        raise ConfigError(f"{where}: unknown key '{key}.{sorted(map(str, unknown))[0]}' "
+                          f"(known: {', '.join(sorted(known))})")

@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from heavylift.core.model import JOINT_NAMES
+from heavylift.scenario.schema import Scenario
 
 #: The joints whose rotation moves the robot CoM in x most: the trunk pitch axes.
 COM_JOINTS: tuple[str, ...] = ("waist_pitch", "chest_pitch")
@@ -52,7 +53,7 @@ def friction_held(log: dict[str, NDArray[Any]], breakaway_velocity: float, start
     return (t >= start_s) & still & (error > error_floor)
 
 
-def friction_summary(log: dict[str, NDArray[Any]], config: dict[str, Any], start_s: float) -> dict[str, Any]:
+def friction_summary(log: dict[str, NDArray[Any]], config: Scenario, start_s: float) -> dict[str, Any]:
     """The summary numbers of the friction-held sections, beside the whole run's CoM x error.
 
     Keys: ``friction_enabled``, ``friction_compensation``, ``friction_held_time_s`` (total time
@@ -61,7 +62,7 @@ def friction_summary(log: dict[str, NDArray[Any]], config: dict[str, Any], start
     """
     t = log["t"].astype(float)
     dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
-    held = friction_held(log, config["friction"]["stribeck_velocity"], start_s)
+    held = friction_held(log, config.friction.stribeck_velocity, start_s)
     error = np.abs(com_x_error(log))
     active = (t >= start_s) & np.isfinite(error)
     held &= np.isfinite(error)
@@ -72,8 +73,8 @@ def friction_summary(log: dict[str, NDArray[Any]], config: dict[str, Any], start
         return float(values.mean() if how == "mean" else values.max())
 
     return {
-        "friction_enabled": bool(config["friction"]["enabled"]),
-        "friction_compensation": bool(config["friction_compensation"]["enabled"]),
+        "friction_enabled": bool(config.friction.enabled),
+        "friction_compensation": bool(config.friction_compensation.enabled),
         "friction_held_time_s": float(held.sum() * dt),
         "friction_held_com_err_mean_m": stat(error[held], "mean"),
         "friction_held_com_err_max_m": stat(error[held], "max"),
@@ -82,9 +83,8 @@ def friction_summary(log: dict[str, NDArray[Any]], config: dict[str, Any], start
     }
 
 
-def is_friction_study(config: dict[str, Any]) -> bool:
+def is_friction_study(config: Scenario) -> bool:
     """Whether a run's summary and figures carry the friction numbers: friction or its
     compensation is on, or the tasks command a gripper (the Table 2 experiment)."""
-    return bool((config.get("friction") or {}).get("enabled")
-                or (config.get("friction_compensation") or {}).get("enabled")
-                or any(isinstance(task, dict) and "grip" in task for task in config.get("tasks") or []))
+    return bool(config.friction.enabled or config.friction_compensation.enabled
+                or any("grip" in task for task in config.tasks))

@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from heavylift.core.load_estimation import LoadEstimator
+from heavylift.scenario.schema import Scenario
 
 __all__ = ["replay_load_estimates", "true_load_com", "lift_off_index", "evaluate_load"]
 
@@ -39,25 +40,25 @@ def _rotations(quat: NDArray[Any]) -> NDArray[np.float64]:
     ], axis=1)
 
 
-def true_load_com(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> NDArray[np.float64]:
+def true_load_com(log: dict[str, NDArray[Any]], config: Scenario) -> NDArray[np.float64]:
     """The load's true CoM in the world frame (n, 3) [m]: box centre + R·com_offset (plant truth)."""
-    offset = np.asarray(config["object"]["com_offset"], dtype=float)
+    offset = np.asarray(config.object.com_offset, dtype=float)
     return log["object_pos"].astype(float) + _rotations(log["object_quat"]) @ offset
 
 
-def lift_off_index(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> int | None:
+def lift_off_index(log: dict[str, NDArray[Any]], config: Scenario) -> int | None:
     """First tick at which the box's lowest corner clears its stand by :data:`LIFT_OFF_CLEARANCE`."""
-    obj = config["object"]
-    half = 0.5 * np.asarray(obj["size"], dtype=float)
+    obj = config.object
+    half = 0.5 * np.asarray(obj.size, dtype=float)
     corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * half
     lowest = (log["object_pos"][:, 2].astype(float)
               + (_rotations(log["object_quat"])[:, 2, :] @ corners.T).min(axis=1))
-    stand_top = obj["z"] - half[2]
+    stand_top = obj.z - half[2]
     above = np.flatnonzero(lowest > stand_top + LIFT_OFF_CLEARANCE)
     return int(above[0]) if len(above) else None
 
 
-def replay_load_estimates(log: dict[str, NDArray[Any]], config: dict[str, Any],
+def replay_load_estimates(log: dict[str, NDArray[Any]], config: Scenario,
                           momentum: bool = True) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """The estimator run over the log: mass (n,) [kg] and CoM (x, y) (n, 2) [m].
 
@@ -67,10 +68,10 @@ def replay_load_estimates(log: dict[str, NDArray[Any]], config: dict[str, Any],
     from heavylift.sim.runner import build_control_loop
 
     robot = build_control_loop(config).robot_model
-    dt = config["simulation"]["timestep"]
-    est = LoadEstimator(robot, cutoff_hz=config["estimator"]["cutoff_hz"], dt=dt, momentum=momentum)
+    dt = config.simulation.timestep
+    est = LoadEstimator(robot, cutoff_hz=config.estimator.cutoff_hz, dt=dt, momentum=momentum)
     n = len(log["t"])
-    n_tare = int(round(config["estimator"]["tare_s"] / dt))
+    n_tare = int(round(config.estimator.tare_s / dt))
     mass, com = np.zeros(n), np.zeros((n, 2))
     q, qdot, ft = log["q"], log["qdot"], log["ft"]
     est.start_tare()
@@ -91,7 +92,7 @@ def _worst(values: NDArray[np.float64], t: NDArray[np.float64], mask: NDArray[np
     return float(values[i]), float(t[i])
 
 
-def evaluate_load(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> dict[str, Any]:
+def evaluate_load(log: dict[str, NDArray[Any]], config: Scenario) -> dict[str, Any]:
     """Mass and CoM errors of the estimator, with and without the momentum correction.
 
     Keys (``static_`` for the formula without momentum rates): ``lift_off_s``, ``lift_end_s``;
@@ -101,7 +102,7 @@ def evaluate_load(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> dict[
     ``load_com_estimate_m`` (x, y, last tick) and ``load_com_error_m`` (their distance).
     """
     t = log["t"].astype(float)
-    true_mass = float(config["object"]["mass"])
+    true_mass = float(config.object.mass)
     truth = true_load_com(log, config)[:, :2]
     lift = lift_off_index(log, config)
     phases = [str(p) for p in log["phases"]]
@@ -139,7 +140,7 @@ def zmp_y_margin(zmp: NDArray[np.float64], radius: float) -> NDArray[np.float64]
     return radius - np.abs(zmp[:, 1])
 
 
-def load_summary(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> dict[str, Any]:
+def load_summary(log: dict[str, NDArray[Any]], config: Scenario) -> dict[str, Any]:
     """The summary.json keys of issue 19, from the logged channels.
 
     ``load_com_true_m``, ``load_com_estimate_m`` (x, y, last tick) and ``load_com_error_m`` (their
@@ -153,15 +154,15 @@ def load_summary(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> dict[s
 
     out: dict[str, Any] = {}
     t = log["t"].astype(float)
-    dt = config["simulation"]["timestep"]
+    dt = config.simulation.timestep
     zmp = log["zmp_ft"].astype(float)
     ok = np.isfinite(zmp).all(axis=1)
     if ok.any():
-        smooth = np.stack([lowpass(zmp[ok, i], dt, config["safety"]["balance"]["zmp_filter_s"]) for i in range(2)], 1)
-        out["zmp_y_margin_min_m"] = float(np.min(zmp_y_margin(smooth, config["plate"]["radius"])))
+        smooth = np.stack([lowpass(zmp[ok, i], dt, config.safety.balance.zmp_filter_s) for i in range(2)], 1)
+        out["zmp_y_margin_min_m"] = float(np.min(zmp_y_margin(smooth, config.plate.radius)))
     else:
         out["zmp_y_margin_min_m"] = math.nan
-    if not config["object"]["present"] or not len(t):
+    if not config.object.present or not len(t):
         return out
     truth = true_load_com(log, config)[-1, :2]
     out["load_com_true_m"] = [float(v) for v in truth]
@@ -179,7 +180,7 @@ def load_summary(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> dict[s
         out["controller_mass_error_lift_max_pct"], out["controller_mass_error_lift_max_at_s"] = math.nan, math.nan
         return out
     window = (np.arange(len(t)) >= lift) & (np.arange(len(t)) <= lifting[-1])
-    true_mass = float(config["object"]["mass"])
+    true_mass = float(config.object.mass)
     channels = (("mass_error_lift_max", "load_mass_estimate"), ("controller_mass_error_lift_max", "mass_estimate"))
     for key, channel in channels:
         if channel in log:

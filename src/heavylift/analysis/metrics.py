@@ -11,7 +11,8 @@ from numpy.typing import NDArray
 from heavylift.analysis.friction_metrics import friction_summary, is_friction_study
 from heavylift.analysis.torque import consumed_torque_per_tick
 from heavylift.core.model import JOINT_NAMES
-from heavylift.core.sequencer import Circle, Segment
+from heavylift.core.sequencer import SIDES, TaskSequencer
+from heavylift.scenario.schema import Scenario
 from heavylift.sim.runner import RunResult
 
 GRAVITY = 9.81
@@ -49,30 +50,36 @@ def _phase_start(result: RunResult, phase: str) -> float:
     return next((t for t, name in result.phase_starts if name == phase), math.nan)
 
 
-def task_start_times(config: dict[str, Any]) -> list[float]:
-    """Start time of every task of a resolved config [s], as the sequencer chains them."""
-    starts, t = [], 0.0
-    for task in config["tasks"]:
-        starts.append(t)
-        circle = task.get("circle")
-        t += Segment(
-            phase=task["phase"], move=float(task.get("move", 0.0)), hold=float(task.get("hold", 0.0)),
-            circle=None if circle is None else Circle(circle["x"], circle["z"], circle["diameter"], circle["period"],
-                                                      circle["turns"], circle["y"]),
-            ramp=0.0 if circle is None else float(circle.get("ramp", 0.0)),
-        ).duration
-    return starts
+def plan_sequencer(config: Scenario) -> TaskSequencer:
+    """The run's task sequencer (the run builds the same one): the one source of segment timing.
+
+    The palms' start positions do not change any segment's timing, so they are taken at 0 here.
+    """
+    from heavylift.sim.factories import build_segments
+
+    start = {side: np.zeros(3) for side in SIDES}
+    return TaskSequencer(build_segments(config, start), start)
 
 
-def circle_windows(config: dict[str, Any],
+def task_start_times(config: Scenario) -> list[float]:
+    """Start time of every task of a resolved scenario [s], as the sequencer chains them."""
+    return [t for t, _ in plan_sequencer(config).phase_starts()]
+
+
+def plan_duration(config: Scenario) -> float:
+    """The plan's length [s], as the sequencer chains its tasks (moves, holds, circles with their ramps)."""
+    return float(plan_sequencer(config).duration)
+
+
+def circle_windows(config: Scenario,
                    phase_starts: list[tuple[float, str]] | None = None) -> list[tuple[float, float]]:
     """(start, end) [s] of the full-speed turns of every circle segment: after the smooth start,
     before the smooth stop. ``phase_starts`` holds one entry per task, in the config's order
     (default: :func:`task_start_times`)."""
     if phase_starts is None:
-        phase_starts = [(t, task["phase"]) for t, task in zip(task_start_times(config), config["tasks"])]
+        phase_starts = plan_sequencer(config).phase_starts()
     windows = []
-    for task, (start, _) in zip(config["tasks"], phase_starts):
+    for task, (start, _) in zip(config.tasks, phase_starts):
         circle = task.get("circle")
         if circle is not None:
             begin = start + circle.get("ramp", 0.0)
@@ -165,7 +172,7 @@ def lowpass(values: NDArray[np.float64], dt: float, time_constant: float) -> NDA
     return out
 
 
-def lift_target(config: dict[str, Any], start: dict[str, NDArray[np.float64]]) -> NDArray[np.float64] | None:
+def lift_target(config: Scenario, start: dict[str, NDArray[np.float64]]) -> NDArray[np.float64] | None:
     """Where the task takes the object's centre: the palms' midpoint at the end of the last ``lift``
     move, less the grip offset (:func:`grip_offset`) [m] (None when the task has no lift move).
     ``start``: the palm positions at t = 0 [m]."""
@@ -179,11 +186,11 @@ def lift_target(config: dict[str, Any], start: dict[str, NDArray[np.float64]]) -
     return 0.5 * (np.array(last.left) + np.array(last.right)) - grip_offset(config)
 
 
-def grip_offset(config: dict[str, Any]) -> NDArray[np.float64]:
+def grip_offset(config: Scenario) -> NDArray[np.float64]:
     """Where the palms grip, from the object's centre: the midpoint of the last object-frame task's
     palm targets (the box is assumed not to turn in the palms) [m]. Zero for Table 1's box gripped
     at its centre; (−0.10, 0, 0) for ``pickup_offset_long``'s box held near its end."""
-    framed = [task for task in config["tasks"] if task.get("frame", "world") == "object" and "left" in task]
+    framed = [task for task in config.tasks if task.get("frame", "world") == "object" and "left" in task]
     if not framed:
         return np.zeros(3)
     mid = 0.5 * (np.asarray(framed[-1]["left"], dtype=float) + np.asarray(framed[-1]["right"], dtype=float))
@@ -195,22 +202,22 @@ def summarize(result: RunResult) -> dict[str, Any]:
     config = result.config
     log = result.log.arrays()
     t = log["t"]
-    radius = config["plate"]["radius"]
+    radius = config.plate.radius
     tilt = log["plate_tilt"].astype(float)
     max_tilt = float(np.nanmax(tilt)) if len(tilt) else math.nan
-    tipped = bool(max_tilt >= config["success"]["max_tilt_deg"])
+    tipped = bool(max_tilt >= config.success.max_tilt_deg)
     zmp = log["zmp_ft"].astype(float)
     valid = np.isfinite(zmp).all(axis=1)
     margin_raw = radius - np.linalg.norm(zmp[valid], axis=1)
     # the balance guard's view: the F/T ZMP margin low-passed as it filters it (heavylift.core.zmp_watch);
     # one sample of 3 N F/T noise moves the ZMP by ~4 mm
-    margin = lowpass(margin_raw, config["simulation"]["timestep"], config["safety"]["balance"]["zmp_filter_s"])
-    rim = rim_lift_mm(log["plate_pos"], log["plate_quat"], radius, config["plate"]["thickness"])
+    margin = lowpass(margin_raw, config.simulation.timestep, config.safety.balance.zmp_filter_s)
+    rim = rim_lift_mm(log["plate_pos"], log["plate_quat"], radius, config.plate.thickness)
     rim_max = float(np.nanmax(rim)) if len(rim) else math.nan
     summary: dict[str, Any] = {
-        "scenario": config["name"],
-        "planner": config["planner"]["kind"],
-        "seed": config["seed"],
+        "scenario": config.name,
+        "planner": config.planner.kind,
+        "seed": config.seed,
         "success": False,
         "tipped": tipped,
         "stopped_early": result.stopped_early,
@@ -220,8 +227,8 @@ def summarize(result: RunResult) -> dict[str, Any]:
         "zmp_margin_min_m": float(np.min(margin)) if valid.any() else math.nan,
         "zmp_margin_min_raw_m": float(np.min(margin_raw)) if valid.any() else math.nan,
         "rim_lift_max_mm": rim_max,
-        "rocked": bool(rim_max > config["success"]["max_rim_lift_mm"]),
-        "mass_true_kg": config["object"]["mass"] if config["object"]["present"] else 0.0,
+        "rocked": bool(rim_max > config.success.max_rim_lift_mm),
+        "mass_true_kg": config.object.mass if config.object.present else 0.0,
         "mass_estimate_kg": float(log["mass_estimate"][-1]) if len(t) else math.nan,
         "com_x_final_m": float(log["com"][-1, 0]) if len(t) else math.nan,
         "com_x_min_m": float(np.min(log["com"][:, 0])) if len(t) else math.nan,
@@ -235,7 +242,7 @@ def summarize(result: RunResult) -> dict[str, Any]:
     summary["zmp_contact_x_peak_m"] = float(np.max(contact[cvalid, 0])) if cvalid.any() else math.nan
     summary["floor_cop_margin_min_m"] = (float(np.min(radius - np.linalg.norm(contact[cvalid], axis=1)))
                                          if cvalid.any() else math.nan)
-    if config["object"]["present"] and len(t):
+    if config.object.present and len(t):
         obj = log["object_pos"].astype(float)
         lift = float(obj[-1, 2] - obj[0, 2])
         summary["object_lift_m"] = lift
@@ -262,10 +269,10 @@ def summarize(result: RunResult) -> dict[str, Any]:
             error = float(np.linalg.norm(obj[-1] - target))
             summary["object_target_m"] = [float(v) for v in target]
             summary["object_target_error_m"] = error
-            reached = error <= config["success"]["target_tolerance_m"]
+            reached = error <= config.success.target_tolerance_m
         summary["object_at_target"] = reached
         summary["success"] = bool(
-            reached and lift >= config["success"]["min_lift_m"] and held and not tipped and not result.stopped_early
+            reached and lift >= config.success.min_lift_m and held and not tipped and not result.stopped_early
         )
     else:
         summary["success"] = bool(not tipped and not result.stopped_early)
@@ -289,7 +296,7 @@ def summarize(result: RunResult) -> dict[str, Any]:
 def add_controller_summary(summary: dict[str, Any], result: RunResult) -> None:
     """``controller`` (jt or qp) and the QP's solver keys (null for eq. 8 runs)."""
     stats = result.controller_stats or {}
-    summary["controller"] = result.config["controller"].get("kind", "jt")
+    summary["controller"] = result.config.controller.kind
     for key in ("qp_solver", "qp_solve_failures", "qp_solve_us"):
         summary[key] = stats.get(key)
 
@@ -336,8 +343,8 @@ def add_safety_summary(summary: dict[str, Any], result: RunResult, log: dict[str
         summary["guard_slowed_s"] = outcome.slowed_s
         summary["guard_paused_s"] = outcome.paused_s
         summary["ft_load_steps"] = outcome.load_steps
-    if result.config["object"]["present"] and len(log["t"]):
-        drop = object_drop(log["object_pos"][:, 2].astype(float), result.config["simulation"]["timestep"])
+    if result.config.object.present and len(log["t"]):
+        drop = object_drop(log["object_pos"][:, 2].astype(float), result.config.simulation.timestep)
         summary["object_drop_m"] = drop
         summary["dropped"] = bool(drop > DROP_HEIGHT)
     summary["success"] = bool(summary["success"] and not faults and not aborted)
@@ -349,10 +356,10 @@ def add_safety_summary(summary: dict[str, Any], result: RunResult, log: dict[str
             reason = f"the object fell {summary['object_drop_m']:.2f} m"
         elif summary.get("object_at_target") is False:
             reason = (f"the object ended {summary['object_target_error_m']:.3f} m from its lift target "
-                      f"(tolerance {result.config['success']['target_tolerance_m']} m)")
-        elif summary.get("object_lift_m", math.inf) < result.config["success"]["min_lift_m"]:
+                      f"(tolerance {result.config.success.target_tolerance_m} m)")
+        elif summary.get("object_lift_m", math.inf) < result.config.success.min_lift_m:
             reason = (f"the object rose only {summary['object_lift_m']:.3f} m "
-                      f"of {result.config['success']['min_lift_m']} m")
+                      f"of {result.config.success.min_lift_m} m")
         elif summary.get("held_at_end") is False:
             reason = "the object was not held between the palms at the end"
         elif summary.get("circle_complete") is False:

@@ -11,8 +11,8 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-from heavylift.exceptions import ParameterError
 from heavylift.core.smoothing import FirstOrderLag
+from heavylift.exceptions import ParameterError
 
 __all__ = ["MassEstimator"]
 

@@ -33,8 +33,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.exceptions import ConfigError, excerpt
 from heavylift.core.model import JOINT_NAMES
+from heavylift.exceptions import ConfigError, check_known_keys, excerpt
 
 FT_KINDS: tuple[str, ...] = ("dropout", "stuck", "nan", "bias")
 ENCODER_KINDS: tuple[str, ...] = ("nan", "offset")
@@ -111,10 +111,7 @@ def check_faults(where: str, faults: Any) -> None:
         key = f"faults[{i}]"
         if not isinstance(item, dict):
             raise ConfigError(f"{where}: {key} must be a mapping (sensor, kind, start, ...), got {excerpt(item)}")
-        unknown = set(item) - FAULT_KEYS
-        if unknown:
-            raise ConfigError(f"{where}: unknown key '{key}.{sorted(map(str, unknown))[0]}' "
-                              f"(known: {', '.join(sorted(FAULT_KEYS))})")
+        check_known_keys(where, key, item, FAULT_KEYS)
         sensor = item.get("sensor")
         if not isinstance(sensor, str) or sensor not in KINDS:
             raise ConfigError(f"{where}: {key}.sensor must be one of {', '.join(KINDS)}, got {excerpt(sensor)}")

@@ -39,12 +39,17 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.exceptions import ConfigError
 from heavylift.core.controller import GRAVITY, HandTargets, WholeBodyController
+from heavylift.core.qp_problem import (
+    FixedBaseDynamics,
+    ZmpRows,
+    joint_acceleration_bounds,
+    support_polygon,
+    zmp_of_acceleration,
+)
 from heavylift.core.smoothing import FirstOrderLag
-from heavylift.core.qp_problem import (FixedBaseDynamics, ZmpRows, joint_acceleration_bounds, support_polygon,
-                                  zmp_of_acceleration)
 from heavylift.core.zmp import zmp_from_wrench
+from heavylift.exceptions import ConfigError
 
 log = logging.getLogger(__name__)
 
@@ -102,13 +107,6 @@ class QpSettings:
     torque_headroom: float = 0.9
     zmp_observer_hz: float = 0.0
     zmp_observer_limit: float = 0.05
-
-    @classmethod
-    def from_config(cls, section: dict[str, Any]) -> QpSettings:
-        """From a resolved ``controller`` section."""
-        values = {f: section[f"qp_{f}"] for f in cls.__dataclass_fields__}
-        values["com_weight"] = tuple(values["com_weight"])
-        return cls(**values)
 
 
 class QpController(WholeBodyController):

@@ -29,6 +29,7 @@ from numpy.typing import NDArray
 from heavylift.analysis.metrics import FAR_X_M, NEAR_X_M, circle_windows
 from heavylift.analysis.torque import consumed_torque_per_tick
 from heavylift.reports.figures import save_atomically
+from heavylift.scenario.schema import Scenario
 
 __all__ = ["has_circle", "tau2", "turns_mask", "write_circle_figures", "TAU2_UNIT"]
 
@@ -50,9 +51,9 @@ OUTSIDE: dict[str, Any] = dict(color="0.92", zorder=0, lw=0)
 PAPER_RANGE: dict[str, Any] = dict(color="tab:olive", ls=":", lw=1.6)
 
 
-def has_circle(config: dict[str, Any]) -> bool:
+def has_circle(config: Scenario) -> bool:
     """Whether the scenario has a circle segment."""
-    return any(isinstance(task, dict) and "circle" in task for task in config.get("tasks") or [])
+    return any("circle" in task for task in config.tasks)
 
 
 def tau2(log: dict[str, NDArray[Any]]) -> NDArray[np.float64]:
@@ -60,7 +61,7 @@ def tau2(log: dict[str, NDArray[Any]]) -> NDArray[np.float64]:
     return consumed_torque_per_tick(log["tau"])
 
 
-def turns_mask(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> NDArray[np.bool_]:
+def turns_mask(log: dict[str, NDArray[Any]], config: Scenario) -> NDArray[np.bool_]:
     """Ticks inside the full-speed turns of the circle segments."""
     t = np.asarray(log["t"], dtype=float)
     inside = np.zeros(len(t), dtype=bool)
@@ -74,7 +75,7 @@ def palm_mid_x(log: dict[str, NDArray[Any]]) -> NDArray[np.float64]:
     return np.asarray(log["palm"], dtype=float)[:, :, 0].mean(axis=1)
 
 
-def shade_outside_turns(ax: Axes, t: NDArray[np.float64], config: dict[str, Any]) -> None:
+def shade_outside_turns(ax: Axes, t: NDArray[np.float64], config: Scenario) -> None:
     """Grey over the time outside the full-speed turns (approach, smooth start and stop)."""
     if len(t) == 0:
         return
@@ -99,11 +100,11 @@ def shade_mask(ax: Axes, t: NDArray[np.float64], mask: NDArray[np.bool_], **styl
 
 
 
-def run_title(config: dict[str, Any]) -> str:
-    return f"scenario '{config.get('name', 'run')}', planner {(config.get('planner') or {}).get('kind', '?')}"
+def run_title(config: Scenario) -> str:
+    return f"scenario '{config.name}', planner {config.planner.kind}"
 
 
-def _fig4(log: dict[str, NDArray[Any]], config: dict[str, Any], summary: dict[str, Any]) -> Figure:
+def _fig4(log: dict[str, NDArray[Any]], config: Scenario, summary: dict[str, Any]) -> Figure:
     t = np.asarray(log["t"], dtype=float)
     palm_d = np.asarray(log["palm_target"], dtype=float)[:, 0]
     palm_a = np.asarray(log["palm"], dtype=float)[:, 0]
@@ -151,7 +152,7 @@ def _fig4(log: dict[str, NDArray[Any]], config: dict[str, Any], summary: dict[st
     return fig
 
 
-def _fig5(log: dict[str, NDArray[Any]], config: dict[str, Any], summary: dict[str, Any]) -> Figure:
+def _fig5(log: dict[str, NDArray[Any]], config: Scenario, summary: dict[str, Any]) -> Figure:
     t = np.asarray(log["t"], dtype=float)
     value = tau2(log) / TAU2_UNIT
     inside = turns_mask(log, config)
@@ -181,7 +182,7 @@ def _fig5(log: dict[str, NDArray[Any]], config: dict[str, Any], summary: dict[st
     return fig
 
 
-def write_circle_figures(out_dir: Path, log: dict[str, NDArray[Any]], config: dict[str, Any],
+def write_circle_figures(out_dir: Path, log: dict[str, NDArray[Any]], config: Scenario,
                          summary: dict[str, Any]) -> list[Path]:
     """Write ``fig4_circle_tracking.png`` and ``fig5_consumed_torque.png`` into ``out_dir``.
 

@@ -31,9 +31,18 @@ from numpy.typing import NDArray
 from heavylift.analysis.metrics import FAR_X_M, NEAR_X_M
 from heavylift.core.model import ARM_JOINTS, JOINT_NAMES, TRUNK_JOINTS
 from heavylift.reports.circle_plots import (
-    FAR_COLOUR, NEAR_COLOUR, TAU2_UNIT, has_circle, palm_mid_x, save_atomically, shade_mask,
-    shade_outside_turns, tau2, turns_mask,
+    FAR_COLOUR,
+    NEAR_COLOUR,
+    TAU2_UNIT,
+    has_circle,
+    palm_mid_x,
+    save_atomically,
+    shade_mask,
+    shade_outside_turns,
+    tau2,
+    turns_mask,
 )
+from heavylift.scenario.schema import Scenario
 
 __all__ = ["ComparedRun", "write_compare_figures", "joint_groups"]
 
@@ -50,7 +59,7 @@ class ComparedRun:
 
     planner: str
     log: dict[str, NDArray[Any]]
-    config: dict[str, Any]
+    config: Scenario
     summary: dict[str, Any]
 
 
@@ -78,7 +87,7 @@ def _overlay(runs: list[ComparedRun]) -> Figure:
     axes = fig.subplots(4, 1, sharex=True)
     ax_zmp, ax_com, ax_tilt, ax_tau = axes
     config = runs[0].config
-    radius = (config.get("plate") or {}).get("radius")
+    radius = config.plate.radius
     circle = has_circle(config)
     for k, run in enumerate(runs):
         t = np.asarray(run.log["t"], dtype=float)
@@ -106,7 +115,7 @@ def _overlay(runs: list[ComparedRun]) -> Figure:
         ax_tau.set_xlim(t0[0], max(float(np.asarray(r.log["t"])[-1]) for r in runs if len(r.log["t"])))
     ax_tau.set_xlabel("time [s]")
     note = "; grey: outside the full-speed turns" if circle else ""
-    fig.suptitle(f"scenario '{config.get('name', '?')}': planners compared{note}", fontsize=11)
+    fig.suptitle(f"scenario '{config.name}': planners compared{note}", fontsize=11)
     return fig
 
 
@@ -149,7 +158,7 @@ def _fig5(runs: list[ComparedRun]) -> Figure:
     ax.set_ylabel(r"consumed torque $\Sigma\tau_i^2$ [10⁴ N²·m²]")
     ax.grid(alpha=0.3)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8.5, frameon=False)
-    fig.suptitle(f"Paper Fig. 5: consumed torque of the CoM planners, scenario '{config.get('name', '?')}'",
+    fig.suptitle(f"Paper Fig. 5: consumed torque of the CoM planners, scenario '{config.name}'",
                  fontsize=11)
     return fig
 

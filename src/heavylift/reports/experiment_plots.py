@@ -43,11 +43,11 @@ from heavylift.reports.plot_style import (
     channel,
     decorate_time_axes,
     phase_segments,
-    planner_from_config,
     plot_line,
     robot_mass,
     time_axis,
 )
+from heavylift.scenario.schema import Scenario
 
 __all__ = ["held_mask", "is_friction_study", "write_experiment_figures", "write_friction_comparison"]
 
@@ -57,20 +57,19 @@ HELD_COLOUR = "tab:red"
 GRIP_COLOUR = "tab:green"
 
 
-def _start_of_motion(config: dict[str, Any]) -> float:
+def _start_of_motion(config: Scenario) -> float:
     """End of the first task segment (the settle) [s]."""
-    tasks = config.get("tasks") or []
-    if not tasks:
-        return 0.0
-    first = tasks[0]
-    return float(first.get("move", 0.0)) + float(first.get("hold", 0.0))
+    from heavylift.analysis.metrics import plan_duration, task_start_times
+
+    starts = task_start_times(config)
+    return starts[1] if len(starts) > 1 else plan_duration(config)
 
 
-def held_mask(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> NDArray[np.bool_]:
+def held_mask(log: dict[str, NDArray[Any]], config: Scenario) -> NDArray[np.bool_]:
     """The friction-held ticks of a run (all False if the log lacks the channels)."""
     n = len(log.get("t", []))
     try:
-        return friction_held(log, float(config["friction"]["stribeck_velocity"]), _start_of_motion(config))
+        return friction_held(log, float(config.friction.stribeck_velocity), _start_of_motion(config))
     except (KeyError, IndexError, TypeError, ValueError):
         return np.zeros(n, dtype=bool)
 
@@ -84,7 +83,7 @@ def _shade(ax: Axes, t: NDArray[np.float64], mask: NDArray[np.bool_], colour: st
                     zorder=0, label=label, step="mid")
 
 
-def _fig10(log: dict[str, NDArray[Any]], config: dict[str, Any], held: NDArray[np.bool_]) -> Figure:
+def _fig10(log: dict[str, NDArray[Any]], config: Scenario, held: NDArray[np.bool_]) -> Figure:
     t = channel(log, "t", len(log.get("t", [])))
     n = len(t)
     fig = Figure(figsize=FIGSIZE, dpi=DPI, layout="constrained")
@@ -118,7 +117,7 @@ def _fig10(log: dict[str, NDArray[Any]], config: dict[str, Any], held: NDArray[n
     return fig
 
 
-def _fig11(log: dict[str, NDArray[Any]], config: dict[str, Any], held: NDArray[np.bool_]) -> Figure:
+def _fig11(log: dict[str, NDArray[Any]], config: Scenario, held: NDArray[np.bool_]) -> Figure:
     n = len(log.get("t", []))
     x_obj = channel(log, "x_obj", n)
     actual = channel(log, "com", n, 0)
@@ -129,9 +128,9 @@ def _fig11(log: dict[str, NDArray[Any]], config: dict[str, Any], held: NDArray[n
     x_lo = min(0.0, float(finite.min())) if finite.size else 0.0
     x_hi = max(0.8, float(finite.max()) + 0.1) if finite.size else 1.0
     curve_x = np.linspace(x_lo, x_hi, 801)
-    planner = planner_from_config(config.get("planner") or {})
+    planner = config.planner.build()
     if planner is not None:
-        m_true = float((config.get("object") or {}).get("mass", 0.0))
+        m_true = config.object.mass
         for m_obj, colour in ((0.0, "tab:blue"), (m_true, "tab:red")):
             ax.plot(curve_x, compensated_reference(planner.x_target(curve_x), curve_x, m_obj, robot_mass(config)),
                     color=colour, lw=2.2, alpha=0.55, label=f"CoM planner (M = {m_obj:g} kg), eq. 4")
@@ -139,8 +138,8 @@ def _fig11(log: dict[str, NDArray[Any]], config: dict[str, Any], held: NDArray[n
     ax.plot(x_obj, actual, color=COM_ACTUAL, ls=ACTUAL_LS, lw=1.0, label="actual robot CoM")
     if held.any():
         ax.plot(x_obj[held], actual[held], ".", ms=2.5, color=HELD_COLOUR, alpha=0.5, label="friction-held ticks")
-    radius = (config.get("plate") or {}).get("radius")
-    if isinstance(radius, (int, float)) and math.isfinite(radius):
+    radius = config.plate.radius
+    if math.isfinite(radius):
         ax.axhline(radius, label=f"support boundary ±{radius:g} m", **BOUNDARY)
         ax.axhline(-radius, **BOUNDARY)
     ax.axhline(0.0, color="0.6", lw=0.6, zorder=0)
@@ -153,17 +152,15 @@ def _fig11(log: dict[str, NDArray[Any]], config: dict[str, Any], held: NDArray[n
     return fig
 
 
-def _title(config: dict[str, Any]) -> str:
-    friction = (config.get("friction") or {}).get("enabled", False)
-    compensation = (config.get("friction_compensation") or {}).get("enabled", False)
+def _title(config: Scenario) -> str:
+    friction = config.friction.enabled
+    compensation = config.friction_compensation.enabled
     state = ("joint friction on" if friction else "no joint friction") + (
         ", friction compensation on" if compensation else ", no friction compensation")
-    mass = (config.get("object") or {}).get("mass")
-    return f"scenario '{config.get('name', 'run')}', {mass:g} kg object, {state}" if isinstance(mass, (int, float)) \
-        else f"scenario '{config.get('name', 'run')}', {state}"
+    return f"scenario '{config.name}', {config.object.mass:g} kg object, {state}"
 
 
-def write_friction_comparison(path: Path, runs: list[tuple[str, dict[str, np.ndarray], dict[str, Any]]]) -> Path:
+def write_friction_comparison(path: Path, runs: list[tuple[str, dict[str, np.ndarray], Scenario]]) -> Path:
     """One figure comparing runs (label, log, config) of the experiment: CoM x against time and
     the CoM x error with each run's friction-held ticks, e.g. with and without compensation."""
     fig = Figure(figsize=(9.0, 6.5), dpi=DPI, layout="constrained")
@@ -201,7 +198,7 @@ def write_friction_comparison(path: Path, runs: list[tuple[str, dict[str, np.nda
     return save_atomically(fig, Path(path))
 
 
-def write_experiment_figures(out_dir: Path, log: dict[str, np.ndarray], config: dict[str, Any],
+def write_experiment_figures(out_dir: Path, log: dict[str, np.ndarray], config: Scenario,
                              summary: dict[str, Any] | None = None) -> list[Path]:
     """Write ``fig10_palm_com.png`` and ``fig11_com_vs_xobj.png`` into ``out_dir``; returns their paths."""
     out_dir = Path(out_dir)

@@ -24,6 +24,7 @@ from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
 from heavylift.reports.figures import save_atomically
+from heavylift.scenario.schema import Scenario
 
 __all__ = ["has_load_channels", "write_load_figures"]
 
@@ -36,13 +37,13 @@ def has_load_channels(log: dict[str, NDArray[Any]]) -> bool:
     return all(name in log for name in LOAD_CHANNELS) and bool(np.isfinite(log["load_mass_estimate"]).any())
 
 
-def _truth(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> NDArray[np.float64]:
+def _truth(log: dict[str, NDArray[Any]], config: Scenario) -> NDArray[np.float64]:
     from heavylift.analysis.load_eval import true_load_com
 
     return true_load_com(log, config)
 
 
-def _load_estimate(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Figure:
+def _load_estimate(log: dict[str, NDArray[Any]], config: Scenario) -> Figure:
     t = log["t"].astype(float)
     fig = Figure(figsize=(9.0, 7.0), dpi=100, layout="constrained")
     axes = fig.subplots(3, 1, sharex=True)
@@ -50,7 +51,7 @@ def _load_estimate(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Figu
     held = log["load_mass_estimate"].astype(float) >= 1.0
     axes[0].plot(t, log["load_mass_estimate"], color="tab:brown", label="load estimator (momentum-corrected)")
     axes[0].plot(t, log["mass_estimate"], color="0.5", lw=0.8, label="controller's mass (eq. 4, eq. 8)")
-    axes[0].axhline(config["object"]["mass"], color="k", ls="--", lw=1.0, label="true mass")
+    axes[0].axhline(config.object.mass, color="k", ls="--", lw=1.0, label="true mass")
     axes[0].set_ylabel("load mass [kg]")
     mid = log["palm_model"].astype(float).mean(axis=1)
     for k, (ax, axis) in enumerate(zip(axes[1:], "xy")):
@@ -63,20 +64,20 @@ def _load_estimate(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Figu
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8, loc="best")
     axes[-1].set_xlabel("time [s]")
-    fig.suptitle(f"Load mass and centre of mass, estimated against the truth — {config['name']}", fontsize=11)
+    fig.suptitle(f"Load mass and centre of mass, estimated against the truth — {config.name}", fontsize=11)
     return fig
 
 
-def _zmp_top_view(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Figure:
+def _zmp_top_view(log: dict[str, NDArray[Any]], config: Scenario) -> Figure:
     from heavylift.analysis.metrics import lowpass
 
-    radius = config["plate"]["radius"]
+    radius = config.plate.radius
     fig = Figure(figsize=(7.0, 7.0), dpi=100, layout="constrained")
     ax = fig.subplots()
     angle = np.linspace(0, 2 * np.pi, 361)
     ax.plot(radius * np.cos(angle), radius * np.sin(angle), color="0.25", lw=1.2, label=f"plate rim (r {radius} m)")
-    dt = config["simulation"]["timestep"]
-    tau = config["safety"]["balance"]["zmp_filter_s"]
+    dt = config.simulation.timestep
+    tau = config.safety.balance.zmp_filter_s
     zmp = log["zmp_ft"].astype(float)
     ok = np.isfinite(zmp).all(axis=1)
     if ok.any():
@@ -95,11 +96,11 @@ def _zmp_top_view(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Figur
     ax.set_ylabel("y [m] (left)")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="lower left")
-    ax.set_title(f"ZMP over the support region, top view — {config['name']}", fontsize=11)
+    ax.set_title(f"ZMP over the support region, top view — {config.name}", fontsize=11)
     return fig
 
 
-def _palm_forces(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Figure:
+def _palm_forces(log: dict[str, NDArray[Any]], config: Scenario) -> Figure:
     from heavylift.core.load_use import lever_shares
 
     t = log["t"].astype(float)
@@ -111,7 +112,7 @@ def _palm_forces(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Figure
     truth = _truth(log, config)
     palms = log["palm_model"].astype(float)
     left = lever_shares(truth[:, :2], palms[:, 0, :2], palms[:, 1, :2])
-    weight = config["object"]["mass"] * G
+    weight = config.object.mass * G
     after = log["t"] >= 0.0
     if "object_pos" in log:
         risen = log["object_pos"][:, 2] > log["object_pos"][0, 2] + 0.01
@@ -124,14 +125,14 @@ def _palm_forces(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Figure
     ax.set_ylabel("vertical palm force [N]")
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8, loc="upper left")
-    ax.set_title(f"Vertical palm forces, left and right — {config['name']}", fontsize=11)
+    ax.set_title(f"Vertical palm forces, left and right — {config.name}", fontsize=11)
     return fig
 
 
-def write_load_figures(out_dir: Path, log: dict[str, NDArray[Any]], config: dict[str, Any]) -> list[Path]:
+def write_load_figures(out_dir: Path, log: dict[str, NDArray[Any]], config: Scenario) -> list[Path]:
     """Write ``load_estimate.png``, ``zmp_top_view.png`` and ``palm_forces.png`` into ``out_dir``
     (nothing for a log without the load channels or a scenario without an object)."""
-    if not has_load_channels(log) or not config["object"]["present"]:
+    if not has_load_channels(log) or not config.object.present:
         return []
     out_dir = Path(out_dir)
     return [

@@ -13,7 +13,7 @@ from matplotlib.transforms import blended_transform_factory
 from numpy.typing import NDArray
 
 from heavylift.core.model import nominal_robot_mass
-from heavylift.core.planning import BpbPlanner, BpPlanner, FixedPlanner
+from heavylift.scenario.schema import Scenario
 
 FIGSIZE = (9.0, 7.0)
 
@@ -119,20 +119,14 @@ def phase_segments(log: dict[str, NDArray[Any]], t: NDArray[np.float64]) -> list
     return segments
 
 
-def planned_duration(config: dict[str, Any]) -> float:
-    """Sum of the task list's move and hold times [s]; NaN if the config has none."""
-    total = 0.0
-    tasks = config.get("tasks") or []
-    for task in tasks:
-        if isinstance(task, dict):
-            for key in ("move", "hold"):
-                value = task.get(key)
-                if isinstance(value, (int, float)) and math.isfinite(value):
-                    total += float(value)
-    return total if total > 0 else math.nan
+def planned_duration(config: Scenario) -> float:
+    """The plan's length [s], as the task sequencer chains it (:func:`heavylift.analysis.metrics.plan_duration`)."""
+    from heavylift.analysis.metrics import plan_duration
+
+    return plan_duration(config)
 
 
-def time_axis(t: NDArray[np.float64], config: dict[str, Any]) -> tuple[float, float, float | None]:
+def time_axis(t: NDArray[np.float64], config: Scenario) -> tuple[float, float, float | None]:
     """x-limits for the time plots and, if the run ended before its plan, the stop time."""
     if len(t) == 0:
         planned = planned_duration(config)
@@ -185,19 +179,6 @@ def no_data(ax: Axes, text: str = "no data in the log") -> None:
     ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", color="0.5")
 
 
-def planner_from_config(planner: dict[str, Any]) -> BpbPlanner | BpPlanner | FixedPlanner | None:
-    kind = planner.get("kind", "bpb")
-    if kind == "bpb":
-        keys = ("u_x", "s_x", "k_x")
-        return BpbPlanner(**{k: float(planner[k]) for k in keys if k in planner})
-    if kind == "bp":
-        keys = ("u_x", "p", "n")
-        return BpPlanner(**{k: float(planner[k]) for k in keys if k in planner})
-    if kind == "fixed":
-        return FixedPlanner(x=float(planner.get("x_fixed", 0.0)))
-    return None
-
-
-def robot_mass(config: dict[str, Any]) -> float:
+def robot_mass(config: Scenario) -> float:
     """m_rob [kg] of the run's robot (its MJCF's nominal mass), for the eq. 4 reference curves."""
-    return nominal_robot_mass(config.get("robot", {}).get("model", ""))
+    return nominal_robot_mass(config.robot.model)

@@ -58,11 +58,11 @@ from heavylift.reports.plot_style import (
     has_data,
     no_data,
     phase_segments,
-    planner_from_config,
     plot_line,
     robot_mass,
     time_axis,
 )
+from heavylift.scenario.schema import Scenario
 
 __all__ = ["fig7_palms", "fig7_zmp_com", "fig8_com_vs_xobj", "write_run_figures"]
 
@@ -127,32 +127,23 @@ def _summary_lines(summary: dict[str, Any], limit: int = 12) -> list[str]:
     return lines[:limit]
 
 
-def _radius(config: dict[str, Any]) -> float | None:
-    try:
-        r = float(config["plate"]["radius"])
-    except (KeyError, TypeError, ValueError):
-        return None
+def _radius(config: Scenario) -> float | None:
+    r = config.plate.radius
     return r if math.isfinite(r) and r > 0 else None
 
 
-def _object_mass(config: dict[str, Any]) -> float | None:
-    obj = config.get("object") or {}
-    if not obj.get("present", True):
+def _object_mass(config: Scenario) -> float | None:
+    if not config.object.present:
         return None
-    try:
-        m = float(obj["mass"])
-    except (KeyError, TypeError, ValueError):
-        return None
+    m = config.object.mass
     return m if math.isfinite(m) and m >= 0 else None
 
 
-def _run_title(config: dict[str, Any]) -> str:
-    name = config.get("name", "run")
-    kind = (config.get("planner") or {}).get("kind", "?")
-    return f"scenario '{name}', planner {kind}"
+def _run_title(config: Scenario) -> str:
+    return f"scenario '{config.name}', planner {config.planner.kind}"
 
 
-def fig7_palms(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Figure:
+def fig7_palms(log: dict[str, NDArray[Any]], config: Scenario) -> Figure:
     t = channel(log, "t", len(log.get("t", [])))
     n = len(t)
     fig = Figure(figsize=FIGSIZE, dpi=DPI, layout="constrained")
@@ -182,7 +173,7 @@ def fig7_palms(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Figure:
     return fig
 
 
-def fig7_zmp_com(log: dict[str, NDArray[Any]], config: dict[str, Any], summary: dict[str, Any]) -> Figure:
+def fig7_zmp_com(log: dict[str, NDArray[Any]], config: Scenario, summary: dict[str, Any]) -> Figure:
     t = channel(log, "t", len(log.get("t", [])))
     n = len(t)
     radius = _radius(config)
@@ -233,8 +224,8 @@ def fig7_zmp_com(log: dict[str, NDArray[Any]], config: dict[str, Any], summary: 
     peak = float(np.nanmax(tilt)) if has_data(tilt) else math.nan
     tilt_label = f"plate tilt (max {peak:.3g}°)" if math.isfinite(peak) else "plate tilt"
     plot_line(ax_tilt, t, tilt, tilt_label, color=TILT_COLOUR, lw=1.2)
-    limit = (config.get("success") or {}).get("max_tilt_deg")
-    if isinstance(limit, (int, float)) and math.isfinite(peak) and peak > 0.25 * float(limit):
+    limit = config.success.max_tilt_deg
+    if math.isfinite(peak) and peak > 0.25 * float(limit):
         ax_tilt.axhline(float(limit), color="tab:red", ls="--", lw=1.0, label=f"tip limit {limit:g}°")
     ax_tilt.set_ylabel("(d) plate\ntilt [deg]")
     ax_tilt.set_xlabel("time [s]")
@@ -266,14 +257,13 @@ def fig7_zmp_com(log: dict[str, NDArray[Any]], config: dict[str, Any], summary: 
     return fig
 
 
-def fig8_com_vs_xobj(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Figure:
+def fig8_com_vs_xobj(log: dict[str, NDArray[Any]], config: Scenario) -> Figure:
     n = len(log.get("t", []))
     x_obj = channel(log, "x_obj", n)
     com_actual = channel(log, "com", n, 0)
     com_desired = channel(log, "com_desired", n, 0)
     radius = _radius(config)
-    planner_cfg = config.get("planner") or {}
-    kind = planner_cfg.get("kind", "bpb")
+    kind = config.planner.kind
     m_true = _object_mass(config)
 
     fig = Figure(figsize=FIGSIZE, dpi=DPI, layout="constrained")
@@ -284,7 +274,7 @@ def fig8_com_vs_xobj(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Fi
     x_hi = max(0.8, float(finite_x.max()) + 0.1) if finite_x.size else 1.2
     curve_x = np.linspace(x_lo, x_hi, 801)
 
-    planner = planner_from_config(planner_cfg)
+    planner = config.planner.build()
     title_note = ""
     if planner is not None:
         x_t = planner.x_target(curve_x)
@@ -293,7 +283,7 @@ def fig8_com_vs_xobj(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Fi
             x_ref = compensated_reference(x_t, curve_x, m_obj, robot_mass(config))
             ax.plot(curve_x, x_ref, color=colour, lw=2.2, alpha=0.55,
                     label=f"CoM planner ($M_{{obj}}$ = {m_obj:g} kg), eq. 4")
-        if not planner_cfg.get("mass_compensation", True):
+        if not config.planner.mass_compensation:
             title_note = " (mass compensation off in this run)"
     else:
         title_note = f"\nno CoM planner (planner '{kind}'), so no reference curves"
@@ -344,7 +334,7 @@ def fig8_com_vs_xobj(log: dict[str, NDArray[Any]], config: dict[str, Any]) -> Fi
 
 
 def write_run_figures(
-    out_dir: Path, log: dict[str, np.ndarray], config: dict, summary: dict
+    out_dir: Path, log: dict[str, np.ndarray], config: Scenario, summary: dict
 ) -> list[Path]:
     """Write ``fig7_palms.png``, ``fig7_zmp_com.png`` and ``fig8_com_vs_xobj.png`` into ``out_dir``.
 

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from heavylift.exceptions import ConfigError, ModelError
+from heavylift.scenario.schema import Scenario
 
 #: Most log rows (control ticks) a run may preallocate: about 1.3 GB of log.
 MAX_LOG_ROWS = 2_000_000
@@ -39,8 +40,14 @@ def log_row_bytes() -> int:
     return row_bytes(len(JOINT_NAMES))
 
 
-def task_duration(config: dict[str, Any]) -> float:
+def _plain(config: Scenario | dict[str, Any]) -> dict[str, Any]:
+    """A resolved :class:`Scenario` as the mapping the checks of a config being loaded read."""
+    return config.to_dict() if isinstance(config, Scenario) else config
+
+
+def task_duration(config: Scenario | dict[str, Any]) -> float:
     """Simulated time of the task list [s]: moves, holds and circles (an abort may add to it)."""
+    config = _plain(config)
     total = 0.0
     for seg in config["tasks"]:
         total += float(seg.get("move", 0.0)) + float(seg.get("hold", 0.0))
@@ -51,12 +58,12 @@ def task_duration(config: dict[str, Any]) -> float:
     return total
 
 
-def log_rows(config: dict[str, Any]) -> int:
+def log_rows(config: Scenario | dict[str, Any]) -> int:
     """Control ticks (log rows) of the run's plan."""
-    return int(task_duration(config) / config["simulation"]["timestep"]) + 1
+    return int(task_duration(config) / _plain(config)["simulation"]["timestep"]) + 1
 
 
-def run_folder_bytes(config: dict[str, Any], video: bool = False) -> int:
+def run_folder_bytes(config: Scenario | dict[str, Any], video: bool = False) -> int:
     """A generous estimate of a run folder's size [bytes]: the log, the plots (and the video)."""
     log = log_rows(config) * (log_row_bytes() + 16)
     return int(log + 8 * 2**20 + (task_duration(config) * 0.5 * 2**20 if video else 0))
@@ -170,7 +177,7 @@ def check_physical(where: str, config: dict[str, Any]) -> None:
 
 def bounds_table() -> str:
     """The README's table of every bounded scenario field (from :data:`heavylift.scenario.schema.SCHEMA`)."""
-    from heavylift.scenario.schema import Field, SCHEMA
+    from heavylift.scenario.schema import SCHEMA, Field
 
     rows = ["| field | default | must be |", "|---|---|---|"]
 

@@ -18,9 +18,18 @@ from pathlib import Path
 from typing import Any
 
 from heavylift.core.faults import check_faults
-from heavylift.exceptions import ConfigError, excerpt
+from heavylift.exceptions import ConfigError, check_known_keys, excerpt
 from heavylift.io.safe_yaml import load_yaml, read_yaml_file
-from heavylift.scenario.schema import GRIP_COMMANDS, SCHEMA, SEGMENT_KEYS, Field, number, non_negative, vector
+from heavylift.scenario.schema import (
+    GRIP_COMMANDS,
+    SCHEMA,
+    SEGMENT_KEYS,
+    Field,
+    Scenario,
+    non_negative,
+    number,
+    vector,
+)
 
 
 def shipped_scenarios() -> dict[str, Path]:
@@ -144,10 +153,7 @@ def _check_tasks(where: str, tasks: list[Any]) -> None:
         key = f"tasks[{i}]"
         if not isinstance(seg, dict):
             raise ConfigError(f"{where}: {key} must be a mapping (phase, left, right, move, hold, ...)")
-        unknown = set(seg) - SEGMENT_KEYS
-        if unknown:
-            raise ConfigError(f"{where}: unknown key '{key}.{sorted(map(str, unknown))[0]}' "
-                              f"(known: {', '.join(sorted(SEGMENT_KEYS))})")
+        check_known_keys(where, key, seg, SEGMENT_KEYS)
         if not isinstance(seg.get("phase"), str):
             raise ConfigError(f"{where}: {key}.phase must be a string")
         for name in ("left", "right"):
@@ -213,6 +219,21 @@ def _check_whole(where: str, config: dict[str, Any]) -> None:
     if config["plate"]["thickness"] >= config["plate"]["radius"]:
         raise ConfigError(f"{where}: plate.thickness must be smaller than plate.radius")
     check_physical(where, config)
+    _check_robot_spec(where, config["robot"]["spec"])
+
+
+def _check_robot_spec(where: str, spec: str) -> None:
+    """``robot.spec`` names a shipped robot profile or a valid mapping file.
+
+    Checked by :func:`heavylift.robots.spec.load_robot_spec` (the model it names is read too).
+    """
+    from heavylift.exceptions import RobotSpecError
+    from heavylift.robots.spec import load_robot_spec
+
+    try:
+        load_robot_spec(spec)
+    except RobotSpecError as err:
+        raise ConfigError(f"{where}: robot.spec ({excerpt(spec)}): {err}") from None
 
 
 def load_scenario(
@@ -220,8 +241,12 @@ def load_scenario(
     overrides: list[str] | tuple[str, ...] = (),
     planner: str | None = None,
     seed: int | None = None,
-) -> dict[str, Any]:
-    """Resolve a scenario (shipped name or YAML path) into a complete, validated config dict."""
+) -> Scenario:
+    """Resolve a scenario (shipped name or YAML path) into a complete, validated :class:`Scenario`.
+
+    The one place where YAML becomes typed objects: the rest of the code reads the Scenario's
+    attributes (``scenario.planner.u_x``), never a mapping.
+    """
     shipped = shipped_scenarios()
     path = shipped.get(str(scenario)) or Path(scenario)
     if not path.is_file():
@@ -257,4 +282,4 @@ def load_scenario(
     if planner_cfg["u_x"] is None:  # the planner keeps planner.margin inside the plate (eq. 1's bound)
         planner_cfg["u_x"] = config["plate"]["radius"] - planner_cfg["margin"]
     config["source"] = str(path)
-    return config
+    return Scenario.from_dict(config)

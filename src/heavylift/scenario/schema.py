@@ -1,12 +1,23 @@
-"""The scenario schema: every field with its default, type and valid range (:data:`SCHEMA`), in one
-place. :mod:`heavylift.scenario.load` validates a YAML file against it; the README's bounds table
-is generated from it."""
+"""The scenario schema: the typed :class:`Scenario`, one frozen dataclass per section, whose every
+field carries its default, type and valid range (a :class:`Field`), in one place. :data:`SCHEMA` is
+the same tree as a mapping, derived from the dataclasses; :mod:`heavylift.scenario.load` validates a
+YAML file against it and builds the :class:`Scenario`; the README's bounds table is generated from it.
+Defaults the core's own classes hold (the planners, :class:`ControllerGains`, :class:`QpSettings`,
+:class:`SafetySettings`) are read from them, not written again."""
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Callable
+
+from heavylift.core.controller import ControllerGains
+from heavylift.core.planning import BpbPlanner, BpPlanner, ComPlanner, FixedPlanner, ZPlanner
+from heavylift.core.qp_controller import QpSettings
+from heavylift.core.safety.modes import SafetySettings
+from heavylift.scenario.planners import PLANNER_KINDS, PLANNERS
 
 Check = Callable[[Any], bool]
 
@@ -59,194 +70,378 @@ def _single_folder_name(name: str) -> bool:
     return bool(NAME_PATTERN.fullmatch(name)) and ".." not in name
 
 
-PLANNER_KINDS = ("bpb", "bp", "fixed", "none")
-
-
 CONTROLLER_KINDS = ("jt", "qp")
 
 
 QP_SOLVERS = ("daqp", "proxqp", "quadprog")  # dense qpsolvers back-ends (heavylift.core.qp_controller)
 
 
-SCHEMA: dict[str, Any] = {
-    "name": Field("pickup", str, _single_folder_name,
-                  "a single folder name: 1-64 letters, digits, '.', '_' or '-' (no '/', no '..')"),
-    "description": Field("", str),
-    "seed": Field(0, int, lambda v: 0 <= v < 2**32, "in [0, 2**32)"),
-    "robot": {
-        # empty: the shipped robot; robot_gripper: its Table 2 gripper variant; or an MJCF path
-        "model": Field("", str),
-        "mass_error_kg": number(0.0, lambda v: abs(v) < 20, "between -20 and 20"),
-    },
-    "plate": {
-        "radius": between(0.25, 0.05, 2.0, " m"),
-        "thickness": between(0.02, 0.002, 0.5, " m"),
-        "mass": between(10.0, 0.1, 1000.0, " kg"),
-        "rim_contacts": Field(48, int, lambda v: 8 <= v <= 512, "in [8, 512]"),
-        "friction": between(0.8, 0.01, 10.0),
-    },
-    "object": {
-        "present": Field(True, bool),
-        "mass": between(20.0, 0.01, 1000.0, " kg"),
-        "size": vector([0.20, 0.30, 0.20], 3, lambda v: min(v) >= 0.01 and max(v) <= 2, "all in [0.01, 2] m"),
-        "x": between(0.60, -20.0, 20.0, " m (and within the arms' reach)"),
-        "y": between(0.0, -20.0, 20.0, " m (and within the arms' reach)"),
-        "z": up_to(0.20, 5.0, " m"),
-        "friction": between(0.6, 0.01, 10.0),
-        # where the mass sits, from the box centre in the box frame [m] (checked against size below)
-        "com_offset": vector([0.0, 0.0, 0.0], 3, lambda v: max(abs(x) for x in v) <= 1.0, "all in [-1, 1] m"),
-    },
-    "planner": {
-        "kind": Field("bpb", str, lambda v: v in PLANNER_KINDS, f"one of {', '.join(PLANNER_KINDS)}"),
-        # eq. 1's bound; omitted: the plate radius less planner.margin (resolved by load_scenario)
-        "u_x": Field(None, (int, float), lambda v: 0 < v <= 5.0, "in (0, 5] m"),
-        "margin": between(0.02, 0.0, 1.0, " m"),
-        "s_x": between(0.56, -5.0, 5.0, " m"),
-        "k_x": up_to(0.14, 5.0, " m"),
-        "p": up_to(0.30, 10.0),
-        "n": up_to(20.0, 1000.0),
-        "x_fixed": between(0.0, -5.0, 5.0, " m"),
-        "u_z": between(0.70, -5.0, 5.0, " m"),
-        "l_z": between(0.30, -5.0, 5.0, " m"),
-        "s_z": between(0.40, -5.0, 5.0, " m"),
-        "k_z": up_to(0.40, 5.0, " m"),
-        "tau": between(0.5, 0.0, 60.0, " s"),
-        "mass_compensation": Field(True, bool),
-        # eq. 4 in y with the estimated load CoM y: the total CoM over the support centre (issue 19)
-        "y_compensation": Field(False, bool),
-    },
-    "estimator": {
-        "cutoff_hz": up_to(2.0, 500.0, " Hz (and below half the control rate)"),
-        "tare_s": up_to(1.0, 60.0, " s"),
-        # eq. 4 (x) with the estimated load CoM instead of the palms' midpoint (issue 19)
-        "load_com": Field(False, bool),
-        # the controller's mass from the momentum-corrected load estimator, not F_z alone (issue 19)
-        "momentum": Field(False, bool),
-    },
-    "sensor": {
-        "ft_noise_std": between(0.0, 0.0, 1000.0, " N"),
-        "ft_bias_z": between(0.0, -10000.0, 10000.0, " N"),
-    },
-    "controller": {
-        "hand_stiffness": gains([3000, 1000, 3000, 150, 150, 150], 1e6),
-        "hand_damping": gains([150, 80, 150, 6, 6, 6], 1e5),
-        "com_stiffness": gains([6000, 1000, 1500], 1e6),
-        "com_damping": gains([600, 150, 200], 1e5),
-        "joint_damping": between(2.0, 0.0, 1000.0, " N·m·s/rad"),
-        "posture_stiffness": between(5.0, 0.0, 1e4, " N·m/rad"),
-        "feedforward_ramp_s": between(1.0, 0.0, 60.0, " s"),
-        # eq. 8's feed-forward ε·g_obj split between the palms by the lever rule (issue 19)
-        "lever_split": Field(True, bool),
-        # jt: eq. 8 (the paper); qp: the constrained QP whole-body controller (heavylift.core.qp_controller)
-        "kind": Field("jt", str, lambda v: v in CONTROLLER_KINDS, f"one of {', '.join(CONTROLLER_KINDS)}"),
-        "qp_solver": Field("daqp", str, lambda v: v in QP_SOLVERS, f"one of {', '.join(QP_SOLVERS)}"),
-        "qp_palm_kp": between(400.0, 0.0, 1e5, " 1/s²"),
-        "qp_palm_kd": between(40.0, 0.0, 1e4, " 1/s"),
-        "qp_palm_rot_kp": between(400.0, 0.0, 1e5, " 1/s²"),
-        "qp_palm_rot_kd": between(40.0, 0.0, 1e4, " 1/s"),
-        "qp_com_kp": between(100.0, 0.0, 1e5, " 1/s²"),
-        "qp_com_kd": between(20.0, 0.0, 1e4, " 1/s"),
-        "qp_posture_kp": between(25.0, 0.0, 1e5, " 1/s²"),
-        "qp_posture_kd": between(10.0, 0.0, 1e4, " 1/s"),
-        "qp_palm_weight": between(1.0, 0.0, 1e6),
-        "qp_com_weight": vector([1.0, 1.0, 0.05], 3, lambda v: min(v) >= 0 and max(v) <= 1e6,
-                                "all in [0, 1e+06]"),  # x, y, z
-        "qp_posture_weight": up_to(1e-3, 1e6),
-        "qp_torque_weight": between(0.0, 0.0, 1e6),
-        "qp_zmp_margin": between(0.01, 0.0, 1.0, " m"),
-        "qp_polygon_sides": Field(32, int, lambda v: 3 <= v <= 256, "in [3, 256]"),
-        "qp_horizon_s": up_to(0.1, 10.0, " s"),
-        "qp_joint_velocity": up_to(4.0, 100.0, " rad/s"),
-        "qp_squeeze_deadband": between(0.01, 0.0, 1.0, " m"),
-        "qp_load_cutoff_hz": up_to(30.0, 500.0, " Hz"),
-        "qp_zmp_observer_hz": between(0.0, 0.0, 500.0, " Hz"),  # 0: off
-        "qp_zmp_observer_limit": between(0.05, 0.0, 1.0, " m"),
-        "qp_torque_headroom": number(0.9, lambda v: 0 < v <= 1, "in (0, 1]"),
-        "qp_load_feedforward": Field("epsilon", str, lambda v: v in ("estimate", "epsilon"), "estimate or epsilon"),
-    },
-    "simulation": {
-        "timestep": between(0.001, 0.0001, 0.005, " s"),
-        "log_every": Field(1, int, lambda v: 1 <= v <= 1000, "in [1, 1000]"),
-    },
-    # joint friction of the plant and the controller's compensator (heavylift.core.friction)
-    "friction": {
-        "enabled": Field(False, bool),
-        "static_pct": number(3.0, lambda v: 0 <= v < 100, "in [0, 100) % of the torque limit"),
-        "coulomb_pct": number(2.0, lambda v: 0 <= v < 100, "in [0, 100) % of the torque limit"),
-        "viscous_pct": number(1.0, lambda v: 0 <= v < 100, "in [0, 100) % of the torque limit per rad/s"),
-        "stribeck_velocity": positive(0.02),
-    },
-    "friction_compensation": {
-        "enabled": Field(False, bool),
-        "scale": number(0.9, lambda v: 0 <= v <= 1, "in [0, 1]"),
-        "velocity_band": positive(0.005),
-        "torque_band": positive(0.1),
-        "viscous": Field(True, bool),
-    },
-    "success": {
-        "target_tolerance_m": up_to(0.05, 1.0, " m"),  # the object's centre this close to its last lift target
-        "min_lift_m": between(0.0, 0.0, 5.0, " m"),  # an optional extra rule (0: none): the object rose this much
-        "max_tilt_deg": up_to(2.0, 90.0, " deg"),
-        "max_rim_lift_mm": up_to(1.0, 100.0, " mm"),  # the plate's rim left the floor by more: "rocked"
-    },
-    "tasks": Field([], list),
-    # the safety layer between controller and actuators (heavylift.core.safety); units in SafetySettings
-    "safety": {
-        "enabled": Field(True, bool),
-        "hold_after_fault_s": up_to(3.0, 600.0, " s"),
-        "holding_kg": positive(2.0),
-        "limits": {
-            "joint_overtravel_rad": non_negative(0.05),
-            "joint_velocity": positive(5.0),
-            "torque_rate": positive(40.0),
-            "safe_damping": non_negative(3.0),
-        },
-        "encoder": {
-            "range_tolerance_rad": non_negative(0.3),
-            "rate_max": positive(20.0),
-        },
-        "ft": {
-            "force_range_n": positive(2500.0),
-            "torque_range_nm": positive(400.0),
-            "step_force_n": positive(40.0),
-            "step_torque_nm": positive(20.0),
-            "step_flat_force_n": positive(20.0),
-            "step_flat_torque_nm": positive(10.0),
-            "step_ticks": Field(10, int, lambda v: v >= 2, ">= 2"),
-            "dropout_ticks": Field(5, int, lambda v: v >= 1, ">= 1"),
-            "stuck_ticks": Field(50, int, lambda v: v >= 2, ">= 2"),
-            # a step while grasping or lifting that the palm spring forces follow is a load, not a bias
-            "step_load_window_s": up_to(0.3, 10.0, " s"),
-            "step_load_fraction": number(0.5, lambda v: 0 < v <= 1, "in (0, 1]"),
-        },
-        "balance": {
-            "enabled": Field(True, bool),
-            "min_margin_m": non_negative(0.03),
-            "com_x_min": number(-0.12),
-            "persist_s": positive(0.25),
-            # the measured (F/T) ZMP watched during the motion: slow, pause, resume, abort
-            "zmp_watch": Field(True, bool),
-            "zmp_filter_s": up_to(0.02, 5.0, " s"),
-            "zmp_slow_margin_m": between(0.025, 0.0, 1.0, " m"),
-            "zmp_pause_margin_m": between(0.015, 0.0, 1.0, " m"),
-            "zmp_abort_margin_m": between(0.0, -1.0, 1.0, " m"),
-            "pause_max_s": up_to(3.0, 600.0, " s"),
-        },
-        "slip": {
-            "enabled": Field(True, bool),
-            "change_fraction": number(0.15, lambda v: 0 < v < 1, "in (0, 1)"),
-            "settle_s": positive(0.5),
-            "persist_s": positive(0.25),
-        },
-        "abort": {
-            "min_move_s": positive(1.0),
-            "pause_s": non_negative(0.5),
-        },
-    },
+def leaf(spec: Field) -> Any:
+    """A dataclass field of a scenario section: its default and its :class:`Field` (the one place of both)."""
+    default = spec.default
+    if isinstance(default, list):
+        frozen = tuple(default)
+        return dataclasses.field(default=frozen, metadata={SPEC: spec})
+    return dataclasses.field(default=default, metadata={SPEC: spec})
+
+
+#: The metadata key of a scenario field's :class:`Field`.
+SPEC = "heavylift.schema"
+
+_SAFETY = SafetySettings()
+_BPBPLANNER, _BPPLANNER, _FIXEDPLANNER, _ZPLANNER = BpbPlanner(), BpPlanner(), FixedPlanner(), ZPlanner()
+_GAINS = ControllerGains()
+_QP = QpSettings()
+
+
+@dataclass(frozen=True)
+class RobotSection:
+    # empty: the shipped robot; robot_gripper: its Table 2 gripper variant; or an MJCF path
+    model: str = leaf(Field("", str))
+    mass_error_kg: float = leaf(number(0.0, lambda v: abs(v) < 20, "between -20 and 20"))
+    # the robot profile (heavylift.robots): a shipped profile name or a mapping YAML path (checked at load)
+    spec: str = leaf(Field("kist19", str))
+
+
+@dataclass(frozen=True)
+class PlateSection:
+    radius: float = leaf(between(0.25, 0.05, 2.0, " m"))
+    thickness: float = leaf(between(0.02, 0.002, 0.5, " m"))
+    mass: float = leaf(between(10.0, 0.1, 1000.0, " kg"))
+    rim_contacts: int = leaf(Field(48, int, lambda v: 8 <= v <= 512, "in [8, 512]"))
+    friction: float = leaf(between(0.8, 0.01, 10.0))
+
+
+@dataclass(frozen=True)
+class ObjectSection:
+    present: bool = leaf(Field(True, bool))
+    mass: float = leaf(between(20.0, 0.01, 1000.0, " kg"))
+    size: tuple[float, ...] = leaf(vector([0.20, 0.30, 0.20], 3, lambda v: min(v) >= 0.01 and max(v) <= 2,
+                                          "all in [0.01, 2] m"))
+    x: float = leaf(between(0.60, -20.0, 20.0, " m (and within the arms' reach)"))
+    y: float = leaf(between(0.0, -20.0, 20.0, " m (and within the arms' reach)"))
+    z: float = leaf(up_to(0.20, 5.0, " m"))
+    friction: float = leaf(between(0.6, 0.01, 10.0))
+    # where the mass sits, from the box centre in the box frame [m] (checked against size below)
+    com_offset: tuple[float, ...] = leaf(vector([0.0, 0.0, 0.0], 3, lambda v: max(abs(x) for x in v) <= 1.0,
+                                                "all in [-1, 1] m"))
+
+
+@dataclass(frozen=True)
+class PlannerSection:
+    """The CoM planners' parameters (eqs. 1-3); the defaults are the planner classes' own."""
+
+    kind: str = leaf(Field("bpb", str, lambda v: v in PLANNER_KINDS, f"one of {', '.join(PLANNER_KINDS)}"))
+    # eq. 1's bound; omitted: the plate radius less planner.margin (resolved by load_scenario)
+    u_x: float | None = leaf(Field(None, (int, float), lambda v: 0 < v <= 5.0, "in (0, 5] m"))
+    margin: float = leaf(between(0.02, 0.0, 1.0, " m"))
+    s_x: float = leaf(between(_BPBPLANNER.s_x, -5.0, 5.0, " m"))
+    k_x: float = leaf(up_to(_BPBPLANNER.k_x, 5.0, " m"))
+    p: float = leaf(up_to(_BPPLANNER.p, 10.0))
+    n: float = leaf(up_to(_BPPLANNER.n, 1000.0))
+    x_fixed: float = leaf(between(_FIXEDPLANNER.x, -5.0, 5.0, " m"))
+    u_z: float = leaf(between(_ZPLANNER.u_z, -5.0, 5.0, " m"))
+    l_z: float = leaf(between(_ZPLANNER.l_z, -5.0, 5.0, " m"))
+    s_z: float = leaf(between(_ZPLANNER.s_z, -5.0, 5.0, " m"))
+    k_z: float = leaf(up_to(_ZPLANNER.k_z, 5.0, " m"))
+    tau: float = leaf(between(0.5, 0.0, 60.0, " s"))
+    mass_compensation: bool = leaf(Field(True, bool))
+    # eq. 4 in y with the estimated load CoM y: the total CoM over the support centre (issue 19)
+    y_compensation: bool = leaf(Field(False, bool))
+
+    @property
+    def bound(self) -> float:
+        """u_x of eq. 1 [m], resolved by :func:`heavylift.scenario.load.load_scenario`."""
+        assert self.u_x is not None, "planner.u_x is resolved at load"
+        return float(self.u_x)
+
+    def build(self) -> ComPlanner | None:
+        """The CoM planner of ``kind`` (None for ``none``): :data:`PLANNERS`' class and parameters."""
+        return PLANNERS[self.kind].build(self)
+
+
+@dataclass(frozen=True)
+class EstimatorSection:
+    cutoff_hz: float = leaf(up_to(2.0, 500.0, " Hz (and below half the control rate)"))
+    tare_s: float = leaf(up_to(1.0, 60.0, " s"))
+    # eq. 4 (x) with the estimated load CoM instead of the palms' midpoint (issue 19)
+    load_com: bool = leaf(Field(False, bool))
+    # the controller's mass from the momentum-corrected load estimator, not F_z alone (issue 19)
+    momentum: bool = leaf(Field(False, bool))
+
+
+@dataclass(frozen=True)
+class SensorSection:
+    ft_noise_std: float = leaf(between(0.0, 0.0, 1000.0, " N"))
+    ft_bias_z: float = leaf(between(0.0, -10000.0, 10000.0, " N"))
+
+
+@dataclass(frozen=True)
+class ControllerSection:
+    """Eq. 8's gains (defaults: :class:`ControllerGains`) and the QP's settings (:class:`QpSettings`)."""
+
+    hand_stiffness: tuple[float, ...] = leaf(gains(list(_GAINS.hand_stiffness), 1e6))
+    hand_damping: tuple[float, ...] = leaf(gains(list(_GAINS.hand_damping), 1e5))
+    com_stiffness: tuple[float, ...] = leaf(gains(list(_GAINS.com_stiffness), 1e6))
+    com_damping: tuple[float, ...] = leaf(gains(list(_GAINS.com_damping), 1e5))
+    joint_damping: float = leaf(between(_GAINS.joint_damping, 0.0, 1000.0, " N·m·s/rad"))
+    posture_stiffness: float = leaf(between(_GAINS.posture_stiffness, 0.0, 1e4, " N·m/rad"))
+    feedforward_ramp_s: float = leaf(between(1.0, 0.0, 60.0, " s"))
+    # eq. 8's feed-forward ε·g_obj split between the palms by the lever rule (issue 19)
+    lever_split: bool = leaf(Field(True, bool))
+    # jt: eq. 8 (the paper); qp: the constrained QP whole-body controller (heavylift.core.qp_controller)
+    kind: str = leaf(Field("jt", str, lambda v: v in CONTROLLER_KINDS, f"one of {', '.join(CONTROLLER_KINDS)}"))
+    qp_solver: str = leaf(Field(_QP.solver, str, lambda v: v in QP_SOLVERS, f"one of {', '.join(QP_SOLVERS)}"))
+    qp_palm_kp: float = leaf(between(_QP.palm_kp, 0.0, 1e5, " 1/s²"))
+    qp_palm_kd: float = leaf(between(_QP.palm_kd, 0.0, 1e4, " 1/s"))
+    qp_palm_rot_kp: float = leaf(between(_QP.palm_rot_kp, 0.0, 1e5, " 1/s²"))
+    qp_palm_rot_kd: float = leaf(between(_QP.palm_rot_kd, 0.0, 1e4, " 1/s"))
+    qp_com_kp: float = leaf(between(_QP.com_kp, 0.0, 1e5, " 1/s²"))
+    qp_com_kd: float = leaf(between(_QP.com_kd, 0.0, 1e4, " 1/s"))
+    qp_posture_kp: float = leaf(between(_QP.posture_kp, 0.0, 1e5, " 1/s²"))
+    qp_posture_kd: float = leaf(between(_QP.posture_kd, 0.0, 1e4, " 1/s"))
+    qp_palm_weight: float = leaf(between(_QP.palm_weight, 0.0, 1e6))
+    qp_com_weight: tuple[float, ...] = leaf(vector(list(_QP.com_weight), 3, lambda v: min(v) >= 0 and max(v) <= 1e6,
+                                                   "all in [0, 1e+06]"))  # x, y, z
+    qp_posture_weight: float = leaf(up_to(_QP.posture_weight, 1e6))
+    qp_torque_weight: float = leaf(between(_QP.torque_weight, 0.0, 1e6))
+    qp_zmp_margin: float = leaf(between(_QP.zmp_margin, 0.0, 1.0, " m"))
+    qp_polygon_sides: int = leaf(Field(_QP.polygon_sides, int, lambda v: 3 <= v <= 256, "in [3, 256]"))
+    qp_horizon_s: float = leaf(up_to(_QP.horizon_s, 10.0, " s"))
+    qp_joint_velocity: float = leaf(up_to(_QP.joint_velocity, 100.0, " rad/s"))
+    qp_squeeze_deadband: float = leaf(between(_QP.squeeze_deadband, 0.0, 1.0, " m"))
+    qp_load_cutoff_hz: float = leaf(up_to(_QP.load_cutoff_hz, 500.0, " Hz"))
+    qp_zmp_observer_hz: float = leaf(between(_QP.zmp_observer_hz, 0.0, 500.0, " Hz"))  # 0: off
+    qp_zmp_observer_limit: float = leaf(between(_QP.zmp_observer_limit, 0.0, 1.0, " m"))
+    qp_torque_headroom: float = leaf(number(_QP.torque_headroom, lambda v: 0 < v <= 1, "in (0, 1]"))
+    qp_load_feedforward: str = leaf(Field(_QP.load_feedforward, str, lambda v: v in ("estimate", "epsilon"),
+                                          "estimate or epsilon"))
+
+    @property
+    def gains(self) -> ControllerGains:
+        """Eq. 8's stiffness and damping."""
+        return ControllerGains(**{f.name: getattr(self, f.name) for f in dataclasses.fields(ControllerGains)})
+
+    @property
+    def qp(self) -> QpSettings:
+        """The QP controller's settings (the ``qp_`` fields)."""
+        return QpSettings(**{f.name: getattr(self, f"qp_{f.name}") for f in dataclasses.fields(QpSettings)})
+
+
+@dataclass(frozen=True)
+class SimulationSection:
+    timestep: float = leaf(between(0.001, 0.0001, 0.005, " s"))
+    log_every: int = leaf(Field(1, int, lambda v: 1 <= v <= 1000, "in [1, 1000]"))
+
+
+@dataclass(frozen=True)
+class FrictionSection:
+    """Joint friction of the plant and the controller's compensator (heavylift.core.friction)."""
+
+    enabled: bool = leaf(Field(False, bool))
+    static_pct: float = leaf(number(3.0, lambda v: 0 <= v < 100, "in [0, 100) % of the torque limit"))
+    coulomb_pct: float = leaf(number(2.0, lambda v: 0 <= v < 100, "in [0, 100) % of the torque limit"))
+    viscous_pct: float = leaf(number(1.0, lambda v: 0 <= v < 100, "in [0, 100) % of the torque limit per rad/s"))
+    stribeck_velocity: float = leaf(positive(0.02))
+
+
+@dataclass(frozen=True)
+class FrictionCompensationSection:
+    enabled: bool = leaf(Field(False, bool))
+    scale: float = leaf(number(0.9, lambda v: 0 <= v <= 1, "in [0, 1]"))
+    velocity_band: float = leaf(positive(0.005))
+    torque_band: float = leaf(positive(0.1))
+    viscous: bool = leaf(Field(True, bool))
+
+
+@dataclass(frozen=True)
+class SuccessSection:
+    target_tolerance_m: float = leaf(up_to(0.05, 1.0, " m"))  # the object's centre this close to its last lift target
+    # an optional extra rule (0: none): the object rose this much
+    min_lift_m: float = leaf(between(0.0, 0.0, 5.0, " m"))
+    max_tilt_deg: float = leaf(up_to(2.0, 90.0, " deg"))
+    max_rim_lift_mm: float = leaf(up_to(1.0, 100.0, " mm"))  # the plate's rim left the floor by more: "rocked"
+
+
+# the safety layer between controller and actuators (heavylift.core.safety): defaults and units in SafetySettings
+@dataclass(frozen=True)
+class SafetyLimits:
+    joint_overtravel_rad: float = leaf(non_negative(_SAFETY.joint_overtravel))
+    joint_velocity: float = leaf(positive(_SAFETY.joint_velocity))
+    torque_rate: float = leaf(positive(_SAFETY.torque_rate))
+    safe_damping: float = leaf(non_negative(_SAFETY.safe_damping))
+
+
+@dataclass(frozen=True)
+class SafetyEncoder:
+    range_tolerance_rad: float = leaf(non_negative(_SAFETY.encoder_tolerance))
+    rate_max: float = leaf(positive(_SAFETY.encoder_rate))
+
+
+@dataclass(frozen=True)
+class SafetyFt:
+    force_range_n: float = leaf(positive(_SAFETY.ft_force_range))
+    torque_range_nm: float = leaf(positive(_SAFETY.ft_torque_range))
+    step_force_n: float = leaf(positive(_SAFETY.ft_step_force))
+    step_torque_nm: float = leaf(positive(_SAFETY.ft_step_torque))
+    step_flat_force_n: float = leaf(positive(_SAFETY.ft_step_flat_force))
+    step_flat_torque_nm: float = leaf(positive(_SAFETY.ft_step_flat_torque))
+    step_ticks: int = leaf(Field(_SAFETY.ft_step_ticks, int, lambda v: v >= 2, ">= 2"))
+    dropout_ticks: int = leaf(Field(_SAFETY.ft_dropout_ticks, int, lambda v: v >= 1, ">= 1"))
+    stuck_ticks: int = leaf(Field(_SAFETY.ft_stuck_ticks, int, lambda v: v >= 2, ">= 2"))
+    # a step while grasping or lifting that the palm spring forces follow is a load, not a bias
+    step_load_window_s: float = leaf(up_to(_SAFETY.ft_step_load_window_s, 10.0, " s"))
+    step_load_fraction: float = leaf(number(_SAFETY.ft_step_load_fraction, lambda v: 0 < v <= 1, "in (0, 1]"))
+
+
+@dataclass(frozen=True)
+class SafetyBalance:
+    enabled: bool = leaf(Field(_SAFETY.balance, bool))
+    min_margin_m: float = leaf(non_negative(_SAFETY.balance_margin))
+    com_x_min: float = leaf(number(_SAFETY.com_x_min))
+    persist_s: float = leaf(positive(_SAFETY.balance_persist_s))
+    # the measured (F/T) ZMP watched during the motion: slow, pause, resume, abort
+    zmp_watch: bool = leaf(Field(_SAFETY.zmp_watch, bool))
+    zmp_filter_s: float = leaf(up_to(_SAFETY.zmp_filter_s, 5.0, " s"))
+    zmp_slow_margin_m: float = leaf(between(_SAFETY.zmp_slow_margin_m, 0.0, 1.0, " m"))
+    zmp_pause_margin_m: float = leaf(between(_SAFETY.zmp_pause_margin_m, 0.0, 1.0, " m"))
+    zmp_abort_margin_m: float = leaf(between(_SAFETY.zmp_abort_margin_m, -1.0, 1.0, " m"))
+    pause_max_s: float = leaf(up_to(_SAFETY.pause_max_s, 600.0, " s"))
+
+
+@dataclass(frozen=True)
+class SafetySlip:
+    enabled: bool = leaf(Field(_SAFETY.slip, bool))
+    change_fraction: float = leaf(number(_SAFETY.slip_fraction, lambda v: 0 < v < 1, "in (0, 1)"))
+    settle_s: float = leaf(positive(_SAFETY.slip_settle_s))
+    persist_s: float = leaf(positive(_SAFETY.slip_persist_s))
+
+
+@dataclass(frozen=True)
+class SafetyAbort:
+    min_move_s: float = leaf(positive(_SAFETY.abort_min_move_s))
+    pause_s: float = leaf(non_negative(_SAFETY.abort_pause_s))
+
+
+@dataclass(frozen=True)
+class SafetySection:
+    enabled: bool = leaf(Field(True, bool))
+    hold_after_fault_s: float = leaf(up_to(_SAFETY.hold_after_fault_s, 600.0, " s"))
+    holding_kg: float = leaf(positive(_SAFETY.holding_kg))
+    limits: SafetyLimits = field(default_factory=SafetyLimits)
+    encoder: SafetyEncoder = field(default_factory=SafetyEncoder)
+    ft: SafetyFt = field(default_factory=SafetyFt)
+    balance: SafetyBalance = field(default_factory=SafetyBalance)
+    slip: SafetySlip = field(default_factory=SafetySlip)
+    abort: SafetyAbort = field(default_factory=SafetyAbort)
+
+    @property
+    def settings(self) -> SafetySettings:
+        """The monitor's :class:`SafetySettings` (its names and units)."""
+        lim, enc, ft, bal, slip, abort = self.limits, self.encoder, self.ft, self.balance, self.slip, self.abort
+        return SafetySettings(
+            hold_after_fault_s=self.hold_after_fault_s, holding_kg=self.holding_kg,
+            joint_overtravel=lim.joint_overtravel_rad, joint_velocity=lim.joint_velocity,
+            torque_rate=lim.torque_rate, safe_damping=lim.safe_damping,
+            encoder_tolerance=enc.range_tolerance_rad, encoder_rate=enc.rate_max,
+            ft_force_range=ft.force_range_n, ft_torque_range=ft.torque_range_nm,
+            ft_step_force=ft.step_force_n, ft_step_torque=ft.step_torque_nm,
+            ft_step_flat_force=ft.step_flat_force_n, ft_step_flat_torque=ft.step_flat_torque_nm,
+            ft_step_ticks=ft.step_ticks, ft_dropout_ticks=ft.dropout_ticks, ft_stuck_ticks=ft.stuck_ticks,
+            balance=bal.enabled, balance_margin=bal.min_margin_m, com_x_min=bal.com_x_min,
+            balance_persist_s=bal.persist_s, zmp_watch=bal.zmp_watch, zmp_filter_s=bal.zmp_filter_s,
+            zmp_slow_margin_m=bal.zmp_slow_margin_m, zmp_pause_margin_m=bal.zmp_pause_margin_m,
+            zmp_abort_margin_m=bal.zmp_abort_margin_m, pause_max_s=bal.pause_max_s,
+            ft_step_load_window_s=ft.step_load_window_s, ft_step_load_fraction=ft.step_load_fraction,
+            slip=slip.enabled, slip_fraction=slip.change_fraction, slip_settle_s=slip.settle_s,
+            slip_persist_s=slip.persist_s, abort_min_move_s=abort.min_move_s, abort_pause_s=abort.pause_s,
+        )
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A resolved, validated scenario: built once by :func:`heavylift.scenario.load.load_scenario`.
+
+    Every field's default, type and range is its :class:`Field` (``dataclasses.fields(...)[i].metadata``);
+    :data:`SCHEMA` is the same tree as a mapping, derived from these classes.
+    """
+
+    name: str = leaf(Field("pickup", str, _single_folder_name,
+                           "a single folder name: 1-64 letters, digits, '.', '_' or '-' (no '/', no '..')"))
+    description: str = leaf(Field("", str))
+    seed: int = leaf(Field(0, int, lambda v: 0 <= v < 2**32, "in [0, 2**32)"))
+    robot: RobotSection = field(default_factory=RobotSection)
+    plate: PlateSection = field(default_factory=PlateSection)
+    object: ObjectSection = field(default_factory=ObjectSection)
+    planner: PlannerSection = field(default_factory=PlannerSection)
+    estimator: EstimatorSection = field(default_factory=EstimatorSection)
+    sensor: SensorSection = field(default_factory=SensorSection)
+    controller: ControllerSection = field(default_factory=ControllerSection)
+    simulation: SimulationSection = field(default_factory=SimulationSection)
+    friction: FrictionSection = field(default_factory=FrictionSection)
+    friction_compensation: FrictionCompensationSection = field(default_factory=FrictionCompensationSection)
+    success: SuccessSection = field(default_factory=SuccessSection)
+    # the task list (heavylift.core.sequencer's segments): mappings checked by scenario.load
+    tasks: tuple[dict[str, Any], ...] = leaf(Field([], list))
+    # the safety layer between controller and actuators (heavylift.core.safety)
+    safety: SafetySection = field(default_factory=SafetySection)
     # sensor faults injected into the plant (heavylift.core.faults): a list of mappings
-    "faults": Field([], list),
-    "source": Field("", str),  # filled in by load_scenario: where the scenario came from
-}
+    faults: tuple[dict[str, Any], ...] = leaf(Field([], list))
+    source: str = leaf(Field("", str))  # filled in by load_scenario: where the scenario came from
+
+    def to_dict(self) -> dict[str, Any]:
+        """The scenario as plain YAML data (lists, mappings), in field order: what ``config.yaml`` holds."""
+        return _plain(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> Scenario:
+        """From a complete, validated mapping (:func:`heavylift.scenario.load.load_scenario`'s)."""
+        return _typed(cls, data)
+
+    def with_changes(self, **sections: Any) -> Scenario:
+        """A copy with ``section={key: value}`` changes (e.g. ``object={"mass": 30.0}``) or whole fields replaced.
+
+        Not validated: for studies and tests that vary a field of a loaded scenario.
+        """
+        changes: dict[str, Any] = {}
+        for key, value in sections.items():
+            current = getattr(self, key)
+            if dataclasses.is_dataclass(current) and isinstance(value, dict):
+                changes[key] = dataclasses.replace(current, **{  # type: ignore[type-var]
+                    k: tuple(v) if isinstance(v, list) else v for k, v in value.items()})
+            else:
+                changes[key] = tuple(value) if isinstance(value, list) else value
+        return dataclasses.replace(self, **changes)
+
+
+def _plain(value: Any) -> Any:
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    return value
+
+
+def _typed(cls: type[Any], data: dict[str, Any]) -> Any:
+    values: dict[str, Any] = {}
+    for f in dataclasses.fields(cls):
+        value = data[f.name]
+        if SPEC in f.metadata:
+            values[f.name] = tuple(copy.deepcopy(value)) if isinstance(value, list) else value
+        else:
+            values[f.name] = _typed(f.default_factory, value)  # type: ignore[arg-type]
+    return cls(**values)
+
+
+def _schema_of(cls: type[Any]) -> dict[str, Any]:
+    return {f.name: f.metadata[SPEC] if SPEC in f.metadata else _schema_of(f.default_factory)  # type: ignore[arg-type]
+            for f in dataclasses.fields(cls)}
+
+
+#: Every field of a scenario, as a tree of :class:`Field` (derived from :class:`Scenario`).
+SCHEMA: dict[str, Any] = _schema_of(Scenario)
 
 
 SEGMENT_KEYS = {"phase", "left", "right", "frame", "move", "hold", "raise", "circle", "feedforward", "grip"}

@@ -9,7 +9,7 @@ from typing import Any, Callable, Iterator
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.core.controller import ControllerGains, WholeBodyController
+from heavylift.core.controller import WholeBodyController
 from heavylift.core.estimation import MassEstimator
 from heavylift.core.friction import FrictionCompensator, FrictionSpec, JointFriction
 from heavylift.core.load_estimation import LoadEstimator
@@ -21,62 +21,64 @@ from heavylift.core.model import (
     load_mjcf,
     robot_model_path,
 )
-from heavylift.core.planning import ZPlanner, make_planner
-from heavylift.core.safety import SafetyMonitor, SafetySettings
+from heavylift.core.planning import ZPlanner
+from heavylift.core.safety import SafetyMonitor
 from heavylift.core.sequencer import SIDES, Circle, Segment, TaskSequencer
 from heavylift.exceptions import ConfigError, ModelError
+from heavylift.scenario.planners import PLANNERS
+from heavylift.scenario.schema import Scenario
 from heavylift.sim.scene import ObjectSpec, PlateSpec, SceneSpec
 
 
-def scene_spec(config: dict[str, Any]) -> SceneSpec:
-    """The plant of a resolved scenario config."""
-    obj = config["object"]
-    plate = config["plate"]
+def scene_spec(config: Scenario) -> SceneSpec:
+    """The plant of a resolved scenario."""
+    obj = config.object
+    plate = config.plate
     return SceneSpec(
-        plate=PlateSpec(radius=plate["radius"], thickness=plate["thickness"], mass=plate["mass"],
-                        rim_contacts=plate["rim_contacts"], friction=plate["friction"]),
-        object=ObjectSpec(mass=obj["mass"], size=tuple(obj["size"]), x=obj["x"], y=obj["y"], z=obj["z"],
-                          friction=obj["friction"], com_offset=tuple(obj["com_offset"])) if obj["present"] else None,
-        robot_path=robot_model_path(config["robot"]["model"]),
+        plate=PlateSpec(radius=plate.radius, thickness=plate.thickness, mass=plate.mass,
+                        rim_contacts=plate.rim_contacts, friction=plate.friction),
+        object=ObjectSpec(mass=obj.mass, size=tuple(obj.size), x=obj.x, y=obj.y, z=obj.z,  # type: ignore[arg-type]
+                          friction=obj.friction, com_offset=tuple(obj.com_offset)) if obj.present else None,  # type: ignore[arg-type]
+        robot_path=robot_model_path(config.robot.model),
         friction=plant_friction(config),
     )
 
 
-def friction_spec(config: dict[str, Any]) -> FrictionSpec:
+def friction_spec(config: Scenario) -> FrictionSpec:
     """The scenario's ``friction`` section as a :class:`~heavylift.core.friction.FrictionSpec`."""
-    f = config["friction"]
-    return FrictionSpec(static_pct=f["static_pct"], coulomb_pct=f["coulomb_pct"], viscous_pct=f["viscous_pct"],
-                        stribeck_velocity=f["stribeck_velocity"])
+    f = config.friction
+    return FrictionSpec(static_pct=f.static_pct, coulomb_pct=f.coulomb_pct, viscous_pct=f.viscous_pct,
+                        stribeck_velocity=f.stribeck_velocity)
 
 
-def plant_friction(config: dict[str, Any]) -> JointFriction | None:
+def plant_friction(config: Scenario) -> JointFriction | None:
     """The plant's joint friction (None when ``friction.enabled`` is false), from its torque limits."""
-    if not config["friction"]["enabled"]:
+    if not config.friction.enabled:
         return None
-    model = load_mjcf(robot_model_path(config["robot"]["model"]) or default_robot_path())
+    model = load_mjcf(robot_model_path(config.robot.model) or default_robot_path())
     return friction_spec(config).per_joint(np.abs(model.actuator_ctrlrange[actuator_indices(model)]).max(axis=1))
 
 
-def friction_compensator(config: dict[str, Any], robot: RobotModel) -> FrictionCompensator | None:
+def friction_compensator(config: Scenario, robot: RobotModel) -> FrictionCompensator | None:
     """The controller's friction compensator (None when ``friction_compensation.enabled`` is false).
 
     It uses the ``friction`` section as the identified model, enabled in the plant or not, so a
     compensator for friction the plant lacks can be studied too.
     """
-    c = config["friction_compensation"]
-    if not c["enabled"]:
+    c = config.friction_compensation
+    if not c.enabled:
         return None
-    return FrictionCompensator(friction_spec(config).per_joint(robot.torque_limit), scale=c["scale"],
-                               velocity_band=c["velocity_band"], torque_band=c["torque_band"], viscous=c["viscous"])
+    return FrictionCompensator(friction_spec(config).per_joint(robot.torque_limit), scale=c.scale,
+                               velocity_band=c.velocity_band, torque_band=c.torque_band, viscous=c.viscous)
 
 
-def build_segments(config: dict[str, Any], start: dict[str, NDArray[np.float64]]) -> list[Segment]:
+def build_segments(config: Scenario, start: dict[str, NDArray[np.float64]]) -> list[Segment]:
     """Turn the scenario's task table into world-frame segments (object frame, 'raise' resolved)."""
-    obj = config["object"]
-    origin = np.array([obj["x"], obj["y"], obj["z"]])
+    obj = config.object
+    origin = np.array([obj.x, obj.y, obj.z])
     here = {side: np.asarray(start[side], dtype=float) for side in SIDES}
     segments = []
-    for i, task in enumerate(config["tasks"]):
+    for i, task in enumerate(config.tasks):
         targets: dict[str, Any] = {}
         for side in SIDES:
             if side in task:
@@ -91,7 +93,7 @@ def build_segments(config: dict[str, Any], start: dict[str, NDArray[np.float64]]
             c = task["circle"]
             missing = {"x", "z", "diameter", "period", "turns", "y"} - set(c)
             if missing:
-                raise ConfigError(f"{config['source']}: tasks[{i}].circle lacks {sorted(missing)[0]}")
+                raise ConfigError(f"{config.source}: tasks[{i}].circle lacks {sorted(missing)[0]}")
             circle = Circle(c["x"], c["z"], c["diameter"], c["period"], c["turns"], c["y"])
         moved = "left" in task or "right" in task or "raise" in task
         seg = Segment(phase=task["phase"], left=tuple(targets["left"]) if moved else None,
@@ -100,7 +102,7 @@ def build_segments(config: dict[str, Any], start: dict[str, NDArray[np.float64]]
                       ramp=float(task["circle"].get("ramp", 0.0)) if circle is not None else 0.0,
                       grip=task.get("grip"))
         if moved and seg.move == 0:
-            raise ConfigError(f"{config['source']}: tasks[{i}] sets new targets but move is 0 s")
+            raise ConfigError(f"{config.source}: tasks[{i}] sets new targets but move is 0 s")
         segments.append(seg)
         if circle is None:
             here = targets
@@ -109,66 +111,46 @@ def build_segments(config: dict[str, Any], start: dict[str, NDArray[np.float64]]
     return segments
 
 
-def planner_bound(config: dict[str, Any]) -> float:
-    """u_x of eq. 1 [m]: ``planner.u_x`` if given, else the plate radius less ``planner.margin``."""
-    p = config["planner"]
-    return float(p["u_x"]) if p["u_x"] is not None else float(config["plate"]["radius"] - p["margin"])
-
-
-def build_controller(config: dict[str, Any], robot: RobotModel) -> WholeBodyController:
-    """The eq. 8 controller of a resolved scenario config."""
-    p = config["planner"]
-    dt = config["simulation"]["timestep"]
-    kind = p["kind"]
-    planner = None
-    if kind == "bpb":
-        planner = make_planner("bpb", u_x=planner_bound(config), s_x=p["s_x"], k_x=p["k_x"])
-    elif kind == "bp":
-        planner = make_planner("bp", u_x=planner_bound(config), p=p["p"], n=p["n"])
-    elif kind == "fixed":
-        planner = make_planner("fixed", x=p["x_fixed"])
-    c = config["controller"]
-    gains = ControllerGains(
-        hand_stiffness=tuple(c["hand_stiffness"]), hand_damping=tuple(c["hand_damping"]),
-        com_stiffness=tuple(c["com_stiffness"]), com_damping=tuple(c["com_damping"]),
-        joint_damping=c["joint_damping"], posture_stiffness=c["posture_stiffness"],
-    )
-    estimator = MassEstimator(robot.mass, cutoff_hz=config["estimator"]["cutoff_hz"], dt=dt)
-    est = config["estimator"]
-    args = (robot, planner, ZPlanner(u_z=p["u_z"], l_z=p["l_z"], s_z=p["s_z"], k_z=p["k_z"]), gains, estimator)
+def build_controller(config: Scenario, robot: RobotModel) -> WholeBodyController:
+    """The eq. 8 controller of a resolved scenario (its planner from :data:`~heavylift.scenario.planners.PLANNERS`)."""
+    p = config.planner
+    dt = config.simulation.timestep
+    c = config.controller
+    est = config.estimator
+    estimator = MassEstimator(robot.mass, cutoff_hz=est.cutoff_hz, dt=dt)
+    args = (robot, p.build(), ZPlanner(u_z=p.u_z, l_z=p.l_z, s_z=p.s_z, k_z=p.k_z), c.gains, estimator)
     kwargs: dict[str, Any] = dict(
-        smoothing_tau=p["tau"], mass_compensation=p["mass_compensation"] and kind in ("bpb", "bp"), dt=dt,
+        smoothing_tau=p.tau, mass_compensation=p.mass_compensation and PLANNERS[p.kind].compensates_mass, dt=dt,
         friction_compensator=friction_compensator(config, robot),
-        load_estimator=LoadEstimator(robot, cutoff_hz=est["cutoff_hz"], dt=dt))
-    if c.get("kind", "jt") == "qp":  # the constrained QP beside eq. 8 (heavylift.core.qp_controller)
-        from heavylift.core.qp_controller import QpController, QpSettings
+        load_estimator=LoadEstimator(robot, cutoff_hz=est.cutoff_hz, dt=dt))
+    if c.kind == "qp":  # the constrained QP beside eq. 8 (heavylift.core.qp_controller)
+        from heavylift.core.qp_controller import QpController
 
-        return QpController(*args, support_radius=config["plate"]["radius"], settings=QpSettings.from_config(c),
-                            **kwargs)
+        return QpController(*args, support_radius=config.plate.radius, settings=c.qp, **kwargs)
     # issue 19's uses of the load estimate, in eq. 8 (the QP has its own load handling)
-    kwargs["load_use"] = LoadUse(load_com=est["load_com"], momentum=est["momentum"],
-                                 y_compensation=p["y_compensation"], lever_split=c["lever_split"])
+    kwargs["load_use"] = LoadUse(load_com=est.load_com, momentum=est.momentum,
+                                 y_compensation=p.y_compensation, lever_split=c.lever_split)
     return WholeBodyController(*args, **kwargs)
 
 
 @contextmanager
-def naming_the_model(config: dict[str, Any]) -> Iterator[None]:
+def naming_the_model(config: Scenario) -> Iterator[None]:
     """Make a model error that does not say which file it is about name the scenario's robot.model."""
     try:
         yield
     except ModelError as err:
-        path = config["robot"]["model"]
+        path = config.robot.model
         if path and path in str(err):
             raise
-        raise ModelError(f"{config['source']}: robot.model ({path or 'the shipped robot'}): {err}") from None
+        raise ModelError(f"{config.source}: robot.model ({path or 'the shipped robot'}): {err}") from None
 
 
-def build_safety_monitor(config: dict[str, Any], controller: WholeBodyController, sequencer: TaskSequencer,
+def build_safety_monitor(config: Scenario, controller: WholeBodyController, sequencer: TaskSequencer,
                          epsilon: Callable[[float], float]) -> SafetyMonitor | None:
     """The safety monitor of a resolved scenario config (None when ``safety.enabled`` is false)."""
-    section = config["safety"]
-    if not section["enabled"]:
+    section = config.safety
+    if not section.enabled:
         return None
-    return SafetyMonitor(SafetySettings.from_config(section), controller, sequencer, epsilon,
-                         radius=config["plate"]["radius"], watch_from_s=config["estimator"]["tare_s"],
-                         sensor_height=config["plate"]["thickness"])
+    return SafetyMonitor(section.settings, controller, sequencer, epsilon,
+                         radius=config.plate.radius, watch_from_s=config.estimator.tare_s,
+                         sensor_height=config.plate.thickness)

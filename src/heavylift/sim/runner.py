@@ -26,6 +26,7 @@ from heavylift.core.safety import ABORTING, NORMAL, SafetyMonitor, SafetyOutcome
 from heavylift.core.sequencer import TaskSequencer
 from heavylift.exceptions import ConfigError
 from heavylift.io.runlog import RunLog
+from heavylift.scenario.schema import Scenario
 from heavylift.sim.factories import build_controller, build_safety_monitor, build_segments, naming_the_model, scene_spec
 from heavylift.sim.plant import FtSensor, SimulatedRobot, settle_plant
 from heavylift.sim.scene import Scene, SceneSpec, build_scene
@@ -36,7 +37,7 @@ FALLEN_TILT_DEG = 30.0
 
 @dataclass
 class RunResult:
-    config: dict[str, Any]
+    config: Scenario
     log: RunLog
     scene: Scene
     phase_starts: list[tuple[float, str]]
@@ -60,8 +61,8 @@ class Assembly:
     monitor: SafetyMonitor | None = None
 
 
-def build_control_loop(config: dict[str, Any], spec: SceneSpec | None = None) -> Assembly:
-    """The controller, sequencer and control loop of a resolved scenario config.
+def build_control_loop(config: Scenario, spec: SceneSpec | None = None) -> Assembly:
+    """The controller, sequencer and control loop of a resolved scenario.
 
     Used by the simulator and by every other :class:`~heavylift.core.robot_interface.RobotInterface`
     (a replayed log, a hardware driver): one construction, one code path.
@@ -69,24 +70,24 @@ def build_control_loop(config: dict[str, Any], spec: SceneSpec | None = None) ->
     with naming_the_model(config):
         spec = spec or scene_spec(config)
         robot_model = RobotModel(spec.robot_path, base_height=spec.plate.thickness,
-                                 mass_error_kg=config["robot"]["mass_error_kg"])
-    dt = config["simulation"]["timestep"]
+                                 mass_error_kg=config.robot.mass_error_kg)
+    dt = config.simulation.timestep
     controller = build_controller(config, robot_model)
     home = robot_model.home_pose()
     robot_model.update(home, np.zeros(len(home)))
     start: dict[str, NDArray[np.float64]] = {side: robot_model.palm_position(side).copy() for side in PALM_SITES}
     sequencer = TaskSequencer(build_segments(config, start), start)
     first = sequencer.segments[0]
-    if first.move > 0 or first.circle is not None or first.hold < config["estimator"]["tare_s"] - 1e-9:
-        raise ConfigError(f"{config['source']}: estimator.tare_s ({config['estimator']['tare_s']} s) must fit in "
+    if first.move > 0 or first.circle is not None or first.hold < config.estimator.tare_s - 1e-9:
+        raise ConfigError(f"{config.source}: estimator.tare_s ({config.estimator.tare_s} s) must fit in "
                           f"the first task segment, a hold with nothing in the palms (tasks[0] holds {first.hold} s)")
     starts = [t for t, _ in sequencer.phase_starts()]
-    ff_start = next((starts[i] for i, task in enumerate(config["tasks"]) if task.get("feedforward")), math.inf)
+    ff_start = next((starts[i] for i, task in enumerate(config.tasks) if task.get("feedforward")), math.inf)
     steps = int(round(sequencer.duration / dt)) + 1
     log = RunLog(steps, list(dict.fromkeys(seg.phase for seg in sequencer.segments)), robot_model.num_joints)
     loop = ControlLoop(controller, sequencer, log, sensor_height=spec.plate.thickness,
-                       tare_s=config["estimator"]["tare_s"], feedforward_start_s=ff_start,
-                       feedforward_ramp_s=config["controller"]["feedforward_ramp_s"])
+                       tare_s=config.estimator.tare_s, feedforward_start_s=ff_start,
+                       feedforward_ramp_s=config.controller.feedforward_ramp_s)
     loop.supervisor = monitor = build_safety_monitor(config, controller, sequencer, loop.epsilon)
     return Assembly(robot_model, loop, sequencer, home, monitor)
 
@@ -103,9 +104,9 @@ def wall_clock_starts(plan_starts: list[tuple[float, str]], log: RunLog) -> list
     return out
 
 
-def run_scenario(config: dict[str, Any], progress: bool = False,
+def run_scenario(config: Scenario, progress: bool = False,
                  on_step: Callable[[mujoco.MjModel, mujoco.MjData], bool] | None = None) -> RunResult:
-    """Simulate a resolved scenario config in closed loop and return its log.
+    """Simulate a resolved scenario in closed loop and return its log.
 
     ``on_step(model, data)``, if given, is called after every physics step (e.g. to draw the
     plant in a viewer); the run ends early when it returns False.
@@ -114,22 +115,22 @@ def run_scenario(config: dict[str, Any], progress: bool = False,
         spec = scene_spec(config)
         scene = build_scene(spec)
     model = scene.model
-    dt = config["simulation"]["timestep"]
+    dt = config.simulation.timestep
     model.opt.timestep = dt
     data = mujoco.MjData(model)
     parts = build_control_loop(config, spec)
     loop, log, sequencer = parts.loop, parts.loop.log, parts.sequencer
     settle_plant(scene, data, parts.home)
-    rng = np.random.default_rng(config["seed"])
-    injected = resolve_faults(config["faults"], config["seed"])
+    rng = np.random.default_rng(config.seed)
+    injected = resolve_faults(list(config.faults), config.seed)
     faults = FaultInjector(injected) if injected else None
-    robot = SimulatedRobot(scene, data, FtSensor(scene, config["sensor"]["ft_noise_std"],
-                                                 config["sensor"]["ft_bias_z"], rng, faults=faults),
+    robot = SimulatedRobot(scene, data, FtSensor(scene, config.sensor.ft_noise_std,
+                                                 config.sensor.ft_bias_z, rng, faults=faults),
                            friction=spec.friction, faults=faults)
     monitor = parts.monitor
     plan_starts = sequencer.phase_starts()
-    if any("grip" in task for task in config["tasks"]) and robot.gripper is None:
-        raise ConfigError(f"{config['source']}: the tasks command a gripper (grip), but the robot model has none "
+    if any("grip" in task for task in config.tasks) and robot.gripper is None:
+        raise ConfigError(f"{config.source}: the tasks command a gripper (grip), but the robot model has none "
                           "(set robot.model: robot_gripper)")
     steps = log.capacity
     stopped_early = False
@@ -138,7 +139,7 @@ def run_scenario(config: dict[str, Any], progress: bool = False,
         from tqdm import tqdm
 
         # counts tenths of simulated seconds; off automatically when stderr is not a terminal
-        bar = tqdm(total=steps // 100, desc=config["name"], leave=False, disable=None, mininterval=0.25,
+        bar = tqdm(total=steps // 100, desc=config.name, leave=False, disable=None, mininterval=0.25,
                    bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed}<{remaining}")
     wall = time.perf_counter()
     k = 0

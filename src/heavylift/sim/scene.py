@@ -17,10 +17,17 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.exceptions import ModelError, ParameterError
 from heavylift.core.friction import SOLIMP_FRICTION, SOLREF_FRICTION, JointFriction
-from heavylift.core.model import (BASE_BODY, FT_SITE, JOINT_NAMES, actuated_indices, actuator_indices,
-                                  default_robot_path, load_mjcf)
+from heavylift.core.model import (
+    BASE_BODY,
+    FT_SITE,
+    JOINT_NAMES,
+    actuated_indices,
+    actuator_indices,
+    default_robot_path,
+    load_mjcf,
+)
+from heavylift.exceptions import ModelError, ParameterError
 
 #: Robot models shipped in ``heavylift/assets``, by the name a scenario's ``robot.model`` may give.
 #: The gripper variant's finger position servos (robot_gripper.xml), both hands.

@@ -19,11 +19,10 @@ import mujoco
 import numpy as np
 
 from heavylift.scenario.load import load_scenario
-from heavylift.sim.plant import FtSensor, SimulatedRobot, settle_plant
-from heavylift.sim.runner import FALLEN_TILT_DEG, build_control_loop
-from heavylift.sim.scene import build_scene
 from heavylift.sim.factories import scene_spec
-from heavylift.sim.runner import run_scenario
+from heavylift.sim.plant import FtSensor, SimulatedRobot, settle_plant
+from heavylift.sim.runner import FALLEN_TILT_DEG, build_control_loop, run_scenario
+from heavylift.sim.scene import build_scene
 
 #: Simulated time at which the timing starts: the weight is on the palms, the lift under way [s].
 STATE_TIME_S = 12.0
@@ -64,15 +63,15 @@ def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup
     """Median and p99 [µs] of the bare step, the controller tick and the closed-loop tick
     (``overrides``: ``--set`` strings, e.g. ``controller.kind=qp``)."""
     config = load_scenario(scenario, overrides or [])
-    dt = config["simulation"]["timestep"]
+    dt = config.simulation.timestep
     spec = scene_spec(config)
     scene = build_scene(spec)
     data = mujoco.MjData(scene.model)
     parts = build_control_loop(config, spec)
     loop = parts.loop
     settle_plant(scene, data, parts.home)
-    robot = SimulatedRobot(scene, data, FtSensor(scene, config["sensor"]["ft_noise_std"], 0.0,
-                                                 np.random.default_rng(config["seed"])))
+    robot = SimulatedRobot(scene, data, FtSensor(scene, config.sensor.ft_noise_std, 0.0,
+                                                 np.random.default_rng(config.seed)))
     ticks = int(round(STATE_TIME_S / dt))
     # the timed loop logs into rows past this run's capacity: give it room
     log = loop.log
@@ -125,7 +124,7 @@ def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup
     b, c, cl = Timing(np.array(bare)), Timing(np.array(tick)), Timing(np.array(closed))
     return {
         "scenario": scenario,
-        "controller": config["controller"]["kind"],
+        "controller": config.controller.kind,
         "state_time_s": STATE_TIME_S,
         "samples_each": rounds * per_round,
         "bare_step_us": b.stats(),

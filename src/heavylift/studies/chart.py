@@ -28,8 +28,9 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from heavylift.scenario.load import load_scenario
 from heavylift.exceptions import ConfigError
+from heavylift.scenario.load import load_scenario
+from heavylift.scenario.schema import Scenario
 from heavylift.studies.append_table import Job
 from heavylift.studies.executor import Backend, ProcessBackend, prepare_out_dir, run_jobs
 from heavylift.studies.sweep import run_config
@@ -180,17 +181,15 @@ class CellJob:
     """What a worker needs to chart one cell (picklable, no files needed on the worker)."""
 
     cell: ChartCell
-    scenario_config: dict[str, Any]  # the base scenario resolved at mass = resolution
+    scenario_config: Scenario  # the base scenario resolved at mass = resolution
     base: dict[str, Any]
     box: tuple[float, ...]  # the box's size (x, y, z) [m]
     mass_max: float
     resolution: float
 
 
-def _config_for(job: CellJob, mass: float) -> dict[str, Any]:
-    config = {k: (dict(v) if isinstance(v, dict) else v) for k, v in job.scenario_config.items()}
-    config["object"] = dict(config["object"], mass=float(mass))
-    return config
+def _config_for(job: CellJob, mass: float) -> Scenario:
+    return job.scenario_config.with_changes(object={"mass": float(mass)})
 
 
 def chart_cell(job: CellJob) -> tuple[dict[str, Any], dict[str, Any]]:

@@ -34,6 +34,7 @@ from heavylift.reports.summary_rows import (  # noqa: F401  (the CLI's rows, re-
     scenario_kind,
     summary_table,
 )
+from heavylift.scenario.schema import Scenario
 from heavylift.sim.runner import RunResult, run_scenario
 
 LOG_FILE = "log.npz"
@@ -42,18 +43,18 @@ SUMMARY_FILE = "summary.json"
 SCENE_FILE = "scene.xml"
 
 
-def controller_tag(config: dict[str, Any]) -> str:
+def controller_tag(config: Scenario) -> str:
     """``-KIND`` for a run whose controller is not the schema's default (``-qp``), else ``""``."""
     from heavylift.scenario.schema import SCHEMA
 
-    kind = config.get("controller", {}).get("kind", SCHEMA["controller"]["kind"].default)
+    kind = config.controller.kind
     return "" if kind == SCHEMA["controller"]["kind"].default else f"-{kind}"
 
 
-def default_run_dir(config: dict[str, Any]) -> Path:
+def default_run_dir(config: Scenario) -> Path:
     """``runs/SCENARIO-PLANNER-seedN``, with the controller after the planner when it is not the
     default one (``runs/pickup-bpb-qp-seed0``), so a qp run does not replace the jt run."""
-    return Path("runs") / f"{config['name']}-{config['planner']['kind']}{controller_tag(config)}-seed{config['seed']}"
+    return Path("runs") / f"{config.name}-{config.planner.kind}{controller_tag(config)}-seed{config.seed}"
 
 
 def earlier_folder(path: Path) -> bool:
@@ -89,11 +90,10 @@ def write_run(result: RunResult, out_dir: Path, plots: bool = True, video: bool 
     try:
         make_staging(staging, out_dir)
         log = result.log.arrays()
-        dt = result.config["simulation"]["timestep"]
-        zmp_com = zmp_from_com_log(log, dt, nominal_robot_mass(result.config["robot"]["model"])).astype(np.float32)
+        dt = result.config.simulation.timestep
+        zmp_com = zmp_from_com_log(log, dt, nominal_robot_mass(result.config.robot.model)).astype(np.float32)
         result.log.save(staging / LOG_FILE, extra={"zmp_com": zmp_com})
-        config = {k: v for k, v in result.config.items()}
-        (staging / CONFIG_FILE).write_text(yaml.safe_dump(config, sort_keys=False), encoding="utf-8")
+        (staging / CONFIG_FILE).write_text(yaml.safe_dump(result.config.to_dict(), sort_keys=False), encoding="utf-8")
         (staging / SCENE_FILE).write_text(result.scene.xml, encoding="utf-8")
         if plots:
             from heavylift.reports.run_plots import write_run_figures
@@ -122,7 +122,7 @@ def write_run(result: RunResult, out_dir: Path, plots: bool = True, video: bool 
     return summary
 
 
-def run_to_folder(config: dict[str, Any], out_dir: Path | None = None, progress: bool = False,
+def run_to_folder(config: Scenario, out_dir: Path | None = None, progress: bool = False,
                   plots: bool = True, video: bool = False) -> tuple[dict[str, Any], Path]:
     """Simulate ``config`` and write its run folder; returns (summary, folder)."""
     from heavylift.scenario.bounds import run_folder_bytes

@@ -34,11 +34,12 @@ import yaml
 
 from heavylift.analysis.torque import consumed_torque
 from heavylift.scenario.load import load_scenario
+from heavylift.scenario.schema import Scenario
 from heavylift.studies.executor import TIMING_KEYS, Backend, Job, ProcessBackend, prepare_out_dir, run_jobs
 from heavylift.studies.sweep_spec import Sweep, override_strings
 
 
-def run_config(config: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
+def run_config(config: Scenario) -> tuple[dict[str, Any], dict[str, Any]]:
     """One closed-loop run of a resolved config: (its summary, its timings).
 
     The summary is :func:`heavylift.analysis.metrics.summarize` plus ``torque_sq_mean`` [N²·m²], less

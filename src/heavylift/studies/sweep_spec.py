@@ -18,7 +18,7 @@ import numpy as np
 from heavylift.exceptions import ConfigError, HeavyliftError, excerpt
 from heavylift.io.safe_yaml import read_yaml_file
 from heavylift.scenario.load import load_scenario, parse_override, shipped_scenarios
-from heavylift.scenario.schema import Field, SCHEMA
+from heavylift.scenario.schema import SCHEMA, Field, Scenario
 
 SPEC_KEYS = ("scenario", "base", "grid", "random")
 
@@ -110,7 +110,7 @@ def override_strings(overrides: dict[str, Any]) -> list[str]:
     return [f"{key}={yaml_text(value)}" for key, value in overrides.items()]
 
 
-def _lookup(config: dict[str, Any], key: str) -> Any:
+def _lookup(config: Scenario, key: str) -> Any:
     value: Any = config
     for part in key.split("."):
         value = value[part]
@@ -145,7 +145,7 @@ class SweepPoint:
     index: int
     id: str
     overrides: dict[str, Any]
-    config: dict[str, Any]
+    config: Scenario
 
 
 @dataclass
@@ -163,9 +163,9 @@ class Sweep:
                 "keys": self.keys, "points": len(self.points)}
 
 
-def scenario_fingerprint(config: dict[str, Any]) -> str:
+def scenario_fingerprint(config: Scenario) -> str:
     """A hash of a resolved scenario config (where it was read from left out)."""
-    content = {k: v for k, v in config.items() if k != "source"}
+    content = {k: v for k, v in config.to_dict().items() if k != "source"}
     return hashlib.sha256(json.dumps(content, sort_keys=True).encode()).hexdigest()[:16]
 
 

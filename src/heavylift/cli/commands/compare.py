@@ -18,9 +18,9 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from heavylift.scenario.load import load_scenario
-from heavylift.scenario.schema import CONTROLLER_KINDS, PLANNER_KINDS
 from heavylift.exceptions import ConfigError
+from heavylift.scenario.load import load_scenario
+from heavylift.scenario.schema import CONTROLLER_KINDS, PLANNER_KINDS, Scenario
 
 COMPARE_FILE = "compare.json"
 WORKERS = 2
@@ -74,7 +74,7 @@ def parse_controllers(text: str) -> list[str]:
     return names
 
 
-def _run_one(config: dict[str, Any], out_dir: str) -> dict[str, Any]:
+def _run_one(config: Scenario, out_dir: str) -> dict[str, Any]:
     """One planner's run folder (a top-level function, so spawned workers can import it)."""
     from heavylift.studies.runs import run_to_folder
 
@@ -114,13 +114,13 @@ def format_table(summaries: dict[str, dict[str, Any]], planners: list[str]) -> s
     return "\n".join(rows)
 
 
-def default_compare_dir(config: dict[str, Any], controllers: Sequence[str | None]) -> Path:
+def default_compare_dir(config: Scenario, controllers: Sequence[str | None]) -> Path:
     """``runs/compare-SCENARIO``; without ``--controllers`` (``[None]``) every run has the scenario's
     controller, and a qp comparison is ``runs/compare-SCENARIO-qp`` so it does not replace the jt one."""
     from heavylift.studies.runs import controller_tag
 
     tag = controller_tag(config) if controllers == [None] else ""
-    return Path("runs") / f"compare-{config['name']}{tag}"
+    return Path("runs") / f"compare-{config.name}{tag}"
 
 
 def _write_json(path: Path, data: dict[str, Any]) -> None:
@@ -131,8 +131,8 @@ def _write_json(path: Path, data: dict[str, Any]) -> None:
 
 
 def _compare(args: argparse.Namespace) -> int:
-    from heavylift.reports.compare_plots import ComparedRun, write_compare_figures
     from heavylift.io.runlog import load_log
+    from heavylift.reports.compare_plots import ComparedRun, write_compare_figures
 
     planner_names = parse_planners(args.planners)
     controllers = parse_controllers(args.controllers) if args.controllers else [None]
@@ -144,11 +144,16 @@ def _compare(args: argparse.Namespace) -> int:
             extra = [] if c is None else [f"controller.kind={c}"]
             planners.append(name)
             configs[name] = load_scenario(args.scenario, [*args.overrides, *extra], planner=p, seed=args.seed)
-    name = configs[planners[0]]["name"]
+    name = configs[planners[0]].name
+    from heavylift.io.outputs import (
+        check_output_dir,
+        make_staging,
+        process_pool,
+        remove_quietly,
+        replace_folder,
+        staging_name,
+    )
     from heavylift.scenario.bounds import run_folder_bytes
-    from heavylift.io.outputs import (check_output_dir, make_staging, process_pool, remove_quietly, replace_folder,
-                                   staging_name)
-
     from heavylift.studies.runs import earlier_folder
 
     out = check_output_dir(args.out if args.out is not None else default_compare_dir(configs[planners[0]], controllers),

@@ -24,7 +24,7 @@ def evaluate_run_folder(run_dir: str | Path) -> dict[str, Any]:
     if not path.is_file():
         raise HeavyliftError(f"{run_dir}: not a run folder (needs {CONFIG_FILE})")
     config = load_scenario(path)
-    if not config["object"]["present"]:
+    if not config.object.present:
         raise HeavyliftError(f"{path}: object.present is false: there is no load to estimate")
     missing = [c for c in ("q", "qdot", "ft", "object_pos", "object_quat", "phase", "phases") if c not in log]
     if missing:

@@ -32,8 +32,8 @@ def _run(args: argparse.Namespace) -> int:
     if earlier_folder(out):
         print(f"replacing the earlier run in {out}", file=sys.stderr)
     summary, folder = run_to_folder(config, out, progress=not args.quiet, plots=not args.no_plots, video=args.video)
-    controller = f", controller {config['controller']['kind']}" if controller_tag(config) else ""
-    print(f"{config['name']} with planner {config['planner']['kind']}{controller} -> {folder}")
+    controller = f", controller {config.controller.kind}" if controller_tag(config) else ""
+    print(f"{config.name} with planner {config.planner.kind}{controller} -> {folder}")
     print(summary_table(summary))
     if not summary["success"]:
         print(f"task failed: {summary.get('reason') or 'see summary.json'}", file=sys.stderr)

@@ -126,8 +126,8 @@ class LiveView:
 def _mark_drawer(model: mujoco.MjModel, viewer: Any) -> Callable[[mujoco.MjData], None] | None:
     """Draws the F/T ZMP, the robot CoM and the plate edge into ``viewer.user_scn`` (if it has one)."""
     from heavylift.core.model import BASE_BODY
-    from heavylift.reports.replay import Plate, draw_marks
     from heavylift.core.zmp import zmp_from_wrench
+    from heavylift.reports.replay import Plate, draw_marks
 
     scene = getattr(viewer, "user_scn", None)
     force = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, "ft_force")
@@ -180,8 +180,8 @@ def _view(args: argparse.Namespace) -> int:
     live = LiveView(_launch_passive, pacer)
     result = run_scenario(config, on_step=live)
     finished = result.log.size >= result.log.capacity
-    print(f"{config['name']} with planner {config['planner']['kind']}: "
-          f"{'finished' if finished else 'stopped'} at t = {result.log.size * config['simulation']['timestep']:.1f} s")
+    print(f"{config.name} with planner {config.planner.kind}: "
+          f"{'finished' if finished else 'stopped'} at t = {result.log.size * config.simulation.timestep:.1f} s")
     if live.viewer is not None and finished:
         print("close the window to exit")
         while live.viewer.is_running():

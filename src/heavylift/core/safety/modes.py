@@ -156,30 +156,6 @@ class SafetySettings:
     abort_min_move_s: float = 1.0
     abort_pause_s: float = 0.5
 
-    @classmethod
-    def from_config(cls, section: dict[str, Any]) -> SafetySettings:
-        """Read a validated ``safety`` section."""
-        lim, enc, ft, bal, slip, abort = (section[k] for k in ("limits", "encoder", "ft", "balance", "slip", "abort"))
-        return cls(
-            hold_after_fault_s=section["hold_after_fault_s"], holding_kg=section["holding_kg"],
-            joint_overtravel=lim["joint_overtravel_rad"], joint_velocity=lim["joint_velocity"],
-            torque_rate=lim["torque_rate"], safe_damping=lim["safe_damping"],
-            encoder_tolerance=enc["range_tolerance_rad"], encoder_rate=enc["rate_max"],
-            ft_force_range=ft["force_range_n"], ft_torque_range=ft["torque_range_nm"],
-            ft_step_force=ft["step_force_n"], ft_step_torque=ft["step_torque_nm"],
-            ft_step_flat_force=ft["step_flat_force_n"], ft_step_flat_torque=ft["step_flat_torque_nm"],
-            ft_step_ticks=ft["step_ticks"],
-            ft_dropout_ticks=ft["dropout_ticks"], ft_stuck_ticks=ft["stuck_ticks"],
-            balance=bal["enabled"], balance_margin=bal["min_margin_m"], com_x_min=bal["com_x_min"],
-            balance_persist_s=bal["persist_s"], zmp_watch=bal["zmp_watch"], zmp_filter_s=bal["zmp_filter_s"],
-            zmp_slow_margin_m=bal["zmp_slow_margin_m"], zmp_pause_margin_m=bal["zmp_pause_margin_m"],
-            zmp_abort_margin_m=bal["zmp_abort_margin_m"], pause_max_s=bal["pause_max_s"],
-            ft_step_load_window_s=ft["step_load_window_s"], ft_step_load_fraction=ft["step_load_fraction"],
-            slip=slip["enabled"], slip_fraction=slip["change_fraction"], slip_settle_s=slip["settle_s"],
-            slip_persist_s=slip["persist_s"],
-            abort_min_move_s=abort["min_move_s"], abort_pause_s=abort["pause_s"],
-        )
-
 
 @dataclass
 class SafetyOutcome:
