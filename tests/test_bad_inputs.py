@@ -170,7 +170,7 @@ def test_a_cross_field_error_of_the_file_names_the_file_and_a_set_may_mend_it(tm
         load_scenario(path)
     with pytest.raises(ConfigError, match=f"^{path}: planner.u_z"):
         load_scenario(path, ["object.mass=3"])  # an unrelated --set is not the culprit
-    assert load_scenario(path, ["planner.l_z=0.1"])["planner"]["l_z"] == 0.1
+    assert load_scenario(path, ["planner.l_z=0.1"]).planner.l_z == 0.1
 
 
 @pytest.mark.parametrize("argv", [["run", "pickup", "--set", "robot.model=robot_bad.xml"],

@@ -27,7 +27,7 @@ def test_a_scenario_name_is_one_folder_name(name):
 
 @pytest.mark.parametrize("name", ["pickup", "a.b_c-1", "X" * 64])
 def test_plain_names_stay_accepted(name):
-    assert load_scenario("pickup", [f"name={name}"])["name"] == name
+    assert load_scenario("pickup", [f"name={name}"]).name == name
 
 
 @pytest.mark.parametrize("override, field, bound", [

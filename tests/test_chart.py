@@ -45,7 +45,7 @@ def test_bisection_brackets_the_limit_within_the_resolution(limit, resolution):
 
 def test_chart_pickup_at_the_table1_height_is_table1():
     """At z = 0.20 m the chart's task sequence is the shipped pick-up's, but for a shorter final hold."""
-    shipped = load_scenario("pickup")["tasks"]
+    shipped = load_scenario("pickup").tasks
     ours = chart_tasks(0.20)
     assert ours[:-1] == shipped[:-1]
     assert ours[-1]["phase"] == shipped[-1]["phase"] == "hold" and ours[-1]["hold"] < shipped[-1]["hold"]

@@ -65,7 +65,7 @@ def test_negative_ramp_is_rejected(tmp_path):
 
 
 def _tasks_with_ramp(ramp: float) -> list:
-    tasks = load_scenario("circle")["tasks"]
+    tasks = load_scenario("circle").tasks
     tasks[2]["circle"]["ramp"] = ramp
     return tasks
 
@@ -118,7 +118,7 @@ def test_metrics_leave_out_the_ticks_outside_the_turns():
 def test_the_turns_window_starts_after_the_smooth_start():
     config = load_scenario("circle")
     (begin, end), = circle_windows(config)
-    circle = config["tasks"][2]["circle"]
+    circle = config.tasks[2]["circle"]
     assert begin == pytest.approx(1.0 + 2.0 + 0.5 + circle["ramp"])
     assert end - begin == pytest.approx(circle["period"] * circle["turns"]) and circle["turns"] >= 3
 
@@ -261,7 +261,7 @@ def test_run_circle_prints_the_circle_rows_not_the_pickup_rows(tmp_path, capsys)
     summary's own number, and none of the pick-up's object rows."""
     import yaml
 
-    with open(load_scenario("circle")["source"], encoding="utf-8") as f:
+    with open(load_scenario("circle").source, encoding="utf-8") as f:
         scenario = yaml.safe_load(f)
     scenario["tasks"][2]["circle"].update(turns=1, ramp=0.0)
     path = tmp_path / "one_turn.yaml"

@@ -15,7 +15,7 @@ def test_shipped_scenarios_load():
     assert {"pickup", "pickup_quick"} <= set(shipped_scenarios())
     for name in shipped_scenarios():
         config = load_scenario(name)
-        assert config["tasks"]
+        assert config.tasks
 
 
 @pytest.mark.parametrize("key, value, field, expected", [
@@ -28,12 +28,12 @@ def test_shipped_scenarios_load():
 ])
 def test_required_dotted_keys_work_with_set(key, value, field, expected):
     config = load_scenario("pickup", [f"{key}={value}"])
-    assert config[field[0]][field[1]] == expected
+    assert getattr(getattr(config, field[0]), field[1]) == expected
 
 
 def test_planner_and_seed_arguments_override():
     config = load_scenario("pickup", planner="bp", seed=7)
-    assert config["planner"]["kind"] == "bp" and config["seed"] == 7
+    assert config.planner.kind == "bp" and config.seed == 7
 
 
 @pytest.mark.parametrize("override, message", [

@@ -99,7 +99,7 @@ def test_the_jaws_clamp_the_plate_and_close_fully_on_nothing(compensated):
     clamped = log["t"] > log["t"][np.argmax(grip == 1)] + 1.0  # a second after the close command
     assert np.allclose(travel[clamped], 0.020, atol=0.0015)
     config = load_scenario("experiment")
-    config["tasks"] = [config["tasks"][0], {"phase": "grasp", "grip": "close", "hold": 1.0}]
+    config = config.with_changes(tasks=[config.tasks[0], {"phase": "grasp", "grip": "close", "hold": 1.0}])
     empty = run_scenario(config).log.arrays()
     assert np.allclose(empty["finger_travel"][-1], 0.030, atol=1e-3)
 

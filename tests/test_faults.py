@@ -181,7 +181,7 @@ def test_a_ten_minute_hold_of_the_20kg_box_keeps_its_mass_estimate_and_raises_no
     """600 s of hold after the Table 1 lift: about 3.5 min of CPU, so left out of the default run
     (``uv run pytest -m slow`` runs it; ``benchmarks/long_hold.py`` prints its numbers)."""
     config = load_scenario("pickup")
-    config["tasks"][-1] = dict(config["tasks"][-1], hold=600.0)
+    config = config.with_changes(tasks=[*config.tasks[:-1], dict(config.tasks[-1], hold=600.0)])
     result = run_scenario(config)
     summary = summarize(result)
     log = result.log.arrays()

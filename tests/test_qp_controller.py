@@ -123,7 +123,7 @@ def quick_lift() -> tuple[dict, object]:
     # the QP's own ZMP constraint is under test, not the safety layer's measured-ZMP watch (which
     # would pause or abort the quick lift where the measured ZMP nears the edge)
     config = load_scenario("pickup_quick", ["controller.kind=qp", "safety.balance.zmp_watch=false"])
-    config["tasks"] = config["tasks"][:4]
+    config = config.with_changes(tasks=config.tasks[:4])
     return config, run_scenario(config)
 
 
@@ -131,7 +131,7 @@ def test_closed_loop_quick_lift_keeps_zmp_torque_and_joint_limits(quick_lift: tu
     config, result = quick_lift
     log = result.log.arrays()
     stats = result.controller_stats
-    c = config["controller"]
+    c = config.controller
     assert not result.stopped_early
     assert float(log["object_pos"][-1, 2] - log["object_pos"][0, 2]) > 0.05  # lifted
     # torques: never past the limits; joints: never past their range
@@ -143,9 +143,9 @@ def test_closed_loop_quick_lift_keeps_zmp_torque_and_joint_limits(quick_lift: tu
     # stated approximation: the QP constrains the model's ZMP (linear momentum only, contact
     # forces as assumed); while the constraint binds in the load transfer the measured one
     # runs up to 2.3 cm past it on this lift (README, "The QP whole-body controller")
-    reach = config["plate"]["radius"] - c["qp_zmp_margin"]
+    reach = config.plate.radius - c["qp_zmp_margin"]
     failed = np.zeros(len(log["t"]), dtype=bool)
-    failed[np.round(np.asarray(stats["qp_failure_times_s"]) / config["simulation"]["timestep"]).astype(int)] = True
+    failed[np.round(np.asarray(stats["qp_failure_times_s"]) / config.simulation.timestep).astype(int)] = True
     zmp = log["zmp_ft"].astype(float)
     ok = np.isfinite(zmp).all(axis=1) & ~failed
     assert ok.sum() > 0.9 * len(ok)

@@ -31,7 +31,7 @@ def test_simulated_and_replay_robots_implement_the_interface():
 def test_replaying_a_simulated_run_reproduces_its_torques(tmp_path):
     config = load_scenario(_short(tmp_path))
     recorded = run_scenario(config).log.arrays()
-    replay = ReplayRobot(recorded, control_period=config["simulation"]["timestep"])
+    replay = ReplayRobot(recorded, control_period=config.simulation.timestep)
     loop = build_control_loop(config).loop  # the same construction and loop as the simulator's
     t = 0.0
     for _ in range(replay.ticks):
@@ -52,7 +52,7 @@ def test_replaying_a_simulated_run_reproduces_its_torques(tmp_path):
 
 def _replay(config, recorded):
     """Run the scenario's own control loop against a ReplayRobot of ``recorded``."""
-    replay = ReplayRobot(recorded, control_period=config["simulation"]["timestep"])
+    replay = ReplayRobot(recorded, control_period=config.simulation.timestep)
     loop = build_control_loop(config).loop
     t = 0.0
     for _ in range(replay.ticks):
@@ -65,9 +65,9 @@ def test_the_experiment_loop_replays_with_friction_compensation_and_gripper_comm
     """Table 2's set-up (gripper robot, plant friction, compensator): the replayed loop sends the
     same torques and the same gripper commands, at the same ticks, as it did in the simulator."""
     config = load_scenario("experiment", ["sensor.ft_noise_std=1.0"])
-    config["tasks"] = config["tasks"][:2] + [{"phase": "grasp", "grip": "close", "hold": 0.3},
-                                             {"phase": "grasp", "grip": "open", "hold": 0.2}]
-    assert config["friction"]["enabled"] and config["friction_compensation"]["enabled"]
+    config = config.with_changes(tasks=config.tasks[:2] + ({"phase": "grasp", "grip": "close", "hold": 0.3},
+                                                           {"phase": "grasp", "grip": "open", "hold": 0.2}))
+    assert config.friction.enabled and config.friction_compensation.enabled
     recorded = run_scenario(config).log.arrays()
     replay = _replay(config, recorded)
     assert np.array_equal(np.array(replay.torques).astype(np.float32), recorded["tau"])
@@ -76,7 +76,7 @@ def test_the_experiment_loop_replays_with_friction_compensation_and_gripper_comm
     assert replay.grips == [(int(i), bool(sent[i])) for i in changes]
     assert [closed for _, closed in replay.grips] == [False, True, False]
     # the compensator is in that loop: without it the same sensor stream gives other torques
-    plain = _replay(load_scenario("experiment", ["friction_compensation.enabled=false"]) | {"tasks": config["tasks"]},
+    plain = _replay(load_scenario("experiment", ["friction_compensation.enabled=false"]) | {"tasks": config.tasks},
                     recorded)
     assert not np.allclose(np.array(plain.torques), np.array(replay.torques))
 
@@ -98,7 +98,7 @@ def test_a_robot_without_a_gripper_interface_is_refused_in_one_line():
             return 0.0
 
     config = load_scenario("experiment")
-    config["tasks"] = config["tasks"][:1]  # the settle, which commands the grippers open
+    config = config.with_changes(tasks=config.tasks[:1])  # the settle, which commands the grippers open
     robot = NoGripper()
     assert isinstance(robot, RobotInterface)
     with pytest.raises(HeavyliftError, match="NoGripper has no write_grip"):
@@ -108,7 +108,7 @@ def test_a_robot_without_a_gripper_interface_is_refused_in_one_line():
 def test_a_replayed_ft_dropout_trips_the_dropout_check_at_the_recorded_tick(tmp_path):
     """The log keeps the F/T sample counter; replayed, the safety layer sees the dropout as it did live."""
     config = load_scenario(_short(tmp_path))
-    config["faults"] = [{"sensor": "ft", "kind": "dropout", "start": 1.0, "duration": 0.1}]
+    config = config.with_changes(faults=[{"sensor": "ft", "kind": "dropout", "start": 1.0, "duration": 0.1}])
     live = run_scenario(config)
     recorded = live.log.arrays()
     counter = recorded["ft_sequence"]
@@ -119,7 +119,7 @@ def test_a_replayed_ft_dropout_trips_the_dropout_check_at_the_recorded_tick(tmp_
 
     def replayed_faults(log):
         assembly = build_control_loop(config)
-        replay = ReplayRobot(log, control_period=config["simulation"]["timestep"])
+        replay = ReplayRobot(log, control_period=config.simulation.timestep)
         t = 0.0
         for _ in range(replay.ticks):
             assembly.loop.step(replay, t)

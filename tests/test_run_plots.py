@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import copy
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pytest
 
 from heavylift.scenario.load import load_scenario
+from heavylift.scenario.schema import Scenario
 from heavylift.reports.run_plots import fig7_palms, fig7_zmp_com, write_run_figures
 from heavylift.core.model import JOINT_NAMES
 from heavylift.io.runlog import channel_shapes
@@ -58,10 +57,8 @@ def synthetic_log(n: int = 400, dt: float = 0.05) -> dict[str, np.ndarray]:
     return log
 
 
-def pickup_config(kind: str) -> dict[str, Any]:
-    config = copy.deepcopy(load_scenario("pickup"))
-    config["planner"]["kind"] = kind
-    return config
+def pickup_config(kind: str) -> Scenario:
+    return load_scenario("pickup").with_changes(planner={"kind": kind})
 
 
 def assert_complete_pngs(out_dir: Path, paths: list[Path]) -> None:
@@ -103,8 +100,7 @@ def test_nan_desired_com_with_bpb_and_eq5_zmp(tmp_path: Path) -> None:
 
 def test_run_stopped_early_and_no_object(tmp_path: Path) -> None:
     log = {k: (v[:120] if k != "phases" else v) for k, v in synthetic_log().items()}
-    config = pickup_config("bpb")
-    config["object"]["present"] = False
+    config = pickup_config("bpb").with_changes(object={"present": False})
     summary = {"success": False, "stopped_early": True, "zmp_x_peak_m": float("nan"), "note": "tipped"}
     paths = write_run_figures(tmp_path, log, config, summary)
     assert_complete_pngs(tmp_path, paths)

@@ -99,18 +99,18 @@ def test_random_draws_are_reproducible_and_inside_their_ranges(tmp_path):
     a = load_sweep(write_spec(tmp_path, spec, "a.yaml"))
     b = load_sweep(write_spec(tmp_path, spec, "b.yaml"))
     assert [p.id for p in a.points] == [p.id for p in b.points]
-    masses = [p.config["object"]["mass"] for p in a.points]
+    masses = [p.config.object.mass for p in a.points]
     assert all(5 <= m <= 30 for m in masses) and len(set(masses)) == 40
-    assert {p.config["planner"]["kind"] for p in a.points} == {"bpb", "bp"}
-    assert all(isinstance(p.config["seed"], int) for p in a.points)
+    assert {p.config.planner.kind for p in a.points} == {"bpb", "bp"}
+    assert all(isinstance(p.config.seed, int) for p in a.points)
 
 
 def test_grid_is_the_product_with_base_applied(spec_path):
     sweep = load_sweep(spec_path)
     assert len(sweep.points) == 8
-    assert {(p.config["planner"]["kind"], p.config["object"]["x"], p.config["seed"]) for p in sweep.points} == {
+    assert {(p.config.planner.kind, p.config.object.x, p.config.seed) for p in sweep.points} == {
         (k, x, s) for k in ("bpb", "bp") for x in (0.5, 0.6) for s in (0, 1)}
-    assert all(p.config["sensor"]["ft_noise_std"] == 2.0 for p in sweep.points)
+    assert all(p.config.sensor.ft_noise_std == 2.0 for p in sweep.points)
 
 
 @settings(max_examples=200, deadline=None)
@@ -134,9 +134,9 @@ def test_the_table_has_every_point_once_in_spec_order(spec_path, reference):
     assert [r["point_id"] for r in rows] == [p.id for p in sweep.points]
     assert [int(r["index"]) for r in rows] == list(range(8))
     for row, point in zip(rows, sweep.points):
-        assert row["planner.kind"] == point.config["planner"]["kind"] == row["planner"]
-        assert float(row["object.x"]) == point.config["object"]["x"]
-        assert int(row["seed"]) == point.config["seed"]
+        assert row["planner.kind"] == point.config.planner.kind == row["planner"]
+        assert float(row["object.x"]) == point.config.object.x
+        assert int(row["seed"]) == point.config.seed
     assert not {"wall_time_s", "real_time_factor"} & set(rows[0])  # machine-dependent: in timings.csv
     assert len(read_table(reference.parent / TIMINGS_FILE)) == 8
     # the points differ physically: planner, reach and noise seed all show in the numbers

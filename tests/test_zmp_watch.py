@@ -97,7 +97,7 @@ def test_the_planner_keeps_its_margin_inside_the_plate_unless_u_x_is_given():
     for overrides, u_x in (([], 0.23), (["plate.radius=0.18"], 0.16), (["planner.margin=0.05"], 0.20),
                            (["planner.u_x=0.25"], 0.25)):
         config = load_scenario("pickup", overrides)
-        assert config["planner"]["u_x"] == pytest.approx(u_x)
+        assert config.planner.u_x == pytest.approx(u_x)
         ctrl = build_controller(config, RobotModel(base_height=0.02))
         assert ctrl.planner.x_target(10.0) == pytest.approx(u_x)  # eq. 1's bound far out
     with pytest.raises(ConfigError, match=r"planner\.margin"):
@@ -113,7 +113,7 @@ def test_a_box_that_starts_high_or_low_succeeds_when_it_reaches_the_target(z):
     target = np.array(s["object_target_m"])
     assert target == pytest.approx([0.20, 0.0, 0.60], abs=1e-9)  # Table 1 row 3's palms' midpoint
     assert np.linalg.norm(obj[-1] - target) == pytest.approx(s["object_target_error_m"], abs=1e-9)
-    assert s["object_target_error_m"] <= config["success"]["target_tolerance_m"]
+    assert s["object_target_error_m"] <= config.success.target_tolerance_m
     assert s["success"] and not s["rocked"] and s["zmp_margin_min_m"] > 0
     # the rise is whatever the start asks: the high box rises less than the old fixed 0.30 m
     assert s["object_lift_m"] == pytest.approx(obj[-1, 2] - z, abs=0.003)

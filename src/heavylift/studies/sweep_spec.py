@@ -111,7 +111,8 @@ def override_strings(overrides: dict[str, Any]) -> list[str]:
 
 
 def _lookup(config: Scenario, key: str) -> Any:
-    value: Any = config
+    """The resolved value of a dotted key, as YAML data (a list, not a tuple)."""
+    value: Any = config.to_dict()
     for part in key.split("."):
         value = value[part]
     return value
