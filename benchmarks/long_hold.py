@@ -15,7 +15,7 @@ from heavylift.sim.runner import run_scenario
 
 hold_s = float(sys.argv[1]) if len(sys.argv) > 1 else 600.0
 config = load_scenario("pickup")
-config["tasks"][-1] = dict(config["tasks"][-1], hold=hold_s)  # the Table 1 hold, made long
+config = config.with_changes(tasks=[*config.tasks[:-1], dict(config.tasks[-1], hold=hold_s)])  # the Table 1 hold, made long
 result = run_scenario(config)
 summary = summarize(result)
 log = result.log.arrays()

@@ -127,14 +127,14 @@ def main() -> None:
     config = load_scenario(args.scenario)
     parts = build_control_loop(config)  # the same controller, sequencer and loop as a simulated run
     bus = BrakedBus(parts.home, parts.robot_model.mass)
-    driver = MinimalDriver(bus, control_period=config["simulation"]["timestep"])
+    driver = MinimalDriver(bus, control_period=config.simulation.timestep)
     ticks = min(int(round(args.seconds / driver.control_period)), parts.loop.log.capacity)
     t = 0.0
     for _ in range(ticks):
         parts.loop.step(driver, t)
         t = driver.wait_for_next_tick()
 
-    print(f"{config['name']}: {ticks} ticks in {t:.3f} s of wall time "
+    print(f"{config.name}: {ticks} ticks in {t:.3f} s of wall time "
           f"(period {driver.control_period * 1000:g} ms, {driver.overruns} overruns)")
     print(f"gripper commands sent: {bus.grip_commands or 'none'}")
     print("last torques [N·m]:")

@@ -1,18 +1,26 @@
 """The one validation helper of the core's parameters: positive, non-negative, finite.
 
 Each check raises :class:`~heavylift.exceptions.ParameterError` naming the parameter, written as
-``not value > 0`` so that NaN fails too (planning, smoothing, the ZMP and the support regions use it).
+``not value > 0`` so that NaN fails too (planning, smoothing, the ZMP, the support regions, the mass
+estimator and the simulated scene use it).
 """
 
 from __future__ import annotations
 
 import math
+from numbers import Real
 
 from heavylift.exceptions import ParameterError
 
 
+def _require_number(name: str, value: object) -> None:
+    if isinstance(value, bool) or not isinstance(value, Real):
+        raise ParameterError(f"{name} must be a number, got {value!r}")
+
+
 def require_positive(name: str, value: float) -> None:
-    """``value`` > 0 and finite."""
+    """``value`` a number, > 0 and finite."""
+    _require_number(name, value)
     if not value > 0.0:
         raise ParameterError(f"{name} must be > 0, got {value}")
     if math.isinf(value):
@@ -20,7 +28,8 @@ def require_positive(name: str, value: float) -> None:
 
 
 def require_non_negative(name: str, value: float) -> None:
-    """``value`` >= 0 and finite."""
+    """``value`` a number, >= 0 and finite."""
+    _require_number(name, value)
     if not value >= 0.0:
         raise ParameterError(f"{name} must be >= 0, got {value}")
     if math.isinf(value):

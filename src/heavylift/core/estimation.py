@@ -6,12 +6,12 @@ m̃_obj = lowpass((F_z − bias − m_rob·g) / g), clipped at >= 0 and starting
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from heavylift.core.smoothing import FirstOrderLag
+from heavylift.core.checks import require_non_negative, require_positive
 from heavylift.exceptions import ParameterError
 
 __all__ = ["MassEstimator"]
@@ -42,10 +42,8 @@ class MassEstimator:
     def __init__(
         self, robot_mass: float, cutoff_hz: float = 2.0, dt: float = 0.001, g: float = 9.81
     ) -> None:
-        if not robot_mass >= 0.0 or math.isinf(robot_mass):
-            raise ParameterError(f"robot_mass must be >= 0 and finite, got {robot_mass}")
-        if not g > 0.0 or math.isinf(g):
-            raise ParameterError(f"g must be > 0 and finite, got {g}")
+        require_non_negative("robot_mass", robot_mass)
+        require_positive("g", g)
         self._filter = FirstOrderLag.from_cutoff(cutoff_hz, dt, initial=0.0)
         self._robot_mass = float(robot_mass)
         self._g = float(g)
@@ -118,8 +116,7 @@ class MassEstimator:
         (a stuck reading) passes the estimate it had before, its last good value.
         """
         if value is not None:
-            if not math.isfinite(value) or value < 0:
-                raise ParameterError(f"a frozen mass estimate must be finite and >= 0, got {value}")
+            require_non_negative("a frozen mass estimate", value)
             self._estimate = float(value)
         self._frozen = True
 

@@ -17,6 +17,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
+from heavylift.core.checks import require_positive
 from heavylift.core.friction import SOLIMP_FRICTION, SOLREF_FRICTION, JointFriction
 from heavylift.core.model import (
     BASE_BODY,
@@ -54,10 +55,10 @@ class PlateSpec:
     friction: float = 0.8
 
     def __post_init__(self) -> None:
-        _positive("plate.radius", self.radius)
-        _positive("plate.thickness", self.thickness)
-        _positive("plate.mass", self.mass)
-        _positive("plate.friction", self.friction)
+        require_positive("plate.radius", self.radius)
+        require_positive("plate.thickness", self.thickness)
+        require_positive("plate.mass", self.mass)
+        require_positive("plate.friction", self.friction)
         if self.rim_contacts < 8:
             raise ParameterError(f"plate.rim_contacts must be >= 8, got {self.rim_contacts}")
 
@@ -85,14 +86,14 @@ class ObjectSpec:
     com_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
-        _positive("object.mass", self.mass)
+        require_positive("object.mass", self.mass)
         for axis, value in zip("xyz", self.size):
-            _positive(f"object.size.{axis}", value)
+            require_positive(f"object.size.{axis}", value)
         for axis, value, extent in zip("xyz", self.com_offset, self.size):
             if not (math.isfinite(value) and abs(value) <= extent / 2):
                 raise ParameterError(f"object.com_offset.{axis} must lie inside the box (|{axis}| <= "
                                      f"size.{axis}/2 = {extent / 2:g} m), got {value!r}")
-        _positive("object.friction", self.friction)
+        require_positive("object.friction", self.friction)
         if self.z - self.size[2] / 2 <= 0.0:
             raise ParameterError(
                 f"object.z must leave the box above the floor (z > size.z/2 = {self.size[2] / 2}), got {self.z}"
@@ -108,9 +109,6 @@ class SceneSpec:
     friction: JointFriction | None = None
 
 
-def _positive(name: str, value: float) -> None:
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-        raise ParameterError(f"{name} must be a finite number > 0, got {value!r}")
 
 
 def _vec(*values: float) -> str:

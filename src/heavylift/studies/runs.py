@@ -45,10 +45,8 @@ SCENE_FILE = "scene.xml"
 
 def controller_tag(config: Scenario) -> str:
     """``-KIND`` for a run whose controller is not the schema's default (``-qp``), else ``""``."""
-    from heavylift.scenario.schema import SCHEMA
-
     kind = config.controller.kind
-    return "" if kind == SCHEMA["controller"]["kind"].default else f"-{kind}"
+    return "" if kind == Scenario().controller.kind else f"-{kind}"
 
 
 def default_run_dir(config: Scenario) -> Path:

@@ -73,7 +73,8 @@ class FaultRecord:
 
 @dataclass(frozen=True)
 class SafetySettings:
-    """The ``safety`` section of a scenario (see :data:`heavylift.scenario.schema.SCHEMA`).
+    """The ``safety`` section of a scenario, and the one source of its defaults
+    (:data:`heavylift.scenario.schema.SCHEMA` reads them from here).
 
     Attributes:
         hold_after_fault_s: simulated time the run goes on in the safe state after a fault [s].
