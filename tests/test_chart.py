@@ -47,7 +47,7 @@ def test_chart_pickup_at_the_table1_height_is_table1():
     """At z = 0.20 m the chart's task sequence is the shipped pick-up's, but for a shorter final hold."""
     shipped = load_scenario("pickup").tasks
     ours = chart_tasks(0.20)
-    assert ours[:-1] == shipped[:-1]
+    assert ours[:-1] == list(shipped[:-1])
     assert ours[-1]["phase"] == shipped[-1]["phase"] == "hold" and ours[-1]["hold"] < shipped[-1]["hold"]
     # higher boxes still go up at the end
     assert chart_tasks(0.60)[-2]["left"][2] == pytest.approx(0.70)

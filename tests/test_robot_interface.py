@@ -76,8 +76,8 @@ def test_the_experiment_loop_replays_with_friction_compensation_and_gripper_comm
     assert replay.grips == [(int(i), bool(sent[i])) for i in changes]
     assert [closed for _, closed in replay.grips] == [False, True, False]
     # the compensator is in that loop: without it the same sensor stream gives other torques
-    plain = _replay(load_scenario("experiment", ["friction_compensation.enabled=false"]) | {"tasks": config.tasks},
-                    recorded)
+    uncompensated = load_scenario("experiment", ["friction_compensation.enabled=false"])
+    plain = _replay(uncompensated.with_changes(tasks=config.tasks), recorded)
     assert not np.allclose(np.array(plain.torques), np.array(replay.torques))
 
 
