@@ -17,6 +17,7 @@ from heavylift.core.controller import ControllerGains
 from heavylift.core.planning import BpbPlanner, BpPlanner, ComPlanner, FixedPlanner, ZPlanner
 from heavylift.core.qp_controller import QpSettings
 from heavylift.core.safety.modes import SafetySettings
+from heavylift.robots.spec import shipped_profiles
 from heavylift.scenario.planners import PLANNER_KINDS, PLANNERS
 
 Check = Callable[[Any], bool]
@@ -100,7 +101,8 @@ class RobotSection:
     model: str = leaf(Field("", str))
     mass_error_kg: float = leaf(number(0.0, lambda v: abs(v) < 20, "between -20 and 20"))
     # the robot profile (heavylift.robots): a shipped profile name or a mapping YAML path (checked at load)
-    spec: str = leaf(Field("kist19", str))
+    spec: str = leaf(Field("kist19", str, None,
+                           f"a robot profile ({', '.join(shipped_profiles())}) or a robot mapping YAML path"))
 
 
 @dataclass(frozen=True)
