@@ -11,57 +11,27 @@ import copy
 import dataclasses
 import re
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 from heavylift.core.controller import ControllerGains
 from heavylift.core.planning import BpbPlanner, BpPlanner, ComPlanner, FixedPlanner, ZPlanner
 from heavylift.core.qp_controller import QpSettings
 from heavylift.core.safety.modes import SafetySettings
 from heavylift.robots.spec import shipped_profiles
+from heavylift.scenario.fields import (  # re-exported: the schema's leaves
+    SPEC as SPEC,
+    Check as Check,
+    Field as Field,
+    between as between,
+    gains as gains,
+    leaf as leaf,
+    non_negative as non_negative,
+    number as number,
+    positive as positive,
+    up_to as up_to,
+    vector as vector,
+)
 from heavylift.scenario.planners import PLANNER_KINDS, PLANNERS
-
-Check = Callable[[Any], bool]
-
-
-@dataclass(frozen=True)
-class Field:
-    """One leaf of the schema: a default, the accepted type, a range check and its wording."""
-
-    default: Any
-    kind: type | tuple[type, ...]
-    check: Check | None = None
-    rule: str = ""
-    length: int | None = None  # for fixed-length numeric lists
-
-
-def number(default: float, check: Check | None = None, rule: str = "") -> Field:
-    return Field(float(default), (int, float), check, rule)
-
-
-def positive(default: float) -> Field:
-    return number(default, lambda v: v > 0, "> 0")
-
-
-def non_negative(default: float) -> Field:
-    return number(default, lambda v: v >= 0, ">= 0")
-
-
-def vector(default: list[float], length: int, check: Check | None = None, rule: str = "") -> Field:
-    return Field([float(v) for v in default], list, check, rule, length)
-
-
-def up_to(default: float, hi: float, unit: str = "") -> Field:
-    """A number in (0, hi]: the upper bound is what a physical run can have (README, "Bounds")."""
-    return number(default, lambda v: 0 < v <= hi, f"in (0, {hi:g}]{unit}")
-
-
-def between(default: float, lo: float, hi: float, unit: str = "") -> Field:
-    return number(default, lambda v: lo <= v <= hi, f"in [{lo:g}, {hi:g}]{unit}")
-
-
-def gains(default: list[float], hi: float) -> Field:
-    return vector(default, len(default), lambda v: min(v) >= 0 and max(v) <= hi, f"all in [0, {hi:g}]")
-
 
 #: A scenario name becomes a folder name (runs/NAME-PLANNER-seedN): one path component, no more.
 NAME_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}")
@@ -75,19 +45,6 @@ CONTROLLER_KINDS = ("jt", "qp")
 
 
 QP_SOLVERS = ("daqp", "proxqp", "quadprog")  # dense qpsolvers back-ends (heavylift.core.qp_controller)
-
-
-def leaf(spec: Field) -> Any:
-    """A dataclass field of a scenario section: its default and its :class:`Field` (the one place of both)."""
-    default = spec.default
-    if isinstance(default, list):
-        frozen = tuple(default)
-        return dataclasses.field(default=frozen, metadata={SPEC: spec})
-    return dataclasses.field(default=default, metadata={SPEC: spec})
-
-
-#: The metadata key of a scenario field's :class:`Field`.
-SPEC = "heavylift.schema"
 
 _SAFETY = SafetySettings()
 _BPBPLANNER, _BPPLANNER, _FIXEDPLANNER, _ZPLANNER = BpbPlanner(), BpPlanner(), FixedPlanner(), ZPlanner()
