@@ -35,8 +35,8 @@ import mujoco
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from heavylift.core.model import BASE_BODY, FT_SITE, PALM_SITES, RobotModel
 from heavylift.exceptions import ParameterError
+from heavylift.core.model import BASE_BODY, FT_SITE, PALM_SITES, RobotModel
 
 __all__ = ["LoadEstimator"]
 

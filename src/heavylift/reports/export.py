@@ -23,8 +23,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.core.model import PALM_SITES
 from heavylift.exceptions import HeavyliftError, RunFolderError
+from heavylift.core.model import PALM_SITES
 from heavylift.io.outputs import write_via
 from heavylift.io.results_table import versions
 

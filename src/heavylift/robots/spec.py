@@ -20,8 +20,8 @@ from typing import Any, Literal
 
 import mujoco
 
-from heavylift.exceptions import ConfigError, RobotSpecError
 from heavylift.io.safe_yaml import read_yaml_file
+from heavylift.exceptions import ConfigError, RobotSpecError
 from heavylift.robots import source
 
 Side = Literal["left", "right"]

@@ -3,13 +3,14 @@ at most one line), read back, and its corrupted rows found on a resume."""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import csv
 import io
 import os
 import re
 import sys
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 

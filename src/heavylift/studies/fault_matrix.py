@@ -18,8 +18,8 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from heavylift.analysis.metrics import summarize
 from heavylift.scenario.load import load_scenario
+from heavylift.analysis.metrics import summarize
 from heavylift.sim.runner import run_scenario
 
 #: Where in the pick-up the faults strike: (label, scenario, start window [s], overrides).

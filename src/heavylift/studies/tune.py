@@ -28,10 +28,10 @@ from typing import Any
 
 import numpy as np
 
-from heavylift.exceptions import ConfigError
-from heavylift.io.outputs import write_atomically
 from heavylift.scenario.load import load_scenario
 from heavylift.scenario.schema import SCHEMA
+from heavylift.exceptions import ConfigError
+from heavylift.io.outputs import write_atomically
 from heavylift.studies.append_table import Job
 from heavylift.studies.executor import Backend, ProcessBackend, prepare_out_dir, run_jobs
 from heavylift.studies.sweep import run_config

@@ -23,8 +23,8 @@ def is_bench_json(path: Path) -> bool:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from heavylift.io.outputs import check_output_file, write_atomically
     from heavylift.studies.benchmark import measure_loop
+    from heavylift.io.outputs import check_output_file, write_atomically
 
     if not 1 <= args.rounds <= MAX_ROUNDS:
         raise ParameterError(f"--rounds must be in [1, {MAX_ROUNDS}], got {args.rounds}")

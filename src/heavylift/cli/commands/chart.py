@@ -8,6 +8,7 @@ import math
 from heavylift.cli.commands.sweep import add_backend_arguments
 from heavylift.exceptions import ConfigError
 
+
 #: Bounds of the chart's arguments.
 MAX_CELLS = 10_000
 MAX_MASS_KG = 1000.0
@@ -36,10 +37,10 @@ def parse_values(name: str, text: str) -> list[float]:
 
 
 def _chart(args: argparse.Namespace) -> int:
-    from heavylift.reports.chart_plots import write_chart_figures
+    from heavylift.studies.chart import CHART_FILE, chart_cells, load_chart
     from heavylift.scenario.load import parse_override
     from heavylift.scenario.schema import PLANNER_KINDS
-    from heavylift.studies.chart import CHART_FILE, chart_cells, load_chart
+    from heavylift.reports.chart_plots import write_chart_figures
     from heavylift.studies.executor import make_backend
 
     xs, zs = parse_values("x", args.x), parse_values("z", args.z)
@@ -54,8 +55,8 @@ def _chart(args: argparse.Namespace) -> int:
     for text in args.overrides:
         keys, value = parse_override(text)
         base[".".join(keys)] = value
-    from heavylift.io.outputs import check_output_dir
     from heavylift.studies.chart import chart_jobs
+    from heavylift.io.outputs import check_output_dir
 
     if not (0 < args.mass_max <= MAX_MASS_KG and math.isfinite(args.mass_max)):
         raise ConfigError(f"--mass-max must be in (0, {MAX_MASS_KG:g}] kg, got {args.mass_max}")

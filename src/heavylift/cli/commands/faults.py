@@ -9,9 +9,10 @@ from pathlib import Path
 
 def _faults(args: argparse.Namespace) -> int:
     from heavylift.exceptions import ParameterError
+    from heavylift.studies.fault_matrix import aggregate, markdown, run_matrix, write_matrix
+
     from heavylift.io.outputs import check_output_dir
     from heavylift.studies.executor import MAX_WORKERS
-    from heavylift.studies.fault_matrix import aggregate, markdown, run_matrix, write_matrix
 
     if not 1 <= args.workers <= MAX_WORKERS:
         raise ParameterError(f"--workers must be in [1, {MAX_WORKERS}], got {args.workers}")

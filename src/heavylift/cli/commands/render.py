@@ -29,8 +29,8 @@ class _FrameBar:
 
 
 def _render(args: argparse.Namespace) -> int:
-    from heavylift.reports.html import summary_missing, write_report
     from heavylift.reports.render import RenderSettings, render_run
+    from heavylift.reports.html import summary_missing, write_report
 
     settings = RenderSettings(width=args.width, height=args.height, fps=args.fps)
     bar = _FrameBar()

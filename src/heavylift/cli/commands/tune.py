@@ -7,6 +7,7 @@ import argparse
 from heavylift.cli.commands.sweep import add_backend_arguments
 from heavylift.exceptions import ConfigError
 
+
 #: Most trials a search may draw per round.
 MAX_TRIALS = 10_000
 
