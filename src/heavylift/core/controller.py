@@ -219,7 +219,7 @@ class WholeBodyController:
         if load is not None and wrench is not None:
             if self.estimator.frozen != load.frozen:  # the safety layer holds both estimates alike
                 load.freeze() if self.estimator.frozen else load.unfreeze()
-            load.update(q, qdot, wrench)
+            load.update(q, qdot, wrench, model_current=True)  # robot.update(q, qdot) just ran
             if use.momentum and not self.estimator.frozen:
                 m_obj = load.estimate
         self.mass_estimate = m_obj

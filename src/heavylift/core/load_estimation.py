@@ -144,13 +144,23 @@ class LoadEstimator:
         """Wrench offset removed from every reading, F [N] then M [N·m] (0 until :meth:`finish_tare`)."""
         return self._bias.copy()
 
-    def _kinematics(self, q: NDArray[np.float64], qdot: NDArray[np.float64]) -> None:
-        """Robot momentum and gravity moment about the sensor, palms' midpoint: into ``_raw[6:15]``."""
-        m, d = self.model, self.data
-        d.qpos[self._qadr] = q
-        d.qvel[self._dadr] = qdot
-        mujoco.mj_kinematics(m, d)
-        mujoco.mj_comPos(m, d)
+    def _kinematics(self, q: NDArray[np.float64], qdot: NDArray[np.float64], model_current: bool = False) -> None:
+        """Robot momentum and gravity moment about the sensor, palms' midpoint: into ``_raw[6:15]``.
+
+        ``model_current``: the robot model was just updated at this ``q`` (the controller's tick), so
+        its poses are reused instead of recomputed (the same MuJoCo calls on the same model and
+        ``q``: the same bits); only the velocity terms are computed, on its data, whose ``qvel``,
+        ``cvel`` and ``cdof_dot`` are put back to zero afterwards (its ``mj_rne`` must give pure
+        gravity torques).
+        """
+        m = self.model
+        if model_current:
+            d = self.robot.data
+        else:
+            d = self.data
+            d.qpos[self._qadr] = q
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_comPos(m, d)
         s = d.site_xpos[self._ft]
         c = d.subtree_com[self._base]
         lever = c - s
@@ -158,17 +168,24 @@ class LoadEstimator:
         weight = self.robot_mass * self.g
         raw[12], raw[13], raw[14] = lever[1] * weight, -lever[0] * weight, 0.0  # (c − s) × m·g·e_z
         if self.momentum:
+            qvel = d.qvel
+            qvel[self._dadr] = qdot
             mujoco.mj_comVel(m, d)
             mujoco.mj_subtreeVel(m, d)
+            if model_current:  # the model's data back as it was: no velocity anywhere (mj_rne reads cvel, cdof_dot)
+                qvel[self._dadr] = 0.0
+                d.cvel[:] = 0.0
+                d.cdof_dot[:] = 0.0
             p = self.robot_mass * d.subtree_linvel[self._base]
             raw[6:9] = p
             _cross(lever, p, raw[9:12])
             raw[9:12] += d.subtree_angmom[self._base]
         else:
             raw[6:12] = 0.0
-        self._mid[:] = 0.5 * (d.site_xpos[self._palms[0]] + d.site_xpos[self._palms[1]])
-        self._sensor = s.copy()
-        self._axes = d.site_xmat[self._ft].reshape(3, 3).copy()
+        site_xpos = d.site_xpos
+        np.multiply(0.5, site_xpos[self._palms[0]] + site_xpos[self._palms[1]], out=self._mid)
+        self._sensor[:] = s
+        self._axes[:] = d.site_xmat[self._ft].reshape(3, 3)
 
     def start_tare(self) -> None:
         """Begin collecting the bias: nothing may be held until :meth:`finish_tare`."""
@@ -197,8 +214,11 @@ class LoadEstimator:
         self._estimate = 0.0
         return bias.copy()
 
-    def update(self, q: ArrayLike, qdot: ArrayLike, wrench: ArrayLike) -> float:
+    def update(self, q: ArrayLike, qdot: ArrayLike, wrench: ArrayLike, model_current: bool = False) -> float:
         """Feed one tick: encoders q [rad], q̇ [rad/s] (paper order) and the F/T wrench F [N], M [N·m].
+
+        ``model_current``: the robot model (:class:`RobotModel`) was updated at this ``q`` just
+        before, as the controller's tick does; its poses are then reused (bit-identical, cheaper).
 
         Returns:
             The new mass estimate m̃_obj [kg]; while frozen, the held one.
@@ -208,7 +228,7 @@ class LoadEstimator:
         if not (np.isfinite(q).all() and np.isfinite(qdot).all()):
             self._record()  # a bad reading the safety layer has not screened: hold, never poison the filter
             return self._estimate
-        self._kinematics(q, qdot)  # encoders are good while a bad wrench holds the estimate
+        self._kinematics(q, qdot, model_current)  # encoders are good while a bad wrench holds the estimate
         raw = self._raw
         raw[15:18] = (self._mid - self._prev_mid) / self.dt if (self.momentum and self._started) else 0.0
         self._prev_mid[:] = self._mid

@@ -8,7 +8,7 @@ Targets are world-frame positions; the scenario loader resolves object-relative 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import NamedTuple, Sequence
 
 import numpy as np
@@ -115,6 +115,11 @@ class _Compiled:
     segment: Segment
     start: dict[str, NDArray[np.float64]]
     end: dict[str, NDArray[np.float64]]
+    #: end − start per side, computed once (the move's direction and length) [m]
+    delta: dict[str, NDArray[np.float64]] = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.delta = {side: self.end[side] - self.start[side] for side in self.start}
 
 
 class TaskSequencer:
@@ -151,6 +156,9 @@ class TaskSequencer:
         self.duration = t
         self._position = {side: np.zeros(3) for side in SIDES}
         self._velocity = {side: np.zeros(3) for side in SIDES}
+        #: the segment whose hold the targets hold now (end positions, zero velocities): sampling
+        #: it again writes nothing (callers may scale the velocities in place: zeros stay zeros)
+        self._holding: _Compiled | None = None
 
     @property
     def segments(self) -> list[Segment]:
@@ -209,22 +217,34 @@ class TaskSequencer:
         return self._segments[0]
 
     def sample(self, t: float) -> tuple[str, dict[str, NDArray[np.float64]], dict[str, NDArray[np.float64]]]:
-        """(phase, positions [m], velocities [m/s]) of the palm targets at time ``t`` [s]."""
+        """(phase, positions [m], velocities [m/s]) of the palm targets at time ``t`` [s].
+
+        The returned arrays are the sequencer's own, rewritten by the next call: do not keep them.
+        """
         compiled = self.segment_at(t)
         seg, local = compiled.segment, t - compiled.start_time
+        if seg.circle is None and not (seg.move > 0 and local < seg.move):  # a hold: end, at rest
+            if compiled is not self._holding:
+                for side in SIDES:
+                    self._position[side][:] = compiled.end[side]
+                    self._velocity[side][:] = 0.0
+                self._holding = compiled
+            return seg.phase, self._position, self._velocity
+        self._holding = None
+        if seg.circle is None:  # a minimum-jerk move: start + blend·Δ, Δ·rate/T (the same products)
+            blend, rate = minimum_jerk(local / seg.move)
+            speed = rate / seg.move
+            for side in SIDES:
+                delta, pos = compiled.delta[side], self._position[side]
+                np.multiply(blend, delta, out=pos)
+                pos += compiled.start[side]
+                np.multiply(delta, speed, out=self._velocity[side])
+            return seg.phase, self._position, self._velocity
         for side in SIDES:
-            if seg.circle is not None:
-                span = seg.circle_span
-                pos, vel = self.circle_point(seg, side, min(local, span))
-                if local > span:
-                    vel = np.zeros(3)
-            elif seg.move > 0 and local < seg.move:
-                blend, rate = minimum_jerk(local / seg.move)
-                delta = compiled.end[side] - compiled.start[side]
-                pos = compiled.start[side] + blend * delta
-                vel = delta * (rate / seg.move)
-            else:
-                pos, vel = compiled.end[side], np.zeros(3)
+            span = seg.circle_span
+            pos, vel = self.circle_point(seg, side, min(local, span))
+            if local > span:
+                vel = np.zeros(3)
             self._position[side][:] = pos
             self._velocity[side][:] = vel
         return seg.phase, self._position, self._velocity

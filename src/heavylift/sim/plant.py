@@ -106,9 +106,8 @@ class SimulatedRobot:
         self.gripper = GripperDrive(scene, data) if len(scene.gripper_actuators) else None
         self.control_period = float(scene.model.opt.timestep)
         self._palm_sites = [scene.model.site(site).id for site in PALM_SITES.values()]  # left, right
-        self._is_rim = np.zeros(scene.model.ngeom, dtype=bool)
         self._pending_row: tuple[NDArray[np.float32], int] | None = None
-        self._is_rim[scene.rim_geoms] = True
+        self._floor_rim = floor_rim_pairs(scene)
 
     def read_encoders(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         q, qdot = self.data.qpos[self.scene.qpos_idx], self.data.qvel[self.scene.dof_idx]
@@ -143,7 +142,7 @@ class SimulatedRobot:
         mujoco.mj_step2(self.model, self.data)
         if self._pending_row is not None:
             column, row = self._pending_row
-            column[row] = floor_centre_of_pressure(self.scene, self.data, self._is_rim)
+            column[row] = floor_centre_of_pressure(self.data, self._floor_rim)
             self._pending_row = None
         mujoco.mj_step1(self.model, self.data)
         return float(self.data.time)
@@ -171,19 +170,30 @@ class SimulatedRobot:
         return tilt
 
 
-def floor_centre_of_pressure(scene: Scene, data: mujoco.MjData, is_rim: NDArray[np.bool_]) -> tuple[float, float]:
-    """Centre of pressure of the plate's floor contacts, from the solver's normal forces [m]."""
+def floor_rim_pairs(scene: Scene) -> NDArray[np.bool_]:
+    """Geom-pair table (ngeom x ngeom, symmetric): True for the floor against a plate rim geom."""
+    table = np.zeros((scene.model.ngeom, scene.model.ngeom), dtype=bool)
+    table[scene.floor_geom, scene.rim_geoms] = True
+    table[scene.rim_geoms, scene.floor_geom] = True
+    return table
+
+
+def floor_centre_of_pressure(data: mujoco.MjData, floor_rim: NDArray[np.bool_]) -> tuple[float, float]:
+    """Centre of pressure of the plate's floor contacts, from the solver's normal forces [m].
+
+    ``floor_rim``: :func:`floor_rim_pairs` of the scene (one table look-up per contact).
+    """
     n = data.ncon
     if n == 0:
         return math.nan, math.nan
     contact = data.contact
-    g1, g2 = contact.geom1[:n], contact.geom2[:n]
-    mask = ((g1 == scene.floor_geom) & is_rim[g2]) | ((g2 == scene.floor_geom) & is_rim[g1])
-    mask &= contact.efc_address[:n] >= 0  # contacts inside the margin but not yet active
+    address = contact.efc_address[:n]
+    mask = floor_rim[contact.geom1[:n], contact.geom2[:n]]
+    mask &= address >= 0  # contacts inside the margin but not yet active
     if not mask.any():
         return math.nan, math.nan
     # with elliptic cones the first constraint row of a contact carries its normal force
-    normal = data.efc_force[contact.efc_address[:n][mask]]
+    normal = data.efc_force[address[mask]]
     total = normal.sum()
     if total <= 0:
         return math.nan, math.nan
