@@ -283,6 +283,8 @@ def summarize(result: RunResult) -> dict[str, Any]:
     summary.update(load_summary(dict(log, phases=np.array(result.log.phases)), config))
     add_safety_summary(summary, result, log)
     add_controller_summary(summary, result)
+    if result.realtime is not None:  # heavylift run --realtime: deadlines and tick latencies
+        summary["realtime"] = result.realtime
     return summary
 
 

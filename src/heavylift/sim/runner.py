@@ -28,6 +28,7 @@ from heavylift.exceptions import ConfigError
 from heavylift.io.runlog import RunLog
 from heavylift.sim.factories import build_controller, build_safety_monitor, build_segments, naming_the_model, scene_spec
 from heavylift.sim.plant import FtSensor, SimulatedRobot, settle_plant
+from heavylift.sim.realtime import WallClockPacer
 from heavylift.sim.scene import Scene, SceneSpec, build_scene
 
 #: Tilt at which a run is stopped early: the robot has fallen, nothing more to learn [deg].
@@ -47,6 +48,9 @@ class RunResult:
     safety: SafetyOutcome | None = None
     #: the QP controller's solver keys (:meth:`heavylift.core.qp_controller.QpController.stats`); None for eq. 8
     controller_stats: dict[str, Any] | None = None
+    #: ``--realtime``: the paced loop's deadlines and tick latencies
+    #: (:meth:`heavylift.sim.realtime.DeadlineStats.summary`); None when run as fast as possible
+    realtime: dict[str, Any] | None = None
 
 
 @dataclass
@@ -104,11 +108,15 @@ def wall_clock_starts(plan_starts: list[tuple[float, str]], log: RunLog) -> list
 
 
 def run_scenario(config: dict[str, Any], progress: bool = False,
-                 on_step: Callable[[mujoco.MjModel, mujoco.MjData], bool] | None = None) -> RunResult:
+                 on_step: Callable[[mujoco.MjModel, mujoco.MjData], bool] | None = None,
+                 realtime: bool = False) -> RunResult:
     """Simulate a resolved scenario config in closed loop and return its log.
 
     ``on_step(model, data)``, if given, is called after every physics step (e.g. to draw the
-    plant in a viewer); the run ends early when it returns False.
+    plant in a viewer); the run ends early when it returns False. ``realtime``: pace the loop to
+    the wall clock at the control rate (:class:`heavylift.sim.realtime.WallClockPacer`) and
+    report its missed deadlines and tick latencies in :attr:`RunResult.realtime`; the log is the
+    same as without.
     """
     with naming_the_model(config):
         spec = scene_spec(config)
@@ -140,7 +148,10 @@ def run_scenario(config: dict[str, Any], progress: bool = False,
         # counts tenths of simulated seconds; off automatically when stderr is not a terminal
         bar = tqdm(total=steps // 100, desc=config["name"], leave=False, disable=None, mininterval=0.25,
                    bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed}<{remaining}")
+    pacer = WallClockPacer(dt) if realtime else None
     wall = time.perf_counter()
+    if pacer is not None:
+        pacer.start()
     k = 0
     while k < steps:
         i = loop.step(robot, k * dt)
@@ -162,6 +173,8 @@ def run_scenario(config: dict[str, Any], progress: bool = False,
             break
         if bar is not None and k % 100 == 99:
             bar.update(1)
+        if pacer is not None:
+            pacer.tick_done()
         k += 1
     wall = time.perf_counter() - wall
     if bar is not None:
@@ -171,4 +184,5 @@ def run_scenario(config: dict[str, Any], progress: bool = False,
     stats = getattr(loop.controller, "stats", None)
     return RunResult(config, log, scene, plan_starts, wall, stopped_early, loop.feedforward_start_s,
                      safety=monitor.result(injected) if monitor is not None else None,
-                     controller_stats=stats() if callable(stats) else None)
+                     controller_stats=stats() if callable(stats) else None,
+                     realtime=pacer.stats.summary() if pacer is not None else None)

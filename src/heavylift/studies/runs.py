@@ -123,8 +123,9 @@ def write_run(result: RunResult, out_dir: Path, plots: bool = True, video: bool 
 
 
 def run_to_folder(config: dict[str, Any], out_dir: Path | None = None, progress: bool = False,
-                  plots: bool = True, video: bool = False) -> tuple[dict[str, Any], Path]:
-    """Simulate ``config`` and write its run folder; returns (summary, folder)."""
+                  plots: bool = True, video: bool = False, realtime: bool = False) -> tuple[dict[str, Any], Path]:
+    """Simulate ``config`` and write its run folder; returns (summary, folder). ``realtime``: pace
+    the loop to the wall clock (:func:`heavylift.sim.runner.run_scenario`)."""
     from heavylift.scenario.bounds import run_folder_bytes
 
     out = Path(out_dir) if out_dir is not None else default_run_dir(config)
@@ -133,5 +134,5 @@ def run_to_folder(config: dict[str, Any], out_dir: Path | None = None, progress:
         from heavylift.reports.offscreen import check_offscreen_gl
 
         check_offscreen_gl()
-    result = run_scenario(config, progress=progress)
+    result = run_scenario(config, progress=progress, realtime=realtime)
     return write_run(result, out, plots=plots, video=video), out

@@ -31,10 +31,16 @@ def _run(args: argparse.Namespace) -> int:
     check_output_dir(out, "run")
     if earlier_folder(out):
         print(f"replacing the earlier run in {out}", file=sys.stderr)
-    summary, folder = run_to_folder(config, out, progress=not args.quiet, plots=not args.no_plots, video=args.video)
+    summary, folder = run_to_folder(config, out, progress=not args.quiet, plots=not args.no_plots, video=args.video,
+                                    realtime=args.realtime)
     controller = f", controller {config['controller']['kind']}" if controller_tag(config) else ""
     print(f"{config['name']} with planner {config['planner']['kind']}{controller} -> {folder}")
     print(summary_table(summary))
+    if "realtime" in summary:
+        rt = summary["realtime"]
+        print(f"real time at {rt['rate_hz']:g} Hz: {rt['missed_deadlines']} of {rt['ticks']} deadlines missed, "
+              f"tick latency median {rt['tick_latency_us']['p50']:.0f} µs, p99 {rt['tick_latency_us']['p99']:.0f} µs "
+              f"(summary.json 'realtime')")
     if not summary["success"]:
         print(f"task failed: {summary.get('reason') or 'see summary.json'}", file=sys.stderr)
         return 1
@@ -50,4 +56,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--video", action="store_true",
                    help="also replay the log offscreen into video.mp4 and snapshots.png (needs EGL or OSMesa)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--realtime", action="store_true",
+                   help="pace the loop to the wall clock at the control rate (1 kHz) and report missed deadlines "
+                        "and tick-latency percentiles in summary.json 'realtime'")
     p.set_defaults(func=_run)
