@@ -9,6 +9,7 @@ real robot has, joint encoders and the base F/T wrench; the CoM reference comes 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -244,7 +245,7 @@ class WholeBodyController:
         mid = 0.5 * (palms[0] + palms[1])
         self.x_obj, self.z_obj = float(mid[0]), float(mid[2])
         estimate = load.com if load is not None else None
-        if estimate is None or not np.isfinite(estimate).all():
+        if estimate is None or not (math.isfinite(estimate[0]) and math.isfinite(estimate[1])):
             estimate = mid[:2]
         load_xy = self.load_com  # eq. 4's load x: the estimate, or the paper's palms' midpoint
         load_xy[0] = estimate[0] if use.load_com else mid[0]
@@ -265,10 +266,11 @@ class WholeBodyController:
                 self._started = True
             x_d = self._lag.step(x_ref)
             y_d = self._lag_y.step(y_ref) if use.y_compensation else 0.0
-            self.com_target[:] = (x_t, z_t)
+            self.com_target[0], self.com_target[1] = x_t, z_t
             self.com_reference_x = x_ref
-            self.com_desired[:] = (x_d, y_d, z_t)
-            err[com] = self.com_desired
+            desired = self.com_desired
+            desired[0], desired[1], desired[2] = x_d, y_d, z_t
+            err[com] = desired
             err[com] -= robot.com
             rate[com] = robot.com_velocity  # the CoM damper acts on the CoM velocity itself
             com_gain = 1.0

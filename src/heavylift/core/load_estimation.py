@@ -45,9 +45,10 @@ HISTORY_TICKS = 2048
 
 
 def _cross(a: NDArray[np.float64], b: NDArray[np.float64], out: NDArray[np.float64]) -> None:
-    """out = a × b for 3-vectors (np.cross costs ~20 µs a call, this ~1 µs)."""
-    ax, ay, az = a
-    bx, by, bz = b
+    """out = a × b for 3-vectors (np.cross costs ~20 µs a call, this ~1 µs; Python floats, the
+    same IEEE products and differences as NumPy's scalars, without their per-operation cost)."""
+    ax, ay, az = a.tolist()
+    bx, by, bz = b.tolist()
     out[0] = ay * bz - az * by
     out[1] = az * bx - ax * bz
     out[2] = ax * by - ay * bx
@@ -267,12 +268,12 @@ class LoadEstimator:
                 state[6:12], state[15:18] = raw[6:12], raw[15:18]
                 prev[6:12], prev[15:18] = raw[6:12], raw[15:18]
                 self._resume = False
-        rate = (state - prev) / self.dt
+        rate = (state[6:12] - prev[6:12]) / self.dt  # the momenta's rates ṗ, Ḣ (filtered)
         load = self.load_wrench
-        load[0:3] = state[0:3] - rate[6:9]
+        load[0:3] = state[0:3] - rate[0:3]
         load[2] -= self.robot_mass * self.g
-        load[3:6] = state[3:6] - rate[9:12] - state[12:15]
-        accel_z = rate[17]
+        load[3:6] = state[3:6] - rate[3:6] - state[12:15]
+        accel_z = (state[17] - prev[17]) / self.dt  # the palms' midpoint's vertical acceleration
         mass = load[2] / (self.g + accel_z)
         self._estimate = mass if mass > 0.0 else 0.0
         self.midpoint[:] = self._mid

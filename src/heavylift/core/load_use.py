@@ -13,6 +13,7 @@ orientation springs carry, not a share.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -64,7 +65,7 @@ def lever_share(com: Any, left: Any, right: Any) -> float:
     """:func:`lever_shares` for one tick, with plain floats (the control loop's per-tick cost)."""
     sx, sy = left[0] - right[0], left[1] - right[1]
     length2 = sx * sx + sy * sy
-    if not length2 > 1e-12 or not (np.isfinite(com[0]) and np.isfinite(com[1])):
+    if not length2 > 1e-12 or not (math.isfinite(com[0]) and math.isfinite(com[1])):
         return 0.5
     share = ((com[0] - right[0]) * sx + (com[1] - right[1]) * sy) / length2
     return 0.0 if share < 0.0 else 1.0 if share > 1.0 else float(share)

@@ -60,8 +60,7 @@ class LogRecorder:
         cols["tau"][i] = tick.tau
         cols["palm_target"][i, 0] = tick.targets.position["left"]
         cols["palm_target"][i, 1] = tick.targets.position["right"]
-        cols["palm_model"][i, 0] = ctrl.robot.palm_position("left")
-        cols["palm_model"][i, 1] = ctrl.robot.palm_position("right")
+        cols["palm_model"][i] = ctrl.robot.palm_positions()  # rows left, right
         cols["com_target"][i] = ctrl.com_target
         cols["com_reference_x"][i] = ctrl.com_reference_x
         cols["com_desired"][i] = ctrl.com_desired

@@ -77,6 +77,7 @@ class SafetyMonitor(SensorScreens):
         self._lo, self._hi = robot.joint_range[:, 0].copy(), robot.joint_range[:, 1].copy()
         self._limit = robot.torque_limit.copy()
         self._rate_step = settings.torque_rate * self._limit * self._dt
+        self._limit_tol = self._limit * (1.0 + 1e-9)  # the range test's bound, computed once [N·m]
         self.guard = (BalanceGuard(controller, sequencer, radius, settings.balance_margin, settings.com_x_min,
                                    settings.holding_kg, int(round(settings.balance_persist_s / self._dt)))
                       if settings.balance else None)
@@ -203,14 +204,14 @@ class SafetyMonitor(SensorScreens):
         s = self.settings
         out = np.array(tau, dtype=float)
         # one test for the common tick: finite and within the limits (NaN fails the comparison)
-        plain = bool((np.abs(out) <= self._limit * (1.0 + 1e-9)).all())
+        plain = bool((np.abs(out) <= self._limit_tol).all())
         finite = np.isfinite(out) if not plain else None
         if finite is not None and not finite.all():
             j = int(np.flatnonzero(~finite)[0])
             self.fault(tick, t, "command_nonfinite", "command", f"{JOINT_NAMES[j]} commanded {out[j]} N·m")
             gravity = self.controller.robot.gravity
             out[~finite] = np.where(np.isfinite(gravity), gravity, 0.0)[~finite]
-        over = np.abs(out) > self._limit * (1.0 + 1e-9) if not plain else None
+        over = np.abs(out) > self._limit_tol if not plain else None
         if over is not None and over.any():
             j = int(np.flatnonzero(over)[0])
             self.fault(tick, t, "command_range", "command",

@@ -206,7 +206,7 @@ class SensorScreens:
                     self._ft_fault(tick, t, "ft_step", cause + ": a sudden bias, or a load that changed at once",
                                    frozen_at=before)
                     return self._ft_good
-            self._same = self._same + 1 if np.array_equal(wrench, prev) else 0
+            self._same = self._same + 1 if (wrench == prev).all() else 0  # np.array_equal, without its checks
             if self._same >= s.ft_stuck_ticks:
                 # the estimator already took the repeats; go back to the estimate before them
                 before = self._estimates[(tick - self._same) % len(self._estimates)] if tick >= self._same else 0.0
