@@ -51,6 +51,14 @@ def _machine() -> dict[str, Any]:
             "mujoco": mujoco.__version__, "numpy": np.__version__, "platform": platform.platform()}
 
 
+def _load_average() -> list[float] | None:
+    """The 1-, 5- and 15-minute load averages, or None where the OS does not give them."""
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except (AttributeError, OSError):
+        return None
+
+
 def _time_calls(fn: Callable[[], Any], n: int, out: list[float]) -> None:
     clock = time.perf_counter_ns
     for _ in range(n):
@@ -104,6 +112,7 @@ def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup
         robot.wait_for_next_tick()
         k_now[0] += 1
 
+    load_before = _load_average()
     for _ in range(rounds):
         mujoco.mj_getState(model, data, state, spec_state)
         mujoco.mj_setState(model, bare_data, state, spec_state)
@@ -114,6 +123,7 @@ def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup
         eps = loop.epsilon(k_now[0] * dt)
         _time_calls(lambda: controller.step(q, qdot, fz, targets, eps), per_round, tick)  # noqa: B023 - timed now
         _time_calls(closed_tick, per_round, closed)
+    load_after = _load_average()
     faults = len(parts.monitor.outcome.faults) if parts.monitor is not None else 0
 
     wall = time.perf_counter()
@@ -123,6 +133,10 @@ def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup
     log_bytes_per_min = full.log.nbytes() / (full.log.capacity * dt) * 60.0
 
     b, c, cl = Timing(np.array(bare)), Timing(np.array(tick)), Timing(np.array(closed))
+    # the ratio round by round (each round's 3 x 100 ticks within a few tens of ms): a machine
+    # whose load changes during the measurement moves both medians of a round alike
+    per_round_ratio = (np.median(np.reshape(closed, (rounds, per_round)), axis=1)
+                       / np.median(np.reshape(bare, (rounds, per_round)), axis=1))
     return {
         "scenario": scenario,
         "controller": config["controller"]["kind"],
@@ -132,10 +146,17 @@ def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup
         "controller_tick_us": c.stats(),
         "closed_loop_tick_us": cl.stats(),
         "ratio_closed_to_bare": cl.stats()["median"] / b.stats()["median"],
+        "ratio_closed_to_bare_by_round": {"median": float(np.median(per_round_ratio)),
+                                          "min": float(per_round_ratio.min()),
+                                          "max": float(per_round_ratio.max())},
+        "loop_overhead_us": cl.stats()["median"] - b.stats()["median"],
         "controller_share_of_period": c.stats()["median"] / (dt * 1e6),
         "real_time_factor": sim_time / wall,
         "pickup_wall_time_s": wall,
         "log_mb_per_sim_minute": log_bytes_per_min / 1e6,
         "faults_during_timing": faults,
+        # 1-, 5- and 15-minute load averages before and after the timed rounds: timings on a
+        # shared machine are only comparable at a similar load (cores: machine.cores)
+        "load_average": {"before": load_before, "after": load_after},
         "machine": _machine(),
     }
