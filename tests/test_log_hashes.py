@@ -9,6 +9,7 @@ the normal suite. A change that alters the physics on purpose regenerates the fi
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import sys
@@ -24,8 +25,10 @@ HASHES = Path(__file__).parent / "data" / "log_hashes.json"
 SCENARIOS = ("pickup", "pickup_quick", "circle", "experiment")
 
 
+@functools.lru_cache(maxsize=None)
 def channel_hashes(name: str) -> dict[str, str]:
-    """sha256 of each channel of the default run of shipped scenario ``name``."""
+    """sha256 of each channel of the default run of shipped scenario ``name`` (one run per scenario
+    per session: the tests below share it)."""
     arrays = run_scenario(load_scenario(name)).log.arrays()
     return {k: hashlib.sha256(np.ascontiguousarray(v).tobytes()).hexdigest() for k, v in sorted(arrays.items())}
 
@@ -39,6 +42,14 @@ def test_default_log_is_bit_identical(name: str) -> None:
     assert not changed, f"{name}: channels no longer bit-identical: {changed}"
     for key in ("q", "qdot", "tau"):
         assert key in expected
+
+
+@pytest.mark.parametrize("channel", ["q", "qdot", "tau"])
+def test_pickup_joint_channels_are_bit_identical(channel: str) -> None:
+    """Issue 17: the default pick-up's q [rad], q̇ [rad/s] and τ [N·m], named one by one, hash as
+    before any speed-up (the loop's fast paths must not move a bit of what the robot did)."""
+    expected = json.loads(HASHES.read_text())["hashes"]["pickup"][channel]
+    assert channel_hashes("pickup")[channel] == expected, f"pickup: {channel} is no longer bit-identical"
 
 
 if __name__ == "__main__" and sys.argv[1:] == ["--write"]:

@@ -38,6 +38,10 @@ from numpy.typing import ArrayLike, NDArray
 from heavylift.exceptions import ParameterError
 from heavylift.core.model import BASE_BODY, FT_SITE, PALM_SITES, RobotModel
 
+# ufunc reductions called directly: ndarray.max/.all/.any go through a Python wrapper
+# (numpy._core._methods) that costs more than the reduction of a 3- to 19-vector itself
+_all = np.logical_and.reduce
+
 __all__ = ["LoadEstimator"]
 
 #: Ticks of (mass, CoM) history kept for :meth:`LoadEstimator.past` (the safety layer's look-back).
@@ -226,7 +230,7 @@ class LoadEstimator:
         """
         q = np.asarray(q, dtype=float)
         qdot = np.asarray(qdot, dtype=float)
-        if not (np.isfinite(q).all() and np.isfinite(qdot).all()):
+        if not (_all(np.isfinite(q)) and _all(np.isfinite(qdot))):
             self._record()  # a bad reading the safety layer has not screened: hold, never poison the filter
             return self._estimate
         self._kinematics(q, qdot, model_current)  # encoders are good while a bad wrench holds the estimate
@@ -239,7 +243,7 @@ class LoadEstimator:
             self._record()
             return self._estimate
         w = np.asarray(wrench, dtype=float)
-        if not np.isfinite(w).all():
+        if not _all(np.isfinite(w)):
             self._record()
             return self._estimate
         axes = self._axes  # sensor frame to world (the fixed-base model's)

@@ -50,6 +50,11 @@ from heavylift.core.safety.screens import SensorScreens
 from heavylift.core.sequencer import SIDES, TaskSequencer, minimum_jerk
 from heavylift.core.zmp_watch import ZmpWatch
 
+# ufunc reductions called directly: ndarray.max/.all/.any go through a Python wrapper
+# (numpy._core._methods) that costs more than the reduction of a 3- to 19-vector itself
+_all = np.logical_and.reduce
+_any = np.logical_or.reduce
+
 
 class SafetyMonitor(SensorScreens):
     """The safety layer of one run; plugs into :class:`heavylift.core.loop.ControlLoop` as its supervisor.
@@ -204,7 +209,7 @@ class SafetyMonitor(SensorScreens):
         s = self.settings
         out = np.array(tau, dtype=float)
         # one test for the common tick: finite and within the limits (NaN fails the comparison)
-        plain = bool((np.abs(out) <= self._limit_tol).all())
+        plain = bool(_all(np.abs(out) <= self._limit_tol))
         finite = np.isfinite(out) if not plain else None
         if finite is not None and not finite.all():
             j = int(np.flatnonzero(~finite)[0])
@@ -225,7 +230,7 @@ class SafetyMonitor(SensorScreens):
             np.clip(out, -self._limit, self._limit, out=out)
         if self._tau_prev is not None:
             delta = out - self._tau_prev
-            if (np.abs(delta) > self._rate_step).any():
+            if _any(np.abs(delta) > self._rate_step):
                 out = self._tau_prev + np.clip(delta, -self._rate_step, self._rate_step)
                 self.outcome.rate_limited_ticks += 1
         self._tau_prev = out

@@ -28,6 +28,12 @@ from heavylift.core.safety.modes import (
 )
 from heavylift.core.zmp_watch import ZmpWatch
 
+# ufunc reductions called directly: ndarray.max/.all/.any go through a Python wrapper
+# (numpy._core._methods) that costs more than the reduction of a 3- to 19-vector itself
+_max = np.maximum.reduce
+_all = np.logical_and.reduce
+_any = np.logical_or.reduce
+
 
 class SensorScreens:
     """The sensor screens of :class:`heavylift.core.safety.monitor.SafetyMonitor` (a mixin: it holds
@@ -133,9 +139,9 @@ class SensorScreens:
         if self._enc_failed_any or self._q_prev is None:
             return False
         # joint_overtravel is the tighter of the two range tests, the speed limit the tighter of two
-        past = max(float((self._lo - q).max()), float((q - self._hi).max()))
-        speed = float(np.abs(qdot).max())
-        jump = float(np.abs(q - self._q_prev).max())
+        past = max(float(_max(self._lo - q)), float(_max(q - self._hi)))
+        speed = float(_max(np.abs(qdot)))
+        jump = float(_max(np.abs(q - self._q_prev)))
         return (past <= min(s.joint_overtravel, s.encoder_tolerance)
                 and speed <= min(s.joint_velocity, s.encoder_rate)
                 and jump <= s.encoder_rate * self._dt)
@@ -175,11 +181,11 @@ class SensorScreens:
         if self._load_check is not None and self._follow_load(tick, t):
             return self._ft_good
         finite = np.isfinite(wrench)
-        if not finite.all():
+        if not _all(finite):
             names = ", ".join(FT_CHANNELS[i] for i in np.flatnonzero(~finite))
             self._ft_fault(tick, t, "ft_nan", f"F/T channel(s) {names} read {wrench[~finite][0]}")
             return self._ft_good
-        force, torque = np.abs(wrench[:3]).max(), np.abs(wrench[3:]).max()
+        force, torque = _max(np.abs(wrench[:3])), _max(np.abs(wrench[3:]))
         if force > s.ft_force_range or torque > s.ft_torque_range:
             self._ft_fault(tick, t, "ft_range", f"F/T read |F| {force:.0f} N, |M| {torque:.0f} N·m; range "
                            f"{s.ft_force_range:.0f} N, {s.ft_torque_range:.0f} N·m")
@@ -206,7 +212,7 @@ class SensorScreens:
                     self._ft_fault(tick, t, "ft_step", cause + ": a sudden bias, or a load that changed at once",
                                    frozen_at=before)
                     return self._ft_good
-            self._same = self._same + 1 if (wrench == prev).all() else 0  # np.array_equal, without its checks
+            self._same = self._same + 1 if _all(wrench == prev) else 0  # np.array_equal, without its checks
             if self._same >= s.ft_stuck_ticks:
                 # the estimator already took the repeats; go back to the estimate before them
                 before = self._estimates[(tick - self._same) % len(self._estimates)] if tick >= self._same else 0.0
@@ -234,7 +240,7 @@ class SensorScreens:
                     return True
                 self._step_base = None  # it settled back: a spike
         jumped = np.abs(wrench - prev) > self._step_jump
-        if self._step_base is None and jumped.any():
+        if self._step_base is None and _any(jumped):
             filled = self._ft_hist[: min(self._ft_count, len(self._ft_hist))]
             self._step_base = np.median(filled, axis=0) if len(filled) else np.array(prev, dtype=float)
             self._step_post = [np.array(wrench, dtype=float)]
