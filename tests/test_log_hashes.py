@@ -25,7 +25,7 @@ HASHES = Path(__file__).parent / "data" / "log_hashes.json"
 SCENARIOS = ("pickup", "pickup_quick", "circle", "experiment")
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def channel_hashes(name: str) -> dict[str, str]:
     """sha256 of each channel of the default run of shipped scenario ``name`` (one run per scenario
     per session: the tests below share it)."""

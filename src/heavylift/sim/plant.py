@@ -110,7 +110,8 @@ class SimulatedRobot:
         self._floor_rim = floor_rim_pairs(scene)
 
     def read_encoders(self) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        q, qdot = self.data.qpos[self.scene.qpos_idx], self.data.qvel[self.scene.dof_idx]
+        # take: the same copy as fancy indexing, without its index parsing (MjData's arrays persist)
+        q, qdot = self.data.qpos.take(self.scene.qpos_idx), self.data.qvel.take(self.scene.dof_idx)
         if self.faults is not None:
             return self.faults.encoders(float(self.data.time), q, qdot)
         return q, qdot

@@ -70,10 +70,12 @@ class DeadlineStats:
         wake = np.array(self._wake) * 1e6
 
         def percentiles(values: np.ndarray) -> dict[str, float | None]:
-            if not len(values):
-                return {f"p{p:g}": None for p in PERCENTILES} | {"max": None}
-            return ({f"p{p:g}": float(np.percentile(values, p)) for p in PERCENTILES}
-                    | {"max": float(values.max())})
+            out: dict[str, float | None] = {f"p{p:g}": None for p in PERCENTILES}
+            out["max"] = None
+            if len(values):
+                out.update({f"p{p:g}": float(np.percentile(values, p)) for p in PERCENTILES})
+                out["max"] = float(values.max())
+            return out
 
         return {
             "rate_hz": 1.0 / self.period_s,
