@@ -151,6 +151,13 @@ class WholeBodyController:
         self._left, self._right = stack.position_rows("left"), stack.position_rows("right")
         self._com = stack.rows["com"]
         self._left_z, self._right_z = self._left.start + 2, self._right.start + 2  # each palm's z row
+        # views of the rows, taken once (a slice per use costs as much as the arithmetic on it)
+        err, rate = self._error, self._rate
+        self._err_left, self._err_right, self._err_com = err[self._left], err[self._right], err[self._com]
+        self._rate_left, self._rate_right, self._rate_com = rate[self._left], rate[self._right], rate[self._com]
+        self._force = np.zeros(stack.size)  # K·Δx − D·Δẋ of every task row [N], [N·m]
+        self._force_damping = np.zeros(stack.size)
+        self._force_com = self._force[self._com]
         self._rot_rows = np.array([stack.rotation_rows("left"), stack.rotation_rows("right")])
         self._vee_row, self._vee_col = np.array([2, 0, 1]), np.array([1, 2, 0])
         self._rotation_key: tuple[int, int] | None = None
@@ -230,17 +237,14 @@ class WholeBodyController:
         # overhead, not arithmetic, so fewer, larger operations are what makes the loop fast.
         err, rate = self._error, self._rate
         palms = robot.palm_positions()
-        left, right, com = self._left, self._right, self._com
-        err[left] = targets.position["left"]
-        err[left] -= palms[0]
-        err[right] = targets.position["right"]
-        err[right] -= palms[1]
+        np.subtract(targets.position["left"], palms[0], out=self._err_left)
+        np.subtract(targets.position["right"], palms[1], out=self._err_right)
         mixed = np.matmul(self._desired_rotations(targets), robot.palm_rotations().transpose(0, 2, 1))
         mixed -= mixed.transpose(0, 2, 1)
         err[self._rot_rows] = 0.5 * mixed[:, self._vee_row, self._vee_col]  # ½ vee(R_d Rᵀ − R R_dᵀ)
         np.dot(robot.jacobian, qdot, out=rate)
-        rate[left] -= targets.velocity["left"]
-        rate[right] -= targets.velocity["right"]
+        self._rate_left -= targets.velocity["left"]
+        self._rate_right -= targets.velocity["right"]
 
         mid = 0.5 * (palms[0] + palms[1])
         self.x_obj, self.z_obj = float(mid[0]), float(mid[2])
@@ -270,9 +274,8 @@ class WholeBodyController:
             self.com_reference_x = x_ref
             desired = self.com_desired
             desired[0], desired[1], desired[2] = x_d, y_d, z_t
-            err[com] = desired
-            err[com] -= robot.com
-            rate[com] = robot.com_velocity  # the CoM damper acts on the CoM velocity itself
+            np.subtract(desired, robot.com, out=self._err_com)
+            self._rate_com[:] = robot.com_velocity  # the CoM damper acts on the CoM velocity itself
             com_gain = 1.0
             if self._tick < self._soft_start_ticks:
                 s = self._tick / self._soft_start_ticks
@@ -282,9 +285,11 @@ class WholeBodyController:
             self.com_reference_x = np.nan
             self.com_desired[:] = np.nan
 
-        force = self._stiffness * err
-        force -= self._damping * rate
-        force[com] *= com_gain
+        force = self._force
+        np.multiply(self._stiffness, err, out=force)
+        np.multiply(self._damping, rate, out=self._force_damping)
+        force -= self._force_damping
+        self._force_com *= com_gain
         lz, rz = self._left_z, self._right_z
         self.palm_spring_z = float(force[lz] + force[rz])
         if use.lever_split:  # ε·g_obj by the lever rule from the load's CoM
