@@ -108,6 +108,14 @@ class LoadEstimator:
         self._state = np.zeros(21)
         self._prev_state = np.zeros(21)
         self._raw = np.zeros(21)
+        # views and scratch buffers taken once: the tick's arithmetic writes into them (the same
+        # operations as the expressions they replace, without a temporary or a slice each)
+        self._raw_force, self._raw_p, self._raw_vmid = self._raw[0:3], self._raw[6:9], self._raw[15:18]
+        self._p_rate = np.zeros(3)
+        self._force = np.zeros(3)
+        self._step = np.zeros(21)
+        self._rates = np.zeros(6)
+        self._weight = robot.mass * float(g)  # m_rob·g [N]
         self._prev_p = np.zeros(3)
         self._bias = np.zeros(6)
         self._mid = np.zeros(3)
@@ -235,10 +243,20 @@ class LoadEstimator:
             return self._estimate
         self._kinematics(q, qdot, model_current)  # encoders are good while a bad wrench holds the estimate
         raw = self._raw
-        raw[15:18] = (self._mid - self._prev_mid) / self.dt if (self.momentum and self._started) else 0.0
+        v_mid = self._raw_vmid  # the palms' midpoint velocity [m/s]
+        if self.momentum and self._started:
+            np.subtract(self._mid, self._prev_mid, out=v_mid)
+            v_mid /= self.dt
+        else:
+            v_mid[:] = 0.0
         self._prev_mid[:] = self._mid
-        p_rate = (raw[6:9] - self._prev_p) / self.dt if self._started else np.zeros(3)
-        self._prev_p[:] = raw[6:9]
+        p_rate = self._p_rate  # the robot's momentum rate ṗ, tick to tick [N]
+        if self._started:
+            np.subtract(self._raw_p, self._prev_p, out=p_rate)
+            p_rate /= self.dt
+        else:
+            p_rate[:] = 0.0
+        self._prev_p[:] = self._raw_p
         if self._frozen:
             self._record()
             return self._estimate
@@ -254,8 +272,8 @@ class LoadEstimator:
         raw[0:6] -= self._bias
         # (mid − s) × F_obj, tick by tick: the load's moment about the palms' midpoint follows from
         # the filtered moments without the filter's lag of the moving palms (the offset is constant)
-        force = raw[0:3] - p_rate
-        force[2] -= self.robot_mass * self.g
+        force = np.subtract(self._raw_force, p_rate, out=self._force)
+        force[2] -= self._weight
         _cross(self._mid - self._sensor, force, raw[18:21])
         state, prev = self._state, self._prev_state
         prev[:] = state
@@ -267,15 +285,18 @@ class LoadEstimator:
             prev[:] = state
             self._started = True
         else:
-            state += self.alpha * (raw - state)
+            step = np.subtract(raw, state, out=self._step)
+            step *= self.alpha
+            state += step  # state += α·(raw − state)
             if self._resume:  # after a hold: the momenta restart here, the wrench filter goes on
                 state[6:12], state[15:18] = raw[6:12], raw[15:18]
                 prev[6:12], prev[15:18] = raw[6:12], raw[15:18]
                 self._resume = False
-        rate = (state[6:12] - prev[6:12]) / self.dt  # the momenta's rates ṗ, Ḣ (filtered)
+        rate = np.subtract(state[6:12], prev[6:12], out=self._rates)  # the momenta's rates ṗ, Ḣ (filtered)
+        rate /= self.dt
         load = self.load_wrench
         load[0:3] = state[0:3] - rate[0:3]
-        load[2] -= self.robot_mass * self.g
+        load[2] -= self._weight
         load[3:6] = state[3:6] - rate[3:6] - state[12:15]
         accel_z = (state[17] - prev[17]) / self.dt  # the palms' midpoint's vertical acceleration
         mass = load[2] / (self.g + accel_z)
