@@ -34,7 +34,9 @@ class Timing:
     samples_us: np.ndarray
 
     def stats(self) -> dict[str, float]:
-        return {"median": float(np.median(self.samples_us)), "p99": float(np.percentile(self.samples_us, 99))}
+        # p10: on a loaded machine the low percentiles are the ticks that ran without being preempted
+        return {"median": float(np.median(self.samples_us)), "p99": float(np.percentile(self.samples_us, 99)),
+                "p10": float(np.percentile(self.samples_us, 10))}
 
 
 def _machine() -> dict[str, Any]:
