@@ -101,6 +101,7 @@ class SafetyMonitor(SensorScreens):
         self._eps_abort = 0.0
         self._moves: list[tuple[float, float, float, float]] = []
         self._tau_prev: NDArray[np.float64] | None = None
+        self._tau_before: NDArray[np.float64] | None = None  # the torques sent the tick before _tau_prev
 
     # -- events ---------------------------------------------------------------------------------
 
@@ -227,6 +228,7 @@ class SafetyMonitor(SensorScreens):
             if (np.abs(delta) > self._rate_step).any():
                 out = self._tau_prev + np.clip(delta, -self._rate_step, self._rate_step)
                 self.outcome.rate_limited_ticks += 1
+        self._tau_before = self._tau_prev
         self._tau_prev = out
         m_obj = self.controller.mass_estimate
         self._estimates[tick % len(self._estimates)] = m_obj

@@ -26,6 +26,7 @@ from heavylift.core.safety.modes import (
     SafetyOutcome,
     SafetySettings,
 )
+from heavylift.core.safety.reaction import ReactionModel
 from heavylift.core.zmp_watch import ZmpWatch
 
 
@@ -42,6 +43,8 @@ class SensorScreens:
     _lo: NDArray[np.float64]
     _hi: NDArray[np.float64]
     _dt: float
+    _tau_prev: NDArray[np.float64] | None
+    _tau_before: NDArray[np.float64] | None
 
     def _init_screens(self, settings: SafetySettings, n: int) -> None:
         """The screens' state for ``n`` joints."""
@@ -70,6 +73,8 @@ class SensorScreens:
         self._estimates = np.zeros(max(settings.ft_stuck_ticks, settings.ft_step_ticks + self._load_ticks) + 2)
         self._springs = np.zeros(len(self._estimates))  # the controller's palm spring F_z, per tick [N]
         self._load_check: tuple[int, float, float, float, str, float] | None = None
+        self._reaction: ReactionModel | None = None  # built at the first jump
+        self.own_reaction_jumps = 0  #: F/T jumps the robot's own torque steps explained [-]
 
     def fault(self, tick: int, t: float, kind: str, source: str, cause: str) -> None:
         raise NotImplementedError  # the monitor's
@@ -235,6 +240,8 @@ class SensorScreens:
                 self._step_base = None  # it settled back: a spike
         jumped = np.abs(wrench - prev) > self._step_jump
         if self._step_base is None and jumped.any():
+            jumped = self._unexplained_jump(wrench - prev)
+        if self._step_base is None and jumped.any():
             filled = self._ft_hist[: min(self._ft_count, len(self._ft_hist))]
             self._step_base = np.median(filled, axis=0) if len(filled) else np.array(prev, dtype=float)
             self._step_post = [np.array(wrench, dtype=float)]
@@ -243,6 +250,25 @@ class SensorScreens:
             self._ft_hist[self._ft_count % len(self._ft_hist)] = wrench
             self._ft_count += 1
         return False
+
+    def _unexplained_jump(self, change: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """The channels whose change [N], [N·m] since the last sample is still a jump once the robot's
+        own reaction to its last torque step is taken out (:mod:`heavylift.core.safety.reaction`).
+
+        The reading of this tick was taken after the torques of the last tick acted: a step of
+        those against the ones before (the friction compensator reversing its feed-forward as a
+        joint's velocity changes sign, say) moves the sensor by m·J_c·M⁻¹·Δτ, a real wrench and no
+        bias. A bias, injected at this tick, cannot have moved the torques sent before it.
+        """
+        residual = np.array(change, dtype=float)
+        if self._tau_prev is not None and self._tau_before is not None:
+            if self._reaction is None:
+                self._reaction = ReactionModel(self.controller.robot)
+            residual[:3] -= self._reaction.force_step(self._tau_prev - self._tau_before)
+        jumped: NDArray[np.bool_] = np.abs(residual) > self._step_jump
+        if not jumped.any():
+            self.own_reaction_jumps += 1
+        return jumped
 
     def _start_load_check(self, jump_tick: int, fz_step: float, cause: str) -> None:
         """Watch the palm spring forces after an F_z step of ``fz_step`` [N] (either sign) that began at

@@ -1,0 +1,75 @@
+"""The robot's own reaction in the base F/T reading (heavylift.core.safety.reaction) and the F/T
+step screen that takes it out before it calls a jump a bias."""
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+import heavylift.scenario
+from heavylift.analysis.metrics import summarize
+from heavylift.core.model import JOINT_NAMES, RobotModel, actuated_indices
+from heavylift.core.safety.reaction import ReactionModel
+from heavylift.scenario.load import load_scenario
+from heavylift.sim.runner import run_scenario
+
+
+def _base_force(robot: RobotModel, tau: np.ndarray) -> np.ndarray:
+    """The force the world exerts on the fixed base [N] with joint torques ``tau``, at rest, from
+    MuJoCo's own forward dynamics and RNE (independent of the formula under test)."""
+    m = robot.model
+    d = mujoco.MjData(m)
+    d.qpos[:] = robot.data.qpos
+    _, dadr = actuated_indices(m)
+    d.qfrc_applied[dadr] = tau
+    mujoco.mj_forward(m, d)
+    mujoco.mj_rnePostConstraint(m, d)
+    base = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, m.body(1).name)
+    return np.array(d.cfrc_int[base][3:])
+
+
+@pytest.mark.parametrize("joint", ["waist_pitch", "chest_pitch", "left_shoulder_pitch", "right_elbow"])
+def test_the_predicted_force_step_is_the_momentum_rate_of_the_torque_step(joint):
+    """ΔF = m·J_c·M⁻¹·Δτ against MuJoCo's base reaction for a 10 N·m step at one joint."""
+    robot = RobotModel()
+    q = robot.home_pose()
+    robot.update(q, np.zeros_like(q))
+    tau = robot.gravity.copy()
+    step = np.zeros_like(q)
+    step[JOINT_NAMES.index(joint)] = 10.0
+    measured = _base_force(robot, tau + step) - _base_force(robot, tau)
+    predicted = ReactionModel(robot).force_step(step)
+    assert np.linalg.norm(measured) > 1.0  # a step the sensor feels
+    assert np.allclose(predicted, measured, atol=0.02 * np.linalg.norm(measured))
+
+
+def _experiment_approach(tmp_path: Path) -> Path:
+    """Table 2's scenario cut after its two approach moves (6.5 s): the grippers never touch the plate."""
+    text = (Path(heavylift.scenario.__file__).parent / "scenarios" / "experiment.yaml").read_text()
+    head, tasks = text.split("\ntasks:\n")
+    kept = [line for line in tasks.splitlines() if line.strip().startswith("- {phase: settle")
+            or line.strip().startswith("- {phase: approach")]
+    assert len(kept) == 3
+    path = tmp_path / "experiment_approach.yaml"
+    path.write_text(head + "\ntasks:\n" + "\n".join(kept) + "\n")
+    return path
+
+
+def test_the_compensators_own_torque_step_while_approaching_is_no_ft_bias(tmp_path):
+    """Friction off, compensator on: near 4.22 s chest_pitch's velocity changes sign, the compensator
+    reverses its feed-forward (a −13 N·m step) and the base F_z steps by ≈ +42 N and holds. That is
+    the robot's own reaction (the palms touch nothing), which the screen used to call ft_step; a real
+    +80 N bias in the same approach is still one."""
+    path = _experiment_approach(tmp_path)
+    result = run_scenario(load_scenario(path, ["friction.enabled=false"]))
+    s = summarize(result)
+    log = result.log.arrays()
+    ft = log["ft"]
+    jumps = np.flatnonzero(np.abs(np.diff(ft[:, 2])) > 40.0)
+    assert len(jumps) >= 1  # the sensor did jump by more than the screen's 40 N
+    assert s["faults"] == [], s["faults"]
+    path.write_text(path.read_text() + "faults:\n  - {sensor: ft, kind: bias, channel: fz, value: 80, start: 3.0}\n")
+    biased = summarize(run_scenario(load_scenario(path, ["friction.enabled=false"])))
+    assert [f["kind"] for f in biased["faults"]][:1] == ["ft_step"]
+    assert 3.0 <= biased["faults"][0]["time_s"] <= 3.0 + 0.011
