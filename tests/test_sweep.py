@@ -399,3 +399,31 @@ def test_the_default_sweep_folder_is_under_runs_not_beside_the_spec():
     out = default_sweep_dir(Path("sweeps") / "robustness.yaml")
     assert out == Path("runs") / "sweep-robustness"
     assert "sweeps" not in out.parts  # not inside the tracked folder of the spec
+
+
+def _sleepy(x):
+    import time as _time
+
+    _time.sleep(0.2 if x else 0.0)
+    return x
+
+
+def test_stopping_the_pool_after_a_worker_died_leaves_no_worker_and_no_traceback(capfd):
+    """A worker killed just before the stop is the case in which Pool.terminate() alone respawns one
+    behind its own back (a BrokenPipeError traceback on the terminal, under load): the stop ends
+    every worker, respawns none, and the error still reaches the caller."""
+    import multiprocessing
+    import os
+    import signal as _signal
+
+    backend = ProcessBackend(2)
+    results = backend.map_unordered(_sleepy, list(range(12)))
+    first = next(results)
+    assert first[0] == first[1]
+    workers = multiprocessing.active_children()
+    assert len(workers) >= 2
+    os.kill(workers[0].pid, _signal.SIGKILL)
+    with pytest.raises(KeyboardInterrupt):
+        results.throw(KeyboardInterrupt())
+    assert multiprocessing.active_children() == []
+    assert "Traceback" not in capfd.readouterr().err

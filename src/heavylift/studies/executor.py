@@ -104,13 +104,38 @@ class ProcessBackend:
             yield from pool.imap_unordered(_indexed, jobs, chunksize=1)
             pool.close()
         except BaseException:
-            pool.terminate()  # a kill or an error: stop the runs in flight now, not when they end
+            stop_pool(pool)  # a kill or an error: stop the runs in flight now, not when they end
             raise
         finally:
             pool.join()
 
     def close(self) -> None:
         pass
+
+
+def stop_pool(pool: Any) -> None:
+    """Stop a ``multiprocessing`` pool now, runs in flight included, with no worker respawned.
+
+    ``Pool.terminate()`` alone races its own worker-handler thread: a worker that has just exited
+    (or been killed) is replaced by a freshly spawned one while the pool is being torn down, and
+    that worker, whose queues ``terminate()`` then closes under it, dies with a BrokenPipeError
+    traceback on the user's terminal (seen under heavy load). So the handler is stopped first
+    (its state set as ``terminate()`` sets it, woken, joined), then every worker is killed, and
+    only then is the pool terminated. These are the pool's own attributes (CPython 3.8+); without
+    them this is a plain ``terminate()``.
+    """
+    import multiprocessing.pool
+
+    handler = getattr(pool, "_worker_handler", None)
+    notifier = getattr(pool, "_change_notifier", None)
+    if handler is not None and notifier is not None:
+        handler._state = multiprocessing.pool.TERMINATE
+        notifier.put(None)  # wakes the handler from its wait on the workers' sentinels
+        handler.join()
+    for worker in list(getattr(pool, "_pool", ())):
+        if worker.exitcode is None:
+            worker.kill()
+    pool.terminate()
 
 
 RAY_MISSING = ("--ray needs Ray, an optional extra: pip install 'heavylift[ray]' "
