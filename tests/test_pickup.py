@@ -103,12 +103,21 @@ def test_a_box_the_fixed_planner_cannot_balance_bpb_lifts():
 def test_smoothing_keeps_a_quick_lift_on_the_plate():
     """Eq. 6: when the estimate steps (quick lift), tau = 0 tips the plate, the default does not.
 
-    The physics of eq. 6 alone, without the safety layer: its balance guard aborts this 1 s lift
-    when the measured ZMP reaches the plate's edge, whatever the smoothing."""
+    The physics of eq. 6 alone, without the safety layer (whose balance guard would stop the
+    tau = 0 lift as its measured ZMP reached the plate's edge)."""
     off = "safety.enabled=false"
     sharp, smooth = _summary("pickup_quick", "planner.tau=0", off), _summary("pickup_quick", off)
     assert smooth["success"] and smooth["max_plate_tilt_deg"] < 1.0
     assert sharp["tipped"] and sharp["max_plate_tilt_deg"] > 2 * smooth["max_plate_tilt_deg"]
+
+
+def test_the_quick_lift_keeps_a_centimetre_of_zmp_margin_with_the_safety_layer_on():
+    """pickup_quick as shipped: the weight steps on (the feed-forward loop through the support) before
+    the CoM moves, so the F/T ZMP peaks where the unmoved CoM and the load put it; the box's mass and
+    the planner's margin keep that peak a centimetre inside the edge, and the guard never aborts."""
+    s = _summary("pickup_quick")
+    assert s["success"] and not s["tipped"] and not s.get("aborted")
+    assert s["zmp_margin_min_m"] >= 0.01
 
 
 @pytest.mark.parametrize("override", ["sensor.ft_noise_std=2", "robot.mass_error_kg=1"])

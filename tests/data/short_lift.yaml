@@ -1,7 +1,7 @@
 # A short pick-up for the render and report tests: Table 1's approach, squeeze and a quick lift
 # of a 12 kg box, in under 12 s of simulated time. (The 1 s raise with the weight fed forward at
-# once of pickup_quick.yaml takes the measured ZMP to the plate's edge: the balance guard aborts
-# it. Here the springs take the weight first, as in pickup.yaml.)
+# once, as pickup_quick.yaml does it, would take the measured ZMP of a 12 kg box past the plate's
+# edge: the balance guard aborts it. Here the springs take the weight first, as in pickup.yaml.)
 name: short_lift
 description: Table 1 in under 12 s, a 12 kg box lifted quickly (render and report tests).
 seed: 0

@@ -29,9 +29,9 @@ WINDOWS: tuple[tuple[str, str, tuple[float, float], tuple[str, ...]], ...] = (
     ("pickup: reaching", "pickup", (2.0, 3.5), ()),
     ("pickup: taking the weight", "pickup", (9.8, 11.2), ()),
     ("pickup: holding 20 kg", "pickup", (20.0, 21.0), ()),
-    # the measured-ZMP watch of the balance guard aborts this 1 s lift by itself at ~8.75 s (the ZMP
-    # reaches the plate's edge), which would hide the sensor faults: off here, so that the matrix
-    # checks the sensor screens in the quick-lift regime
+    # the measured-ZMP watch of the balance guard slows this 1 s lift where its ZMP nears the plate's
+    # edge (it aborted the 12 kg version at ~8.75 s), which would move the faults within the load
+    # transfer: off here, so that the matrix checks the sensor screens in the quick-lift regime
     ("pickup_quick: quick lift", "pickup_quick", (8.8, 9.6), ("safety.balance.zmp_watch=false",)),
 )
 #: The injected faults: (label, fault mapping without its start).
