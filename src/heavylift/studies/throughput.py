@@ -1,4 +1,5 @@
-"""Sweep throughput: closed-loop runs per minute with 1 and with 2 local worker processes.
+"""Sweep throughput: closed-loop runs per minute on 1 and 2 local worker processes and on a 2-node
+local Ray cluster (not yet: see below), and the fixed cost of one run (:mod:`heavylift.studies.run_cost`).
 
     uv run python benchmarks/sweep_throughput.py [--runs-per-worker 3] [--scenario pickup] [--out FILE.json]
     uv run heavylift bench --sweep      (the loop benchmark and this one, in one JSON)
@@ -11,6 +12,10 @@ starting the workers). Because the machine may be shared, the same two measureme
 for a pure-Python CPU loop (1 process, then 2 at once) just before: the ratio it gets is the
 most that this machine gives two processes at that moment, and the sweep's ratio should be read
 against it. The target of the issue is 2 workers ≥ 1.8 × 1 worker.
+
+Not measured yet: a 2-node local Ray cluster (``ray.cluster_utils.Cluster``, two 1-CPU nodes on
+127.0.0.1): on this machine the driver kept looking for the cluster's GCS at the machine's own
+address instead of loopback and never connected.
 """
 
 from __future__ import annotations
@@ -26,7 +31,8 @@ from pathlib import Path
 from typing import Any
 
 from heavylift.studies.append_table import TIMINGS_FILE, read_table
-from heavylift.studies.executor import ProcessBackend
+from heavylift.studies.executor import Backend, ProcessBackend
+from heavylift.studies.run_cost import fixed_costs
 from heavylift.studies.sweep import run_sweep
 from heavylift.studies.sweep_spec import build_sweep
 
@@ -51,11 +57,12 @@ def machine_parallelism(seconds: float = 1.5) -> dict[str, float]:
     return {"cpu_loop_1_s": one, "cpu_loop_2_s": two, "cpu_loop_ratio": 2 * one / two}
 
 
-def measure(scenario: str, workers: int, runs: int) -> dict[str, Any]:
+def measure(scenario: str, workers: int, runs: int, backend: Backend | None = None) -> dict[str, Any]:
+    """``runs`` identical runs of ``scenario`` on ``workers`` processes (or on ``backend``)."""
     sweep = build_sweep(scenario, [{"seed": s} for s in range(runs)], where="benchmark")
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
-        run_sweep(sweep, Path(tmp), ProcessBackend(workers), progress=False)
+        run_sweep(sweep, Path(tmp), backend or ProcessBackend(workers), progress=False)
         wall = time.perf_counter() - start
         timings = read_table(Path(tmp) / TIMINGS_FILE)
     per_run = [float(r["wall_time_s"]) for r in timings]
@@ -67,16 +74,20 @@ def measure(scenario: str, workers: int, runs: int) -> dict[str, Any]:
 
 
 def throughput_report(scenario: str = "pickup", runs_per_worker: int = 3) -> dict[str, Any]:
-    """Runs per minute with 1 and 2 workers, against what a pure-Python loop gets from 2 processes."""
+    """Runs per minute with 1 and 2 workers, against what a pure-Python loop gets from 2 processes;
+    and the fixed cost of one run."""
     load_before = os.getloadavg()[0]
+    costs = fixed_costs(scenario)
     machine = machine_parallelism()
     results = [measure(scenario, w, runs_per_worker * w) for w in (1, 2)]
     one, two = results
     ratio = two["runs_per_minute"] / one["runs_per_minute"]
     steady_ratio = two["steady_runs_per_minute"] / one["steady_runs_per_minute"]
-    return {"scenario": scenario, "cpus": os.cpu_count(), "load_average_before": load_before,
-            **machine, "results": results, "speedup_2_over_1": ratio, "steady_speedup_2_over_1": steady_ratio,
-            "target": TARGET, "target_met": ratio >= TARGET, "load_average_after": os.getloadavg()[0]}
+    report = {"scenario": scenario, "cpus": os.cpu_count(), "load_average_before": load_before,
+              "fixed_costs": costs, **machine, "results": results, "speedup_2_over_1": ratio,
+              "steady_speedup_2_over_1": steady_ratio, "target": TARGET, "target_met": ratio >= TARGET}
+    report["load_average_after"] = os.getloadavg()[0]
+    return report
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -102,6 +113,11 @@ def main(argv: list[str] | None = None) -> int:
               f"(a run takes {r['mean_run_wall_s']:.1f} s in its worker)")
     print(f"2 workers / 1 worker = {ratio:.2f}x overall, {steady_ratio:.2f}x steady "
           f"(target {TARGET}x: {'met' if ratio >= TARGET else 'NOT met'})")
+    c = report["fixed_costs"]
+    print(f"fixed cost: imports {c['import_s']:.2f} s once per worker; per run {c['sweep_fixed_per_run_s']:.2f} s "
+          f"({100 * c['sweep_fixed_share']:.1f} % of a run; scene compile {c['scene_compile_ms']:.0f} ms, "
+          f"copying a compiled model {c['model_copy_ms']:.0f} ms); the figures of a run folder "
+          f"{c['folder_plots_s'] - c['folder_no_plots_s']:.1f} s, which sweeps never write")
     if args.out is not None:
         from heavylift.io.outputs import write_atomically
 
