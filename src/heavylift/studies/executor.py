@@ -120,9 +120,11 @@ def stop_pool(pool: Any) -> None:
     (or been killed) is replaced by a freshly spawned one while the pool is being torn down, and
     that worker, whose queues ``terminate()`` then closes under it, dies with a BrokenPipeError
     traceback on the user's terminal (seen under heavy load). So the handler is stopped first
-    (its state set as ``terminate()`` sets it, woken, joined), then every worker is killed, and
-    only then is the pool terminated. These are the pool's own attributes (CPython 3.8+); without
-    them this is a plain ``terminate()``.
+    (its state set as ``terminate()`` sets it, woken, joined: from then on nothing respawns), and
+    only then is the pool terminated, which ends every worker. The workers are not killed before
+    that: one killed while it holds the task queue's lock (an idle worker waits for its next task
+    holding it) would leave ``terminate()`` waiting for that lock forever. These are the pool's own
+    attributes (CPython 3.8+); without them this is a plain ``terminate()``.
     """
     import multiprocessing.pool
 
@@ -132,9 +134,6 @@ def stop_pool(pool: Any) -> None:
         handler._state = multiprocessing.pool.TERMINATE
         notifier.put(None)  # wakes the handler from its wait on the workers' sentinels
         handler.join()
-    for worker in list(getattr(pool, "_pool", ())):
-        if worker.exitcode is None:
-            worker.kill()
     pool.terminate()
 
 
