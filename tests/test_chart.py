@@ -99,3 +99,18 @@ def test_figures_are_written_from_a_table(tmp_path):
     assert [p.name for p in paths] == ["load_chart_heatmap.png", "load_chart_curves.png"]
     assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in paths)
     assert CHART_BOX[1] == 0.30  # the Table 1 squeeze needs the 0.30 m width
+
+
+def test_a_chart_per_controller_keeps_eq8_cells_as_they_were_and_runs_the_qp_in_its_own():
+    jt_only = chart_jobs(chart_cells([0.6], [0.2], ["bpb"]))
+    both = chart_jobs(chart_cells([0.6], [0.2], ["bpb"], controllers=("jt", "qp")))
+    assert len(both) == 2 and both[0].id == jt_only[0].id  # eq. 8's cells resume into old chart folders
+    assert both[1].id != both[0].id and both[1].columns["controller"] == "qp" and "controller" not in both[0].columns
+    assert both[0].payload.scenario_config["controller"]["kind"] == "jt"
+    assert both[1].payload.scenario_config["controller"]["kind"] == "qp"
+    with pytest.raises(ConfigError, match=r"controller\.kind.*--controllers"):
+        chart_jobs(chart_cells([0.6], [0.2], ["bpb"]), base={"controller.kind": "qp"})
+    rows = [{"planner": "bpb", "controller": c, "plate.radius": "0.25", "object.x": "0.6", "object.z": "0.2",
+             "mass_max_kg": m, "limited_by": "tipped"} for c, m in (("", "20.5"), ("qp", "18.0"))]
+    table = ChartTable(rows)  # an eq. 8 row written before the column existed has it empty
+    assert table.planners == ["bpb", "bpb+qp"] and table.mass[:, 0, 0, 0].tolist() == [20.5, 18.0]

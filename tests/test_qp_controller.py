@@ -11,7 +11,10 @@ import pytest
 from heavylift.scenario.load import load_scenario
 from heavylift.core.controller import HandTargets, WholeBodyController
 from heavylift.core.qp_controller import QpController
-from heavylift.core.qp_problem import joint_acceleration_bounds, support_polygon, zmp_of_acceleration, ZmpRows
+from heavylift.core.qp_problem import (ZmpRows, joint_acceleration_bounds, support_halfspaces, support_polygon,
+                                       zmp_of_acceleration)
+from heavylift.core.qp_solve import NO_BOUND, QpSolver
+from heavylift.robots.support import SupportRegion
 from heavylift.sim.runner import build_control_loop, run_scenario
 from heavylift.core.zmp import zmp_from_wrench
 
@@ -81,7 +84,7 @@ def test_unconstrained_equal_weights_match_numpy_least_squares() -> None:
 
 def test_infeasible_constraints_fall_back_to_eq8_and_are_counted() -> None:
     """A ZMP region of 1 mm with the joints frozen (|q̈| ≈ 0) cannot hold the home pose's ZMP."""
-    overrides = ["controller.qp_zmp_margin=0.249", "controller.qp_joint_velocity=1e-6"]
+    overrides = ["safety.balance.zmp_slow_margin_m=0.249", "controller.qp_joint_velocity=1e-6"]
     ctrl = _controller(overrides)
     config = load_scenario("pickup", overrides)
     eq8 = build_control_loop(config).loop.controller
@@ -131,23 +134,61 @@ def test_closed_loop_quick_lift_keeps_zmp_torque_and_joint_limits(quick_lift: tu
     config, result = quick_lift
     log = result.log.arrays()
     stats = result.controller_stats
-    c = config["controller"]
     assert not result.stopped_early
     assert float(log["object_pos"][-1, 2] - log["object_pos"][0, 2]) > 0.05  # lifted
     # torques: never past the limits; joints: never past their range
-    robot = build_control_loop(config).robot_model
+    parts = build_control_loop(config)
+    robot = parts.robot_model
     assert np.all(np.abs(log["tau"]) <= robot.torque_limit + 1e-9)
     q = log["q"].astype(float)
     assert np.all(q >= robot.joint_range[:, 0] - 1e-3) and np.all(q <= robot.joint_range[:, 1] + 1e-3)
     # ZMP from the F/T wrench, on every tick the QP solved: inside the shrunk polygon up to the
     # stated approximation: the QP constrains the model's ZMP (linear momentum only, contact
     # forces as assumed); while the constraint binds in the load transfer the measured one
-    # runs up to 2.3 cm past it on this lift (README, "The QP whole-body controller")
-    reach = config["plate"]["radius"] - c["qp_zmp_margin"]
+    # runs up to 2.6 cm past it on this lift, on ~5 % of the ticks (docs/qp.md)
+    # one rule with the balance watch: the QP's margin is the watch's slow-down margin
+    margin = config["safety"]["balance"]["zmp_slow_margin_m"]
+    assert isinstance(parts.loop.controller, QpController) and parts.loop.controller.settings.zmp_margin == margin
+    reach = config["plate"]["radius"] - margin
     failed = np.zeros(len(log["t"]), dtype=bool)
     failed[np.round(np.asarray(stats["qp_failure_times_s"]) / config["simulation"]["timestep"]).astype(int)] = True
     zmp = log["zmp_ft"].astype(float)
     ok = np.isfinite(zmp).all(axis=1) & ~failed
     assert ok.sum() > 0.9 * len(ok)
-    assert np.max(np.linalg.norm(zmp[ok], axis=1)) <= reach + 0.025
+    distance = np.linalg.norm(zmp[ok], axis=1)
+    assert np.max(distance) <= reach + 0.03
+    assert np.mean(distance > reach) < 0.1
     assert stats["qp_solve_failures"] < 0.01 * len(log["t"])
+
+
+def test_zmp_constraint_on_a_polygon_region_keeps_the_margin_to_every_edge() -> None:
+    """A convex polygon (the soles' hull of a robot on its feet): the half-planes are its edges
+    moved in by the margin, and a QP pushing the ZMP out stops it at that margin."""
+    corners = np.array([[-0.08, -0.14], [0.16, -0.12], [0.18, 0.10], [-0.06, 0.15]])  # CCW, skewed
+    region = SupportRegion("feet", None, corners, -0.9)
+    margin = 0.02
+    normals, offsets = support_halfspaces(region, margin, 32)
+    assert len(offsets) == len(corners)
+    rng = np.random.default_rng(5)
+    points = rng.uniform(-0.2, 0.2, (4000, 2))
+    admitted = np.all(points @ normals.T <= offsets, axis=1)
+    margins = np.array([region.margin(p) for p in points])
+    assert admitted.sum() > 100
+    assert np.array_equal(admitted, margins >= margin)  # exactly the region shrunk by the margin
+    # the QP: a CoM 0.6 m high asked to accelerate forward-left hard (its ZMP would leave the
+    # polygon behind it, eq. 5); the constraint stops the ZMP on the shrunk boundary
+    m, com = 40.0, np.array([0.02, 0.0, 0.6])
+    palms, lift = np.array([[0.4, 0.15, 0.3], [0.4, -0.15, 0.3]]), np.array([30.0, 30.0])
+    rows = ZmpRows(normals, offsets)
+    G, b = rows.rows(m, com, np.eye(3), np.zeros(3), palms, lift)
+    want = np.array([-4.0, -3.0, 0.0])
+    assert region.margin(zmp_of_acceleration(m, com, want, palms, lift)) < 0  # unconstrained: outside
+    solver = QpSolver("daqp", 3, len(b))
+    lower = np.concatenate([np.full(3, -50.0), np.full(len(b), NO_BOUND)])
+    upper = np.concatenate([np.full(3, 50.0), b])
+    a = solver.solve(np.eye(3), -want, G, lower, upper)
+    assert a is not None
+    p = zmp_of_acceleration(m, com, a, palms, lift)
+    assert region.margin(p) == pytest.approx(margin, abs=1e-6)  # held on the shrunk edge, not past it
+    with pytest.raises(ValueError, match="no support region"):
+        support_halfspaces(region, 0.2, 32)

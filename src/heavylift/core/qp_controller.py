@@ -42,9 +42,11 @@ from numpy.typing import NDArray
 from heavylift.exceptions import ConfigError
 from heavylift.core.controller import GRAVITY, HandTargets, WholeBodyController
 from heavylift.core.smoothing import FirstOrderLag
-from heavylift.core.qp_problem import (FixedBaseDynamics, ZmpRows, joint_acceleration_bounds, support_polygon,
-                                  zmp_of_acceleration)
+from heavylift.core.qp_problem import (FixedBaseDynamics, ZmpRows, joint_acceleration_bounds, support_halfspaces,
+                                       zmp_of_acceleration)
+from heavylift.core.qp_solve import NO_BOUND, QpSolver
 from heavylift.core.zmp import zmp_from_wrench
+from heavylift.robots.support import SupportRegion
 
 log = logging.getLogger(__name__)
 
@@ -63,8 +65,9 @@ class QpSettings:
         palm_weight, posture_weight: task weights (dimensionless); com_weight: x, y, z (the z
             reference of eq. 2 is a wish the palms' heights fight, weighted low as eq. 8's K_cp,z).
         torque_weight: weight of ‖τ‖² [1/(N·m)² in task units].
-        zmp_margin: the support disk is shrunk by this [m].
-        polygon_sides: edges of the polygon inscribed in the shrunk disk.
+        zmp_margin: the support region is shrunk by this [m]: the balance watch's slow-down
+            margin (``safety.balance.zmp_slow_margin_m``), one rule for both (docs/qp.md).
+        polygon_sides: edges of the polygon inscribed in a shrunk support disk.
         horizon_s: horizon of the joint range bounds [s].
         joint_velocity: joint speed limit [rad/s].
         squeeze_deadband: d_0, inward palm error left to the acceleration task [m].
@@ -92,7 +95,7 @@ class QpSettings:
     com_weight: tuple[float, float, float] = (1.0, 1.0, 0.05)
     posture_weight: float = 1e-3
     torque_weight: float = 0.0
-    zmp_margin: float = 0.01
+    zmp_margin: float = 0.025
     polygon_sides: int = 32
     horizon_s: float = 0.1
     joint_velocity: float = 4.0
@@ -104,18 +107,25 @@ class QpSettings:
     zmp_observer_limit: float = 0.05
 
     @classmethod
-    def from_config(cls, section: dict[str, Any]) -> QpSettings:
-        """From a resolved ``controller`` section."""
-        values = {f: section[f"qp_{f}"] for f in cls.__dataclass_fields__}
+    def from_config(cls, section: dict[str, Any], balance: dict[str, Any]) -> QpSettings:
+        """From a resolved ``controller`` section and ``safety.balance`` (its ZMP slow-down margin
+        is the QP's ZMP margin: the QP keeps the ZMP where the watch runs at full speed)."""
+        values = {f: section[f"qp_{f}"] for f in cls.__dataclass_fields__ if f != "zmp_margin"}
         values["com_weight"] = tuple(values["com_weight"])
-        return cls(**values)
+        return cls(zmp_margin=float(balance["zmp_slow_margin_m"]), **values)
 
 
 class QpController(WholeBodyController):
-    """The QP whole-body controller; the constructor's extra arguments are the support radius
-    [m] (the plate disk) and the :class:`QpSettings`. Everything else is eq. 8's."""
+    """The QP whole-body controller; the constructor's extra arguments are the support region
+    (:class:`~heavylift.robots.support.SupportRegion`: the plate's disk or the soles' polygon)
+    and the :class:`QpSettings`. Everything else is eq. 8's.
 
-    def __init__(self, *args: Any, support_radius: float, settings: QpSettings, **kwargs: Any) -> None:
+    Task rows come from eq. 8's :class:`~heavylift.core.tasks.TaskStack` (``self.tasks``), sizes
+    from the model: nothing here knows the robot. Every matrix of the QP is allocated once and
+    refilled in place each tick (the tick's cost is NumPy call overhead, not arithmetic).
+    """
+
+    def __init__(self, *args: Any, support: SupportRegion, settings: QpSettings, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         import qpsolvers
 
@@ -123,31 +133,44 @@ class QpController(WholeBodyController):
         if s.solver not in qpsolvers.available_solvers:
             raise ConfigError(f"controller.qp_solver: {s.solver!r} is not installed "
                               f"(available: {', '.join(qpsolvers.available_solvers)})")
-        self._solve_qp = qpsolvers.solve_qp
-        robot = self.robot
+        robot, stack = self.robot, self.tasks
         n = len(robot.q)
         self._n = n
         self.dynamics = FixedBaseDynamics(robot)
-        self.zmp = ZmpRows(*support_polygon(support_radius, s.zmp_margin, s.polygon_sides))
-        self._kp = np.concatenate([np.full(3, s.palm_kp), np.full(3, s.palm_rot_kp)] * 2 + [np.full(3, s.com_kp)])
-        self._kd = np.concatenate([np.full(3, s.palm_kd), np.full(3, s.palm_rot_kd)] * 2 + [np.full(3, s.com_kd)])
-        self._weights = np.concatenate([np.full(12, s.palm_weight), np.asarray(s.com_weight, dtype=float)])
-        self._jac_prev: NDArray[np.float64] | None = None
-        self._lin_rows = np.array([0, 1, 2, 6, 7, 8])
+        try:
+            self.zmp = ZmpRows(*support_halfspaces(support, s.zmp_margin, s.polygon_sides))
+        except ValueError as err:
+            raise ConfigError(f"safety.balance.zmp_slow_margin_m (the QP's ZMP margin): {err}") from None
+        k = len(self.zmp.offsets)
+        # the task rows, from eq. 8's task stack
+        sides = ("left", "right")
+        self._pos_rows = [stack.position_rows(side) for side in sides]
+        self._lin_rows = np.concatenate([np.arange(r.start, r.stop) for r in self._pos_rows])
+        self._lift_rows = [r.start + 2 for r in self._pos_rows]  # each palm's z row
+        self._com_rows = stack.rows["com"]
+        rows = stack.size
+        self._kp, self._kd = np.zeros(rows), np.zeros(rows)
+        weights = np.zeros(rows)
+        for side in sides:
+            self._kp[stack.position_rows(side)], self._kd[stack.position_rows(side)] = s.palm_kp, s.palm_kd
+            self._kp[stack.rotation_rows(side)], self._kd[stack.rotation_rows(side)] = s.palm_rot_kp, s.palm_rot_kd
+            weights[stack.rows[f"{side}_palm"]] = s.palm_weight
+        self._kp[self._com_rows], self._kd[self._com_rows] = s.com_kp, s.com_kd
+        weights[self._com_rows] = s.com_weight if self.planner is not None else 0.0
+        self._weights = weights[:, None]
         self._palm_stiffness = np.asarray(self.gains.hand_stiffness[:3], dtype=float)
         self._spring_limit = s.torque_headroom * robot.torque_limit
         self._vel_prev: dict[str, NDArray[np.float64]] = {}
         self._com_desired_prev: NDArray[np.float64] | None = None
-        self._x_prev: NDArray[np.float64] | None = None
         self.tau_fallback = np.zeros(n)
         #: The mass the palms carry now, for the ZMP rows [kg]: the F/T's F_z minus the robot's
         #: weight, low-passed at ``load_cutoff_hz`` (the estimator's 2 Hz would lag the ZMP).
         self.load_mass = 0.0
         self._load_lag = FirstOrderLag.from_cutoff(s.load_cutoff_hz, self.dt, initial=0.0)
-        #: Diagnostics of the last tick: reference accelerations of the 15 task rows [m/s², rad/s²],
+        #: Diagnostics of the last tick: reference accelerations of the task rows [m/s², rad/s²],
         #: J̇·q̇ [m/s²], posture reference [rad/s²], the palm wrenches fed forward (2×3) [N].
-        self.task_acceleration = np.zeros(15)
-        self.task_bias = np.zeros(15)
+        self.task_acceleration = np.zeros(rows)
+        self.task_bias = np.zeros(rows)
         self.posture_acceleration = np.zeros(n)
         self.palm_force = np.zeros((2, 3))
         self.qddot = np.zeros(n)
@@ -159,6 +182,24 @@ class QpController(WholeBodyController):
         self._zmp_force_z = robot.mass * GRAVITY
         self._zmp_load = np.zeros(2)
         self._observer_gain = 1.0 - math.exp(-2.0 * math.pi * s.zmp_observer_hz * self.dt)
+        # the QP, allocated once: cost H, f; A = [M; G_zmp]; lower/upper = [q̈ bounds; torque rows; ZMP rows]
+        self.solver = QpSolver(s.solver, n, n + k)
+        self.H, self.f = np.zeros((n, n)), np.zeros(n)
+        self.A = np.zeros((n + k, n))
+        self.lower, self.upper = np.full(2 * n + k, NO_BOUND), np.zeros(2 * n + k)
+        self.offset = np.zeros(n)  #: τ = M_eff·q̈ + offset [N·m]
+        self.mass_matrix = np.zeros((n, n))  #: M_eff: M plus the held object's point masses [kg·m²]
+        self._H_diag = self.H.reshape(-1)[:: n + 1]
+        self._jac_prev = np.zeros_like(robot.jacobian)
+        self._jac_started = False
+        self._err, self._rate_qp = np.zeros(rows), np.zeros(rows)
+        self._Jw, self._J_lin = np.zeros((rows, n)), np.zeros((len(self._lin_rows), n))
+        self._JtJ = np.zeros((n, n))
+        self._rows_tmp, self._n_tmp, self._n_tmp2 = np.zeros(rows), np.zeros(n), np.zeros(n)
+        self._base, self._spring = np.zeros(n), np.zeros(n)
+        self._load = np.zeros(2)
+        self._zmp_out = (self.A[n:], self.upper[2 * n:])
+        self._bounds_out = (self.lower[:n], self.upper[:n])
         self.solve_failures = 0
         self.failure_times: list[float] = []
         self._solve_us: list[float] = []
@@ -172,12 +213,10 @@ class QpController(WholeBodyController):
         raw = (ft_force_z - est.bias) / GRAVITY - est.robot_mass
         self.load_mass = est.estimate if est.frozen else max(0.0, self._load_lag.step(raw))
         self.tau_fallback[:] = tau_jt
-        P, c, G, h, lb, ub, bias_tau, M = self.problem(targets, epsilon)
+        self.assemble(targets, epsilon)
         start = time.perf_counter()
-        x = None
         try:
-            # (qpsolvers warns about ignored warm starts only when verbose)
-            x = self._solve_qp(P, c, G, h, lb=lb, ub=ub, solver=self.settings.solver, initvals=self._x_prev)
+            x = self.solver.solve(self.H, self.f, self.A, self.lower, self.upper)
         except Exception as err:  # a back-end error is a failed tick, not a crash of the loop
             log.debug("QP solver %s raised %s", self.settings.solver, err)
             x = None
@@ -189,109 +228,131 @@ class QpController(WholeBodyController):
             self.failure_times.append(t)
             if self.solve_failures == 1:
                 log.warning("QP (%s) failed at t = %.3f s: eq. 8 torques used for that tick", self.settings.solver, t)
-            self._x_prev = None
+            self.solver.reset()
             self._zmp_predicted = None  # eq. 8's tick: no prediction to compare with
             self.tau[:] = self.tau_fallback
             return self.tau
         self.last_solved = True
-        self._x_prev = x
         self.qddot[:] = x
         if self._observer_gain > 0:
             self._predict_zmp()
-        tau = M @ x
-        tau += bias_tau
+        tau = np.dot(self.mass_matrix, x, out=self.tau_unsaturated)
+        tau += self.offset
         if self.friction_compensator is not None:  # as in eq. 8's tick (heavylift.core.friction)
             tau += self.friction_compensator.torque(qdot, tau, self.robot, 0.5 * self.mass_estimate * GRAVITY)
-        self.tau_unsaturated[:] = tau
         np.minimum(np.maximum(tau, self._torque_low, out=self.tau), self.robot.torque_limit, out=self.tau)
         return self.tau
 
-    def problem(self, targets: HandTargets, epsilon: float) -> tuple[NDArray[np.float64], ...]:
-        """The QP of this tick (after eq. 8's tick updated the model and the references).
+    def assemble(self, targets: HandTargets, epsilon: float) -> None:
+        """Fill this tick's QP in place (after eq. 8's tick updated the model and the references).
 
-        Returns P, c (cost ½xᵀPx + cᵀx), G, h (G·x ≤ h), lb, ub, the torque offset
-        h(q, q̇) + Σ J_pᵀ·f_p [N·m] and M [kg·m²], so that τ = M·q̈ + offset.
+        Cost ½q̈ᵀHq̈ + fᵀq̈ (:attr:`H`, :attr:`f`); constraints ``lower ≤ [q̈; A·q̈] ≤ upper`` with
+        A = [M_eff; G_zmp]; the torques then are τ = M_eff·q̈ + :attr:`offset` [N·m], with M_eff
+        (:attr:`mass_matrix`) M plus the held object's point masses [kg·m²].
         """
         s, robot, n = self.settings, self.robot, self._n
         q, qdot = robot.q, robot.qdot
-        self.dynamics.update(q, qdot)
-        M = self.dynamics.mass_matrix
+        dyn = self.dynamics
+        dyn.update(q, qdot)
         J = robot.jacobian
-        if self._jac_prev is None:
-            self._jac_prev = J.copy()
-        np.dot(J - self._jac_prev, qdot / self.dt, out=self.task_bias)  # J̇·q̇ by finite difference
+        if not self._jac_started:
+            self._jac_prev[:] = J
+            self._jac_started = True
+        bias = self.task_bias  # J̇·q̇ by a backward difference of the Jacobians [m/s², rad/s²]
+        np.subtract(J, self._jac_prev, out=self._Jw)
+        np.dot(self._Jw, qdot, out=bias)
+        bias *= 1.0 / self.dt
         self._jac_prev[:] = J
 
-        err, rate = self._error.copy(), self._rate.copy()
-        palms = robot.palm_positions()
+        err, rate = self._err, self._rate_qp
+        err[:] = self._error
+        rate[:] = self._rate
         force = self.palm_force
         force[:] = 0.0
-        stiffness = self._palm_stiffness
-        for i in range(2):
-            e = err[6 * i:6 * i + 3]
+        stiffness, band = self._palm_stiffness, s.squeeze_deadband
+        for i, rows in enumerate(self._pos_rows):
+            e = err[rows]
             size = math.sqrt(float(e @ e))
-            if size > s.squeeze_deadband:  # blocked or loaded: eq. 8's spring takes the excess
-                excess = e * (1.0 - s.squeeze_deadband / size)
+            if size > band:  # blocked or loaded: eq. 8's spring takes the excess
+                excess = force[i]
+                np.multiply(e, 1.0 - band / size, out=excess)
                 e -= excess
-                force[i] = stiffness * excess
+                excess *= stiffness
         share = 1.0 if s.load_feedforward == "estimate" else epsilon
         lift_each = 0.5 * share * self.mass_estimate * GRAVITY  # (ε·)g_obj, shared by the palms
-        J_lin = J[self._lin_rows]  # both palms' linear rows, 6×n
-        base = self.dynamics.bias + lift_each * (J[2] + J[8])
-        spring = J_lin.T @ force.ravel()
+        J_lin = self._J_lin  # both palms' linear rows
+        np.take(J, self._lin_rows, axis=0, out=J_lin)
+        base = self._base
+        np.add(J[self._lift_rows[0]], J[self._lift_rows[1]], out=base)
+        base *= lift_each
+        base += dyn.bias
+        spring = np.dot(force.reshape(-1), J_lin, out=self._spring)
         scale = self._spring_scale(base, spring, self._spring_limit) if spring.any() else 1.0
         force *= scale
         force[:, 2] += lift_each
         self.spring_scale = scale
-        load = np.full(2, 0.5 * self.load_mass * GRAVITY)  # what the palms carry, fed forward or not
+        load = self._load  # what the palms carry, fed forward or not [N]
+        load[:] = 0.5 * self.load_mass * GRAVITY
 
+        com = self._com_rows
         if self.planner is not None:  # damp the CoM error's rate, not the CoM velocity (eq. 8's)
             if self._com_desired_prev is not None:
-                rate[12:15] -= (self.com_desired - self._com_desired_prev) / self.dt
+                rate[com] -= (self.com_desired - self._com_desired_prev) / self.dt
                 self._com_desired_prev[:] = self.com_desired
             else:
                 self._com_desired_prev = self.com_desired.copy()
         acc = self.task_acceleration
         np.multiply(self._kp, err, out=acc)
-        acc -= self._kd * rate
-        for i, side in enumerate(("left", "right")):  # the targets' own acceleration, differenced
+        acc -= np.multiply(self._kd, rate, out=self._rows_tmp)
+        for side, rows in zip(("left", "right"), self._pos_rows):  # the targets' own acceleration, differenced
             v = targets.velocity[side]
             prev = self._vel_prev.get(side)
             if prev is not None:
-                acc[6 * i:6 * i + 3] += (v - prev) / self.dt
+                acc[rows] += (v - prev) / self.dt
                 prev[:] = v
             else:
                 self._vel_prev[side] = np.array(v, dtype=float)
-        weights = self._weights.copy()
-        if self.planner is None:
-            weights[12:15] = 0.0
-        elif self._tick <= self._soft_start_ticks:  # eq. 8's CoM soft start
+        if self.planner is not None and self._tick <= self._soft_start_ticks:  # eq. 8's CoM soft start
             x = (self._tick - 1) / self._soft_start_ticks
-            acc[12:15] *= x * x * (3.0 - 2.0 * x)
+            acc[com] *= x * x * (3.0 - 2.0 * x)
         post = self.posture_acceleration
-        np.multiply(s.posture_kp, self.posture - q, out=post)
-        post -= s.posture_kd * qdot
+        np.subtract(self.posture, q, out=post)
+        post *= s.posture_kp
+        post -= np.multiply(qdot, s.posture_kd, out=self._n_tmp)
 
-        offset = base + scale * spring
+        offset, M = self.offset, self.mass_matrix
+        np.multiply(spring, scale, out=offset)
+        offset += base
+        M[:] = dyn.mass_matrix
         held = 0.5 * share * self.mass_estimate  # the fed-forward object as a point mass per palm [kg]
         if held > 0:  # its inertia too: τ += Σ m_h·J_pᵀ(J_p·q̈ + J̇_p·q̇)
-            M = M + held * (J_lin.T @ J_lin)
-            offset = offset + held * (J_lin.T @ self.task_bias[self._lin_rows])
-        Jw = J * weights[:, None]
-        P = J.T @ Jw
-        P[np.diag_indices(n)] += s.posture_weight
-        c = -(Jw.T @ (acc - self.task_bias)) - s.posture_weight * post
+            JtJ = np.dot(J_lin.T, J_lin, out=self._JtJ)
+            JtJ *= held
+            M += JtJ
+            offset += np.dot(bias[self._lin_rows], J_lin, out=self._n_tmp) * held
+        Jw = np.multiply(J, self._weights, out=self._Jw)
+        H, f = self.H, self.f
+        np.dot(J.T, Jw, out=H)
+        self._H_diag += s.posture_weight
+        np.subtract(acc, bias, out=self._rows_tmp)
+        np.dot(self._rows_tmp, Jw, out=f)
+        f *= -1.0
+        f -= np.multiply(post, s.posture_weight, out=self._n_tmp)
         if s.torque_weight > 0:
-            P += s.torque_weight * (M.T @ M)
-            c += s.torque_weight * (M.T @ offset)
+            H += s.torque_weight * (M.T @ M)
+            f += s.torque_weight * (M.T @ offset)
+
+        A, lower, upper = self.A, self.lower, self.upper
+        A[:n] = M
         limit = robot.torque_limit
-        zG, zh = self.zmp.rows(robot.mass, robot.com, robot.com_jacobian, self.task_bias[12:15], palms, load)
+        np.subtract(limit, offset, out=upper[n:2 * n])
+        np.subtract(self._torque_low, offset, out=lower[n:2 * n])
+        self.zmp.rows(robot.mass, robot.com, robot.com_jacobian, bias[com], robot.palm_positions(), load,
+                      out=self._zmp_out)
         self._observe_zmp(load)
-        zh = zh - self._zmp_force_z * (self.zmp.normals @ self.zmp_disturbance)
-        G = np.vstack([M, -M, zG])
-        h = np.concatenate([limit - offset, limit + offset, zh])
-        lb, ub = joint_acceleration_bounds(q, qdot, robot.joint_range, s.joint_velocity, s.horizon_s)
-        return P, c, G, h, lb, ub, offset, M
+        if self._observer_gain > 0:
+            upper[2 * n:] -= self._zmp_force_z * (self.zmp.normals @ self.zmp_disturbance)
+        joint_acceleration_bounds(q, qdot, robot.joint_range, s.joint_velocity, s.horizon_s, out=self._bounds_out)
 
     def _observe_zmp(self, load: NDArray[np.float64]) -> None:
         """Update the ZMP disturbance: measured (F/T) minus what last tick's q̈ predicted [m].
@@ -313,7 +374,7 @@ class QpController(WholeBodyController):
     def _predict_zmp(self) -> None:
         """The ZMP this tick's q̈ should give (compared with the next F/T sample) [m]."""
         robot = self.robot
-        acc = robot.com_jacobian @ self.qddot + self.task_bias[12:15]
+        acc = robot.com_jacobian @ self.qddot + self.task_bias[self._com_rows]
         self._zmp_predicted = zmp_of_acceleration(robot.mass, robot.com, acc, robot.palm_positions(), self._zmp_load)
         self._zmp_force_z = robot.mass * (acc[2] + GRAVITY) + float(self._zmp_load.sum())
 
@@ -324,14 +385,13 @@ class QpController(WholeBodyController):
         The palm springs (squeeze, load not yet fed forward) get what the joints can give
         after gravity and the fed-forward weight, so q̈ never has to absorb a torque excess.
         """
-        alpha = 1.0
-        for sign in (1.0, -1.0):
-            room = limit - sign * base
-            push = sign * spring
-            over = push > 1e-12
-            if over.any():
-                alpha = min(alpha, float(np.min(room[over] / push[over])))
-        return max(0.0, alpha)
+        sign = np.sign(spring)
+        push = sign * spring  # |spring|
+        over = push > 1e-12
+        if not over.any():
+            return 1.0
+        room = limit - sign * base
+        return max(0.0, min(1.0, float(np.min(room[over] / push[over]))))
 
     # -- what the run reports -------------------------------------------------------------------
     def stats(self) -> dict[str, Any]:

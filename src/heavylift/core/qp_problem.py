@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from heavylift.core.model import RobotModel
+from heavylift.robots.support import SupportRegion
 
 GRAVITY = 9.81
 
@@ -69,20 +70,45 @@ class FixedBaseDynamics:
         self._bias.take(self._dadr, out=self.bias)
 
 
-def support_polygon(radius: float, margin: float, sides: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """A regular polygon inscribed in the disk of radius ``radius − margin`` [m] about the origin.
+def support_halfspaces(region: SupportRegion, margin: float, sides: int,
+                       ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The support region shrunk by ``margin`` [m] as half-planes n_kᵀ·p ≤ r_k (floor xy, base frame).
 
-    Returns the outward unit normals (sides×2) and offsets [m] of its edges: n_kᵀ·p ≤ r_k.
-    Inscribed, so every point it admits lies inside the shrunk disk.
+    A convex polygon (``region.polygon``, counter-clockwise corners, e.g. the hull of the soles):
+    each edge's outward unit normal, its offset moved in by the margin, so every admitted point
+    is at least ``margin`` from every edge. A disk (``region.radius``, the plate): the regular
+    ``sides``-gon inscribed in the disk of radius r − margin about the origin, so every admitted
+    point lies inside the shrunk disk. Returns the normals (k×2) and offsets (k) [m].
+
+    Raises:
+        ValueError: fewer than 3 sides, or nothing left after the shrink (a polygon: its centroid
+            no longer inside, a disk: r ≤ margin).
     """
-    if sides < 3:
-        raise ValueError(f"a support polygon needs >= 3 sides, got {sides}")
-    reach = radius - margin
-    if not reach > 0:
-        raise ValueError(f"the ZMP margin ({margin} m) leaves no support region inside radius {radius} m")
-    angle = (np.arange(sides) + 0.5) * 2.0 * math.pi / sides
-    normals = np.column_stack([np.cos(angle), np.sin(angle)])
-    return normals, np.full(sides, reach * math.cos(math.pi / sides))
+    if region.polygon is None:
+        if sides < 3:
+            raise ValueError(f"a support polygon needs >= 3 sides, got {sides}")
+        assert region.radius is not None
+        reach = region.radius - margin
+        if not reach > 0:
+            raise ValueError(f"the ZMP margin ({margin} m) leaves no support region inside radius {region.radius} m")
+        angle = (np.arange(sides) + 0.5) * 2.0 * math.pi / sides
+        normals = np.column_stack([np.cos(angle), np.sin(angle)])
+        return normals, np.full(sides, reach * math.cos(math.pi / sides))
+    corners = np.asarray(region.polygon, dtype=float)
+    if len(corners) < 3:
+        raise ValueError(f"a support polygon needs >= 3 corners, got {len(corners)}")
+    edges = np.roll(corners, -1, axis=0) - corners
+    normals = np.column_stack([edges[:, 1], -edges[:, 0]]) / np.linalg.norm(edges, axis=1)[:, None]
+    offsets = np.einsum("ij,ij->i", normals, corners) - margin
+    centroid = corners.mean(axis=0)
+    if not np.all(normals @ centroid < offsets):
+        raise ValueError(f"the ZMP margin ({margin} m) leaves no support region inside the support polygon")
+    return normals, offsets
+
+
+def support_polygon(radius: float, margin: float, sides: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """The plate disk of ``radius`` [m] shrunk by ``margin`` [m]: :func:`support_halfspaces` of a disk."""
+    return support_halfspaces(SupportRegion("plate", radius, None, None), margin, sides)
 
 
 class ZmpRows:
@@ -102,29 +128,40 @@ class ZmpRows:
         self.normals = normals
         self.offsets = offsets
         k = len(offsets)
-        self._coef = np.zeros((k, 3))
+        self._nnr = np.vstack([normals.T, offsets])  # rows n_x, n_y, r (3×k)
+        self._vec = np.zeros(3)
+        self._coef = np.zeros((3, k))
+        self._tmp = np.zeros(k)
 
     def rows(self, mass: float, com: NDArray[np.float64], com_jacobian: NDArray[np.float64],
              com_bias_acc: NDArray[np.float64], palms: NDArray[np.float64],
-             palm_lift: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-        """G (k×n) and b (k) of the constraint at this state.
+             palm_lift: NDArray[np.float64], out: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None,
+             ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """G (k×n) and b (k) of the constraint at this state (written into ``out`` if given).
 
         Args:
             mass: robot mass m [kg]; com: robot CoM c [m]; com_jacobian: J_com (3×n);
             com_bias_acc: J̇_com·q̇ [m/s²]; palms: palm positions (2×3) [m];
             palm_lift: upward force each palm applies to the object, W_i [N] (2).
+            out: preallocated (k×n, k) arrays (C-contiguous), or None for new ones.
         """
-        nx, ny, r = self.normals[:, 0], self.normals[:, 1], self.offsets
-        cx, cy, cz = com
-        coef = self._coef
-        coef[:, 0] = -mass * cz * nx
-        coef[:, 1] = -mass * cz * ny
-        coef[:, 2] = mass * (nx * cx + ny * cy) - r * mass
-        lift = float(palm_lift.sum())
-        mx0 = mass * GRAVITY * cy + float(palm_lift @ palms[:, 1])  # M_x at a = 0
-        my0 = mass * GRAVITY * cx + float(palm_lift @ palms[:, 0])  # −M_y at a = 0
-        const = nx * my0 + ny * mx0 - r * (mass * GRAVITY + lift)
-        return coef @ com_jacobian, -const - coef @ com_bias_acc
+        cx, cy, cz = float(com[0]), float(com[1]), float(com[2])
+        coef = self._coef  # transposed, 3×k: rows m·[−c_z·n_x, −c_z·n_y, n_x·c_x + n_y·c_y − r]
+        np.multiply(self._nnr[:2], -mass * cz, out=coef[:2])
+        v = self._vec
+        v[0], v[1], v[2] = mass * cx, mass * cy, -mass
+        np.dot(v, self._nnr, out=coef[2])
+        w_l, w_r = float(palm_lift[0]), float(palm_lift[1])
+        v[0] = -(mass * GRAVITY * cx + w_l * float(palms[0, 0]) + w_r * float(palms[1, 0]))  # −(−M_y at a = 0)
+        v[1] = -(mass * GRAVITY * cy + w_l * float(palms[0, 1]) + w_r * float(palms[1, 1]))  # −(M_x at a = 0)
+        v[2] = mass * GRAVITY + w_l + w_r  # F_z at a = 0
+        G, b = out if out is not None else (np.empty((len(self.offsets), com_jacobian.shape[1])),
+                                            np.empty(len(self.offsets)))
+        np.dot(coef.T, com_jacobian, out=G)
+        # b = −(n_x·(−M_y0) + n_y·M_x0 − r·F_z0) − coef·J̇_com·q̇
+        np.dot(v, self._nnr, out=b)
+        b -= np.dot(com_bias_acc, coef, out=self._tmp)
+        return G, b
 
 
 def zmp_of_acceleration(mass: float, com: NDArray[np.float64], com_acc: NDArray[np.float64],
@@ -140,20 +177,28 @@ def zmp_of_acceleration(mass: float, com: NDArray[np.float64], com_acc: NDArray[
 
 def joint_acceleration_bounds(q: NDArray[np.float64], qdot: NDArray[np.float64], joint_range: NDArray[np.float64],
                               velocity_limit: float, horizon: float,
+                              out: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None,
                               ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Bounds on q̈ [rad/s²] that keep the joints in range and under the velocity limit.
 
     Position: q + q̇·T + ½·q̈·T² inside ``joint_range`` [rad] after the horizon T [s];
     velocity: |q̇ + q̈·T| ≤ ``velocity_limit`` [rad/s]. Where a joint already is past a bound,
     the tighter bound is relaxed so that the box is never empty (the joint is only asked to
-    come back).
+    come back). ``out``: preallocated (low, high) to write into.
     """
     t = horizon
-    low = np.maximum(2.0 * (joint_range[:, 0] - q - qdot * t) / (t * t), (-velocity_limit - qdot) / t)
-    high = np.minimum(2.0 * (joint_range[:, 1] - q - qdot * t) / (t * t), (velocity_limit - qdot) / t)
+    low, high = out if out is not None else (np.empty(len(q)), np.empty(len(q)))
+    drift = q + qdot * t
+    k = 2.0 / (t * t)
+    np.subtract(joint_range[:, 0], drift, out=low)
+    low *= k
+    np.subtract(joint_range[:, 1], drift, out=high)
+    high *= k
+    np.maximum(low, (-velocity_limit - qdot) / t, out=low)
+    np.minimum(high, (velocity_limit - qdot) / t, out=high)
     clash = low > high
     if clash.any():
         mid = 0.5 * (low + high)
-        low = np.where(clash, mid, low)
-        high = np.where(clash, mid, high)
+        low[clash] = mid[clash]
+        high[clash] = mid[clash]
     return low, high

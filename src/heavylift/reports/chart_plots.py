@@ -33,11 +33,24 @@ def _float(text: str) -> float:
         return math.nan
 
 
+def _series(row: dict[str, str]) -> str:
+    """A row's series: its planner, with the controller when it is not eq. 8 (``bpb``, ``bpb+qp``)."""
+    controller = row.get("controller") or "jt"
+    return row["planner"] if controller == "jt" else f"{row['planner']}+{controller}"
+
+
+def _title(series: str) -> str:
+    """``BPB planner`` (eq. 8) or ``BPB planner, QP`` for a series name."""
+    planner, _, controller = series.partition("+")
+    return f"{planner.upper()} planner" + (f", {controller.upper()}" if controller else "")
+
+
 class ChartTable:
-    """The rows of ``chart.csv`` as arrays: capacity [kg] on a (planner, radius, z, x) grid."""
+    """The rows of ``chart.csv`` as arrays: capacity [kg] on a (series, radius, z, x) grid, a series
+    a planner and controller (:attr:`planners`: ``bpb`` for eq. 8, ``bpb+qp`` for the QP)."""
 
     def __init__(self, rows: Sequence[dict[str, str]]) -> None:
-        self.planners = list(dict.fromkeys(r["planner"] for r in rows))
+        self.planners = list(dict.fromkeys(_series(r) for r in rows))
         self.radii = sorted({_float(r["plate.radius"]) for r in rows})
         self.xs = sorted({_float(r["object.x"]) for r in rows})
         self.zs = sorted({_float(r["object.z"]) for r in rows})
@@ -45,7 +58,7 @@ class ChartTable:
         self.mass = np.full(shape, np.nan)
         self.limit = np.full(shape, "", dtype=object)
         for r in rows:
-            i = (self.planners.index(r["planner"]), self.radii.index(_float(r["plate.radius"])),
+            i = (self.planners.index(_series(r)), self.radii.index(_float(r["plate.radius"])),
                  self.zs.index(_float(r["object.z"])), self.xs.index(_float(r["object.x"])))
             self.mass[i] = _float(r["mass_max_kg"])
             self.limit[i] = r.get("limited_by", "")
@@ -96,7 +109,7 @@ def _heatmap(table: ChartTable) -> Figure:
                             va="center", fontsize=9, color="black" if light else "white")
             ax.plot(TABLE1[0], TABLE1[1], marker="*", ms=14, mfc="none", mec="red", mew=1.8, ls="none",
                     label="Table 1: 20 kg")
-            ax.set_title(f"{planner.upper()} planner, plate r = {radius:.2f} m", fontsize=10)
+            ax.set_title(f"{_title(planner)}, plate r = {radius:.2f} m", fontsize=10)
             ax.set_xlabel("box centre x [m]")
             ax.set_ylabel("box centre z [m]")
             ax.set_xlim(x_edges[0], x_edges[-1])
@@ -118,9 +131,10 @@ def _curves(table: ChartTable) -> Figure:
         ax = axes[j]
         for i, planner in enumerate(table.planners):
             for zi, z in enumerate(table.zs):
-                ax.plot(table.xs, table.mass[i, j, zi], color=_PLANNER_COLOURS.get(planner, f"C{i}"),
-                        ls=_Z_STYLES[zi % len(_Z_STYLES)], marker="o", ms=4,
-                        label=f"{planner.upper()}, z = {z:.2f} m")
+                qp = "+" in planner
+                ax.plot(table.xs, table.mass[i, j, zi], color=_PLANNER_COLOURS.get(planner.split("+")[0], f"C{i}"),
+                        ls=_Z_STYLES[zi % len(_Z_STYLES)], marker="s" if qp else "o", ms=4, alpha=0.7 if qp else 1.0,
+                        label=f"{_title(planner).replace(' planner', '')}, z = {z:.2f} m")
         ax.plot(TABLE1[0], TABLE1[2], marker="*", ms=15, color="red", ls="none", label="Table 1 (20 kg, z 0.20)")
         ax.set_title(f"plate radius {radius:.2f} m", fontsize=10)
         ax.set_xlabel("box centre x [m]")
@@ -128,7 +142,7 @@ def _curves(table: ChartTable) -> Figure:
         ax.set_ylim(bottom=0)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, ncol=2)
-    fig.suptitle("Load chart: capacity against reach, per planner and height", fontsize=10)
+    fig.suptitle("Load chart: capacity against reach, per planner (+qp: the QP controller) and height", fontsize=10)
     return fig
 
 

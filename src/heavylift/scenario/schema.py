@@ -153,7 +153,6 @@ SCHEMA: dict[str, Any] = {
                                 "all in [0, 1e+06]"),  # x, y, z
         "qp_posture_weight": up_to(1e-3, 1e6),
         "qp_torque_weight": between(0.0, 0.0, 1e6),
-        "qp_zmp_margin": between(0.01, 0.0, 1.0, " m"),
         "qp_polygon_sides": Field(32, int, lambda v: 3 <= v <= 256, "in [3, 256]"),
         "qp_horizon_s": up_to(0.1, 10.0, " s"),
         "qp_joint_velocity": up_to(4.0, 100.0, " rad/s"),

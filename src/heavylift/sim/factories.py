@@ -142,9 +142,12 @@ def build_controller(config: dict[str, Any], robot: RobotModel) -> WholeBodyCont
         load_estimator=LoadEstimator(robot, cutoff_hz=est["cutoff_hz"], dt=dt))
     if c.get("kind", "jt") == "qp":  # the constrained QP beside eq. 8 (heavylift.core.qp_controller)
         from heavylift.core.qp_controller import QpController, QpSettings
+        from heavylift.robots.support import SupportRegion
 
-        return QpController(*args, support_radius=config["plate"]["radius"], settings=QpSettings.from_config(c),
-                            **kwargs)
+        # the plate's disk (a robot standing on its feet brings its soles' polygon here)
+        support = SupportRegion("plate", float(config["plate"]["radius"]), None, None)
+        settings = QpSettings.from_config(c, config["safety"]["balance"])
+        return QpController(*args, support=support, settings=settings, **kwargs)
     # issue 19's uses of the load estimate, in eq. 8 (the QP has its own load handling)
     kwargs["load_use"] = LoadUse(load_com=est["load_com"], momentum=est["momentum"],
                                  y_compensation=p["y_compensation"], lever_split=c["lever_split"])

@@ -4,7 +4,8 @@ For a box centred at (x, z) in front of the robot, :func:`largest_mass` bisects 
 between 0 and ``mass_max`` [kg] down to ``resolution`` [kg], each probe a full closed-loop
 pick-up, and keeps the largest mass whose run succeeded (``summary["success"]``: at its lift
 target, held to the end, plate not tipped) without rocking the plate (its rim left the floor by
-more than ``success.max_rim_lift_mm``). That is done for every planner and plate radius asked for.
+more than ``success.max_rim_lift_mm``). That is done for every planner, controller (``jt``: eq. 8;
+``qp``: the constrained QP, :mod:`heavylift.core.qp_controller`) and plate radius asked for.
 
 The pick-up is the paper's Table 1 sequence (approach and squeeze in the box's frame, raise it
 0.08 m, then bring it to the body at (0.20, ±0.20) m), with the final height
@@ -58,12 +59,13 @@ NO_ROOM = "n/a: the box would overlap the plate"
 
 @dataclass(frozen=True)
 class ChartCell:
-    """One place of the chart for one planner and plate."""
+    """One place of the chart for one planner, plate and controller (``jt``: eq. 8, ``qp``)."""
 
     planner: str
     radius: float  # plate radius [m]
     x: float  # box centre x [m]
     z: float  # box centre height [m]
+    controller: str = "jt"  # controller.kind
 
 
 def lift_height(z: float) -> float:
@@ -95,6 +97,7 @@ def probe_overrides(cell: ChartCell, mass: float, box: Sequence[float] = CHART_B
     """The scenario overrides of one probe: a box of ``mass`` [kg] at the cell."""
     return {
         "planner.kind": cell.planner,
+        "controller.kind": cell.controller,
         "plate.radius": cell.radius,
         "object.present": True,
         "object.x": cell.x,
@@ -204,9 +207,10 @@ def chart_cell(job: CellJob) -> tuple[dict[str, Any], dict[str, Any]]:
 
 
 def chart_cells(xs: Sequence[float], zs: Sequence[float], planners: Sequence[str] = CHART_PLANNERS,
-                radii: Sequence[float] = (0.25,)) -> list[ChartCell]:
-    """Every (planner, radius, z, x) of the chart, in that nesting order."""
-    return [ChartCell(p, float(r), float(x), float(z)) for p in planners for r in radii for z in zs for x in xs]
+                radii: Sequence[float] = (0.25,), controllers: Sequence[str] = ("jt",)) -> list[ChartCell]:
+    """Every (planner, controller, radius, z, x) of the chart, in that nesting order."""
+    return [ChartCell(p, float(r), float(x), float(z), c)
+            for p in planners for c in controllers for r in radii for z in zs for x in xs]
 
 
 def chart_jobs(cells: Sequence[ChartCell], scenario: str = "pickup", base: dict[str, Any] | None = None,
@@ -224,7 +228,8 @@ def chart_jobs(cells: Sequence[ChartCell], scenario: str = "pickup", base: dict[
     box = base.pop("object.size", box)
     own = sorted(set(base) & set(probe_overrides(ChartCell("bpb", 0.25, 0.6, 0.2), 1.0)))
     if own:
-        raise ConfigError(f"chart: --set {own[0]}: the chart sets this key itself (see --x, --z, --planners, --radii)")
+        raise ConfigError(f"chart: --set {own[0]}: the chart sets this key itself (see --x, --z, --planners, --radii, "
+                          "--controllers)")
     jobs = []
     box_t = tuple(float(v) for v in box)
     for cell in cells:
@@ -233,10 +238,14 @@ def chart_jobs(cells: Sequence[ChartCell], scenario: str = "pickup", base: dict[
             config = load_scenario(scenario, override_strings(overrides))
         except ConfigError as err:
             raise ConfigError(f"chart cell x={cell.x:g} z={cell.z:g} planner={cell.planner} "
-                              f"radius={cell.radius:g}: {err}") from None
-        identity = {"planner": cell.planner, "plate.radius": cell.radius, "object.x": cell.x, "object.z": cell.z,
-                    "box": list(box_t), "mass_max": mass_max, "resolution": resolution, "base": sorted(base.items())}
-        columns = {"planner": cell.planner, "plate.radius": cell.radius, "object.x": cell.x, "object.z": cell.z}
+                              f"controller={cell.controller} radius={cell.radius:g}: {err}") from None
+        identity: dict[str, Any] = {"planner": cell.planner, "plate.radius": cell.radius, "object.x": cell.x,
+                                    "object.z": cell.z, "box": list(box_t), "mass_max": mass_max,
+                                    "resolution": resolution, "base": sorted(base.items())}
+        columns: dict[str, Any] = {"planner": cell.planner, "plate.radius": cell.radius, "object.x": cell.x,
+                                   "object.z": cell.z}
+        if cell.controller != "jt":  # eq. 8's cells keep the ids and columns they had before the QP (resume)
+            identity["controller"] = columns["controller"] = cell.controller
         jobs.append(Job(point_id(identity), columns, CellJob(cell, config, base, box_t, mass_max, resolution)))
     return jobs
 

@@ -39,7 +39,7 @@ def parse_values(name: str, text: str) -> list[float]:
 def _chart(args: argparse.Namespace) -> int:
     from heavylift.studies.chart import CHART_FILE, chart_cells, load_chart
     from heavylift.scenario.load import parse_override
-    from heavylift.scenario.schema import PLANNER_KINDS
+    from heavylift.scenario.schema import CONTROLLER_KINDS, PLANNER_KINDS
     from heavylift.reports.chart_plots import write_chart_figures
     from heavylift.studies.executor import make_backend
 
@@ -51,6 +51,12 @@ def _chart(args: argparse.Namespace) -> int:
             raise ConfigError(f"--planners: unknown planner {p!r} (known: {', '.join(PLANNER_KINDS)})")
     if not planners:
         raise ConfigError("--planners: name at least one planner")
+    controllers = list(dict.fromkeys(c.strip() for c in args.controllers.split(",") if c.strip()))
+    for c in controllers:
+        if c not in CONTROLLER_KINDS:
+            raise ConfigError(f"--controllers: unknown controller {c!r} (known: {', '.join(CONTROLLER_KINDS)})")
+    if not controllers:
+        raise ConfigError("--controllers: name at least one controller")
     base = {}
     for text in args.overrides:
         keys, value = parse_override(text)
@@ -62,9 +68,9 @@ def _chart(args: argparse.Namespace) -> int:
         raise ConfigError(f"--mass-max must be in (0, {MAX_MASS_KG:g}] kg, got {args.mass_max}")
     if not args.resolution >= MIN_RESOLUTION_KG:
         raise ConfigError(f"--resolution must be >= {MIN_RESOLUTION_KG:g} kg, got {args.resolution}")
-    cells = chart_cells(xs, zs, planners, radii)
+    cells = chart_cells(xs, zs, planners, radii, controllers)
     if len(cells) > MAX_CELLS:
-        raise ConfigError(f"--x, --z, --planners, --radii: {len(cells)} cells, more than {MAX_CELLS}")
+        raise ConfigError(f"--x, --z, --planners, --controllers, --radii: {len(cells)} cells, more than {MAX_CELLS}")
     chart_jobs(cells, args.scenario, base, mass_max=args.mass_max, resolution=args.resolution)  # checked first
     out = check_output_dir(args.out, "chart")
     backend = make_backend(args.workers, args.ray)
@@ -74,9 +80,10 @@ def _chart(args: argparse.Namespace) -> int:
     finally:
         backend.close()
     figures = write_chart_figures(out, rows)
-    print(f"{'planner':<8}{'radius':>7}{'z':>6}{'x':>6}{'max kg':>9}  limited by")
+    print(f"{'planner':<8}{'ctrl':<5}{'radius':>7}{'z':>6}{'x':>6}{'max kg':>9}  limited by")
     for row in rows:
-        print(f"{row['planner']:<8}{float(row['plate.radius']):>7.2f}{float(row['object.z']):>6.2f}"
+        print(f"{row['planner']:<8}{row.get('controller') or 'jt':<5}{float(row['plate.radius']):>7.2f}"
+              f"{float(row['object.z']):>6.2f}"
               f"{float(row['object.x']):>6.2f}{float(row['mass_max_kg']):>9.1f}  {row['limited_by']}")
     print(f"-> {out / CHART_FILE}")
     for path in figures:
@@ -96,6 +103,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--z", default=listing(DEFAULT_Z), help="box centre heights [m], as --x "
                    f"[default: {listing(DEFAULT_Z)}]")
     p.add_argument("--planners", default="bpb,bp,none", help="comma-separated planners [default: bpb,bp,none]")
+    p.add_argument("--controllers", default="jt",
+                   help="comma-separated controllers: jt (eq. 8), qp (the constrained QP) [default: jt]")
     p.add_argument("--radii", default="0.25", help="plate radii [m], as --x [default: 0.25]")
     p.add_argument("--mass-max", type=float, default=DEFAULT_MASS_MAX,
                    help=f"heaviest box tried [kg] [default: {DEFAULT_MASS_MAX:g}]")
