@@ -287,7 +287,7 @@ class QpController(WholeBodyController):
         base *= lift_each
         base += dyn.bias
         spring = np.dot(force.reshape(-1), J_lin, out=self._spring)
-        scale = self._spring_scale(base, spring, self._spring_limit) if spring.any() else 1.0
+        scale = self._spring_scale(base, spring, self._spring_limit)
         force *= scale
         force[:, 2] += lift_each
         self.spring_scale = scale
@@ -378,13 +378,17 @@ class QpController(WholeBodyController):
         self._zmp_predicted = zmp_of_acceleration(robot.mass, robot.com, acc, robot.palm_positions(), self._zmp_load)
         self._zmp_force_z = robot.mass * (acc[2] + GRAVITY) + float(self._zmp_load.sum())
 
-    @staticmethod
-    def _spring_scale(base: NDArray[np.float64], spring: NDArray[np.float64], limit: NDArray[np.float64]) -> float:
+    def _spring_scale(self, base: NDArray[np.float64], spring: NDArray[np.float64],
+                      limit: NDArray[np.float64]) -> float:
         """The largest α in [0, 1] with |base + α·spring| ≤ limit joint by joint (0 if none) [-].
 
         The palm springs (squeeze, load not yet fed forward) get what the joints can give
         after gravity and the fed-forward weight, so q̈ never has to absorb a torque excess.
         """
+        total = np.add(base, spring, out=self._n_tmp)
+        np.abs(total, out=total)
+        if np.all(total <= limit):  # the whole spring fits: α = 1 (the common case, 4 calls)
+            return 1.0
         sign = np.sign(spring)
         push = sign * spring  # |spring|
         over = push > 1e-12
