@@ -11,8 +11,8 @@ import pytest
 from heavylift.scenario.load import load_scenario
 from heavylift.core.controller import HandTargets, WholeBodyController
 from heavylift.core.qp_controller import QpController
-from heavylift.core.qp_problem import (ZmpRows, joint_acceleration_bounds, support_halfspaces, support_polygon,
-                                       zmp_of_acceleration)
+from heavylift.core.qp_problem import (ZmpRows, joint_acceleration_bounds, spring_scale, support_halfspaces,
+                                       support_polygon, zmp_of_acceleration)
 from heavylift.core.qp_solve import NO_BOUND, QpSolver
 from heavylift.robots.support import SupportRegion
 from heavylift.sim.runner import build_control_loop, run_scenario
@@ -121,17 +121,41 @@ def test_zmp_rows_agree_with_the_wrench_zmp() -> None:
 
 
 @pytest.fixture(scope="module")
-def quick_lift() -> tuple[dict, object]:
-    """pickup_quick cut after its quick lift (the load transfer), with the QP controller."""
+def quick_lift() -> tuple[dict, object, dict[str, float]]:
+    """pickup_quick cut after its quick lift (the load transfer), with the QP controller; and, of
+    every solved tick, how far the QP's own command passed its torque, q̈ and (model) ZMP bounds."""
     # the QP's own ZMP constraint is under test, not the safety layer's measured-ZMP watch (which
     # would pause or abort the quick lift where the measured ZMP nears the edge)
     config = load_scenario("pickup_quick", ["controller.kind=qp", "safety.balance.zmp_watch=false"])
     config["tasks"] = config["tasks"][:4]
-    return config, run_scenario(config)
+    worst = {"torque": -math.inf, "qddot": -math.inf, "zmp": -math.inf}
+    step = QpController.step
+
+    def checked(self: QpController, *args: object, **kwargs: object) -> np.ndarray:
+        tau = step(self, *args, **kwargs)
+        if self.last_solved:
+            n = len(self.qddot)
+            qp_tau = self.mass_matrix @ self.qddot + self.offset  # before saturation and friction
+            worst["torque"] = max(worst["torque"], float(np.max(np.abs(qp_tau) - self.robot.torque_limit)))
+            worst["qddot"] = max(worst["qddot"], float(np.max(np.maximum(self.lower[:n] - self.qddot,
+                                                                          self.qddot - self.upper[:n]))))
+            zmp = self.A[n:] @ self.qddot - self.upper[2 * n:]  # [N·m]: F_z·(n_kᵀp − r_k)
+            worst["zmp"] = max(worst["zmp"], float(np.max(zmp)))
+        return tau
+
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(QpController, "step", checked)
+        result = run_scenario(config)
+    return config, result, worst
 
 
-def test_closed_loop_quick_lift_keeps_zmp_torque_and_joint_limits(quick_lift: tuple[dict, object]) -> None:
-    config, result = quick_lift
+def test_closed_loop_quick_lift_keeps_zmp_torque_and_joint_limits(
+        quick_lift: tuple[dict, object, dict[str, float]]) -> None:
+    config, result, worst = quick_lift
+    # the QP's commands, tick by tick: inside the torque limits and the q̈ bounds (joint range and
+    # speed over the horizon), the model's ZMP inside the shrunk region (to the solver's tolerance)
+    assert math.isfinite(worst["torque"]), "no tick solved"
+    assert worst["torque"] <= 1e-4 and worst["qddot"] <= 1e-4 and worst["zmp"] <= 1e-3, worst
     log = result.log.arrays()
     stats = result.controller_stats
     assert not result.stopped_early
@@ -192,3 +216,17 @@ def test_zmp_constraint_on_a_polygon_region_keeps_the_margin_to_every_edge() -> 
     assert region.margin(p) == pytest.approx(margin, abs=1e-6)  # held on the shrunk edge, not past it
     with pytest.raises(ValueError, match="no support region"):
         support_halfspaces(region, 0.2, 32)
+
+
+def test_spring_scale_is_the_largest_share_the_torque_limits_allow() -> None:
+    rng = np.random.default_rng(2)
+    limit = np.full(7, 50.0)
+    scratch = np.zeros(7)
+    for _ in range(200):
+        base = rng.uniform(-45.0, 45.0, 7)
+        spring = rng.normal(0.0, 30.0, 7)
+        alpha = spring_scale(base, spring, limit, scratch)
+        assert 0.0 <= alpha <= 1.0
+        assert np.all(np.abs(base + alpha * spring) <= limit + 1e-9)
+        if alpha < 1.0:  # and no larger share fits
+            assert np.any(np.abs(base + (alpha + 1e-6) * spring) > limit)

@@ -42,8 +42,8 @@ from numpy.typing import NDArray
 from heavylift.exceptions import ConfigError
 from heavylift.core.controller import GRAVITY, HandTargets, WholeBodyController
 from heavylift.core.smoothing import FirstOrderLag
-from heavylift.core.qp_problem import (FixedBaseDynamics, ZmpRows, joint_acceleration_bounds, support_halfspaces,
-                                       zmp_of_acceleration)
+from heavylift.core.qp_problem import (FixedBaseDynamics, ZmpRows, joint_acceleration_bounds, spring_scale,
+                                       support_halfspaces, zmp_of_acceleration)
 from heavylift.core.qp_solve import NO_BOUND, QpSolver
 from heavylift.core.zmp import zmp_from_wrench
 from heavylift.robots.support import SupportRegion
@@ -287,7 +287,7 @@ class QpController(WholeBodyController):
         base *= lift_each
         base += dyn.bias
         spring = np.dot(force.reshape(-1), J_lin, out=self._spring)
-        scale = self._spring_scale(base, spring, self._spring_limit)
+        scale = spring_scale(base, spring, self._spring_limit, self._n_tmp)
         force *= scale
         force[:, 2] += lift_each
         self.spring_scale = scale
@@ -377,25 +377,6 @@ class QpController(WholeBodyController):
         acc = robot.com_jacobian @ self.qddot + self.task_bias[self._com_rows]
         self._zmp_predicted = zmp_of_acceleration(robot.mass, robot.com, acc, robot.palm_positions(), self._zmp_load)
         self._zmp_force_z = robot.mass * (acc[2] + GRAVITY) + float(self._zmp_load.sum())
-
-    def _spring_scale(self, base: NDArray[np.float64], spring: NDArray[np.float64],
-                      limit: NDArray[np.float64]) -> float:
-        """The largest α in [0, 1] with |base + α·spring| ≤ limit joint by joint (0 if none) [-].
-
-        The palm springs (squeeze, load not yet fed forward) get what the joints can give
-        after gravity and the fed-forward weight, so q̈ never has to absorb a torque excess.
-        """
-        total = np.add(base, spring, out=self._n_tmp)
-        np.abs(total, out=total)
-        if np.all(total <= limit):  # the whole spring fits: α = 1 (the common case, 4 calls)
-            return 1.0
-        sign = np.sign(spring)
-        push = sign * spring  # |spring|
-        over = push > 1e-12
-        if not over.any():
-            return 1.0
-        room = limit - sign * base
-        return max(0.0, min(1.0, float(np.min(room[over] / push[over]))))
 
     # -- what the run reports -------------------------------------------------------------------
     def stats(self) -> dict[str, Any]:

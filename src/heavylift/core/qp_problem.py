@@ -175,6 +175,27 @@ def zmp_of_acceleration(mass: float, com: NDArray[np.float64], com_acc: NDArray[
     return np.array([-my / fz, mx / fz])
 
 
+def spring_scale(base: NDArray[np.float64], spring: NDArray[np.float64], limit: NDArray[np.float64],
+                 scratch: NDArray[np.float64]) -> float:
+    """The largest α in [0, 1] with |base + α·spring| ≤ limit joint by joint (0 if none) [-].
+
+    The palm springs (squeeze, load not yet fed forward) [N·m] get what the joints can give after
+    gravity and the fed-forward weight (``base`` [N·m]), so q̈ never has to absorb a torque excess.
+    ``scratch``: an array of the joints' size to work in.
+    """
+    total = np.add(base, spring, out=scratch)
+    np.abs(total, out=total)
+    if np.all(total <= limit):  # the whole spring fits: α = 1 (the common case, 4 calls)
+        return 1.0
+    sign = np.sign(spring)
+    push = sign * spring  # |spring|
+    over = push > 1e-12
+    if not over.any():
+        return 1.0
+    room = limit - sign * base
+    return max(0.0, min(1.0, float(np.min(room[over] / push[over]))))
+
+
 def joint_acceleration_bounds(q: NDArray[np.float64], qdot: NDArray[np.float64], joint_range: NDArray[np.float64],
                               velocity_limit: float, horizon: float,
                               out: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None,
