@@ -54,7 +54,7 @@ def run_case(args: tuple[str, str, str, list[str], str]) -> dict:
     row.update(name=name, controller=controller, planner=planner, safety=safety,
                tau2_mean_Nm2=float(tau2.mean()), tau2_hold_Nm2=float(tau2[hold].mean()) if hold.any() else None,
                radius_m=float(config["plate"]["radius"]),
-               qp_margin_m=float(config["safety"]["balance"]["zmp_slow_margin_m"]))
+               qp_margin_m=float(config["safety"]["balance"]["zmp_pause_margin_m"]))
     done.write_text(json.dumps(row, default=str))
     return row
 
@@ -92,7 +92,7 @@ def plot(out: Path, rows: list[dict], figure: Path) -> None:
         ax = axes[0, col]
         ax.axhline(radius, color="k", lw=0.8)
         ax.axhline(radius - margin, color="k", lw=0.8, ls=":")
-        ax.text(0.2, radius - margin - 0.012, "QP's shrunk edge = watch's slow-down margin", fontsize=7)
+        ax.text(0.2, radius - margin - 0.012, "QP's shrunk edge = watch's pause margin", fontsize=7)
         ax.set_ylim(-0.05, radius + 0.03)
         ax.set_title("safety layer off (the controller alone)" if safety == "off" else
                      "safety layer on (balance watch slows / pauses the task)", fontsize=10)

@@ -84,7 +84,8 @@ def test_unconstrained_equal_weights_match_numpy_least_squares() -> None:
 
 def test_infeasible_constraints_fall_back_to_eq8_and_are_counted() -> None:
     """A ZMP region of 1 mm with the joints frozen (|q̈| ≈ 0) cannot hold the home pose's ZMP."""
-    overrides = ["safety.balance.zmp_slow_margin_m=0.249", "controller.qp_joint_velocity=1e-6"]
+    overrides = ["safety.balance.zmp_slow_margin_m=0.249", "safety.balance.zmp_pause_margin_m=0.249",
+                 "controller.qp_joint_velocity=1e-6"]
     ctrl = _controller(overrides)
     config = load_scenario("pickup", overrides)
     eq8 = build_control_loop(config).loop.controller
@@ -169,9 +170,9 @@ def test_closed_loop_quick_lift_keeps_zmp_torque_and_joint_limits(
     # ZMP from the F/T wrench, on every tick the QP solved: inside the shrunk polygon up to the
     # stated approximation: the QP constrains the model's ZMP (linear momentum only, contact
     # forces as assumed); while the constraint binds in the load transfer the measured one
-    # runs up to 2.6 cm past it on this lift, on ~5 % of the ticks (docs/qp.md)
-    # one rule with the balance watch: the QP's margin is the watch's slow-down margin
-    margin = config["safety"]["balance"]["zmp_slow_margin_m"]
+    # runs up to 2.3 cm past it on this lift, on ~4 % of the ticks (docs/qp.md)
+    # one rule with the balance watch: the QP's margin is the watch's pause margin
+    margin = config["safety"]["balance"]["zmp_pause_margin_m"]
     assert isinstance(parts.loop.controller, QpController) and parts.loop.controller.settings.zmp_margin == margin
     reach = config["plate"]["radius"] - margin
     failed = np.zeros(len(log["t"]), dtype=bool)

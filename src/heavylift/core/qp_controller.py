@@ -65,8 +65,8 @@ class QpSettings:
         palm_weight, posture_weight: task weights (dimensionless); com_weight: x, y, z (the z
             reference of eq. 2 is a wish the palms' heights fight, weighted low as eq. 8's K_cp,z).
         torque_weight: weight of ‖τ‖² [1/(N·m)² in task units].
-        zmp_margin: the support region is shrunk by this [m]: the balance watch's slow-down
-            margin (``safety.balance.zmp_slow_margin_m``), one rule for both (docs/qp.md).
+        zmp_margin: the support region is shrunk by this [m]: the balance watch's pause margin
+            (``safety.balance.zmp_pause_margin_m``), one rule for both (docs/qp.md).
         polygon_sides: edges of the polygon inscribed in a shrunk support disk.
         horizon_s: horizon of the joint range bounds [s].
         joint_velocity: joint speed limit [rad/s].
@@ -95,7 +95,7 @@ class QpSettings:
     com_weight: tuple[float, float, float] = (1.0, 1.0, 0.05)
     posture_weight: float = 1e-3
     torque_weight: float = 0.0
-    zmp_margin: float = 0.025
+    zmp_margin: float = 0.015
     polygon_sides: int = 32
     horizon_s: float = 0.1
     joint_velocity: float = 4.0
@@ -108,11 +108,11 @@ class QpSettings:
 
     @classmethod
     def from_config(cls, section: dict[str, Any], balance: dict[str, Any]) -> QpSettings:
-        """From a resolved ``controller`` section and ``safety.balance`` (its ZMP slow-down margin
-        is the QP's ZMP margin: the QP keeps the ZMP where the watch runs at full speed)."""
+        """From a resolved ``controller`` section and ``safety.balance`` (its ZMP pause margin is
+        the QP's ZMP margin: the QP never plans a ZMP the watch would pause the task for)."""
         values = {f: section[f"qp_{f}"] for f in cls.__dataclass_fields__ if f != "zmp_margin"}
         values["com_weight"] = tuple(values["com_weight"])
-        return cls(zmp_margin=float(balance["zmp_slow_margin_m"]), **values)
+        return cls(zmp_margin=float(balance["zmp_pause_margin_m"]), **values)
 
 
 class QpController(WholeBodyController):
@@ -140,7 +140,7 @@ class QpController(WholeBodyController):
         try:
             self.zmp = ZmpRows(*support_halfspaces(support, s.zmp_margin, s.polygon_sides))
         except ValueError as err:
-            raise ConfigError(f"safety.balance.zmp_slow_margin_m (the QP's ZMP margin): {err}") from None
+            raise ConfigError(f"safety.balance.zmp_pause_margin_m (the QP's ZMP margin): {err}") from None
         k = len(self.zmp.offsets)
         # the task rows, from eq. 8's task stack
         sides = ("left", "right")
