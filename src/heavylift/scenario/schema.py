@@ -164,7 +164,6 @@ class ControllerSection:
                                                    "all in [0, 1e+06]"))  # x, y, z
     qp_posture_weight: float = leaf(up_to(_QP.posture_weight, 1e6))
     qp_torque_weight: float = leaf(between(_QP.torque_weight, 0.0, 1e6))
-    qp_zmp_margin: float = leaf(between(_QP.zmp_margin, 0.0, 1.0, " m"))
     qp_polygon_sides: int = leaf(Field(_QP.polygon_sides, int, lambda v: 3 <= v <= 256, "in [3, 256]"))
     qp_horizon_s: float = leaf(up_to(_QP.horizon_s, 10.0, " s"))
     qp_joint_velocity: float = leaf(up_to(_QP.joint_velocity, 100.0, " rad/s"))
@@ -184,7 +183,8 @@ class ControllerSection:
     @property
     def qp(self) -> QpSettings:
         """The QP controller's settings (the ``qp_`` fields)."""
-        return QpSettings(**{f.name: getattr(self, f"qp_{f.name}") for f in dataclasses.fields(QpSettings)})
+        return QpSettings(**{f.name: getattr(self, f"qp_{f.name}") for f in dataclasses.fields(QpSettings)
+                              if f.name != "zmp_margin"})
 
 
 @dataclass(frozen=True)
