@@ -73,6 +73,8 @@ class Fault:
     duration: float = math.inf
     value: float = 0.0
     channel: int = -1
+    #: for encoders, the joint's name ("": the default robot's joint at ``channel``)
+    joint: str = ""
 
     @property
     def label(self) -> str:
@@ -92,7 +94,7 @@ class Fault:
         if self.sensor == "ft":
             where = " all channels" if self.channel < 0 else f" {FT_CHANNELS[self.channel]}"
         else:
-            where = f" {JOINT_NAMES[self.channel]}"
+            where = f" {self.joint or JOINT_NAMES[self.channel]}"
         extra = f" {self.value:+g}" if self.kind in ("bias", "offset") else ""
         return f"{self.label}{where}{extra} at {self.start:.3f} s"
 
@@ -164,15 +166,17 @@ def check_faults(where: str, faults: Any) -> None:
             raise ConfigError(f"{where}: {key}.joint is required for sensor encoder (a name, an index or random)")
 
 
-def resolve_faults(faults: list[dict[str, Any]], seed: int) -> list[Fault]:
-    """Turn a validated ``faults`` list into :class:`Fault` values, drawing windows and random joints."""
+def resolve_faults(faults: list[dict[str, Any]], seed: int,
+                   joint_names: tuple[str, ...] = JOINT_NAMES) -> list[Fault]:
+    """Turn a validated ``faults`` list into :class:`Fault` values, drawing windows and random joints
+    (of ``joint_names``, the run's robot's joints in the paper's order)."""
     rng = np.random.default_rng((seed, _FAULT_STREAM))
     out = []
     for item in faults:
         start = item["start"]
         # always draw, so one fault's window does not shift the draws of the next
         u = rng.random()
-        j = int(rng.integers(len(JOINT_NAMES)))
+        j = int(rng.integers(len(joint_names)))
         t0 = float(start[0] + u * (start[1] - start[0])) if isinstance(start, list) else float(start)
         sensor, kind = item["sensor"], item["kind"]
         if sensor == "ft":
@@ -181,9 +185,19 @@ def resolve_faults(faults: list[dict[str, Any]], seed: int) -> list[Fault]:
             channel = -1 if name == "all" else FT_CHANNELS.index(name)
         else:
             joint = item["joint"]
-            channel = j if joint == "random" else (joint if isinstance(joint, int) else JOINT_NAMES.index(joint))
+            if joint == "random":
+                channel = j
+            elif isinstance(joint, int):
+                channel = joint
+            elif joint in joint_names:
+                channel = joint_names.index(joint)
+            else:
+                raise ConfigError(f"faults: joint '{joint}' is not a joint of the robot "
+                                  f"({', '.join(joint_names)})")
+            if not 0 <= channel < len(joint_names):
+                raise ConfigError(f"faults: joint index {channel} is out of the robot's 0-{len(joint_names) - 1}")
         out.append(Fault(sensor, kind, t0, float(item.get("duration", math.inf)), float(item.get("value", 0.0)),
-                         channel))
+                         channel, joint_names[channel] if sensor == "encoder" else ""))
     return out
 
 

@@ -121,7 +121,7 @@ def run_scenario(config: dict[str, Any], progress: bool = False,
     loop, log, sequencer = parts.loop, parts.loop.log, parts.sequencer
     settle_plant(scene, data, parts.home)
     rng = np.random.default_rng(config["seed"])
-    injected = resolve_faults(config["faults"], config["seed"])
+    injected = resolve_faults(config["faults"], config["seed"], scene.spec.layout().joint_names)
     faults = FaultInjector(injected) if injected else None
     robot = SimulatedRobot(scene, data, FtSensor(scene, config["sensor"]["ft_noise_std"],
                                                  config["sensor"]["ft_bias_z"], rng, faults=faults),
