@@ -45,9 +45,9 @@ def test_bisection_brackets_the_limit_within_the_resolution(limit, resolution):
 
 def test_chart_pickup_at_the_table1_height_is_table1():
     """At z = 0.20 m the chart's task sequence is the shipped pick-up's, but for a shorter final hold."""
-    shipped = load_scenario("pickup")["tasks"]
+    shipped = load_scenario("pickup").tasks
     ours = chart_tasks(0.20)
-    assert ours[:-1] == shipped[:-1]
+    assert ours[:-1] == list(shipped[:-1])
     assert ours[-1]["phase"] == shipped[-1]["phase"] == "hold" and ours[-1]["hold"] < shipped[-1]["hold"]
     # higher boxes still go up at the end
     assert chart_tasks(0.60)[-2]["left"][2] == pytest.approx(0.70)
@@ -121,7 +121,7 @@ def test_a_robot_is_charted_from_its_own_pickup():
     cell = ChartCell("bpb", pickup.radius, pickup.x, pickup.z - 0.10)
     (job,) = chart_jobs([cell], robot="g1", mass_max=8.0, resolution=1.0)
     config = job.payload.scenario_config
-    assert config["robot"]["spec"] == "g1" and config["object"]["z"] == pytest.approx(pickup.z - 0.10)
+    assert config.robot.spec == "g1" and config.object.z == pytest.approx(pickup.z - 0.10)
     assert job.payload.robot_mass == pytest.approx(pickup.robot_mass)
 
 

@@ -32,9 +32,18 @@ from heavylift.analysis.metrics import FAR_X_M, NEAR_X_M
 from heavylift.core.model import ARM_JOINTS, DEFAULT_SPEC, JOINT_NAMES, TRUNK_JOINTS, layout_for
 from heavylift.robots import RobotSpec
 from heavylift.reports.circle_plots import (
-    FAR_COLOUR, NEAR_COLOUR, TAU2_UNIT, has_circle, palm_mid_x, save_atomically, shade_mask,
-    shade_outside_turns, tau2, turns_mask,
+    FAR_COLOUR,
+    NEAR_COLOUR,
+    TAU2_UNIT,
+    has_circle,
+    palm_mid_x,
+    save_atomically,
+    shade_mask,
+    shade_outside_turns,
+    tau2,
+    turns_mask,
 )
+from heavylift.scenario.schema import Scenario
 
 __all__ = ["ComparedRun", "write_compare_figures", "joint_groups"]
 
@@ -51,7 +60,7 @@ class ComparedRun:
 
     planner: str
     log: dict[str, NDArray[Any]]
-    config: dict[str, Any]
+    config: Scenario
     summary: dict[str, Any]
 
 
@@ -88,7 +97,7 @@ def _overlay(runs: list[ComparedRun]) -> Figure:
     axes = fig.subplots(4, 1, sharex=True)
     ax_zmp, ax_com, ax_tilt, ax_tau = axes
     config = runs[0].config
-    radius = (config.get("plate") or {}).get("radius")
+    radius = config.plate.radius
     circle = has_circle(config)
     for k, run in enumerate(runs):
         t = np.asarray(run.log["t"], dtype=float)
@@ -116,7 +125,7 @@ def _overlay(runs: list[ComparedRun]) -> Figure:
         ax_tau.set_xlim(t0[0], max(float(np.asarray(r.log["t"])[-1]) for r in runs if len(r.log["t"])))
     ax_tau.set_xlabel("time [s]")
     note = "; grey: outside the full-speed turns" if circle else ""
-    fig.suptitle(f"scenario '{config.get('name', '?')}': planners compared{note}", fontsize=11)
+    fig.suptitle(f"scenario '{config.name}': planners compared{note}", fontsize=11)
     return fig
 
 
@@ -159,13 +168,13 @@ def _fig5(runs: list[ComparedRun]) -> Figure:
     ax.set_ylabel(r"consumed torque $\Sigma\tau_i^2$ [10⁴ N²·m²]")
     ax.grid(alpha=0.3)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8.5, frameon=False)
-    fig.suptitle(f"Paper Fig. 5: consumed torque of the CoM planners, scenario '{config.get('name', '?')}'",
+    fig.suptitle(f"Paper Fig. 5: consumed torque of the CoM planners, scenario '{config.name}'",
                  fontsize=11)
     return fig
 
 
 def _by_joint(runs: list[ComparedRun]) -> Figure:
-    robot = layout_for(runs[0].config["robot"].get("spec", ""), runs[0].config["robot"]["model"]) if runs else None
+    robot = layout_for(runs[0].config.robot.spec, runs[0].config.robot.model) if runs else None
     groups = joint_groups(robot.spec if robot is not None and robot.spec.name != DEFAULT_SPEC else None)
     names = robot.joint_names if robot is not None else JOINT_NAMES
     fig = Figure(figsize=(11.0, 6.5), dpi=100, layout="constrained")

@@ -33,8 +33,9 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from heavylift.scenario.load import load_scenario
 from heavylift.exceptions import ConfigError
+from heavylift.scenario.load import load_scenario
+from heavylift.scenario.schema import Scenario
 from heavylift.studies.append_table import Job
 from heavylift.studies.executor import Backend, ProcessBackend, prepare_out_dir, run_jobs
 from heavylift.studies.sweep import run_config
@@ -134,10 +135,10 @@ def robot_pickup(robot: str) -> RobotPickup:
     own = f"pickup_{robot}"
     scenario, overrides = (own, ()) if own in shipped_scenarios() else ("pickup", (f"robot.spec={robot}",))
     config = load_scenario(scenario, list(overrides))
-    obj = config["object"]
-    return RobotPickup(scenario, overrides, tuple(float(v) for v in obj["size"]), float(obj["x"]),  # type: ignore[arg-type]
-                       float(obj["z"]), float(config["plate"]["radius"]), tuple(config["tasks"]),
-                       nominal_robot_mass(config["robot"]["model"], config["robot"]["spec"]))
+    obj = config.object
+    return RobotPickup(scenario, overrides, tuple(float(v) for v in obj.size), float(obj.x),  # type: ignore[arg-type]
+                       float(obj.z), float(config.plate.radius), tuple(dict(t) for t in config.tasks),
+                       nominal_robot_mass(config.robot.model, config.robot.spec))
 
 
 def probe_overrides(cell: ChartCell, mass: float, box: Sequence[float] = CHART_BOX,
@@ -232,7 +233,7 @@ class CellJob:
     """What a worker needs to chart one cell (picklable, no files needed on the worker)."""
 
     cell: ChartCell
-    scenario_config: dict[str, Any]  # the base scenario resolved at mass = resolution
+    scenario_config: Scenario  # the base scenario resolved at mass = resolution
     base: dict[str, Any]
     box: tuple[float, ...]  # the box's size (x, y, z) [m]
     mass_max: float
@@ -240,10 +241,8 @@ class CellJob:
     robot_mass: float = math.nan  #: m_rob [kg], for the payload ratio
 
 
-def _config_for(job: CellJob, mass: float) -> dict[str, Any]:
-    config = {k: (dict(v) if isinstance(v, dict) else v) for k, v in job.scenario_config.items()}
-    config["object"] = dict(config["object"], mass=float(mass))
-    return config
+def _config_for(job: CellJob, mass: float) -> Scenario:
+    return job.scenario_config.with_changes(object={"mass": float(mass)})
 
 
 def chart_cell(job: CellJob) -> tuple[dict[str, Any], dict[str, Any]]:
@@ -301,7 +300,7 @@ def chart_jobs(cells: Sequence[ChartCell], scenario: str = "pickup", base: dict[
         identity = {"planner": cell.planner, "plate.radius": cell.radius, "object.x": cell.x, "object.z": cell.z,
                     "box": list(box_t), "mass_max": mass_max, "resolution": resolution, "base": sorted(base.items())}
         columns = {"planner": cell.planner, "plate.radius": cell.radius, "object.x": cell.x, "object.z": cell.z}
-        m_rob = nominal_robot_mass(config["robot"]["model"], config["robot"]["spec"])
+        m_rob = nominal_robot_mass(config.robot.model, config.robot.spec)
         jobs.append(Job(point_id(identity), columns,
                         CellJob(cell, config, base, box_t, mass_max, resolution, m_rob)))
     return jobs
