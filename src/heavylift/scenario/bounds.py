@@ -143,7 +143,12 @@ def _targets(config: dict[str, Any]) -> list[tuple[str, str, np.ndarray]]:
 
 def check_reach(where: str, config: dict[str, Any]) -> None:
     """The box and every palm target within the arms' reach (see the module docstring)."""
-    reach = arm_reach(config["robot"]["model"], float(config["plate"]["thickness"]), config["robot"]["spec"])
+    from heavylift.exceptions import RobotSpecError, excerpt
+
+    try:
+        reach = arm_reach(config["robot"]["model"], float(config["plate"]["thickness"]), config["robot"]["spec"])
+    except RobotSpecError as err:  # the mapping itself is broken: say which field named it
+        raise ConfigError(f"{where}: robot.spec ({excerpt(config['robot']['spec'])}): {err}") from None
     if not reach:
         return
     obj = config["object"]
