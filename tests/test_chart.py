@@ -107,7 +107,7 @@ def test_a_robot_is_charted_from_its_own_pickup():
 
     pickup = robot_pickup("g1")
     own = load_scenario("pickup_g1")
-    assert pickup.scenario == "pickup_g1" and pickup.box == tuple(own["object"]["size"])
+    assert pickup.scenario == "pickup_g1" and pickup.box == tuple(own.object.size)
     assert 30.0 < pickup.robot_mass < 40.0  # G1 29-DOF: 33.3 kg from its URDF's inertials
     # a box 0.10 m lower: the world-frame targets go down with it, the object-frame ones are relative
     low = shifted_tasks(pickup.tasks, -0.10)
