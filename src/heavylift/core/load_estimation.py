@@ -38,6 +38,10 @@ from numpy.typing import ArrayLike, NDArray
 from heavylift.exceptions import ParameterError
 from heavylift.core.model import RobotModel
 
+# ufunc reductions called directly: ndarray.max/.all/.any go through a Python wrapper
+# (numpy._core._methods) that costs more than the reduction of a 3- to 19-vector itself
+_all = np.logical_and.reduce
+
 __all__ = ["LoadEstimator"]
 
 #: Ticks of (mass, CoM) history kept for :meth:`LoadEstimator.past` (the safety layer's look-back).
@@ -45,9 +49,10 @@ HISTORY_TICKS = 2048
 
 
 def _cross(a: NDArray[np.float64], b: NDArray[np.float64], out: NDArray[np.float64]) -> None:
-    """out = a × b for 3-vectors (np.cross costs ~20 µs a call, this ~1 µs)."""
-    ax, ay, az = a
-    bx, by, bz = b
+    """out = a × b for 3-vectors (np.cross costs ~20 µs a call, this ~1 µs; Python floats, the
+    same IEEE products and differences as NumPy's scalars, without their per-operation cost)."""
+    ax, ay, az = a.tolist()
+    bx, by, bz = b.tolist()
     out[0] = ay * bz - az * by
     out[1] = az * bx - ax * bz
     out[2] = ax * by - ay * bx
@@ -105,6 +110,14 @@ class LoadEstimator:
         self._state = np.zeros(21)
         self._prev_state = np.zeros(21)
         self._raw = np.zeros(21)
+        # views and scratch buffers taken once: the tick's arithmetic writes into them (the same
+        # operations as the expressions they replace, without a temporary or a slice each)
+        self._raw_force, self._raw_p, self._raw_vmid = self._raw[0:3], self._raw[6:9], self._raw[15:18]
+        self._p_rate = np.zeros(3)
+        self._force = np.zeros(3)
+        self._step = np.zeros(21)
+        self._rates = np.zeros(6)
+        self._weight = robot.mass * float(g)  # m_rob·g [N]
         self._prev_p = np.zeros(3)
         self._bias = np.zeros(6)
         self._mid = np.zeros(3)
@@ -146,13 +159,23 @@ class LoadEstimator:
         """Wrench offset removed from every reading, F [N] then M [N·m] (0 until :meth:`finish_tare`)."""
         return self._bias.copy()
 
-    def _kinematics(self, q: NDArray[np.float64], qdot: NDArray[np.float64]) -> None:
-        """Robot momentum and gravity moment about the sensor, palms' midpoint: into ``_raw[6:15]``."""
-        m, d = self.model, self.data
-        d.qpos[self._qadr] = q
-        d.qvel[self._dadr] = qdot
-        mujoco.mj_kinematics(m, d)
-        mujoco.mj_comPos(m, d)
+    def _kinematics(self, q: NDArray[np.float64], qdot: NDArray[np.float64], model_current: bool = False) -> None:
+        """Robot momentum and gravity moment about the sensor, palms' midpoint: into ``_raw[6:15]``.
+
+        ``model_current``: the robot model was just updated at this ``q`` (the controller's tick), so
+        its poses are reused instead of recomputed (the same MuJoCo calls on the same model and
+        ``q``: the same bits); only the velocity terms are computed, on its data, whose ``qvel``,
+        ``cvel`` and ``cdof_dot`` are put back to zero afterwards (its ``mj_rne`` must give pure
+        gravity torques).
+        """
+        m = self.model
+        if model_current:
+            d = self.robot.data
+        else:
+            d = self.data
+            d.qpos[self._qadr] = q
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_comPos(m, d)
         s = d.site_xpos[self._ft]
         c = d.subtree_com[self._base]
         lever = c - s
@@ -160,17 +183,24 @@ class LoadEstimator:
         weight = self.robot_mass * self.g
         raw[12], raw[13], raw[14] = lever[1] * weight, -lever[0] * weight, 0.0  # (c − s) × m·g·e_z
         if self.momentum:
+            qvel = d.qvel
+            qvel[self._dadr] = qdot
             mujoco.mj_comVel(m, d)
             mujoco.mj_subtreeVel(m, d)
+            if model_current:  # the model's data back as it was: no velocity anywhere (mj_rne reads cvel, cdof_dot)
+                qvel[self._dadr] = 0.0
+                d.cvel[:] = 0.0
+                d.cdof_dot[:] = 0.0
             p = self.robot_mass * d.subtree_linvel[self._base]
             raw[6:9] = p
             _cross(lever, p, raw[9:12])
             raw[9:12] += d.subtree_angmom[self._base]
         else:
             raw[6:12] = 0.0
-        self._mid[:] = 0.5 * (d.site_xpos[self._palms[0]] + d.site_xpos[self._palms[1]])
-        self._sensor = s.copy()
-        self._axes = d.site_xmat[self._ft].reshape(3, 3).copy()
+        site_xpos = d.site_xpos
+        np.multiply(0.5, site_xpos[self._palms[0]] + site_xpos[self._palms[1]], out=self._mid)
+        self._sensor[:] = s
+        self._axes[:] = d.site_xmat[self._ft].reshape(3, 3)
 
     def start_tare(self) -> None:
         """Begin collecting the bias: nothing may be held until :meth:`finish_tare`."""
@@ -199,28 +229,41 @@ class LoadEstimator:
         self._estimate = 0.0
         return bias.copy()
 
-    def update(self, q: ArrayLike, qdot: ArrayLike, wrench: ArrayLike) -> float:
+    def update(self, q: ArrayLike, qdot: ArrayLike, wrench: ArrayLike, model_current: bool = False) -> float:
         """Feed one tick: encoders q [rad], q̇ [rad/s] (paper order) and the F/T wrench F [N], M [N·m].
+
+        ``model_current``: the robot model (:class:`RobotModel`) was updated at this ``q`` just
+        before, as the controller's tick does; its poses are then reused (bit-identical, cheaper).
 
         Returns:
             The new mass estimate m̃_obj [kg]; while frozen, the held one.
         """
         q = np.asarray(q, dtype=float)
         qdot = np.asarray(qdot, dtype=float)
-        if not (np.isfinite(q).all() and np.isfinite(qdot).all()):
+        if not (_all(np.isfinite(q)) and _all(np.isfinite(qdot))):
             self._record()  # a bad reading the safety layer has not screened: hold, never poison the filter
             return self._estimate
-        self._kinematics(q, qdot)  # encoders are good while a bad wrench holds the estimate
+        self._kinematics(q, qdot, model_current)  # encoders are good while a bad wrench holds the estimate
         raw = self._raw
-        raw[15:18] = (self._mid - self._prev_mid) / self.dt if (self.momentum and self._started) else 0.0
+        v_mid = self._raw_vmid  # the palms' midpoint velocity [m/s]
+        if self.momentum and self._started:
+            np.subtract(self._mid, self._prev_mid, out=v_mid)
+            v_mid /= self.dt
+        else:
+            v_mid[:] = 0.0
         self._prev_mid[:] = self._mid
-        p_rate = (raw[6:9] - self._prev_p) / self.dt if self._started else np.zeros(3)
-        self._prev_p[:] = raw[6:9]
+        p_rate = self._p_rate  # the robot's momentum rate ṗ, tick to tick [N]
+        if self._started:
+            np.subtract(self._raw_p, self._prev_p, out=p_rate)
+            p_rate /= self.dt
+        else:
+            p_rate[:] = 0.0
+        self._prev_p[:] = self._raw_p
         if self._frozen:
             self._record()
             return self._estimate
         w = np.asarray(wrench, dtype=float)
-        if not np.isfinite(w).all():
+        if not _all(np.isfinite(w)):
             self._record()
             return self._estimate
         axes = self._axes  # sensor frame to world (the fixed-base model's)
@@ -231,8 +274,8 @@ class LoadEstimator:
         raw[0:6] -= self._bias
         # (mid − s) × F_obj, tick by tick: the load's moment about the palms' midpoint follows from
         # the filtered moments without the filter's lag of the moving palms (the offset is constant)
-        force = raw[0:3] - p_rate
-        force[2] -= self.robot_mass * self.g
+        force = np.subtract(self._raw_force, p_rate, out=self._force)
+        force[2] -= self._weight
         _cross(self._mid - self._sensor, force, raw[18:21])
         state, prev = self._state, self._prev_state
         prev[:] = state
@@ -244,17 +287,20 @@ class LoadEstimator:
             prev[:] = state
             self._started = True
         else:
-            state += self.alpha * (raw - state)
+            step = np.subtract(raw, state, out=self._step)
+            step *= self.alpha
+            state += step  # state += α·(raw − state)
             if self._resume:  # after a hold: the momenta restart here, the wrench filter goes on
                 state[6:12], state[15:18] = raw[6:12], raw[15:18]
                 prev[6:12], prev[15:18] = raw[6:12], raw[15:18]
                 self._resume = False
-        rate = (state - prev) / self.dt
+        rate = np.subtract(state[6:12], prev[6:12], out=self._rates)  # the momenta's rates ṗ, Ḣ (filtered)
+        rate /= self.dt
         load = self.load_wrench
-        load[0:3] = state[0:3] - rate[6:9]
-        load[2] -= self.robot_mass * self.g
-        load[3:6] = state[3:6] - rate[9:12] - state[12:15]
-        accel_z = rate[17]
+        load[0:3] = state[0:3] - rate[0:3]
+        load[2] -= self._weight
+        load[3:6] = state[3:6] - rate[3:6] - state[12:15]
+        accel_z = (state[17] - prev[17]) / self.dt  # the palms' midpoint's vertical acceleration
         mass = load[2] / (self.g + accel_z)
         self._estimate = mass if mass > 0.0 else 0.0
         self.midpoint[:] = self._mid
