@@ -106,11 +106,42 @@ def test_a_chart_per_controller_keeps_eq8_cells_as_they_were_and_runs_the_qp_in_
     both = chart_jobs(chart_cells([0.6], [0.2], ["bpb"], controllers=("jt", "qp")))
     assert len(both) == 2 and both[0].id == jt_only[0].id  # eq. 8's cells resume into old chart folders
     assert both[1].id != both[0].id and both[1].columns["controller"] == "qp" and "controller" not in both[0].columns
-    assert both[0].payload.scenario_config["controller"]["kind"] == "jt"
-    assert both[1].payload.scenario_config["controller"]["kind"] == "qp"
+    assert both[0].payload.scenario_config.controller.kind == "jt"
+    assert both[1].payload.scenario_config.controller.kind == "qp"
     with pytest.raises(ConfigError, match=r"controller\.kind.*--controllers"):
         chart_jobs(chart_cells([0.6], [0.2], ["bpb"]), base={"controller.kind": "qp"})
     rows = [{"planner": "bpb", "controller": c, "plate.radius": "0.25", "object.x": "0.6", "object.z": "0.2",
              "mass_max_kg": m, "limited_by": "tipped"} for c, m in (("", "20.5"), ("qp", "18.0"))]
     table = ChartTable(rows)  # an eq. 8 row written before the column existed has it empty
     assert table.planners == ["bpb", "bpb+qp"] and table.mass[:, 0, 0, 0].tolist() == [20.5, 18.0]
+
+
+# ------------------------------------------------------------------ another robot (issue 16)
+def test_a_robot_is_charted_from_its_own_pickup():
+    from heavylift.studies.chart import robot_pickup, shifted_tasks
+
+    pickup = robot_pickup("g1")
+    own = load_scenario("pickup_g1")
+    assert pickup.scenario == "pickup_g1" and pickup.box == tuple(own.object.size)
+    assert 30.0 < pickup.robot_mass < 40.0  # G1 29-DOF: 33.3 kg from its URDF's inertials
+    # a box 0.10 m lower: the world-frame targets go down with it, the object-frame ones are relative
+    low = shifted_tasks(pickup.tasks, -0.10)
+    for before, after in zip(pickup.tasks, low):
+        for side in ("left", "right"):
+            if side not in before:
+                continue
+            shift = 0.0 if before.get("frame") == "object" else -0.10
+            assert after[side][:2] == before[side][:2]
+            assert after[side][2] == pytest.approx(before[side][2] + shift)
+    cell = ChartCell("bpb", pickup.radius, pickup.x, pickup.z - 0.10)
+    (job,) = chart_jobs([cell], robot="g1", mass_max=8.0, resolution=1.0)
+    config = job.payload.scenario_config
+    assert config.robot.spec == "g1" and config.object.z == pytest.approx(pickup.z - 0.10)
+    assert job.payload.robot_mass == pytest.approx(pickup.robot_mass)
+
+
+def test_chart_figures_carry_the_payload_ratio(tmp_path):
+    rows = [{"planner": "bpb", "plate.radius": "0.2", "object.x": "0.3", "object.z": z, "mass_max_kg": "4.0",
+             "limited_by": "tipped", "payload_ratio": str(4.0 / 33.3)} for z in ("0.75", "0.85")]
+    paths = write_chart_figures(tmp_path, rows, robot_mass=33.3, table1=False)
+    assert all(p.stat().st_size > 10_000 for p in paths)

@@ -180,5 +180,5 @@ def no_data(ax: Axes, text: str = "no data in the log") -> None:
 
 
 def robot_mass(config: Scenario) -> float:
-    """m_rob [kg] of the run's robot (its MJCF's nominal mass), for the eq. 4 reference curves."""
-    return nominal_robot_mass(config.robot.model)
+    """m_rob [kg] of the run's robot (its model's nominal mass), for the eq. 4 reference curves."""
+    return nominal_robot_mass(config.robot.model, config.robot.spec)

@@ -15,20 +15,31 @@ from heavylift.core.estimation import MassEstimator
 from heavylift.core.friction import FrictionCompensator, FrictionSpec, JointFriction
 from heavylift.core.load_estimation import LoadEstimator
 from heavylift.core.load_use import LoadUse
-from heavylift.core.model import (
-    RobotModel,
-    actuator_indices,
-    default_robot_path,
-    load_mjcf,
-    robot_model_path,
-)
+from heavylift.core.model import RobotModel, actuator_indices, layout_for, robot_model_path
 from heavylift.core.planning import ZPlanner
 from heavylift.core.safety import SafetyMonitor
 from heavylift.core.sequencer import SIDES, Circle, Segment, TaskSequencer
 from heavylift.exceptions import ConfigError, ModelError
 from heavylift.scenario.planners import PLANNERS
+from heavylift.robots import SupportRegion
+from heavylift.robots.layout import RobotLayout
 from heavylift.scenario.schema import Scenario
 from heavylift.sim.scene import ObjectSpec, PlateSpec, SceneSpec
+
+
+def robot_of(config: Scenario) -> RobotLayout:
+    """The robot of a resolved scenario: ``robot.spec`` (a profile name or mapping YAML) with
+    ``robot.model`` (an MJCF variant of it written for heavylift; empty: the mapping's own)."""
+    return layout_for(config.robot.spec, config.robot.model)
+
+
+def support_of(config: Scenario) -> SupportRegion:
+    """The support region of a run: the scenario's plate (a disk of ``plate.radius``) for a robot
+    on a plate, the robot's own soles' hull for ``support.kind: feet``."""
+    layout = robot_of(config)
+    if layout.support.kind == "plate":
+        return SupportRegion("plate", float(config.plate.radius), None, None)
+    return layout.support
 
 
 def scene_spec(config: Scenario) -> SceneSpec:
@@ -42,6 +53,7 @@ def scene_spec(config: Scenario) -> SceneSpec:
                           friction=obj.friction, com_offset=tuple(obj.com_offset)) if obj.present else None,  # type: ignore[arg-type]
         robot_path=robot_model_path(config.robot.model),
         friction=plant_friction(config),
+        robot=robot_of(config),
     )
 
 
@@ -56,8 +68,10 @@ def plant_friction(config: Scenario) -> JointFriction | None:
     """The plant's joint friction (None when ``friction.enabled`` is false), from its torque limits."""
     if not config.friction.enabled:
         return None
-    model = load_mjcf(robot_model_path(config.robot.model) or default_robot_path())
-    return friction_spec(config).per_joint(np.abs(model.actuator_ctrlrange[actuator_indices(model)]).max(axis=1))
+    layout = robot_of(config)
+    model = layout.model()
+    limits = np.abs(model.actuator_ctrlrange[actuator_indices(model, layout.joint_names)]).max(axis=1)
+    return friction_spec(config).per_joint(limits)
 
 
 def friction_compensator(config: Scenario, robot: RobotModel) -> FrictionCompensator | None:
@@ -126,10 +140,8 @@ def build_controller(config: Scenario, robot: RobotModel) -> WholeBodyController
         load_estimator=LoadEstimator(robot, cutoff_hz=est.cutoff_hz, dt=dt))
     if c.kind == "qp":  # the constrained QP beside eq. 8 (heavylift.core.qp_controller)
         from heavylift.core.qp_controller import QpController
-        from heavylift.robots.support import SupportRegion
-
-        # the plate's disk (a robot standing on its feet brings its soles' polygon here)
-        support = SupportRegion("plate", float(config.plate.radius), None, None)
+        # the plate's disk, or the soles' polygon of a robot standing on its feet
+        support = support_of(config)
         # one ZMP rule with the balance watch: the QP's margin is the watch's pause margin
         settings = dataclasses.replace(c.qp, zmp_margin=float(config.safety.balance.zmp_pause_margin_m))
         return QpController(*args, support=support, settings=settings, **kwargs)
@@ -159,4 +171,4 @@ def build_safety_monitor(config: Scenario, controller: WholeBodyController, sequ
         return None
     return SafetyMonitor(section.settings, controller, sequencer, epsilon,
                          radius=config.plate.radius, watch_from_s=config.estimator.tare_s,
-                         sensor_height=config.plate.thickness)
+                         sensor_height=controller.robot.base_height)

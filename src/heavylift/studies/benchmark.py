@@ -140,6 +140,8 @@ def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup
                        / np.median(np.reshape(bare, (rounds, per_round)), axis=1))
     return {
         "scenario": scenario,
+        "robot": spec.layout().name,
+        "dof": len(spec.layout().joint_names),
         "controller": config.controller.kind,
         "state_time_s": STATE_TIME_S,
         "samples_each": rounds * per_round,

@@ -89,7 +89,8 @@ def write_run(result: RunResult, out_dir: Path, plots: bool = True, video: bool 
         make_staging(staging, out_dir)
         log = result.log.arrays()
         dt = result.config.simulation.timestep
-        zmp_com = zmp_from_com_log(log, dt, nominal_robot_mass(result.config.robot.model)).astype(np.float32)
+        m_rob = nominal_robot_mass(result.config.robot.model, result.config.robot.spec)
+        zmp_com = zmp_from_com_log(log, dt, m_rob).astype(np.float32)
         result.log.save(staging / LOG_FILE, extra={"zmp_com": zmp_com})
         (staging / CONFIG_FILE).write_text(yaml.safe_dump(result.config.to_dict(), sort_keys=False), encoding="utf-8")
         (staging / SCENE_FILE).write_text(result.scene.xml, encoding="utf-8")
