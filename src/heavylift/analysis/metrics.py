@@ -9,12 +9,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from heavylift.analysis.friction_metrics import friction_summary, is_friction_study
-from heavylift.analysis.torque import consumed_torque_per_tick
+from heavylift.analysis.torque import consumed_torque_per_tick, torque_limit_share
 from heavylift.core.model import JOINT_NAMES
 from heavylift.core.sequencer import SIDES, TaskSequencer
 from heavylift.robots import SupportRegion
 from heavylift.scenario.schema import Scenario
 from heavylift.sim.factories import support_of
+from heavylift.sim.feet import feet_layout, sole_lift_mm
 from heavylift.sim.runner import RunResult
 
 GRAVITY = 9.81
@@ -234,8 +235,15 @@ def summarize(result: RunResult) -> dict[str, Any]:
     # the balance guard's view: the F/T ZMP margin low-passed as it filters it (heavylift.core.zmp_watch);
     # one sample of 3 N F/T noise moves the ZMP by ~4 mm
     margin = lowpass(margin_raw, config.simulation.timestep, config.safety.balance.zmp_filter_s)
-    rim = rim_lift_mm(log["plate_pos"], log["plate_quat"], radius, config.plate.thickness)
+    layout = result.scene.spec.layout()
+    if region.kind == "feet" and layout.built is not None:
+        # on feet the logged 'plate' pose is the base's; a sole leaving the floor is the tipping
+        rim = sole_lift_mm(log["plate_pos"], log["plate_quat"], feet_layout(layout.built))
+    else:
+        rim = rim_lift_mm(log["plate_pos"], log["plate_quat"], radius, config.plate.thickness)
     rim_max = float(np.nanmax(rim)) if len(rim) else math.nan
+    if region.kind == "feet":
+        tipped = tipped or bool(rim_max > config.success.max_rim_lift_mm)
     summary: dict[str, Any] = {
         "scenario": config.name,
         "planner": config.planner.kind,
@@ -251,8 +259,11 @@ def summarize(result: RunResult) -> dict[str, Any]:
         "zmp_x_peak_m": float(np.max(zmp[valid, 0])) if valid.any() else math.nan,
         "zmp_margin_min_m": float(np.min(margin)) if valid.any() else math.nan,
         "zmp_margin_min_raw_m": float(np.min(margin_raw)) if valid.any() else math.nan,
+        # on feet: the highest sole corner's rise off the floor (a sole leaving it: tipped)
         "rim_lift_max_mm": rim_max,
         "rocked": bool(rim_max > config.success.max_rim_lift_mm),
+        "torque_limit_ticks_pct": torque_limit_share(
+            log["tau"], np.abs(result.scene.model.actuator_ctrlrange[result.scene.actuator_idx]).max(axis=1)),
         "mass_true_kg": config.object.mass if config.object.present else 0.0,
         "mass_estimate_kg": float(log["mass_estimate"][-1]) if len(t) else math.nan,
         "com_x_final_m": float(log["com"][-1, 0]) if len(t) else math.nan,

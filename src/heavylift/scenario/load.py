@@ -197,9 +197,15 @@ def _check_whole(where: str, config: dict[str, Any]) -> None:
     if not config["tasks"]:
         raise ConfigError(f"{where}: tasks: the scenario needs at least one task segment")
     planner_cfg = config["planner"]
-    if planner_cfg["u_x"] is None and planner_cfg["margin"] >= config["plate"]["radius"]:
-        raise ConfigError(f"{where}: planner.margin ({planner_cfg['margin']} m) must be smaller than "
-                          f"plate.radius ({config['plate']['radius']} m)")
+    if planner_cfg["u_x"] is None:
+        from heavylift.scenario.bounds import support_front_edge
+
+        front = support_front_edge(config)
+        if planner_cfg["margin"] >= front:
+            on_plate = front == config["plate"]["radius"]
+            raise ConfigError(f"{where}: planner.margin ({planner_cfg['margin']} m) must be smaller than "
+                              + (f"plate.radius ({config['plate']['radius']} m)" if on_plate else
+                                 f"the soles' front edge x ({front:.3f} m)"))
     balance = config["safety"]["balance"]
     if not balance["zmp_abort_margin_m"] < balance["zmp_pause_margin_m"] <= balance["zmp_slow_margin_m"]:
         raise ConfigError(f"{where}: safety.balance needs zmp_abort_margin_m < zmp_pause_margin_m <= "

@@ -19,6 +19,7 @@ from heavylift.core.model import RobotModel, actuator_indices, layout_for, robot
 from heavylift.core.planning import ZPlanner
 from heavylift.core.safety import SafetyMonitor
 from heavylift.core.sequencer import SIDES, Circle, Segment, TaskSequencer
+from heavylift.core.zmp import DiskSupport, PolygonSupport, SupportShape
 from heavylift.exceptions import ConfigError, ModelError
 from heavylift.scenario.planners import PLANNERS
 from heavylift.robots import SupportRegion
@@ -40,6 +41,28 @@ def support_of(config: Scenario) -> SupportRegion:
     if layout.support.kind == "plate":
         return SupportRegion("plate", float(config.plate.radius), None, None)
     return layout.support
+
+
+def support_shape(region: SupportRegion) -> SupportShape:
+    """The controller-side shape of a support region (:mod:`heavylift.core.zmp`): the plate's disk
+    about the origin, or the soles' hull as a convex polygon."""
+    if region.polygon is None:
+        assert region.radius is not None
+        return DiskSupport(region.radius)
+    return PolygonSupport(region.polygon)
+
+
+def sensed_mass(robot: RobotModel) -> float:
+    """m_rob of the mass estimate (Sec. 3.2) [kg]: the mass the F/T sensors carry with nothing held.
+
+    Under the base (a plate) the whole robot; above ankle sensors (feet) the robot less its feet,
+    which stand on the floor below the sensors (:attr:`heavylift.robots.BuiltRobot.mass_above_ft`),
+    scaled as the model's mass is (``robot.mass_error_kg``).
+    """
+    built = robot.layout.built
+    if built is None or built.spec.support.kind != "feet":
+        return robot.mass
+    return robot.mass * built.mass_above_ft / built.mass
 
 
 def scene_spec(config: Scenario) -> SceneSpec:
@@ -132,7 +155,7 @@ def build_controller(config: Scenario, robot: RobotModel) -> WholeBodyController
     dt = config.simulation.timestep
     c = config.controller
     est = config.estimator
-    estimator = MassEstimator(robot.mass, cutoff_hz=est.cutoff_hz, dt=dt)
+    estimator = MassEstimator(sensed_mass(robot), cutoff_hz=est.cutoff_hz, dt=dt)
     args = (robot, p.build(), ZPlanner(u_z=p.u_z, l_z=p.l_z, s_z=p.s_z, k_z=p.k_z), c.gains, estimator)
     kwargs: dict[str, Any] = dict(
         smoothing_tau=p.tau, mass_compensation=p.mass_compensation and PLANNERS[p.kind].compensates_mass, dt=dt,
@@ -140,6 +163,7 @@ def build_controller(config: Scenario, robot: RobotModel) -> WholeBodyController
         load_estimator=LoadEstimator(robot, cutoff_hz=est.cutoff_hz, dt=dt))
     if c.kind == "qp":  # the constrained QP beside eq. 8 (heavylift.core.qp_controller)
         from heavylift.core.qp_controller import QpController
+
         # the plate's disk, or the soles' polygon of a robot standing on its feet
         support = support_of(config)
         # one ZMP rule with the balance watch: the QP's margin is the watch's pause margin
@@ -171,4 +195,4 @@ def build_safety_monitor(config: Scenario, controller: WholeBodyController, sequ
         return None
     return SafetyMonitor(section.settings, controller, sequencer, epsilon,
                          radius=config.plate.radius, watch_from_s=config.estimator.tare_s,
-                         sensor_height=controller.robot.base_height)
+                         sensor_height=controller.robot.base_height, support=support_shape(support_of(config)))

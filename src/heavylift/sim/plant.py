@@ -5,6 +5,7 @@ records of the plant's ground truth (palms, plate, object, the floor's centre of
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -15,6 +16,9 @@ from heavylift.core.friction import JointFriction, PlantFriction
 from heavylift.exceptions import ConfigError
 from heavylift.io.runlog import RunLog
 from heavylift.sim.scene import Scene, finger_qpos_addresses
+
+if TYPE_CHECKING:
+    from heavylift.sim.feet import AnkleFtSensors
 
 
 class FtSensor:
@@ -92,7 +96,7 @@ class SimulatedRobot:
     the joints' dry friction follows the Stribeck curve tick by tick.
     """
 
-    def __init__(self, scene: Scene, data: mujoco.MjData, sensor: FtSensor,
+    def __init__(self, scene: Scene, data: mujoco.MjData, sensor: FtSensor | AnkleFtSensors,
                  friction: JointFriction | None = None, faults: FaultInjector | None = None) -> None:
         self.scene = scene
         self.faults = faults
@@ -199,19 +203,32 @@ def floor_centre_of_pressure(data: mujoco.MjData, floor_rim: NDArray[np.bool_]) 
     return float(normal @ pos[:, 0] / total), float(normal @ pos[:, 1] / total)
 
 
-def settle_plant(scene: Scene, data: mujoco.MjData, q: NDArray[np.float64], seconds: float = 0.3) -> None:
+def settle_plant(scene: Scene, data: mujoco.MjData, q: NDArray[np.float64], seconds: float = 0.3,
+                 powered: bool = False) -> None:
     """Let the plate (and object) come to rest on their contacts with the robot held at ``q``.
 
     MJCF places the plate exactly touching the floor, where soft contacts carry no load yet:
     without this the first ticks would be a short free fall that the F/T sensor would see.
     The robot's joints are held kinematically, as brakes would hold them before power-on.
+
+    ``powered``: the joints also carry their gravity torques while held, and the first reading
+    is taken so: the sensors start from the robot at rest instead of the instant its arms would
+    start to fall (a robot on its own feet, whose ankle sensors see that as a 50 N horizontal
+    jerk). The torques are a hold for the settling only: cleared before the first tick.
     """
     model = scene.model
+    dofs = scene.dof_idx
     for _ in range(int(round(seconds / model.opt.timestep))):
         data.qpos[scene.qpos_idx] = q
-        data.qvel[scene.dof_idx] = 0.0
+        data.qvel[dofs] = 0.0
+        if powered:
+            data.qfrc_applied[dofs] = data.qfrc_bias[dofs]
         mujoco.mj_step(model, data)
     data.qpos[scene.qpos_idx] = q
     data.qvel[:] = 0.0
     data.time = 0.0
     mujoco.mj_forward(model, data)
+    if powered:
+        data.qfrc_applied[dofs] = data.qfrc_bias[dofs]
+        mujoco.mj_forward(model, data)
+        data.qfrc_applied[dofs] = 0.0
