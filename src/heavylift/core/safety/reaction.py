@@ -41,7 +41,7 @@ class ReactionModel:
         self.robot = robot
         self.model = robot.model
         self.data = mujoco.MjData(robot.model)
-        self._qadr, self._dadr = actuated_indices(robot.model)
+        self._qadr, self._dadr = actuated_indices(robot.model, robot.joint_names)
         nv = robot.model.nv
         self._full = np.zeros((nv, nv))
         self._rhs = np.zeros(nv)
