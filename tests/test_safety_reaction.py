@@ -1,6 +1,7 @@
 """The robot's own reaction in the base F/T reading (heavylift.core.safety.reaction) and the F/T
 step screen that takes it out before it calls a jump a bias."""
 
+import copy
 from pathlib import Path
 
 import mujoco
@@ -17,11 +18,14 @@ from heavylift.sim.runner import run_scenario
 
 def _base_force(robot: RobotModel, tau: np.ndarray) -> np.ndarray:
     """The force the world exerts on the fixed base [N] with joint torques ``tau``, at rest, from
-    MuJoCo's own forward dynamics and RNE (independent of the formula under test)."""
-    m = robot.model
+    MuJoCo's own forward dynamics and RNE (independent of the formula under test). Joint
+    friction (frictionloss, 1 N·m a joint in TALOS's URDF) is switched off: the formula is the
+    frictionless one, and a friction-resisted step moves the base less than it predicts."""
+    m = copy.copy(robot.model)
+    m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_FRICTIONLOSS
     d = mujoco.MjData(m)
     d.qpos[:] = robot.data.qpos
-    _, dadr = actuated_indices(m)
+    _, dadr = actuated_indices(m, robot.joint_names)
     d.qfrc_applied[dadr] = tau
     mujoco.mj_forward(m, d)
     mujoco.mj_rnePostConstraint(m, d)
@@ -42,6 +46,25 @@ def test_the_predicted_force_step_is_the_momentum_rate_of_the_torque_step(joint)
     predicted = ReactionModel(robot).force_step(step)
     assert np.linalg.norm(measured) > 1.0  # a step the sensor feels
     assert np.allclose(predicted, measured, atol=0.02 * np.linalg.norm(measured))
+
+
+@pytest.mark.parametrize("profile", ["g1", "talos"])
+def test_the_force_step_of_another_robot_uses_its_own_joints(profile):
+    """The same prediction on a mapped robot (its joints by its mapping, not the default robot's):
+    a 5 N·m step at its first trunk joint and at its first left-arm joint."""
+    from heavylift.core.model import layout_for
+
+    robot = RobotModel(base_height=0.0, robot=layout_for(profile, ""))
+    q = robot.home_pose()
+    robot.update(q, np.zeros_like(q))
+    spec = robot.layout.built.spec
+    for joint in (spec.trunk[0], spec.arms["left"][0]):
+        step = np.zeros_like(q)
+        step[robot.joint_names.index(joint)] = 5.0
+        measured = _base_force(robot, robot.gravity + step) - _base_force(robot, robot.gravity)
+        predicted = ReactionModel(robot).force_step(step)
+        assert np.linalg.norm(measured) > 0.1, joint
+        assert np.allclose(predicted, measured, atol=0.02 * np.linalg.norm(measured)), joint
 
 
 def _experiment_approach(tmp_path: Path) -> Path:
