@@ -63,7 +63,7 @@ def test_the_plant_stands_talos_on_its_soles_and_the_ankle_sensors_sum_to_the_we
     from heavylift.scenario.load import load_scenario
     from heavylift.sim.factories import scene_spec
     from heavylift.sim.feet import AnkleFtSensors, sole_geoms
-    from heavylift.sim.plant import floor_centre_of_pressure
+    from heavylift.sim.plant import floor_centre_of_pressure, floor_rim_pairs
     from heavylift.sim.scene import build_scene
 
     config = load_scenario("pickup_talos")
@@ -85,9 +85,8 @@ def test_the_plant_stands_talos_on_its_soles_and_the_ankle_sensors_sum_to_the_we
     assert wrench[2] == pytest.approx(built.mass_above_ft * 9.81, rel=1e-5)
     # the summed wrench's ZMP at the base's height is the floor contacts' centre of pressure, to
     # within the feet's own weight (1.6 kg each, near the soles' centres)
-    is_sole = np.zeros(model.ngeom, dtype=bool)
-    is_sole[sole_geoms(model)] = True
-    cop = np.array(floor_centre_of_pressure(scene, data, is_sole))
+    assert set(scene.rim_geoms.tolist()) == set(sole_geoms(model).tolist())  # the soles stand for the rim
+    cop = np.array(floor_centre_of_pressure(data, floor_rim_pairs(scene)))
     base = data.xpos[scene.plate_body]
     zmp = zmp_from_wrench(wrench[:3], wrench[3:], float(base[2]))
     assert np.linalg.norm(zmp + base[:2] - cop) < 5e-3
@@ -97,13 +96,13 @@ def test_on_feet_the_planner_bound_is_the_soles_front_edge_and_the_estimate_weig
     from heavylift.core.model import RobotModel
     from heavylift.core.zmp import PolygonSupport
     from heavylift.scenario.load import load_scenario
-    from heavylift.sim.factories import planner_bound, robot_of, sensed_mass, support_of, support_shape
+    from heavylift.sim.factories import robot_of, sensed_mass, support_of, support_shape
 
     config = load_scenario("pickup_talos")
     region = support_of(config)
     shape = support_shape(region)
     assert isinstance(shape, PolygonSupport) and shape.front_x == pytest.approx(region.polygon[:, 0].max())
-    assert planner_bound(config) == pytest.approx(shape.front_x - config["planner"]["margin"])
+    assert config.planner.u_x == pytest.approx(shape.front_x - config.planner.margin)  # resolved at load
     model = RobotModel(base_height=0.0, robot=robot_of(config))
     built = robot_of(config).built
     assert sensed_mass(model) == pytest.approx(built.mass_above_ft, rel=1e-12)

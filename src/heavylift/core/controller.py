@@ -9,6 +9,7 @@ real robot has, joint encoders and the base F/T wrench; the CoM reference comes 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -150,6 +151,13 @@ class WholeBodyController:
         self._left, self._right = stack.position_rows("left"), stack.position_rows("right")
         self._com = stack.rows["com"]
         self._left_z, self._right_z = self._left.start + 2, self._right.start + 2  # each palm's z row
+        # views of the rows, taken once (a slice per use costs as much as the arithmetic on it)
+        err, rate = self._error, self._rate
+        self._err_left, self._err_right, self._err_com = err[self._left], err[self._right], err[self._com]
+        self._rate_left, self._rate_right, self._rate_com = rate[self._left], rate[self._right], rate[self._com]
+        self._force = np.zeros(stack.size)  # K·Δx − D·Δẋ of every task row [N], [N·m]
+        self._force_damping = np.zeros(stack.size)
+        self._force_com = self._force[self._com]
         self._rot_rows = np.array([stack.rotation_rows("left"), stack.rotation_rows("right")])
         self._vee_row, self._vee_col = np.array([2, 0, 1]), np.array([1, 2, 0])
         self._rotation_key: tuple[int, int] | None = None
@@ -219,7 +227,7 @@ class WholeBodyController:
         if load is not None and wrench is not None:
             if self.estimator.frozen != load.frozen:  # the safety layer holds both estimates alike
                 load.freeze() if self.estimator.frozen else load.unfreeze()
-            load.update(q, qdot, wrench)
+            load.update(q, qdot, wrench, model_current=True)  # robot.update(q, qdot) just ran
             if use.momentum and not self.estimator.frozen:
                 m_obj = load.estimate
         self.mass_estimate = m_obj
@@ -229,22 +237,19 @@ class WholeBodyController:
         # overhead, not arithmetic, so fewer, larger operations are what makes the loop fast.
         err, rate = self._error, self._rate
         palms = robot.palm_positions()
-        left, right, com = self._left, self._right, self._com
-        err[left] = targets.position["left"]
-        err[left] -= palms[0]
-        err[right] = targets.position["right"]
-        err[right] -= palms[1]
+        np.subtract(targets.position["left"], palms[0], out=self._err_left)
+        np.subtract(targets.position["right"], palms[1], out=self._err_right)
         mixed = np.matmul(self._desired_rotations(targets), robot.palm_rotations().transpose(0, 2, 1))
         mixed -= mixed.transpose(0, 2, 1)
         err[self._rot_rows] = 0.5 * mixed[:, self._vee_row, self._vee_col]  # ½ vee(R_d Rᵀ − R R_dᵀ)
         np.dot(robot.jacobian, qdot, out=rate)
-        rate[left] -= targets.velocity["left"]
-        rate[right] -= targets.velocity["right"]
+        self._rate_left -= targets.velocity["left"]
+        self._rate_right -= targets.velocity["right"]
 
         mid = 0.5 * (palms[0] + palms[1])
         self.x_obj, self.z_obj = float(mid[0]), float(mid[2])
         estimate = load.com if load is not None else None
-        if estimate is None or not np.isfinite(estimate).all():
+        if estimate is None or not (math.isfinite(estimate[0]) and math.isfinite(estimate[1])):
             estimate = mid[:2]
         load_xy = self.load_com  # eq. 4's load x: the estimate, or the paper's palms' midpoint
         load_xy[0] = estimate[0] if use.load_com else mid[0]
@@ -265,12 +270,12 @@ class WholeBodyController:
                 self._started = True
             x_d = self._lag.step(x_ref)
             y_d = self._lag_y.step(y_ref) if use.y_compensation else 0.0
-            self.com_target[:] = (x_t, z_t)
+            self.com_target[0], self.com_target[1] = x_t, z_t
             self.com_reference_x = x_ref
-            self.com_desired[:] = (x_d, y_d, z_t)
-            err[com] = self.com_desired
-            err[com] -= robot.com
-            rate[com] = robot.com_velocity  # the CoM damper acts on the CoM velocity itself
+            desired = self.com_desired
+            desired[0], desired[1], desired[2] = x_d, y_d, z_t
+            np.subtract(desired, robot.com, out=self._err_com)
+            self._rate_com[:] = robot.com_velocity  # the CoM damper acts on the CoM velocity itself
             com_gain = 1.0
             if self._tick < self._soft_start_ticks:
                 s = self._tick / self._soft_start_ticks
@@ -280,9 +285,11 @@ class WholeBodyController:
             self.com_reference_x = np.nan
             self.com_desired[:] = np.nan
 
-        force = self._stiffness * err
-        force -= self._damping * rate
-        force[com] *= com_gain
+        force = self._force
+        np.multiply(self._stiffness, err, out=force)
+        np.multiply(self._damping, rate, out=self._force_damping)
+        force -= self._force_damping
+        self._force_com *= com_gain
         lz, rz = self._left_z, self._right_z
         self.palm_spring_z = float(force[lz] + force[rz])
         if use.lever_split:  # ε·g_obj by the lever rule from the load's CoM

@@ -34,11 +34,24 @@ def _float(text: str) -> float:
         return math.nan
 
 
+def _series(row: dict[str, str]) -> str:
+    """A row's series: its planner, with the controller when it is not eq. 8 (``bpb``, ``bpb+qp``)."""
+    controller = row.get("controller") or "jt"
+    return row["planner"] if controller == "jt" else f"{row['planner']}+{controller}"
+
+
+def _title(series: str) -> str:
+    """``BPB planner`` (eq. 8) or ``BPB planner, QP`` for a series name."""
+    planner, _, controller = series.partition("+")
+    return f"{planner.upper()} planner" + (f", {controller.upper()}" if controller else "")
+
+
 class ChartTable:
-    """The rows of ``chart.csv`` as arrays: capacity [kg] on a (planner, radius, z, x) grid."""
+    """The rows of ``chart.csv`` as arrays: capacity [kg] on a (series, radius, z, x) grid, a series
+    a planner and controller (:attr:`planners`: ``bpb`` for eq. 8, ``bpb+qp`` for the QP)."""
 
     def __init__(self, rows: Sequence[dict[str, str]]) -> None:
-        self.planners = list(dict.fromkeys(r["planner"] for r in rows))
+        self.planners = list(dict.fromkeys(_series(r) for r in rows))
         self.radii = sorted({_float(r["plate.radius"]) for r in rows})
         self.xs = sorted({_float(r["object.x"]) for r in rows})
         self.zs = sorted({_float(r["object.z"]) for r in rows})
@@ -46,7 +59,7 @@ class ChartTable:
         self.mass = np.full(shape, np.nan)
         self.limit = np.full(shape, "", dtype=object)
         for r in rows:
-            i = (self.planners.index(r["planner"]), self.radii.index(_float(r["plate.radius"])),
+            i = (self.planners.index(_series(r)), self.radii.index(_float(r["plate.radius"])),
                  self.zs.index(_float(r["object.z"])), self.xs.index(_float(r["object.x"])))
             self.mass[i] = _float(r["mass_max_kg"])
             self.limit[i] = r.get("limited_by", "")
@@ -107,7 +120,7 @@ def _heatmap(table: ChartTable, robot_mass: float | None = None, table1: bool = 
             if table1:
                 ax.plot(TABLE1[0], TABLE1[1], marker="*", ms=14, mfc="none", mec="red", mew=1.8, ls="none",
                         label="Table 1: 20 kg")
-            ax.set_title(f"{planner.upper()} planner, {_support_title(radius, feet)}", fontsize=10)
+            ax.set_title(f"{_title(planner)}, {_support_title(radius, feet)}", fontsize=10)
             ax.set_xlabel("box centre x [m]")
             ax.set_ylabel("box centre z [m]")
             ax.set_xlim(x_edges[0], x_edges[-1])
@@ -132,9 +145,10 @@ def _curves(table: ChartTable, robot_mass: float | None = None, table1: bool = T
         ax = axes[j]
         for i, planner in enumerate(table.planners):
             for zi, z in enumerate(table.zs):
-                ax.plot(table.xs, table.mass[i, j, zi], color=_PLANNER_COLOURS.get(planner, f"C{i}"),
-                        ls=_Z_STYLES[zi % len(_Z_STYLES)], marker="o", ms=4,
-                        label=f"{planner.upper()}, z = {z:.2f} m")
+                qp = "+" in planner
+                ax.plot(table.xs, table.mass[i, j, zi], color=_PLANNER_COLOURS.get(planner.split("+")[0], f"C{i}"),
+                        ls=_Z_STYLES[zi % len(_Z_STYLES)], marker="s" if qp else "o", ms=4, alpha=0.7 if qp else 1.0,
+                        label=f"{_title(planner).replace(' planner', '')}, z = {z:.2f} m")
         if table1:
             ax.plot(TABLE1[0], TABLE1[2], marker="*", ms=15, color="red", ls="none", label="Table 1 (20 kg, z 0.20)")
         ax.set_title(_support_title(radius, feet, short=False), fontsize=10)
@@ -147,7 +161,7 @@ def _curves(table: ChartTable, robot_mass: float | None = None, table1: bool = T
         ax.set_ylim(bottom=0)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, ncol=2)
-    fig.suptitle("Load chart: capacity against reach, per planner and height", fontsize=10)
+    fig.suptitle("Load chart: capacity against reach, per planner (+qp: the QP controller) and height", fontsize=10)
     return fig
 
 

@@ -33,9 +33,18 @@ from heavylift.core.model import ARM_JOINTS, DEFAULT_SPEC, JOINT_NAMES, TRUNK_JO
 from heavylift.robots import RobotSpec
 from heavylift.reports.run_plots import boundary_label, support_x_bounds
 from heavylift.reports.circle_plots import (
-    FAR_COLOUR, NEAR_COLOUR, TAU2_UNIT, has_circle, palm_mid_x, save_atomically, shade_mask,
-    shade_outside_turns, tau2, turns_mask,
+    FAR_COLOUR,
+    NEAR_COLOUR,
+    TAU2_UNIT,
+    has_circle,
+    palm_mid_x,
+    save_atomically,
+    shade_mask,
+    shade_outside_turns,
+    tau2,
+    turns_mask,
 )
+from heavylift.scenario.schema import Scenario
 
 __all__ = ["ComparedRun", "write_compare_figures", "joint_groups"]
 
@@ -52,7 +61,7 @@ class ComparedRun:
 
     planner: str
     log: dict[str, NDArray[Any]]
-    config: dict[str, Any]
+    config: Scenario
     summary: dict[str, Any]
 
 
@@ -121,7 +130,7 @@ def _overlay(runs: list[ComparedRun]) -> Figure:
         ax_tau.set_xlim(t0[0], max(float(np.asarray(r.log["t"])[-1]) for r in runs if len(r.log["t"])))
     ax_tau.set_xlabel("time [s]")
     note = "; grey: outside the full-speed turns" if circle else ""
-    fig.suptitle(f"scenario '{config.get('name', '?')}': planners compared{note}", fontsize=11)
+    fig.suptitle(f"scenario '{config.name}': planners compared{note}", fontsize=11)
     return fig
 
 
@@ -164,13 +173,13 @@ def _fig5(runs: list[ComparedRun]) -> Figure:
     ax.set_ylabel(r"consumed torque $\Sigma\tau_i^2$ [10⁴ N²·m²]")
     ax.grid(alpha=0.3)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8.5, frameon=False)
-    fig.suptitle(f"Paper Fig. 5: consumed torque of the CoM planners, scenario '{config.get('name', '?')}'",
+    fig.suptitle(f"Paper Fig. 5: consumed torque of the CoM planners, scenario '{config.name}'",
                  fontsize=11)
     return fig
 
 
 def _by_joint(runs: list[ComparedRun]) -> Figure:
-    robot = layout_for(runs[0].config["robot"].get("spec", ""), runs[0].config["robot"]["model"]) if runs else None
+    robot = layout_for(runs[0].config.robot.spec, runs[0].config.robot.model) if runs else None
     groups = joint_groups(robot.spec if robot is not None and robot.spec.name != DEFAULT_SPEC else None)
     names = robot.joint_names if robot is not None else JOINT_NAMES
     fig = Figure(figsize=(11.0, 6.5), dpi=100, layout="constrained")

@@ -24,9 +24,11 @@ from heavylift.core.sequencer import TaskSequencer, palm_orientation
 from heavylift.robots.spec import SIDES
 from heavylift.exceptions import ConfigError
 from heavylift.io.runlog import RunLog
+from heavylift.scenario.schema import Scenario
 from heavylift.sim.factories import build_controller, build_safety_monitor, build_segments, naming_the_model, scene_spec
 from heavylift.sim.feet import AnkleFtSensors
 from heavylift.sim.plant import FtSensor, SimulatedRobot, settle_plant
+from heavylift.sim.realtime import WallClockPacer
 from heavylift.sim.scene import Scene, SceneSpec, build_scene
 
 #: Tilt at which a run is stopped early: the robot has fallen, nothing more to learn [deg].
@@ -35,7 +37,7 @@ FALLEN_TILT_DEG = 30.0
 
 @dataclass
 class RunResult:
-    config: dict[str, Any]
+    config: Scenario
     log: RunLog
     scene: Scene
     phase_starts: list[tuple[float, str]]
@@ -46,6 +48,9 @@ class RunResult:
     safety: SafetyOutcome | None = None
     #: the QP controller's solver keys (:meth:`heavylift.core.qp_controller.QpController.stats`); None for eq. 8
     controller_stats: dict[str, Any] | None = None
+    #: ``--realtime``: the paced loop's deadlines and tick latencies
+    #: (:meth:`heavylift.sim.realtime.DeadlineStats.summary`); None when run as fast as possible
+    realtime: dict[str, Any] | None = None
 
 
 @dataclass
@@ -59,8 +64,8 @@ class Assembly:
     monitor: SafetyMonitor | None = None
 
 
-def build_control_loop(config: dict[str, Any], spec: SceneSpec | None = None) -> Assembly:
-    """The controller, sequencer and control loop of a resolved scenario config.
+def build_control_loop(config: Scenario, spec: SceneSpec | None = None) -> Assembly:
+    """The controller, sequencer and control loop of a resolved scenario.
 
     Used by the simulator and by every other :class:`~heavylift.core.robot_interface.RobotInterface`
     (a replayed log, a hardware driver): one construction, one code path.
@@ -70,8 +75,8 @@ def build_control_loop(config: dict[str, Any], spec: SceneSpec | None = None) ->
         layout = spec.layout()
         on_feet = layout.support.kind == "feet"  # on its own soles: no plate, the floor at z = 0
         robot_model = RobotModel(base_height=0.0 if on_feet else spec.plate.thickness,
-                                 mass_error_kg=config["robot"]["mass_error_kg"], robot=layout)
-    dt = config["simulation"]["timestep"]
+                                 mass_error_kg=config.robot.mass_error_kg, robot=layout)
+    dt = config.simulation.timestep
     controller = build_controller(config, robot_model)
     home = robot_model.home_pose()
     robot_model.update(home, np.zeros(len(home)))
@@ -80,16 +85,16 @@ def build_control_loop(config: dict[str, Any], spec: SceneSpec | None = None) ->
     rotation = {side: palm_orientation(side, layout.palm_finger[side], layout.palm_normal[side]) for side in SIDES}
     sequencer = TaskSequencer(build_segments(config, start), start, rotation)
     first = sequencer.segments[0]
-    if first.move > 0 or first.circle is not None or first.hold < config["estimator"]["tare_s"] - 1e-9:
-        raise ConfigError(f"{config['source']}: estimator.tare_s ({config['estimator']['tare_s']} s) must fit in "
+    if first.move > 0 or first.circle is not None or first.hold < config.estimator.tare_s - 1e-9:
+        raise ConfigError(f"{config.source}: estimator.tare_s ({config.estimator.tare_s} s) must fit in "
                           f"the first task segment, a hold with nothing in the palms (tasks[0] holds {first.hold} s)")
     starts = [t for t, _ in sequencer.phase_starts()]
-    ff_start = next((starts[i] for i, task in enumerate(config["tasks"]) if task.get("feedforward")), math.inf)
+    ff_start = next((starts[i] for i, task in enumerate(config.tasks) if task.get("feedforward")), math.inf)
     steps = int(round(sequencer.duration / dt)) + 1
     log = RunLog(steps, list(dict.fromkeys(seg.phase for seg in sequencer.segments)), robot_model.num_joints)
     loop = ControlLoop(controller, sequencer, log, sensor_height=robot_model.base_height,
-                       tare_s=config["estimator"]["tare_s"], feedforward_start_s=ff_start,
-                       feedforward_ramp_s=config["controller"]["feedforward_ramp_s"])
+                       tare_s=config.estimator.tare_s, feedforward_start_s=ff_start,
+                       feedforward_ramp_s=config.controller.feedforward_ramp_s)
     loop.supervisor = monitor = build_safety_monitor(config, controller, sequencer, loop.epsilon)
     return Assembly(robot_model, loop, sequencer, home, monitor)
 
@@ -106,39 +111,43 @@ def wall_clock_starts(plan_starts: list[tuple[float, str]], log: RunLog) -> list
     return out
 
 
-def run_scenario(config: dict[str, Any], progress: bool = False,
-                 on_step: Callable[[mujoco.MjModel, mujoco.MjData], bool] | None = None) -> RunResult:
-    """Simulate a resolved scenario config in closed loop and return its log.
+def run_scenario(config: Scenario, progress: bool = False,
+                 on_step: Callable[[mujoco.MjModel, mujoco.MjData], bool] | None = None,
+                 realtime: bool = False) -> RunResult:
+    """Simulate a resolved scenario in closed loop and return its log.
 
     ``on_step(model, data)``, if given, is called after every physics step (e.g. to draw the
-    plant in a viewer); the run ends early when it returns False.
+    plant in a viewer); the run ends early when it returns False. ``realtime``: pace the loop to
+    the wall clock at the control rate (:class:`heavylift.sim.realtime.WallClockPacer`) and
+    report its missed deadlines and tick latencies in :attr:`RunResult.realtime`; the log is the
+    same as without.
     """
     with naming_the_model(config):
         spec = scene_spec(config)
         scene = build_scene(spec)
     model = scene.model
-    dt = config["simulation"]["timestep"]
+    dt = config.simulation.timestep
     model.opt.timestep = dt
     data = mujoco.MjData(model)
     parts = build_control_loop(config, spec)
     loop, log, sequencer = parts.loop, parts.loop.log, parts.sequencer
     settle_plant(scene, data, parts.home, powered=spec.layout().support.kind == "feet")
-    rng = np.random.default_rng(config["seed"])
-    injected = resolve_faults(config["faults"], config["seed"])
+    rng = np.random.default_rng(config.seed)
+    injected = resolve_faults(list(config.faults), config.seed, scene.spec.layout().joint_names)
     faults = FaultInjector(injected) if injected else None
-    sensor = config["sensor"]
+    sensor = config.sensor
     layout = spec.layout()
     ft: FtSensor | AnkleFtSensors
     if layout.support.kind == "feet":  # one F/T per ankle, summed at the base (heavylift.sim.feet)
         assert layout.built is not None
-        ft = AnkleFtSensors(model, layout.built, sensor["ft_noise_std"], sensor["ft_bias_z"], rng, faults=faults)
+        ft = AnkleFtSensors(model, layout.built, sensor.ft_noise_std, sensor.ft_bias_z, rng, faults=faults)
     else:
-        ft = FtSensor(scene, sensor["ft_noise_std"], sensor["ft_bias_z"], rng, faults=faults)
+        ft = FtSensor(scene, sensor.ft_noise_std, sensor.ft_bias_z, rng, faults=faults)
     robot = SimulatedRobot(scene, data, ft, friction=spec.friction, faults=faults)
     monitor = parts.monitor
     plan_starts = sequencer.phase_starts()
-    if any("grip" in task for task in config["tasks"]) and robot.gripper is None:
-        raise ConfigError(f"{config['source']}: the tasks command a gripper (grip), but the robot model has none "
+    if any("grip" in task for task in config.tasks) and robot.gripper is None:
+        raise ConfigError(f"{config.source}: the tasks command a gripper (grip), but the robot model has none "
                           "(set robot.model: robot_gripper)")
     steps = log.capacity
     stopped_early = False
@@ -147,9 +156,12 @@ def run_scenario(config: dict[str, Any], progress: bool = False,
         from tqdm import tqdm
 
         # counts tenths of simulated seconds; off automatically when stderr is not a terminal
-        bar = tqdm(total=steps // 100, desc=config["name"], leave=False, disable=None, mininterval=0.25,
+        bar = tqdm(total=steps // 100, desc=config.name, leave=False, disable=None, mininterval=0.25,
                    bar_format="{desc}: {percentage:3.0f}%|{bar}| {elapsed}<{remaining}")
+    pacer = WallClockPacer(dt) if realtime else None
     wall = time.perf_counter()
+    if pacer is not None:
+        pacer.start()
     k = 0
     while k < steps:
         i = loop.step(robot, k * dt)
@@ -171,6 +183,8 @@ def run_scenario(config: dict[str, Any], progress: bool = False,
             break
         if bar is not None and k % 100 == 99:
             bar.update(1)
+        if pacer is not None:
+            pacer.tick_done()
         k += 1
     wall = time.perf_counter() - wall
     if bar is not None:
@@ -180,4 +194,5 @@ def run_scenario(config: dict[str, Any], progress: bool = False,
     stats = getattr(loop.controller, "stats", None)
     return RunResult(config, log, scene, plan_starts, wall, stopped_early, loop.feedforward_start_s,
                      safety=monitor.result(injected) if monitor is not None else None,
-                     controller_stats=stats() if callable(stats) else None)
+                     controller_stats=stats() if callable(stats) else None,
+                     realtime=pacer.stats.summary() if pacer is not None else None)

@@ -19,11 +19,10 @@ import mujoco
 import numpy as np
 
 from heavylift.scenario.load import load_scenario
-from heavylift.sim.plant import FtSensor, SimulatedRobot, settle_plant
-from heavylift.sim.runner import FALLEN_TILT_DEG, build_control_loop
-from heavylift.sim.scene import build_scene
 from heavylift.sim.factories import scene_spec
-from heavylift.sim.runner import run_scenario
+from heavylift.sim.plant import FtSensor, SimulatedRobot, settle_plant
+from heavylift.sim.runner import FALLEN_TILT_DEG, build_control_loop, run_scenario
+from heavylift.sim.scene import build_scene
 
 #: Simulated time at which the timing starts: the weight is on the palms, the lift under way [s].
 STATE_TIME_S = 12.0
@@ -34,7 +33,9 @@ class Timing:
     samples_us: np.ndarray
 
     def stats(self) -> dict[str, float]:
-        return {"median": float(np.median(self.samples_us)), "p99": float(np.percentile(self.samples_us, 99))}
+        # p10: on a loaded machine the low percentiles are the ticks that ran without being preempted
+        return {"median": float(np.median(self.samples_us)), "p99": float(np.percentile(self.samples_us, 99)),
+                "p10": float(np.percentile(self.samples_us, 10))}
 
 
 def _machine() -> dict[str, Any]:
@@ -51,6 +52,14 @@ def _machine() -> dict[str, Any]:
             "mujoco": mujoco.__version__, "numpy": np.__version__, "platform": platform.platform()}
 
 
+def _load_average() -> list[float] | None:
+    """The 1-, 5- and 15-minute load averages, or None where the OS does not give them."""
+    try:
+        return [round(x, 2) for x in os.getloadavg()]
+    except (AttributeError, OSError):
+        return None
+
+
 def _time_calls(fn: Callable[[], Any], n: int, out: list[float]) -> None:
     clock = time.perf_counter_ns
     for _ in range(n):
@@ -64,15 +73,15 @@ def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup
     """Median and p99 [µs] of the bare step, the controller tick and the closed-loop tick
     (``overrides``: ``--set`` strings, e.g. ``controller.kind=qp``)."""
     config = load_scenario(scenario, overrides or [])
-    dt = config["simulation"]["timestep"]
+    dt = config.simulation.timestep
     spec = scene_spec(config)
     scene = build_scene(spec)
     data = mujoco.MjData(scene.model)
     parts = build_control_loop(config, spec)
     loop = parts.loop
     settle_plant(scene, data, parts.home)
-    robot = SimulatedRobot(scene, data, FtSensor(scene, config["sensor"]["ft_noise_std"], 0.0,
-                                                 np.random.default_rng(config["seed"])))
+    robot = SimulatedRobot(scene, data, FtSensor(scene, config.sensor.ft_noise_std, 0.0,
+                                                 np.random.default_rng(config.seed)))
     ticks = int(round(STATE_TIME_S / dt))
     # the timed loop logs into rows past this run's capacity: give it room
     log = loop.log
@@ -104,6 +113,7 @@ def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup
         robot.wait_for_next_tick()
         k_now[0] += 1
 
+    load_before = _load_average()
     for _ in range(rounds):
         mujoco.mj_getState(model, data, state, spec_state)
         mujoco.mj_setState(model, bare_data, state, spec_state)
@@ -114,6 +124,7 @@ def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup
         eps = loop.epsilon(k_now[0] * dt)
         _time_calls(lambda: controller.step(q, qdot, fz, targets, eps), per_round, tick)  # noqa: B023 - timed now
         _time_calls(closed_tick, per_round, closed)
+    load_after = _load_average()
     faults = len(parts.monitor.outcome.faults) if parts.monitor is not None else 0
 
     wall = time.perf_counter()
@@ -123,21 +134,32 @@ def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup
     log_bytes_per_min = full.log.nbytes() / (full.log.capacity * dt) * 60.0
 
     b, c, cl = Timing(np.array(bare)), Timing(np.array(tick)), Timing(np.array(closed))
+    # the ratio round by round (each round's 3 x 100 ticks within a few tens of ms): a machine
+    # whose load changes during the measurement moves both medians of a round alike
+    per_round_ratio = (np.median(np.reshape(closed, (rounds, per_round)), axis=1)
+                       / np.median(np.reshape(bare, (rounds, per_round)), axis=1))
     return {
         "scenario": scenario,
         "robot": spec.layout().name,
         "dof": len(spec.layout().joint_names),
-        "controller": config["controller"]["kind"],
+        "controller": config.controller.kind,
         "state_time_s": STATE_TIME_S,
         "samples_each": rounds * per_round,
         "bare_step_us": b.stats(),
         "controller_tick_us": c.stats(),
         "closed_loop_tick_us": cl.stats(),
         "ratio_closed_to_bare": cl.stats()["median"] / b.stats()["median"],
+        "ratio_closed_to_bare_by_round": {"median": float(np.median(per_round_ratio)),
+                                          "min": float(per_round_ratio.min()),
+                                          "max": float(per_round_ratio.max())},
+        "loop_overhead_us": cl.stats()["median"] - b.stats()["median"],
         "controller_share_of_period": c.stats()["median"] / (dt * 1e6),
         "real_time_factor": sim_time / wall,
         "pickup_wall_time_s": wall,
         "log_mb_per_sim_minute": log_bytes_per_min / 1e6,
         "faults_during_timing": faults,
+        # 1-, 5- and 15-minute load averages before and after the timed rounds: timings on a
+        # shared machine are only comparable at a similar load (cores: machine.cores)
+        "load_average": {"before": load_before, "after": load_after},
         "machine": _machine(),
     }

@@ -4,7 +4,8 @@ For a box centred at (x, z) in front of the robot, :func:`largest_mass` bisects 
 between 0 and ``mass_max`` [kg] down to ``resolution`` [kg], each probe a full closed-loop
 pick-up, and keeps the largest mass whose run succeeded (``summary["success"]``: at its lift
 target, held to the end, plate not tipped) without rocking the plate (its rim left the floor by
-more than ``success.max_rim_lift_mm``). That is done for every planner and plate radius asked for.
+more than ``success.max_rim_lift_mm``). That is done for every planner, controller (``jt``: eq. 8;
+``qp``: the constrained QP, :mod:`heavylift.core.qp_controller`) and plate radius asked for.
 
 The pick-up is the paper's Table 1 sequence (approach and squeeze in the box's frame, raise it
 0.08 m, then bring it to the body at (0.20, ±0.20) m), with the final height
@@ -33,8 +34,9 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
-from heavylift.scenario.load import load_scenario
 from heavylift.exceptions import ConfigError
+from heavylift.scenario.load import load_scenario
+from heavylift.scenario.schema import Scenario
 from heavylift.studies.append_table import Job
 from heavylift.studies.executor import Backend, ProcessBackend, prepare_out_dir, run_jobs
 from heavylift.studies.sweep import run_config
@@ -69,12 +71,13 @@ NO_ROOM = "n/a: the box would overlap the plate"
 
 @dataclass(frozen=True)
 class ChartCell:
-    """One place of the chart for one planner and plate."""
+    """One place of the chart for one planner, plate and controller (``jt``: eq. 8, ``qp``)."""
 
     planner: str
     radius: float  # plate radius [m]
     x: float  # box centre x [m]
     z: float  # box centre height [m]
+    controller: str = "jt"  # controller.kind
 
 
 def lift_height(z: float) -> float:
@@ -140,10 +143,10 @@ def robot_pickup(robot: str) -> RobotPickup:
     own = f"pickup_{robot}"
     scenario, overrides = (own, ()) if own in shipped_scenarios() else ("pickup", (f"robot.spec={robot}",))
     config = load_scenario(scenario, list(overrides))
-    obj = config["object"]
-    return RobotPickup(scenario, overrides, tuple(float(v) for v in obj["size"]), float(obj["x"]),  # type: ignore[arg-type]
-                       float(obj["z"]), float(config["plate"]["radius"]), tuple(config["tasks"]),
-                       nominal_robot_mass(config["robot"]["model"], config["robot"]["spec"]))
+    obj = config.object
+    return RobotPickup(scenario, overrides, tuple(float(v) for v in obj.size), float(obj.x),  # type: ignore[arg-type]
+                       float(obj.z), float(config.plate.radius), tuple(dict(t) for t in config.tasks),
+                       nominal_robot_mass(config.robot.model, config.robot.spec))
 
 
 def probe_overrides(cell: ChartCell, mass: float, box: Sequence[float] = CHART_BOX,
@@ -153,6 +156,7 @@ def probe_overrides(cell: ChartCell, mass: float, box: Sequence[float] = CHART_B
     tasks = chart_tasks(cell.z) if pickup is None else shifted_tasks(pickup.tasks, cell.z - pickup.z)
     return {
         "planner.kind": cell.planner,
+        "controller.kind": cell.controller,
         "plate.radius": cell.radius,
         "object.present": True,
         "object.x": cell.x,
@@ -259,7 +263,7 @@ class CellJob:
     """What a worker needs to chart one cell (picklable, no files needed on the worker)."""
 
     cell: ChartCell
-    scenario_config: dict[str, Any]  # the base scenario resolved at mass = resolution
+    scenario_config: Scenario  # the base scenario resolved at mass = resolution
     base: dict[str, Any]
     box: tuple[float, ...]  # the box's size (x, y, z) [m]
     mass_max: float
@@ -267,10 +271,8 @@ class CellJob:
     robot_mass: float = math.nan  #: m_rob [kg], for the payload ratio
 
 
-def _config_for(job: CellJob, mass: float) -> dict[str, Any]:
-    config = {k: (dict(v) if isinstance(v, dict) else v) for k, v in job.scenario_config.items()}
-    config["object"] = dict(config["object"], mass=float(mass))
-    return config
+def _config_for(job: CellJob, mass: float) -> Scenario:
+    return job.scenario_config.with_changes(object={"mass": float(mass)})
 
 
 def chart_cell(job: CellJob) -> tuple[dict[str, Any], dict[str, Any]]:
@@ -286,9 +288,10 @@ def chart_cell(job: CellJob) -> tuple[dict[str, Any], dict[str, Any]]:
 
 
 def chart_cells(xs: Sequence[float], zs: Sequence[float], planners: Sequence[str] = CHART_PLANNERS,
-                radii: Sequence[float] = (0.25,)) -> list[ChartCell]:
-    """Every (planner, radius, z, x) of the chart, in that nesting order."""
-    return [ChartCell(p, float(r), float(x), float(z)) for p in planners for r in radii for z in zs for x in xs]
+                radii: Sequence[float] = (0.25,), controllers: Sequence[str] = ("jt",)) -> list[ChartCell]:
+    """Every (planner, controller, radius, z, x) of the chart, in that nesting order."""
+    return [ChartCell(p, float(r), float(x), float(z), c)
+            for p in planners for c in controllers for r in radii for z in zs for x in xs]
 
 
 def chart_jobs(cells: Sequence[ChartCell], scenario: str = "pickup", base: dict[str, Any] | None = None,
@@ -315,7 +318,8 @@ def chart_jobs(cells: Sequence[ChartCell], scenario: str = "pickup", base: dict[
     box = base.pop("object.size", box)
     own = sorted(set(base) & set(probe_overrides(ChartCell("bpb", 0.25, 0.6, 0.2), 1.0)))
     if own:
-        raise ConfigError(f"chart: --set {own[0]}: the chart sets this key itself (see --x, --z, --planners, --radii)")
+        raise ConfigError(f"chart: --set {own[0]}: the chart sets this key itself (see --x, --z, --planners, --radii, "
+                          "--controllers)")
     jobs = []
     box_t = tuple(float(v) for v in box)
     for cell in cells:
@@ -324,11 +328,15 @@ def chart_jobs(cells: Sequence[ChartCell], scenario: str = "pickup", base: dict[
             config = load_scenario(scenario, override_strings(overrides))
         except ConfigError as err:
             raise ConfigError(f"chart cell x={cell.x:g} z={cell.z:g} planner={cell.planner} "
-                              f"radius={cell.radius:g}: {err}") from None
-        identity = {"planner": cell.planner, "plate.radius": cell.radius, "object.x": cell.x, "object.z": cell.z,
-                    "box": list(box_t), "mass_max": mass_max, "resolution": resolution, "base": sorted(base.items())}
-        columns = {"planner": cell.planner, "plate.radius": cell.radius, "object.x": cell.x, "object.z": cell.z}
-        m_rob = nominal_robot_mass(config["robot"]["model"], config["robot"]["spec"])
+                              f"controller={cell.controller} radius={cell.radius:g}: {err}") from None
+        identity: dict[str, Any] = {"planner": cell.planner, "plate.radius": cell.radius, "object.x": cell.x,
+                                    "object.z": cell.z, "box": list(box_t), "mass_max": mass_max,
+                                    "resolution": resolution, "base": sorted(base.items())}
+        columns: dict[str, Any] = {"planner": cell.planner, "plate.radius": cell.radius, "object.x": cell.x,
+                                   "object.z": cell.z}
+        if cell.controller != "jt":  # eq. 8's cells keep the ids and columns they had before the QP (resume)
+            identity["controller"] = columns["controller"] = cell.controller
+        m_rob = nominal_robot_mass(config.robot.model, config.robot.spec)
         jobs.append(Job(point_id(identity), columns,
                         CellJob(cell, config, base, box_t, mass_max, resolution, m_rob)))
     return jobs

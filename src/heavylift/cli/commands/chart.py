@@ -41,7 +41,7 @@ def parse_values(name: str, text: str) -> list[float]:
 def _chart(args: argparse.Namespace) -> int:
     from heavylift.studies.chart import CHART_FILE, chart_cells, load_chart
     from heavylift.scenario.load import parse_override
-    from heavylift.scenario.schema import PLANNER_KINDS
+    from heavylift.scenario.schema import CONTROLLER_KINDS, PLANNER_KINDS
     from heavylift.reports.chart_plots import write_chart_figures
     from heavylift.studies.executor import make_backend
 
@@ -65,6 +65,12 @@ def _chart(args: argparse.Namespace) -> int:
             raise ConfigError(f"--planners: unknown planner {p!r} (known: {', '.join(PLANNER_KINDS)})")
     if not planners:
         raise ConfigError("--planners: name at least one planner")
+    controllers = list(dict.fromkeys(c.strip() for c in args.controllers.split(",") if c.strip()))
+    for c in controllers:
+        if c not in CONTROLLER_KINDS:
+            raise ConfigError(f"--controllers: unknown controller {c!r} (known: {', '.join(CONTROLLER_KINDS)})")
+    if not controllers:
+        raise ConfigError("--controllers: name at least one controller")
     base = {}
     for text in args.overrides:
         keys, value = parse_override(text)
@@ -76,9 +82,9 @@ def _chart(args: argparse.Namespace) -> int:
         raise ConfigError(f"--mass-max must be in (0, {MAX_MASS_KG:g}] kg, got {args.mass_max}")
     if not args.resolution >= MIN_RESOLUTION_KG:
         raise ConfigError(f"--resolution must be >= {MIN_RESOLUTION_KG:g} kg, got {args.resolution}")
-    cells = chart_cells(xs, zs, planners, radii)
+    cells = chart_cells(xs, zs, planners, radii, controllers)
     if len(cells) > MAX_CELLS:
-        raise ConfigError(f"--x, --z, --planners, --radii: {len(cells)} cells, more than {MAX_CELLS}")
+        raise ConfigError(f"--x, --z, --planners, --controllers, --radii: {len(cells)} cells, more than {MAX_CELLS}")
     robot = args.robot or ""
     chart_jobs(cells, args.scenario, base, mass_max=args.mass_max, resolution=args.resolution, robot=robot)  # first
     out = check_output_dir(args.out, "chart")
@@ -96,11 +102,12 @@ def _chart(args: argparse.Namespace) -> int:
         support = support_of(load_scenario(pickup.scenario, list(pickup.overrides))).kind
     figures = write_chart_figures(out, rows, robot_mass=pickup.robot_mass if pickup is not None else None,
                                   table1=pickup is None, support=support)
-    print(f"{'planner':<8}{'radius':>7}{'z':>6}{'x':>6}{'max kg':>9}{'/m_rob':>8}  limited by")
+    print(f"{'planner':<8}{'ctrl':<5}{'radius':>7}{'z':>6}{'x':>6}{'max kg':>9}{'/m_rob':>8}  limited by")
     for row in rows:
         ratio = float(row.get("payload_ratio") or "nan")
-        print(f"{row['planner']:<8}{float(row['plate.radius']):>7.2f}{float(row['object.z']):>6.2f}"
-              f"{float(row['object.x']):>6.2f}{float(row['mass_max_kg']):>9.1f}{ratio:>8.3f}  {row['limited_by']}"
+        print(f"{row['planner']:<8}{row.get('controller') or 'jt':<5}{float(row['plate.radius']):>7.2f}"
+              f"{float(row['object.z']):>6.2f}{float(row['object.x']):>6.2f}{float(row['mass_max_kg']):>9.1f}"
+              f"{ratio:>8.3f}  {row['limited_by']}"
               + (f" at {float(row['mass_fail_kg']):g} kg: {row['reason']}" if row.get("reason") else ""))
     print(f"-> {out / CHART_FILE}")
     for path in figures:
@@ -120,6 +127,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--z", default=None, help="box centre heights [m], as --x "
                    f"[default: {listing(DEFAULT_Z)}; with --robot: its pick-up's z and 0.10 m lower]")
     p.add_argument("--planners", default="bpb,bp,none", help="comma-separated planners [default: bpb,bp,none]")
+    p.add_argument("--controllers", default="jt",
+                   help="comma-separated controllers: jt (eq. 8), qp (the constrained QP) [default: jt]")
     p.add_argument("--radii", default=None, help="plate radii [m], as --x [default: 0.25; with --robot: its "
                    "pick-up's plate]")
     p.add_argument("--robot", default=None, metavar="NAME|FILE.yaml",

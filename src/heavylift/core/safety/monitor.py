@@ -51,6 +51,11 @@ from heavylift.core.zmp import DiskSupport, SupportShape
 from heavylift.core.zmp_watch import ZmpWatch
 from heavylift.exceptions import ParameterError
 
+# ufunc reductions called directly: ndarray.max/.all/.any go through a Python wrapper
+# (numpy._core._methods) that costs more than the reduction of a 3- to 19-vector itself
+_all = np.logical_and.reduce
+_any = np.logical_or.reduce
+
 
 class SafetyMonitor(SensorScreens):
     """The safety layer of one run; plugs into :class:`heavylift.core.loop.ControlLoop` as its supervisor.
@@ -89,6 +94,7 @@ class SafetyMonitor(SensorScreens):
         #: the robot's joints in the paper's order, for the messages
         self.joint_names: tuple[str, ...] = robot.joint_names
         self._rate_step = settings.torque_rate * self._limit * self._dt
+        self._limit_tol = self._limit * (1.0 + 1e-9)  # the range test's bound, computed once [N·m]
         self.guard = (BalanceGuard(controller, sequencer, support.front_x, settings.balance_margin, settings.com_x_min,
                                    settings.holding_kg, int(round(settings.balance_persist_s / self._dt)),
                                    region=None if isinstance(support, DiskSupport) else support.describe())
@@ -115,6 +121,7 @@ class SafetyMonitor(SensorScreens):
         self._eps_abort = 0.0
         self._moves: list[tuple[float, float, float, float]] = []
         self._tau_prev: NDArray[np.float64] | None = None
+        self._tau_before: NDArray[np.float64] | None = None  # the torques sent the tick before _tau_prev
 
     # -- events ---------------------------------------------------------------------------------
 
@@ -217,14 +224,14 @@ class SafetyMonitor(SensorScreens):
         s = self.settings
         out = np.array(tau, dtype=float)
         # one test for the common tick: finite and within the limits (NaN fails the comparison)
-        plain = bool((np.abs(out) <= self._limit * (1.0 + 1e-9)).all())
+        plain = bool(_all(np.abs(out) <= self._limit_tol))
         finite = np.isfinite(out) if not plain else None
         if finite is not None and not finite.all():
             j = int(np.flatnonzero(~finite)[0])
             self.fault(tick, t, "command_nonfinite", "command", f"{self.joint_names[j]} commanded {out[j]} N·m")
             gravity = self.controller.robot.gravity
             out[~finite] = np.where(np.isfinite(gravity), gravity, 0.0)[~finite]
-        over = np.abs(out) > self._limit * (1.0 + 1e-9) if not plain else None
+        over = np.abs(out) > self._limit_tol if not plain else None
         if over is not None and over.any():
             j = int(np.flatnonzero(over)[0])
             self.fault(tick, t, "command_range", "command",
@@ -238,9 +245,10 @@ class SafetyMonitor(SensorScreens):
             np.clip(out, -self._limit, self._limit, out=out)
         if self._tau_prev is not None:
             delta = out - self._tau_prev
-            if (np.abs(delta) > self._rate_step).any():
+            if _any(np.abs(delta) > self._rate_step):
                 out = self._tau_prev + np.clip(delta, -self._rate_step, self._rate_step)
                 self.outcome.rate_limited_ticks += 1
+        self._tau_before = self._tau_prev
         self._tau_prev = out
         m_obj = self.controller.mass_estimate
         self._estimates[tick % len(self._estimates)] = m_obj

@@ -25,7 +25,14 @@ from heavylift.core.safety.modes import (
     SafetyOutcome,
     SafetySettings,
 )
+from heavylift.core.safety.reaction import ReactionModel
 from heavylift.core.zmp_watch import ZmpWatch
+
+# ufunc reductions called directly: ndarray.max/.all/.any go through a Python wrapper
+# (numpy._core._methods) that costs more than the reduction of a 3- to 19-vector itself
+_max = np.maximum.reduce
+_all = np.logical_and.reduce
+_any = np.logical_or.reduce
 
 
 class SensorScreens:
@@ -42,6 +49,8 @@ class SensorScreens:
     _hi: NDArray[np.float64]
     _dt: float
     joint_names: tuple[str, ...]
+    _tau_prev: NDArray[np.float64] | None
+    _tau_before: NDArray[np.float64] | None
 
     def _init_screens(self, settings: SafetySettings, n: int) -> None:
         """The screens' state for ``n`` joints."""
@@ -70,6 +79,8 @@ class SensorScreens:
         self._estimates = np.zeros(max(settings.ft_stuck_ticks, settings.ft_step_ticks + self._load_ticks) + 2)
         self._springs = np.zeros(len(self._estimates))  # the controller's palm spring F_z, per tick [N]
         self._load_check: tuple[int, float, float, float, str, float] | None = None
+        self._reaction: ReactionModel | None = None  # built at the first jump
+        self.own_reaction_jumps = 0  #: F/T jumps the robot's own torque steps explained [-]
 
     def fault(self, tick: int, t: float, kind: str, source: str, cause: str) -> None:
         raise NotImplementedError  # the monitor's
@@ -133,9 +144,9 @@ class SensorScreens:
         if self._enc_failed_any or self._q_prev is None:
             return False
         # joint_overtravel is the tighter of the two range tests, the speed limit the tighter of two
-        past = max(float((self._lo - q).max()), float((q - self._hi).max()))
-        speed = float(np.abs(qdot).max())
-        jump = float(np.abs(q - self._q_prev).max())
+        past = max(float(_max(self._lo - q)), float(_max(q - self._hi)))
+        speed = float(_max(np.abs(qdot)))
+        jump = float(_max(np.abs(q - self._q_prev)))
         return (past <= min(s.joint_overtravel, s.encoder_tolerance)
                 and speed <= min(s.joint_velocity, s.encoder_rate)
                 and jump <= s.encoder_rate * self._dt)
@@ -175,11 +186,11 @@ class SensorScreens:
         if self._load_check is not None and self._follow_load(tick, t):
             return self._ft_good
         finite = np.isfinite(wrench)
-        if not finite.all():
+        if not _all(finite):
             names = ", ".join(FT_CHANNELS[i] for i in np.flatnonzero(~finite))
             self._ft_fault(tick, t, "ft_nan", f"F/T channel(s) {names} read {wrench[~finite][0]}")
             return self._ft_good
-        force, torque = np.abs(wrench[:3]).max(), np.abs(wrench[3:]).max()
+        force, torque = _max(np.abs(wrench[:3])), _max(np.abs(wrench[3:]))
         if force > s.ft_force_range or torque > s.ft_torque_range:
             self._ft_fault(tick, t, "ft_range", f"F/T read |F| {force:.0f} N, |M| {torque:.0f} N·m; range "
                            f"{s.ft_force_range:.0f} N, {s.ft_torque_range:.0f} N·m")
@@ -206,7 +217,7 @@ class SensorScreens:
                     self._ft_fault(tick, t, "ft_step", cause + ": a sudden bias, or a load that changed at once",
                                    frozen_at=before)
                     return self._ft_good
-            self._same = self._same + 1 if np.array_equal(wrench, prev) else 0
+            self._same = self._same + 1 if _all(wrench == prev) else 0  # np.array_equal, without its checks
             if self._same >= s.ft_stuck_ticks:
                 # the estimator already took the repeats; go back to the estimate before them
                 before = self._estimates[(tick - self._same) % len(self._estimates)] if tick >= self._same else 0.0
@@ -234,7 +245,9 @@ class SensorScreens:
                     return True
                 self._step_base = None  # it settled back: a spike
         jumped = np.abs(wrench - prev) > self._step_jump
-        if self._step_base is None and jumped.any():
+        if self._step_base is None and _any(jumped):
+            jumped = self._unexplained_jump(wrench - prev)
+        if self._step_base is None and _any(jumped):
             filled = self._ft_hist[: min(self._ft_count, len(self._ft_hist))]
             self._step_base = np.median(filled, axis=0) if len(filled) else np.array(prev, dtype=float)
             self._step_post = [np.array(wrench, dtype=float)]
@@ -243,6 +256,25 @@ class SensorScreens:
             self._ft_hist[self._ft_count % len(self._ft_hist)] = wrench
             self._ft_count += 1
         return False
+
+    def _unexplained_jump(self, change: NDArray[np.float64]) -> NDArray[np.bool_]:
+        """The channels whose change [N], [N·m] since the last sample is still a jump once the robot's
+        own reaction to its last torque step is taken out (:mod:`heavylift.core.safety.reaction`).
+
+        The reading of this tick was taken after the torques of the last tick acted: a step of
+        those against the ones before (the friction compensator reversing its feed-forward as a
+        joint's velocity changes sign, say) moves the sensor by m·J_c·M⁻¹·Δτ, a real wrench and no
+        bias. A bias, injected at this tick, cannot have moved the torques sent before it.
+        """
+        residual = np.array(change, dtype=float)
+        if self._tau_prev is not None and self._tau_before is not None:
+            if self._reaction is None:
+                self._reaction = ReactionModel(self.controller.robot)
+            residual[:3] -= self._reaction.force_step(self._tau_prev - self._tau_before)
+        jumped: NDArray[np.bool_] = np.abs(residual) > self._step_jump
+        if not jumped.any():
+            self.own_reaction_jumps += 1
+        return jumped
 
     def _start_load_check(self, jump_tick: int, fz_step: float, cause: str) -> None:
         """Watch the palm spring forces after an F_z step of ``fz_step`` [N] (either sign) that began at
