@@ -5,7 +5,7 @@
 #
 #   pip install 'heavylift[robots]'            # brings example-robot-data
 #   heavylift robot check examples/robots/alex.yaml
-#   heavylift run pickup --robot examples/robots/alex.yaml
+#   heavylift run examples/robots/pickup_alex.yaml --robot examples/robots/alex.yaml
 #
 # Schema: docs/robot-mapping.md. Every name below is the URDF's own (`<joint name>`, `<link name>`).
 

@@ -70,7 +70,9 @@ def zmp_from_wrenches(wrenches: ArrayLike, rotations: ArrayLike, positions: Arra
     horizontal moment vanishes, p_x = −M_y/F_z, p_y = M_x/F_z (NaN where F_z <= 0).
 
     Args:
-        wrenches, rotations, positions: as :func:`sum_wrenches`.
+        wrenches: the sensors' wrenches, as :func:`sum_wrenches`.
+        rotations: R_i, as :func:`sum_wrenches`.
+        positions: p_i [m], as :func:`sum_wrenches`.
         floor_z: height of the floor in the common frame [m].
     """
     total = sum_wrenches(wrenches, rotations, positions, (0.0, 0.0, floor_z))
