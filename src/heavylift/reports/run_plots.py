@@ -132,7 +132,7 @@ def _radius(config: Scenario) -> float | None:
     return r if math.isfinite(r) and r > 0 else None
 
 
-def _x_bounds(config: Scenario) -> tuple[float, float] | None:
+def support_x_bounds(config: Scenario) -> tuple[float, float] | None:
     """The support region's back and front edge x [m]: ±plate.radius, or the soles' hull's x range."""
     from heavylift.exceptions import HeavyliftError
     from heavylift.sim.factories import support_of
@@ -147,7 +147,7 @@ def _x_bounds(config: Scenario) -> tuple[float, float] | None:
     return None if radius is None else (-radius, radius)
 
 
-def _boundary_label(bounds: tuple[float, float]) -> str:
+def boundary_label(bounds: tuple[float, float]) -> str:
     lo, hi = bounds
     if lo == -hi:
         return f"support boundary ±{hi:g} m"
@@ -198,7 +198,7 @@ def fig7_palms(log: dict[str, NDArray[Any]], config: Scenario) -> Figure:
 def fig7_zmp_com(log: dict[str, NDArray[Any]], config: Scenario, summary: dict[str, Any]) -> Figure:
     t = channel(log, "t", len(log.get("t", [])))
     n = len(t)
-    bounds = _x_bounds(config)
+    bounds = support_x_bounds(config)
     fig = Figure(figsize=FIGSIZE, dpi=DPI, layout="constrained")
     grid = fig.add_gridspec(4, 2, height_ratios=(3.0, 3.0, 2.0, 1.6), width_ratios=(4.2, 1.3))
     ax_zmp = fig.add_subplot(grid[0, 0])
@@ -212,7 +212,7 @@ def fig7_zmp_com(log: dict[str, NDArray[Any]], config: Scenario, summary: dict[s
     def boundary(ax: Axes) -> None:
         if bounds is None:
             return
-        ax.axhline(bounds[1], label=_boundary_label(bounds), **BOUNDARY)
+        ax.axhline(bounds[1], label=boundary_label(bounds), **BOUNDARY)
         ax.axhline(bounds[0], **BOUNDARY)
         ax.axhline(0.0, color="0.6", lw=0.6, zorder=0)
 
@@ -284,7 +284,7 @@ def fig8_com_vs_xobj(log: dict[str, NDArray[Any]], config: Scenario) -> Figure:
     x_obj = channel(log, "x_obj", n)
     com_actual = channel(log, "com", n, 0)
     com_desired = channel(log, "com_desired", n, 0)
-    bounds = _x_bounds(config)
+    bounds = support_x_bounds(config)
     kind = config.planner.kind
     m_true = _object_mass(config)
 
@@ -331,7 +331,7 @@ def fig8_com_vs_xobj(log: dict[str, NDArray[Any]], config: Scenario) -> Figure:
     ax.plot([], [], "s", ms=7, color="0.3", ls="none", label="end of run")
 
     if bounds is not None:
-        ax.axhline(bounds[1], label=_boundary_label(bounds), **BOUNDARY)
+        ax.axhline(bounds[1], label=boundary_label(bounds), **BOUNDARY)
         ax.axhline(bounds[0], **BOUNDARY)
         # the boundary with some room, widened if the run (or a curve) went past it
         seen = np.concatenate([com_actual, com_desired, *[line.get_ydata() for line in ax.lines]])
