@@ -38,3 +38,33 @@ torque_limits: {}   # all from the MJCF's motor ctrlrange
 support:
   kind: plate
   radius: 0.25      # SPEC.md: plate radius 0.25 m by default
+# The paper's pick-up (Table 1, docs/robot-mapping.md "Pick-up defaults"): what a pick-up scenario
+# written for another robot uses when run with --robot kist19 (pickup.yaml itself gives all of it).
+# The targets are Table 1's, in the box's frame: row 3's (0.20, ∓0.20, 0.60) m less the box centre
+# (0.60, 0, 0.20) m, written as binary floating point rounds 0.2 - 0.6 and 0.6 - 0.2, so the
+# default box gives Table 1's numbers bit for bit.
+pickup:
+  plate:
+    radius: 0.25
+  object:
+    mass: 20.0
+    size: [0.20, 0.30, 0.20]
+    x: 0.60
+    z: 0.20
+  planner:
+    kind: bpb
+    s_x: 0.56
+    k_x: 0.14
+    tau: 0.5
+  tasks:
+    - {phase: settle, hold: 1.0}
+    # Table 1 row 1 [cm]: Left(60, 20, 20) Right(60, -20, 20), relative to the box centre
+    - {phase: approach, frame: object, left: [0.0, 0.20, 0.0], right: [0.0, -0.20, 0.0], move: 3.0, hold: 1.0}
+    # row 2: Left(60, -15, 20) Right(60, 15, 20): past the far faces on purpose, the springs squeeze
+    - {phase: grasp, frame: object, left: [0.0, -0.15, 0.0], right: [0.0, 0.15, 0.0], move: 2.0, hold: 1.5}
+    # straight up first: a diagonal path would drag the box across its support
+    - {phase: lift, raise: 0.08, move: 5.0, hold: 1.0}
+    # row 3: Left(20, -20, 60) Right(20, 20, 60); eps of eq. 8 ramps to 1 from here
+    - {phase: lift, frame: object, left: [-0.39999999999999997, -0.20, 0.39999999999999997],
+       right: [-0.39999999999999997, 0.20, 0.39999999999999997], move: 5.0, feedforward: true}
+    - {phase: hold, hold: 6.0}

@@ -10,6 +10,7 @@ each as listed in the mapping (:attr:`RobotSpec.joint_names`).
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -109,6 +110,10 @@ class RobotSpec:
     home: Mapping[str, float]  #: start pose of listed mapped joints [rad]; others start at 0
     torque_limits: Mapping[str, float]  #: [N·m] for every mapped joint (mapping first, else model)
     support: Support
+    #: the profile's pick-up defaults (the mapping's optional ``pickup:`` section): a partial
+    #: scenario over :data:`PICKUP_SECTIONS`, its values checked by the scenario schema at load
+    #: (:func:`heavylift.scenario.load.load_scenario`); empty where the mapping has none
+    pickup: Mapping[str, Any] = field(default_factory=lambda: MappingProxyType({}))
 
     @property
     def joint_names(self) -> tuple[str, ...]:
@@ -180,7 +185,53 @@ class _Reader:
 
 
 _TOP = {"name", "description", "model", "trunk", "arms", "palms", "base", "locked", "home",
-        "torque_limits", "support"}
+        "torque_limits", "support", "pickup"}
+
+#: Scenario sections a profile's ``pickup:`` may give (docs/robot-mapping.md, "Pick-up defaults").
+PICKUP_SECTIONS = ("plate", "object", "planner", "controller", "tasks")
+
+
+def _pickup(r: _Reader, raw: Any) -> dict[str, Any]:
+    """The ``pickup:`` section's shape: known scenario sections, mappings, a non-empty task list.
+
+    Its values (ranges, task keys) are the scenario schema's business and are checked when a run
+    uses them, naming this file and ``pickup.KEY`` just the same.
+    """
+    if raw is None:
+        return {}
+    p = r.mapping("pickup", raw, set(PICKUP_SECTIONS))
+    for key, value in p.items():
+        if key == "tasks":
+            if not isinstance(value, list) or not value or not all(isinstance(t, dict) for t in value):
+                raise r.fail("pickup.tasks", "must be a non-empty list of task mappings")
+        elif not isinstance(value, dict):
+            raise r.fail(f"pickup.{key}", f"must be a mapping, got {type(value).__name__}")
+    return copy.deepcopy(p)
+
+
+def read_pickup_defaults(path_or_name: str | Path) -> tuple[Path, dict[str, Any]]:
+    """The mapping file of a profile name or path, and its ``pickup:`` section (``{}`` if none).
+
+    Reads the YAML only (not the model): cheap enough for every scenario load.
+
+    Raises:
+        RobotSpecError: one line ``FILE: pickup.KEY: why``, or the file is missing or unreadable.
+    """
+    path = _resolve_path(path_or_name)
+    try:
+        data = read_yaml_file(path, "robot mapping file")
+    except ConfigError as err:
+        raise RobotSpecError(str(err)) from None
+    raw = data.get("pickup") if isinstance(data, dict) else None
+    return path.resolve(), _pickup(_Reader(path), raw)
+
+
+def mapping_path(path_or_name: str | Path) -> Path | None:
+    """The resolved mapping file a ``robot.spec`` value names, or None if it names none."""
+    try:
+        return _resolve_path(path_or_name).resolve()
+    except RobotSpecError:
+        return None
 
 
 def _model_source(r: _Reader, raw: Any) -> ModelSource:
@@ -314,6 +365,7 @@ def load_robot_spec(path_or_name: str | Path) -> RobotSpec:
         home=MappingProxyType(r.values("home", d.get("home"))),
         torque_limits=MappingProxyType(r.values("torque_limits", d.get("torque_limits"), positive=True)),
         support=_support(r, d["support"]),
+        pickup=MappingProxyType(_pickup(r, d.get("pickup"))),
     )
     mj = source.load_spec(model.file, model.packages, r.fail)
     limits = check_against_model(spec, mj, r.fail)

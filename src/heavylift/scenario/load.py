@@ -242,6 +242,66 @@ def _check_robot_spec(where: str, spec: str) -> None:
         raise ConfigError(f"{where}: robot.spec ({excerpt(spec)}): {err}") from None
 
 
+def _with_arguments(config: dict[str, Any], where: str, overrides: list[str] | tuple[str, ...],
+                    planner: str | None, seed: int | None) -> tuple[dict[str, Any], list[tuple[str, dict[str, Any]]]]:
+    """``config`` with the --set overrides, --planner and --seed applied, and the config after each."""
+    steps: list[tuple[str, dict[str, Any]]] = [(where, config)]  # the config after each argument
+    for text in overrides:
+        keys, value = parse_override(text)
+        config = _merge(config, _validate(f"--set {'.'.join(keys)}", SCHEMA, _nested(keys, value)))
+        if keys == ["faults"]:  # name the override, not the file, when its list is wrong
+            check_faults("--set faults", value)
+        elif keys == ["tasks"]:
+            _check_tasks("--set tasks", value)
+        steps.append((f"--set {text if len(text) <= 80 else text[:79] + '…'}", config))
+    if planner is not None:
+        config = _merge(config, _validate("--planner", SCHEMA, {"planner": {"kind": planner}}))
+        steps.append((f"--planner {planner}", config))
+    if seed is not None:
+        config = _merge(config, _validate("--seed", SCHEMA, {"seed": seed}))
+        steps.append((f"--seed {seed}", config))
+    return config, steps
+
+
+def is_pickup(file_data: dict[str, Any]) -> bool:
+    """Whether a scenario file (its validated data) is of the pick-up family a profile's defaults fit.
+
+    A pick-up squeezes a present box between the palms: the object is not switched off, and no task
+    tracks a circle or commands a gripper (``circle`` and ``experiment`` are not pick-ups). A file
+    that gives no tasks at all is one: the profile supplies them.
+    """
+    merged = _merge(_defaults(SCHEMA), file_data)
+    tasks = merged["tasks"] if isinstance(merged["tasks"], list) else []
+    return bool(merged["object"]["present"]) and not any(
+        isinstance(t, dict) and ("circle" in t or "grip" in t) for t in tasks)
+
+
+def _profile_layer(file_data: dict[str, Any], run_spec: str) -> tuple[str, dict[str, Any], bool] | None:
+    """The run's robot profile's pick-up defaults as a validated layer, or None where none apply.
+
+    Returns (where, data, swapped): ``where`` names the mapping file's ``pickup`` section, ``swapped``
+    is whether the run's robot differs from the one the scenario file names (or the default robot).
+    The precise rule is docs/robot-mapping.md's "Pick-up defaults".
+    """
+    from heavylift.exceptions import RobotSpecError
+    from heavylift.robots.spec import mapping_path, read_pickup_defaults
+
+    if not is_pickup(file_data):
+        return None
+    try:
+        source, raw = read_pickup_defaults(run_spec)
+    except RobotSpecError:  # a missing or broken mapping: _check_robot_spec reports it, naming robot.spec
+        return None
+    if not raw:
+        return None
+    where = f"{source}: pickup"
+    layer = _validate(str(source), SCHEMA, raw, "pickup.")
+    if "tasks" in layer:
+        _check_tasks(where, layer["tasks"])
+    file_spec = file_data.get("robot", {}).get("spec", SCHEMA["robot"]["spec"].default)
+    return where, layer, mapping_path(file_spec) != source
+
+
 def load_scenario(
     scenario: str | Path,
     overrides: list[str] | tuple[str, ...] = (),
@@ -260,22 +320,18 @@ def load_scenario(
         raise ConfigError(f"{scenario}: no such scenario file and not a shipped scenario (shipped: {names})")
     data = read_yaml_file(path, "scenario file")
     where = str(path)
-    config = _merge(_defaults(SCHEMA), _validate(where, SCHEMA, data if data is not None else {}))
-    steps: list[tuple[str, dict[str, Any]]] = [(where, config)]  # the config after each argument
-    for text in overrides:
-        keys, value = parse_override(text)
-        config = _merge(config, _validate(f"--set {'.'.join(keys)}", SCHEMA, _nested(keys, value)))
-        if keys == ["faults"]:  # name the override, not the file, when its list is wrong
-            check_faults("--set faults", value)
-        elif keys == ["tasks"]:
-            _check_tasks("--set tasks", value)
-        steps.append((f"--set {text if len(text) <= 80 else text[:79] + '…'}", config))
-    if planner is not None:
-        config = _merge(config, _validate("--planner", SCHEMA, {"planner": {"kind": planner}}))
-        steps.append((f"--planner {planner}", config))
-    if seed is not None:
-        config = _merge(config, _validate("--seed", SCHEMA, {"seed": seed}))
-        steps.append((f"--seed {seed}", config))
+    file_data = _validate(where, SCHEMA, data if data is not None else {})
+    config, steps = _with_arguments(_merge(_defaults(SCHEMA), file_data), where, overrides, planner, seed)
+    profile = _profile_layer(file_data, config["robot"]["spec"])
+    if profile is not None:  # the run's robot carries pick-up defaults: redo with them in their place
+        profile_where, profile_data, swapped = profile
+        base = _merge(_defaults(SCHEMA), file_data)
+        if swapped:  # the file's box and targets were chosen for another robot: the profile's go over them
+            base = _merge(base, profile_data)
+        else:  # the file names this robot: the profile fills only what the file leaves out
+            base = _merge(_merge(_defaults(SCHEMA), profile_data), file_data)
+        config, steps = _with_arguments(base, where, overrides, planner, seed)
+        steps[0] = (f"{where} (with {profile_where})", base)
     try:
         _check_whole(where, config)
     except ConfigError:
