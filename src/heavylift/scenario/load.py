@@ -196,6 +196,7 @@ def _check_whole(where: str, config: dict[str, Any]) -> None:
     _check_grip_and_friction(where, config)
     if not config["tasks"]:
         raise ConfigError(f"{where}: tasks: the scenario needs at least one task segment")
+    _check_robot_spec(where, config["robot"]["spec"])  # before the support's front edge needs the robot
     planner_cfg = config["planner"]
     if planner_cfg["u_x"] is None:
         from heavylift.scenario.bounds import support_front_edge
@@ -225,7 +226,6 @@ def _check_whole(where: str, config: dict[str, Any]) -> None:
     if config["plate"]["thickness"] >= config["plate"]["radius"]:
         raise ConfigError(f"{where}: plate.thickness must be smaller than plate.radius")
     check_physical(where, config)
-    _check_robot_spec(where, config["robot"]["spec"])
 
 
 def _check_robot_spec(where: str, spec: str) -> None:
