@@ -156,3 +156,15 @@ def test_a_bad_pickup_section_fails_the_mapping_load(tmp_path, section, value, w
         load_robot_spec(path)
     message = str(info.value)
     assert "\n" not in message and message.startswith(f"{path}: pickup.{section}: ") and why in message, message
+
+
+@pytest.mark.parametrize("robot,final", [("g1", (0.26, 0.0, 1.00)), ("talos", (0.29, 0.0, 1.12))])
+def test_object_frame_lift_targets_are_where_the_box_goes_not_the_grip(robot, final):
+    """The success check's lift target: the final lift's palm midpoint less the grip offset (the
+    squeeze's midpoint, zero for a box gripped at its centre), not less the final lift's own
+    object-frame offset. The default boxes give the former world-frame finals exactly [m]."""
+    from heavylift.analysis.metrics import grip_offset, lift_target
+
+    config = load_scenario(f"pickup_{robot}")
+    assert np.array_equal(grip_offset(config), np.zeros(3))
+    assert np.array_equal(lift_target(config, ZERO), np.array(final))

@@ -191,10 +191,14 @@ def lift_target(config: Scenario, start: dict[str, NDArray[np.float64]]) -> NDAr
 
 
 def grip_offset(config: Scenario) -> NDArray[np.float64]:
-    """Where the palms grip, from the object's centre: the midpoint of the last object-frame task's
-    palm targets (the box is assumed not to turn in the palms) [m]. Zero for Table 1's box gripped
-    at its centre; (−0.10, 0, 0) for ``pickup_offset_long``'s box held near its end."""
-    framed = [task for task in config.tasks if task.get("frame", "world") == "object" and "left" in task]
+    """Where the palms grip, from the object's centre: the midpoint of the palm targets of the last
+    object-frame task before the first ``lift`` (the squeeze; the box is assumed not to turn in the
+    palms) [m]. Zero for Table 1's box gripped at its centre; (−0.10, 0, 0) for
+    ``pickup_offset_long``'s box held near its end. Object-frame lift targets (the robot profiles'
+    pick-ups, docs/robot-mapping.md) say where the box goes, not where it is held."""
+    first_lift = next((i for i, task in enumerate(config.tasks) if task.get("phase") == "lift"), len(config.tasks))
+    framed = [task for task in config.tasks[:first_lift]
+              if task.get("frame", "world") == "object" and "left" in task]
     if not framed:
         return np.zeros(3)
     mid = 0.5 * (np.asarray(framed[-1]["left"], dtype=float) + np.asarray(framed[-1]["right"], dtype=float))

@@ -330,8 +330,10 @@ def load_scenario(
             base = _merge(base, profile_data)
         else:  # the file names this robot: the profile fills only what the file leaves out
             base = _merge(_merge(_defaults(SCHEMA), profile_data), file_data)
-        config, steps = _with_arguments(base, where, overrides, planner, seed)
-        steps[0] = (f"{where} (with {profile_where})", base)
+        # a rule across fields broken before any argument: the file's (it fills only what the
+        # file leaves out), or the file's and the profile's together when they were swapped in
+        config, steps = _with_arguments(base, f"{where} (with {profile_where})" if swapped else where,
+                                        overrides, planner, seed)
     try:
         _check_whole(where, config)
     except ConfigError:
