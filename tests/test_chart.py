@@ -47,8 +47,8 @@ def test_chart_pickup_at_the_table1_height_is_table1():
     """At z = 0.20 m the chart's task sequence is the shipped pick-up's, but for a shorter final hold."""
     shipped = load_scenario("pickup").tasks
     ours = chart_tasks(0.20)
-    assert ours[:-1] == list(shipped[:-1])
-    assert ours[-1]["phase"] == shipped[-1]["phase"] == "hold" and ours[-1]["hold"] < shipped[-1]["hold"]
+    assert ours[:-1] == [task.to_dict() for task in shipped[:-1]]
+    assert ours[-1]["phase"] == shipped[-1].phase == "hold" and ours[-1]["hold"] < shipped[-1].hold
     # higher boxes still go up at the end
     assert chart_tasks(0.60)[-2]["left"][2] == pytest.approx(0.70)
 
@@ -128,11 +128,12 @@ def test_a_robot_is_charted_from_its_own_pickup():
     low = shifted_tasks(pickup.tasks, -0.10)
     for before, after in zip(pickup.tasks, low):
         for side in ("left", "right"):
-            if side not in before:
+            target = before.target(side)
+            if target is None:
                 continue
-            shift = 0.0 if before.get("frame") == "object" else -0.10
-            assert after[side][:2] == before[side][:2]
-            assert after[side][2] == pytest.approx(before[side][2] + shift)
+            shift = 0.0 if before.frame == "object" else -0.10
+            assert after[side][:2] == list(target[:2])
+            assert after[side][2] == pytest.approx(target[2] + shift)
     cell = ChartCell("bpb", pickup.radius, pickup.x, pickup.z - 0.10)
     (job,) = chart_jobs([cell], robot="g1", mass_max=8.0, resolution=1.0)
     config = job.payload.scenario_config

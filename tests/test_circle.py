@@ -65,7 +65,7 @@ def test_negative_ramp_is_rejected(tmp_path):
 
 
 def _tasks_with_ramp(ramp: float) -> list:
-    tasks = load_scenario("circle").tasks
+    tasks = [task.to_dict() for task in load_scenario("circle").tasks]
     tasks[2]["circle"]["ramp"] = ramp
     return tasks
 
@@ -118,9 +118,10 @@ def test_metrics_leave_out_the_ticks_outside_the_turns():
 def test_the_turns_window_starts_after_the_smooth_start():
     config = load_scenario("circle")
     (begin, end), = circle_windows(config)
-    circle = config.tasks[2]["circle"]
-    assert begin == pytest.approx(1.0 + 2.0 + 0.5 + circle["ramp"])
-    assert end - begin == pytest.approx(circle["period"] * circle["turns"]) and circle["turns"] >= 3
+    circle = config.tasks[2].circle
+    assert circle is not None
+    assert begin == pytest.approx(1.0 + 2.0 + 0.5 + circle.ramp)
+    assert end - begin == pytest.approx(circle.period * circle.turns) and circle.turns >= 3
 
 
 # --------------------------------------------------------------------------- the two runs

@@ -5,6 +5,7 @@ pick-up, plus the balance and slip cases) runs once per session on two processes
 10-minute hold is marked ``slow`` (see the README's "Safety and faults" section).
 """
 
+import dataclasses
 import hashlib
 import json
 import math
@@ -16,7 +17,7 @@ from heavylift.cli.main import main
 from heavylift.scenario.load import load_scenario
 from heavylift.exceptions import ConfigError
 from heavylift.studies.fault_matrix import FAULTS, WINDOWS, aggregate, markdown, run_matrix
-from heavylift.core.faults import Fault, FaultInjector, resolve_faults
+from heavylift.core.faults import Fault, FaultInjector, FaultSpec, resolve_faults
 from heavylift.analysis.metrics import summarize
 from heavylift.core.safety import SafetySettings
 from heavylift.sim.runner import run_scenario
@@ -47,8 +48,8 @@ def test_bad_fault_specs_are_one_line_errors_naming_the_key(faults, message):
 
 
 def test_fault_draws_are_seeded_inside_their_window_and_apart_from_the_noise():
-    spec = [{"sensor": "ft", "kind": "nan", "start": [2.0, 3.0]},
-            {"sensor": "encoder", "kind": "nan", "start": 1.5, "joint": "random"}]
+    spec = [FaultSpec.from_dict({"sensor": "ft", "kind": "nan", "start": [2.0, 3.0]}),
+            FaultSpec.from_dict({"sensor": "encoder", "kind": "nan", "start": 1.5, "joint": "random"})]
     a, b, c = resolve_faults(spec, 4), resolve_faults(spec, 4), resolve_faults(spec, 5)
     assert a == b and a != c
     assert all(2.0 <= resolve_faults(spec, s)[0].start <= 3.0 for s in range(20))
@@ -181,7 +182,7 @@ def test_a_ten_minute_hold_of_the_20kg_box_keeps_its_mass_estimate_and_raises_no
     """600 s of hold after the Table 1 lift: about 3.5 min of CPU, so left out of the default run
     (``uv run pytest -m slow`` runs it; ``benchmarks/long_hold.py`` prints its numbers)."""
     config = load_scenario("pickup")
-    config = config.with_changes(tasks=[*config.tasks[:-1], dict(config.tasks[-1], hold=600.0)])
+    config = config.with_changes(tasks=[*config.tasks[:-1], dataclasses.replace(config.tasks[-1], hold=600.0)])
     result = run_scenario(config)
     summary = summarize(result)
     log = result.log.arrays()

@@ -1,5 +1,7 @@
 """The load estimator replayed on a simulated lift (heavylift.analysis.load_eval), judged against the plant."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -15,7 +17,7 @@ from heavylift.sim.scene import ObjectSpec, SceneSpec, build_scene, scene_xml
 def quick_offset():
     """pickup_offset (20 kg, the mass 0.08 m towards the left palm) with a short final hold."""
     config = load_scenario("pickup_offset")
-    config = config.with_changes(tasks=[*config.tasks[:-1], dict(config.tasks[-1], hold=1.0)])
+    config = config.with_changes(tasks=[*config.tasks[:-1], dataclasses.replace(config.tasks[-1], hold=1.0)])
     log = run_scenario(config).log
     return config, {**log.arrays(), "phases": np.array(log.phases)}
 

@@ -66,11 +66,10 @@ def test_segment_timing_is_the_sequencers():
     scenario = load_scenario("circle")
     starts = task_start_times(scenario)
     assert starts[0] == 0.0 and all(b > a for a, b in zip(starts, starts[1:]))
-    circle = next(t["circle"] for t in scenario.tasks if "circle" in t)
+    circle = next(t.circle for t in scenario.tasks if t.circle is not None)
     # the circle's turns and its two ramps are part of the plan (a move/hold sum would miss them)
-    moves_and_holds = sum(float(t.get("move", 0)) + float(t.get("hold", 0)) for t in scenario.tasks)
-    assert plan_duration(scenario) == pytest.approx(
-        moves_and_holds + circle["period"] * circle["turns"] + 2 * circle.get("ramp", 0.0))
+    moves_and_holds = sum(float(t.move) + float(t.hold) for t in scenario.tasks)
+    assert plan_duration(scenario) == pytest.approx(moves_and_holds + circle.period * circle.turns + 2 * circle.ramp)
 
 
 def test_robot_spec_default_and_shipped_profiles():

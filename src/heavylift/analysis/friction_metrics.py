@@ -87,4 +87,4 @@ def is_friction_study(config: Scenario) -> bool:
     """Whether a run's summary and figures carry the friction numbers: friction or its
     compensation is on, or the tasks command a gripper (the Table 2 experiment)."""
     return bool(config.friction.enabled or config.friction_compensation.enabled
-                or any("grip" in task for task in config.tasks))
+                or any(task.grip is not None for task in config.tasks))

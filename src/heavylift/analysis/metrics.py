@@ -83,10 +83,10 @@ def circle_windows(config: Scenario,
         phase_starts = plan_sequencer(config).phase_starts()
     windows = []
     for task, (start, _) in zip(config.tasks, phase_starts):
-        circle = task.get("circle")
+        circle = task.circle
         if circle is not None:
-            begin = start + circle.get("ramp", 0.0)
-            windows.append((begin, begin + circle["period"] * circle["turns"]))
+            begin = start + circle.ramp
+            windows.append((begin, begin + circle.period * circle.turns))
     return windows
 
 
@@ -194,10 +194,11 @@ def grip_offset(config: Scenario) -> NDArray[np.float64]:
     """Where the palms grip, from the object's centre: the midpoint of the last object-frame task's
     palm targets (the box is assumed not to turn in the palms) [m]. Zero for Table 1's box gripped
     at its centre; (−0.10, 0, 0) for ``pickup_offset_long``'s box held near its end."""
-    framed = [task for task in config.tasks if task.get("frame", "world") == "object" and "left" in task]
+    framed = [(task.left, task.right) for task in config.tasks
+              if task.frame == "object" and task.left is not None and task.right is not None]
     if not framed:
         return np.zeros(3)
-    mid = 0.5 * (np.asarray(framed[-1]["left"], dtype=float) + np.asarray(framed[-1]["right"], dtype=float))
+    mid = 0.5 * (np.asarray(framed[-1][0], dtype=float) + np.asarray(framed[-1][1], dtype=float))
     return mid
 
 

@@ -27,8 +27,8 @@ change the sensor noise, and the same seed gives the same faults.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import Any
+from dataclasses import dataclass, field, fields
+from typing import Any, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -99,6 +99,45 @@ class Fault:
         return f"{self.label}{where}{extra} at {self.start:.3f} s"
 
 
+@dataclass(frozen=True)
+class FaultSpec:
+    """One entry of a scenario's ``faults`` list, as written (validated by :func:`check_faults`).
+
+    ``start`` [s] is a time or a ``(lo, hi)`` window; ``duration`` [s], ``value`` [N, N·m or rad],
+    ``channel`` and ``joint`` are None where the entry leaves them out (their defaults apply in
+    :func:`resolve_faults`). ``keys``: the keys the entry gave, in order (:meth:`to_dict` writes them back).
+    """
+
+    sensor: str
+    kind: str
+    start: float | tuple[float, float]
+    duration: float | None = None
+    value: float | None = None
+    channel: str | None = None
+    joint: str | int | None = None
+    keys: tuple[str, ...] = field(default=(), compare=False, repr=False)
+
+    @classmethod
+    def from_dict(cls, item: dict[str, Any]) -> FaultSpec:
+        """From a mapping checked by :func:`check_faults` (or any mapping of its keys, unchecked)."""
+        start = item.get("start", 0.0)
+        return cls(sensor=item.get("sensor", ""), kind=item.get("kind", ""),
+                   start=tuple(start) if isinstance(start, list) else start,
+                   duration=item.get("duration"), value=item.get("value"), channel=item.get("channel"),
+                   joint=item.get("joint"), keys=tuple(item))
+
+    def to_dict(self) -> dict[str, Any]:
+        """The entry as YAML data: the keys it was written with, in their order, then any others set."""
+        names = [f.name for f in fields(self) if f.name != "keys"]
+        order = [k for k in self.keys if k in names] + [k for k in names if k not in self.keys]
+        out: dict[str, Any] = {}
+        for name in order:
+            value = getattr(self, name)
+            if value is not None:
+                out[name] = list(value) if isinstance(value, tuple) else value
+        return out
+
+
 def _number(where: str, key: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise ConfigError(f"{where}: {key}: must be a finite number, got {excerpt(value)}")
@@ -163,25 +202,25 @@ def check_faults(where: str, faults: Any) -> None:
             raise ConfigError(f"{where}: {key}.joint is required for sensor encoder (a name, an index or random)")
 
 
-def resolve_faults(faults: list[dict[str, Any]], seed: int,
+def resolve_faults(faults: Sequence[FaultSpec], seed: int,
                    joint_names: tuple[str, ...] = JOINT_NAMES) -> list[Fault]:
     """Turn a validated ``faults`` list into :class:`Fault` values, drawing windows and random joints
     (of ``joint_names``, the run's robot's joints in the paper's order)."""
     rng = np.random.default_rng((seed, _FAULT_STREAM))
     out = []
     for item in faults:
-        start = item["start"]
+        start = item.start
         # always draw, so one fault's window does not shift the draws of the next
         u = rng.random()
         j = int(rng.integers(len(joint_names)))
-        t0 = float(start[0] + u * (start[1] - start[0])) if isinstance(start, list) else float(start)
-        sensor, kind = item["sensor"], item["kind"]
+        t0 = float(start[0] + u * (start[1] - start[0])) if isinstance(start, tuple) else float(start)
+        sensor, kind = item.sensor, item.kind
         if sensor == "ft":
             default = "fz" if kind == "bias" else "all"
-            name = item.get("channel", default)
+            name = item.channel if item.channel is not None else default
             channel = -1 if name == "all" else FT_CHANNELS.index(name)
         else:
-            joint = item["joint"]
+            joint = item.joint
             if joint == "random":
                 channel = j
             elif isinstance(joint, int):
@@ -193,7 +232,8 @@ def resolve_faults(faults: list[dict[str, Any]], seed: int,
                                   f"({', '.join(joint_names)})")
             if not 0 <= channel < len(joint_names):
                 raise ConfigError(f"faults: joint index {channel} is out of the robot's 0-{len(joint_names) - 1}")
-        out.append(Fault(sensor, kind, t0, float(item.get("duration", math.inf)), float(item.get("value", 0.0)),
+        duration = item.duration if item.duration is not None else math.inf
+        out.append(Fault(sensor, kind, t0, float(duration), float(item.value if item.value is not None else 0.0),
                          channel, joint_names[channel] if sensor == "encoder" else ""))
     return out
 

@@ -53,7 +53,7 @@ PAPER_RANGE: dict[str, Any] = dict(color="tab:olive", ls=":", lw=1.6)
 
 def has_circle(config: Scenario) -> bool:
     """Whether the scenario has a circle segment."""
-    return any("circle" in task for task in config.tasks)
+    return any(task.circle is not None for task in config.tasks)
 
 
 def tau2(log: dict[str, NDArray[Any]]) -> NDArray[np.float64]:

@@ -20,16 +20,8 @@ from typing import Any
 from heavylift.core.faults import check_faults
 from heavylift.exceptions import ConfigError, check_known_keys, excerpt
 from heavylift.io.safe_yaml import load_yaml, read_yaml_file
-from heavylift.scenario.schema import (
-    GRIP_COMMANDS,
-    SCHEMA,
-    SEGMENT_KEYS,
-    Field,
-    Scenario,
-    non_negative,
-    number,
-    vector,
-)
+from heavylift.scenario.schema import SCHEMA, Field, Scenario, non_negative, number, vector
+from heavylift.scenario.segments import CIRCLE_KEYS, GRIP_COMMANDS, SEGMENT_KEYS
 
 
 def shipped_scenarios() -> dict[str, Path]:
@@ -173,6 +165,9 @@ def _check_tasks(where: str, tasks: list[Any]) -> None:
                                   "(and optional ramp) to numbers")
             for name, value in circle.items():
                 _check_leaf(where, f"{key}.circle.{name}", non_negative(0) if name == "ramp" else number(0), value)
+            missing = set(CIRCLE_KEYS) - set(circle)
+            if missing:
+                raise ConfigError(f"{where}: {key}.circle lacks {sorted(missing)[0]}")
 
 
 def _check_grip_and_friction(where: str, config: dict[str, Any]) -> None:
@@ -196,6 +191,7 @@ def _check_whole(where: str, config: dict[str, Any]) -> None:
     _check_grip_and_friction(where, config)
     if not config["tasks"]:
         raise ConfigError(f"{where}: tasks: the scenario needs at least one task segment")
+    _check_robot_spec(where, config["robot"]["spec"])  # before the support's front edge is read from it
     planner_cfg = config["planner"]
     if planner_cfg["u_x"] is None:
         from heavylift.scenario.bounds import support_front_edge
@@ -225,7 +221,6 @@ def _check_whole(where: str, config: dict[str, Any]) -> None:
     if config["plate"]["thickness"] >= config["plate"]["radius"]:
         raise ConfigError(f"{where}: plate.thickness must be smaller than plate.radius")
     check_physical(where, config)
-    _check_robot_spec(where, config["robot"]["spec"])
 
 
 def _check_robot_spec(where: str, spec: str) -> None:
@@ -251,7 +246,7 @@ def load_scenario(
     """Resolve a scenario (shipped name or YAML path) into a complete, validated :class:`Scenario`.
 
     The one place where YAML becomes typed objects: the rest of the code reads the Scenario's
-    attributes (``scenario.planner.u_x``), never a mapping.
+    attributes (``scenario.planner.u_x``, ``scenario.tasks[0].hold``), never a mapping.
     """
     shipped = shipped_scenarios()
     path = shipped.get(str(scenario)) or Path(scenario)

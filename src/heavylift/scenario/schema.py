@@ -16,7 +16,7 @@ from typing import Any
 from heavylift.core.controller import ControllerGains
 from heavylift.core.planning import BpbPlanner, BpPlanner, ComPlanner, FixedPlanner, ZPlanner
 from heavylift.core.qp_controller import QpSettings
-from heavylift.core.safety.modes import SafetySettings
+from heavylift.core.faults import FaultSpec
 from heavylift.robots.spec import shipped_profiles
 from heavylift.scenario.fields import (  # re-exported: the schema's leaves
     SPEC as SPEC,
@@ -32,6 +32,18 @@ from heavylift.scenario.fields import (  # re-exported: the schema's leaves
     vector as vector,
 )
 from heavylift.scenario.planners import PLANNER_KINDS, PLANNERS
+from heavylift.scenario.safety_sections import (  # re-exported: the safety section and its parts
+    SafetyAbort as SafetyAbort,
+    SafetyBalance as SafetyBalance,
+    SafetyEncoder as SafetyEncoder,
+    SafetyFt as SafetyFt,
+    SafetyLimits as SafetyLimits,
+    SafetySection as SafetySection,
+    SafetySlip as SafetySlip,
+)
+from heavylift.scenario.segments import GRIP_COMMANDS as GRIP_COMMANDS
+from heavylift.scenario.segments import SEGMENT_KEYS as SEGMENT_KEYS
+from heavylift.scenario.segments import TaskSpec
 
 #: A scenario name becomes a folder name (runs/NAME-PLANNER-seedN): one path component, no more.
 NAME_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}")
@@ -46,7 +58,6 @@ CONTROLLER_KINDS = ("jt", "qp")
 
 QP_SOLVERS = ("daqp", "proxqp", "quadprog")  # dense qpsolvers back-ends (heavylift.core.qp_controller)
 
-_SAFETY = SafetySettings()
 _BPBPLANNER, _BPPLANNER, _FIXEDPLANNER, _ZPLANNER = BpbPlanner(), BpPlanner(), FixedPlanner(), ZPlanner()
 _GAINS = ControllerGains()
 _QP = QpSettings()
@@ -222,101 +233,6 @@ class SuccessSection:
     max_rim_lift_mm: float = leaf(up_to(1.0, 100.0, " mm"))  # the plate's rim left the floor by more: "rocked"
 
 
-# the safety layer between controller and actuators (heavylift.core.safety): defaults and units in SafetySettings
-@dataclass(frozen=True)
-class SafetyLimits:
-    joint_overtravel_rad: float = leaf(non_negative(_SAFETY.joint_overtravel))
-    joint_velocity: float = leaf(positive(_SAFETY.joint_velocity))
-    torque_rate: float = leaf(positive(_SAFETY.torque_rate))
-    safe_damping: float = leaf(non_negative(_SAFETY.safe_damping))
-
-
-@dataclass(frozen=True)
-class SafetyEncoder:
-    range_tolerance_rad: float = leaf(non_negative(_SAFETY.encoder_tolerance))
-    rate_max: float = leaf(positive(_SAFETY.encoder_rate))
-
-
-@dataclass(frozen=True)
-class SafetyFt:
-    force_range_n: float = leaf(positive(_SAFETY.ft_force_range))
-    torque_range_nm: float = leaf(positive(_SAFETY.ft_torque_range))
-    step_force_n: float = leaf(positive(_SAFETY.ft_step_force))
-    step_torque_nm: float = leaf(positive(_SAFETY.ft_step_torque))
-    step_flat_force_n: float = leaf(positive(_SAFETY.ft_step_flat_force))
-    step_flat_torque_nm: float = leaf(positive(_SAFETY.ft_step_flat_torque))
-    step_ticks: int = leaf(Field(_SAFETY.ft_step_ticks, int, lambda v: v >= 2, ">= 2"))
-    dropout_ticks: int = leaf(Field(_SAFETY.ft_dropout_ticks, int, lambda v: v >= 1, ">= 1"))
-    stuck_ticks: int = leaf(Field(_SAFETY.ft_stuck_ticks, int, lambda v: v >= 2, ">= 2"))
-    # a step while grasping or lifting that the palm spring forces follow is a load, not a bias
-    step_load_window_s: float = leaf(up_to(_SAFETY.ft_step_load_window_s, 10.0, " s"))
-    step_load_fraction: float = leaf(number(_SAFETY.ft_step_load_fraction, lambda v: 0 < v <= 1, "in (0, 1]"))
-
-
-@dataclass(frozen=True)
-class SafetyBalance:
-    enabled: bool = leaf(Field(_SAFETY.balance, bool))
-    min_margin_m: float = leaf(non_negative(_SAFETY.balance_margin))
-    com_x_min: float = leaf(number(_SAFETY.com_x_min))
-    persist_s: float = leaf(positive(_SAFETY.balance_persist_s))
-    # the measured (F/T) ZMP watched during the motion: slow, pause, resume, abort
-    zmp_watch: bool = leaf(Field(_SAFETY.zmp_watch, bool))
-    zmp_filter_s: float = leaf(up_to(_SAFETY.zmp_filter_s, 5.0, " s"))
-    zmp_slow_margin_m: float = leaf(between(_SAFETY.zmp_slow_margin_m, 0.0, 1.0, " m"))
-    zmp_pause_margin_m: float = leaf(between(_SAFETY.zmp_pause_margin_m, 0.0, 1.0, " m"))
-    zmp_abort_margin_m: float = leaf(between(_SAFETY.zmp_abort_margin_m, -1.0, 1.0, " m"))
-    pause_max_s: float = leaf(up_to(_SAFETY.pause_max_s, 600.0, " s"))
-
-
-@dataclass(frozen=True)
-class SafetySlip:
-    enabled: bool = leaf(Field(_SAFETY.slip, bool))
-    change_fraction: float = leaf(number(_SAFETY.slip_fraction, lambda v: 0 < v < 1, "in (0, 1)"))
-    settle_s: float = leaf(positive(_SAFETY.slip_settle_s))
-    persist_s: float = leaf(positive(_SAFETY.slip_persist_s))
-
-
-@dataclass(frozen=True)
-class SafetyAbort:
-    min_move_s: float = leaf(positive(_SAFETY.abort_min_move_s))
-    pause_s: float = leaf(non_negative(_SAFETY.abort_pause_s))
-
-
-@dataclass(frozen=True)
-class SafetySection:
-    enabled: bool = leaf(Field(True, bool))
-    hold_after_fault_s: float = leaf(up_to(_SAFETY.hold_after_fault_s, 600.0, " s"))
-    holding_kg: float = leaf(positive(_SAFETY.holding_kg))
-    limits: SafetyLimits = field(default_factory=SafetyLimits)
-    encoder: SafetyEncoder = field(default_factory=SafetyEncoder)
-    ft: SafetyFt = field(default_factory=SafetyFt)
-    balance: SafetyBalance = field(default_factory=SafetyBalance)
-    slip: SafetySlip = field(default_factory=SafetySlip)
-    abort: SafetyAbort = field(default_factory=SafetyAbort)
-
-    @property
-    def settings(self) -> SafetySettings:
-        """The monitor's :class:`SafetySettings` (its names and units)."""
-        lim, enc, ft, bal, slip, abort = self.limits, self.encoder, self.ft, self.balance, self.slip, self.abort
-        return SafetySettings(
-            hold_after_fault_s=self.hold_after_fault_s, holding_kg=self.holding_kg,
-            joint_overtravel=lim.joint_overtravel_rad, joint_velocity=lim.joint_velocity,
-            torque_rate=lim.torque_rate, safe_damping=lim.safe_damping,
-            encoder_tolerance=enc.range_tolerance_rad, encoder_rate=enc.rate_max,
-            ft_force_range=ft.force_range_n, ft_torque_range=ft.torque_range_nm,
-            ft_step_force=ft.step_force_n, ft_step_torque=ft.step_torque_nm,
-            ft_step_flat_force=ft.step_flat_force_n, ft_step_flat_torque=ft.step_flat_torque_nm,
-            ft_step_ticks=ft.step_ticks, ft_dropout_ticks=ft.dropout_ticks, ft_stuck_ticks=ft.stuck_ticks,
-            balance=bal.enabled, balance_margin=bal.min_margin_m, com_x_min=bal.com_x_min,
-            balance_persist_s=bal.persist_s, zmp_watch=bal.zmp_watch, zmp_filter_s=bal.zmp_filter_s,
-            zmp_slow_margin_m=bal.zmp_slow_margin_m, zmp_pause_margin_m=bal.zmp_pause_margin_m,
-            zmp_abort_margin_m=bal.zmp_abort_margin_m, pause_max_s=bal.pause_max_s,
-            ft_step_load_window_s=ft.step_load_window_s, ft_step_load_fraction=ft.step_load_fraction,
-            slip=slip.enabled, slip_fraction=slip.change_fraction, slip_settle_s=slip.settle_s,
-            slip_persist_s=slip.persist_s, abort_min_move_s=abort.min_move_s, abort_pause_s=abort.pause_s,
-        )
-
-
 @dataclass(frozen=True)
 class Scenario:
     """A resolved, validated scenario: built once by :func:`heavylift.scenario.load.load_scenario`.
@@ -341,11 +257,11 @@ class Scenario:
     friction_compensation: FrictionCompensationSection = field(default_factory=FrictionCompensationSection)
     success: SuccessSection = field(default_factory=SuccessSection)
     # the task list (heavylift.core.sequencer's segments): mappings checked by scenario.load
-    tasks: tuple[dict[str, Any], ...] = leaf(Field([], list))
+    tasks: tuple[TaskSpec, ...] = leaf(Field([], list))
     # the safety layer between controller and actuators (heavylift.core.safety)
     safety: SafetySection = field(default_factory=SafetySection)
     # sensor faults injected into the plant (heavylift.core.faults): a list of mappings
-    faults: tuple[dict[str, Any], ...] = leaf(Field([], list))
+    faults: tuple[FaultSpec, ...] = leaf(Field([], list))
     source: str = leaf(Field("", str))  # filled in by load_scenario: where the scenario came from
 
     def to_dict(self) -> dict[str, Any]:
@@ -360,12 +276,15 @@ class Scenario:
     def with_changes(self, **sections: Any) -> Scenario:
         """A copy with ``section={key: value}`` changes (e.g. ``object={"mass": 30.0}``) or whole fields replaced.
 
-        Not validated: for studies and tests that vary a field of a loaded scenario.
+        ``tasks`` and ``faults`` take :class:`TaskSpec`/:class:`FaultSpec` entries or mappings of their
+        keys. Not validated: for studies and tests that vary a field of a loaded scenario.
         """
         changes: dict[str, Any] = {}
         for key, value in sections.items():
             current = getattr(self, key)
-            if dataclasses.is_dataclass(current) and isinstance(value, dict):
+            if key in _ENTRIES:
+                changes[key] = _entries(key, value)
+            elif dataclasses.is_dataclass(current) and isinstance(value, dict):
                 changes[key] = dataclasses.replace(current, **{  # type: ignore[type-var]
                     k: tuple(v) if isinstance(v, list) else v for k, v in value.items()})
             else:
@@ -373,7 +292,19 @@ class Scenario:
         return dataclasses.replace(self, **changes)
 
 
+#: The list fields whose entries are typed, and their types.
+_ENTRIES: dict[str, type[TaskSpec] | type[FaultSpec]] = {"tasks": TaskSpec, "faults": FaultSpec}
+
+
+def _entries(key: str, values: Any) -> tuple[Any, ...]:
+    """A ``tasks`` or ``faults`` list as typed entries (mappings converted, entries kept)."""
+    kind = _ENTRIES[key]
+    return tuple(kind.from_dict(v) if isinstance(v, dict) else v for v in values)
+
+
 def _plain(value: Any) -> Any:
+    if isinstance(value, (TaskSpec, FaultSpec)):
+        return value.to_dict()
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
     if isinstance(value, (list, tuple)):
@@ -387,7 +318,9 @@ def _typed(cls: type[Any], data: dict[str, Any]) -> Any:
     values: dict[str, Any] = {}
     for f in dataclasses.fields(cls):
         value = data[f.name]
-        if SPEC in f.metadata:
+        if f.name in _ENTRIES and cls is Scenario:
+            values[f.name] = _entries(f.name, copy.deepcopy(value))
+        elif SPEC in f.metadata:
             values[f.name] = tuple(copy.deepcopy(value)) if isinstance(value, list) else value
         else:
             values[f.name] = _typed(f.default_factory, value)  # type: ignore[arg-type]
@@ -402,9 +335,3 @@ def _schema_of(cls: type[Any]) -> dict[str, Any]:
 #: Every field of a scenario, as a tree of :class:`Field` (derived from :class:`Scenario`).
 SCHEMA: dict[str, Any] = _schema_of(Scenario)
 
-
-SEGMENT_KEYS = {"phase", "left", "right", "frame", "move", "hold", "raise", "circle", "feedforward", "grip"}
-
-
-#: Values of a task segment's ``grip`` key: the gripper command from the segment's start on.
-GRIP_COMMANDS = ("open", "close")

@@ -119,26 +119,24 @@ def build_segments(config: Scenario, start: dict[str, NDArray[np.float64]]) -> l
     for i, task in enumerate(config.tasks):
         targets: dict[str, Any] = {}
         for side in SIDES:
-            if side in task:
-                p = np.asarray(task[side], dtype=float)
-                targets[side] = p + origin if task.get("frame", "world") == "object" else p
+            given = task.target(side)
+            if given is not None:
+                p = np.asarray(given, dtype=float)
+                targets[side] = p + origin if task.frame == "object" else p
             else:
                 targets[side] = here[side].copy()
-            if "raise" in task:
-                targets[side] = targets[side] + np.array([0.0, 0.0, task["raise"]])
+            if task.raise_ is not None:
+                targets[side] = targets[side] + np.array([0.0, 0.0, task.raise_])
         circle = None
-        if "circle" in task:
-            c = task["circle"]
-            missing = {"x", "z", "diameter", "period", "turns", "y"} - set(c)
-            if missing:
-                raise ConfigError(f"{config.source}: tasks[{i}].circle lacks {sorted(missing)[0]}")
-            circle = Circle(c["x"], c["z"], c["diameter"], c["period"], c["turns"], c["y"])
-        moved = "left" in task or "right" in task or "raise" in task
-        seg = Segment(phase=task["phase"], left=tuple(targets["left"]) if moved else None,
+        c = task.circle
+        if c is not None:
+            circle = Circle(c.x, c.z, c.diameter, c.period, c.turns, c.y)
+        moved = task.moves
+        seg = Segment(phase=task.phase, left=tuple(targets["left"]) if moved else None,
                       right=tuple(targets["right"]) if moved else None,
-                      move=float(task.get("move", 0.0)), hold=float(task.get("hold", 0.0)), circle=circle,
-                      ramp=float(task["circle"].get("ramp", 0.0)) if circle is not None else 0.0,
-                      grip=task.get("grip"))
+                      move=float(task.move), hold=float(task.hold), circle=circle,
+                      ramp=float(c.ramp) if c is not None else 0.0,
+                      grip=task.grip)
         if moved and seg.move == 0:
             raise ConfigError(f"{config.source}: tasks[{i}] sets new targets but move is 0 s")
         segments.append(seg)

@@ -89,7 +89,7 @@ def build_control_loop(config: Scenario, spec: SceneSpec | None = None) -> Assem
         raise ConfigError(f"{config.source}: estimator.tare_s ({config.estimator.tare_s} s) must fit in "
                           f"the first task segment, a hold with nothing in the palms (tasks[0] holds {first.hold} s)")
     starts = [t for t, _ in sequencer.phase_starts()]
-    ff_start = next((starts[i] for i, task in enumerate(config.tasks) if task.get("feedforward")), math.inf)
+    ff_start = next((starts[i] for i, task in enumerate(config.tasks) if task.feedforward), math.inf)
     steps = int(round(sequencer.duration / dt)) + 1
     log = RunLog(steps, list(dict.fromkeys(seg.phase for seg in sequencer.segments)), robot_model.num_joints)
     loop = ControlLoop(controller, sequencer, log, sensor_height=robot_model.base_height,
@@ -146,7 +146,7 @@ def run_scenario(config: Scenario, progress: bool = False,
     robot = SimulatedRobot(scene, data, ft, friction=spec.friction, faults=faults)
     monitor = parts.monitor
     plan_starts = sequencer.phase_starts()
-    if any("grip" in task for task in config.tasks) and robot.gripper is None:
+    if any(task.grip is not None for task in config.tasks) and robot.gripper is None:
         raise ConfigError(f"{config.source}: the tasks command a gripper (grip), but the robot model has none "
                           "(set robot.model: robot_gripper)")
     steps = log.capacity

@@ -27,6 +27,7 @@ plus ``log2(mass_max / resolution)`` probes.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -37,6 +38,7 @@ from typing import Any
 from heavylift.exceptions import ConfigError
 from heavylift.scenario.load import load_scenario
 from heavylift.scenario.schema import Scenario
+from heavylift.scenario.segments import TaskSpec
 from heavylift.studies.append_table import Job
 from heavylift.studies.executor import Backend, ProcessBackend, prepare_out_dir, run_jobs
 from heavylift.studies.sweep import run_config
@@ -99,19 +101,21 @@ def box_fits(cell: ChartCell, box: Sequence[float] = CHART_BOX) -> bool:
     return cell.x - box[0] / 2 >= cell.radius - 1e-9
 
 
-def shifted_tasks(tasks: Sequence[dict[str, Any]], dz: float) -> list[dict[str, Any]]:
+def shifted_tasks(tasks: Sequence[TaskSpec], dz: float) -> list[dict[str, Any]]:
     """A robot's own pick-up task list for a box ``dz`` [m] higher than its scenario's: world-frame
     palm targets (and circle centres) move up by ``dz``; object-frame ones move with the box."""
     out = []
     for task in tasks:
-        task = {k: (list(v) if isinstance(v, list) else dict(v) if isinstance(v, dict) else v) for k, v in task.items()}
-        if task.get("frame", "world") == "world":
+        if task.frame == "world":
+            changes: dict[str, Any] = {}
             for side in ("left", "right"):
-                if side in task:
-                    task[side] = [float(task[side][0]), float(task[side][1]), round(float(task[side][2]) + dz, 6)]
-            if "circle" in task:
-                task["circle"]["z"] = round(float(task["circle"]["z"]) + dz, 6)
-        out.append(task)
+                p = task.target(side)
+                if p is not None:
+                    changes[side] = (float(p[0]), float(p[1]), round(float(p[2]) + dz, 6))
+            if task.circle is not None:
+                changes["circle"] = dataclasses.replace(task.circle, z=round(float(task.circle.z) + dz, 6))
+            task = dataclasses.replace(task, **changes)
+        out.append(task.to_dict())
     return out
 
 
@@ -125,7 +129,7 @@ class RobotPickup:
     x: float  #: the scenario's box centre x [m]
     z: float  #: the scenario's box centre height [m]
     radius: float  #: the scenario's plate radius [m]
-    tasks: tuple[dict[str, Any], ...]  #: the scenario's task list
+    tasks: tuple[TaskSpec, ...]  #: the scenario's task list
     robot_mass: float  #: m_rob [kg]
 
 
@@ -139,7 +143,7 @@ def robot_pickup(robot: str) -> RobotPickup:
     config = load_scenario(scenario, list(overrides))
     obj = config.object
     return RobotPickup(scenario, overrides, tuple(float(v) for v in obj.size), float(obj.x),  # type: ignore[arg-type]
-                       float(obj.z), float(config.plate.radius), tuple(dict(t) for t in config.tasks),
+                       float(obj.z), float(config.plate.radius), config.tasks,
                        nominal_robot_mass(config.robot.model, config.robot.spec))
 
 
