@@ -201,7 +201,7 @@ def sole_lift_mm(base_pos: NDArray[np.float64], base_quat: NDArray[np.float64],
 
     The soles are rigid with the base (legs locked): a corner c in the base frame is at
     p + R(quat)·c in the world. A robot rocking onto its toes lifts its heels: a sole leaving the
-    floor is the feet's tipping (the plate's rim lift, :func:`heavylift.analysis.metrics.rim_lift_mm`).
+    floor is the feet's tipping (the plate's rim lift, :func:`heavylift.analysis.support_metrics.rim_lift_mm`).
     """
     pos = np.asarray(base_pos, dtype=float)
     quat = np.asarray(base_quat, dtype=float)
