@@ -5,6 +5,7 @@
 About 3.5 minutes of CPU on one core; the README's "Safety and faults" section quotes its numbers.
 """
 
+import dataclasses
 import sys
 
 import numpy as np
@@ -15,7 +16,8 @@ from heavylift.sim.runner import run_scenario
 
 hold_s = float(sys.argv[1]) if len(sys.argv) > 1 else 600.0
 config = load_scenario("pickup")
-config = config.with_changes(tasks=[*config.tasks[:-1], dict(config.tasks[-1], hold=hold_s)])  # the Table 1 hold, made long
+# the Table 1 hold, made long
+config = config.with_changes(tasks=[*config.tasks[:-1], dataclasses.replace(config.tasks[-1], hold=hold_s)])
 result = run_scenario(config)
 summary = summarize(result)
 log = result.log.arrays()

@@ -256,11 +256,11 @@ class Scenario:
     friction: FrictionSection = field(default_factory=FrictionSection)
     friction_compensation: FrictionCompensationSection = field(default_factory=FrictionCompensationSection)
     success: SuccessSection = field(default_factory=SuccessSection)
-    # the task list (heavylift.core.sequencer's segments): mappings checked by scenario.load
+    # the task list (heavylift.core.sequencer's segments): TaskSpec entries, checked by scenario.load
     tasks: tuple[TaskSpec, ...] = leaf(Field([], list))
     # the safety layer between controller and actuators (heavylift.core.safety)
     safety: SafetySection = field(default_factory=SafetySection)
-    # sensor faults injected into the plant (heavylift.core.faults): a list of mappings
+    # sensor faults injected into the plant (heavylift.core.faults): FaultSpec entries, checked by scenario.load
     faults: tuple[FaultSpec, ...] = leaf(Field([], list))
     source: str = leaf(Field("", str))  # filled in by load_scenario: where the scenario came from
 
