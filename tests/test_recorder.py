@@ -31,7 +31,8 @@ def test_a_tick_is_written_into_its_row_and_a_new_phase_is_named():
     assert np.array_equal(log.data["q"][0], q) and np.array_equal(log.data["tau"][0], tau.astype(np.float32))
     assert np.array_equal(log.data["palm_target"][0, 1], np.float32([0.5, -0.2, 0.3]))
     assert log.data["mass_estimate"][0] == 12.5 and log.data["grip"][0] == 1 and log.data["ft_sequence"][0] == -1
-    # the F/T ZMP is the wrench's centre of pressure on the floor (heavylift.core.zmp)
+    # the F/T ZMP is the wrench's centre of pressure on the floor (heavylift.core.zmp), derived at the end
+    rec.finish()
     assert np.array_equal(log.data["zmp_ft"][0], np.float32(zmp_from_wrench(wrench[:3], wrench[3:], 0.02)))
     assert abs(log.data["zmp_ft"][0, 0]) == np.float32(0.05)  # |M_y| / F_z with no F_x
     # issue 19's channels: the load estimator's mass and CoM, the palms' commanded vertical forces
@@ -39,3 +40,21 @@ def test_a_tick_is_written_into_its_row_and_a_new_phase_is_named():
     assert np.array_equal(log.data["load_com_estimate"][0], np.float32([0.52, 0.01]))
     assert np.array_equal(log.data["palm_force_z"][0], np.float32([70.0, 50.0]))
     assert log.data["safety_mode"][0] == 2 and log.data["fault_count"][0] == 1
+
+
+def test_the_zmp_derived_after_the_run_has_the_bits_of_the_per_tick_formula():
+    """zmp_ft is filled by finish() over all rows at once: each row equals zmp_from_wrench of its
+    wrench bit for bit, NaN where F_z <= 0 or unreadable (issue 17: the log stays bit-identical)."""
+    from heavylift.core.recorder import zmp_ft_rows
+
+    rng = np.random.default_rng(3)
+    ft = rng.normal(0.0, 1.0, (2000, 6)) * np.array([30.0, 30.0, 400.0, 20.0, 20.0, 5.0])
+    ft[:, 2] += 300.0  # mostly loaded, a tail of F_z <= 0
+    ft[5, 2], ft[6, 2], ft[7, 4] = 0.0, np.nan, np.nan
+    rows = zmp_ft_rows(ft, 0.02)
+    for f, got in zip(ft, rows):
+        want = zmp_from_wrench(f[:3], f[3:], 0.02)
+        assert np.array_equal(got, want, equal_nan=True)
+        assert np.isnan(want).any() or got.tobytes() == want.tobytes()  # finite: the same bits
+    assert np.isnan(rows[5]).all() and np.isnan(rows[6]).all() and np.isnan(rows[7, 0]) and not np.isnan(rows[7, 1])
+    assert (ft[:, 2] <= 0).sum() > 10 and np.isfinite(rows[ft[:, 2] > 0]).sum() > 3000

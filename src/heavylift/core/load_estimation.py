@@ -130,6 +130,7 @@ class LoadEstimator:
         self._axes = np.eye(3)
         self._history = np.zeros((HISTORY_TICKS, 3))
         self._ticks = 0
+        self._view_cache: dict[int, tuple[NDArray[np.float64], ...]] = {}
         #: Residual load wrench of the last tick: F_obj [N], M_obj about s [N·m] (filtered).
         self.load_wrench = np.zeros(6)
         #: Load CoM from the palms' midpoint (x, y) [m] (constant while the palms hold the load).
@@ -174,31 +175,42 @@ class LoadEstimator:
             d.qpos[self._qadr] = q
             mujoco.mj_kinematics(m, d)
             mujoco.mj_comPos(m, d)
-        s = d.site_xpos[self._ft]
-        c = d.subtree_com[self._base]
+        s, c, qvel, cvel, cdof_dot, linvel, angmom, palm_left, palm_right, sensor_axes = self._views(d)
         lever = c - s
         raw = self._raw
         weight = self.robot_mass * self.g
         raw[12], raw[13], raw[14] = lever[1] * weight, -lever[0] * weight, 0.0  # (c − s) × m·g·e_z
         if self.momentum:
-            qvel = d.qvel
-            qvel[self._dadr] = qdot
+            qvel.put(self._dadr, qdot)  # qvel[dadr] = qdot, without the index parsing
             mujoco.mj_comVel(m, d)
             mujoco.mj_subtreeVel(m, d)
             if model_current:  # the model's data back as it was: no velocity anywhere (mj_rne reads cvel, cdof_dot)
-                qvel[self._dadr] = 0.0
-                d.cvel[:] = 0.0
-                d.cdof_dot[:] = 0.0
-            p = self.robot_mass * d.subtree_linvel[self._base]
+                qvel.put(self._dadr, 0.0)
+                cvel.fill(0.0)
+                cdof_dot.fill(0.0)
+            p = self.robot_mass * linvel
             raw[6:9] = p
             _cross(lever, p, raw[9:12])
-            raw[9:12] += d.subtree_angmom[self._base]
+            raw[9:12] += angmom
         else:
             raw[6:12] = 0.0
-        site_xpos = d.site_xpos
-        np.multiply(0.5, site_xpos[self._palms[0]] + site_xpos[self._palms[1]], out=self._mid)
+        np.multiply(0.5, palm_left + palm_right, out=self._mid)
         self._sensor[:] = s
-        self._axes[:] = d.site_xmat[self._ft].reshape(3, 3)
+        self._axes[:] = sensor_axes
+
+    def _views(self, d: mujoco.MjData) -> tuple[NDArray[np.float64], ...]:
+        """Views into ``d`` of what :meth:`_kinematics` reads and writes, taken once per MjData (its
+        arrays are persistent buffers; an attribute access builds a new array wrapper each time):
+        sensor site position, base subtree CoM, qvel, cvel, cdof_dot, base subtree linear velocity
+        and angular momentum, the two palm sites' positions, the sensor site's axes (3x3)."""
+        views = self._view_cache.get(id(d))
+        if views is None:
+            base, ft = self._base, self._ft
+            views = (d.site_xpos[ft], d.subtree_com[base], d.qvel, d.cvel, d.cdof_dot, d.subtree_linvel[base],
+                     d.subtree_angmom[base], d.site_xpos[self._palms[0]], d.site_xpos[self._palms[1]],
+                     d.site_xmat[ft].reshape(3, 3))
+            self._view_cache[id(d)] = views
+        return views
 
     def start_tare(self) -> None:
         """Begin collecting the bias: nothing may be held until :meth:`finish_tare`."""

@@ -128,6 +128,10 @@ class ControlLoop:
         if self.controller.load_estimator is not None:  # its own window: the whole wrench, its own momenta
             self.controller.load_estimator.finish_tare()
 
+    def finish(self) -> None:
+        """End of a run: the log's channels derived from others (:meth:`LogRecorder.finish`)."""
+        self.recorder.finish()
+
     def step(self, robot: RobotInterface, t: float) -> int:
         """One tick at time ``t`` [s]: read sensors, compute and send torques; returns the log row."""
         k = self.tick

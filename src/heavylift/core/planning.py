@@ -234,6 +234,11 @@ def compensated_reference(
     Returns:
         x_ref, the robot's own CoM reference [m].
     """
+    if (isinstance(x_t, float) and isinstance(x_obj, float) and isinstance(m_obj, float)
+            and isinstance(m_rob, float) and 0.0 < m_rob < math.inf and 0.0 <= m_obj < math.inf):
+        # the control tick's case, three floats that pass the checks below: the same arithmetic
+        x_t, x_obj, m_obj = float(x_t), float(x_obj), float(m_obj)
+        return ((m_rob + m_obj) * x_t - m_obj * x_obj) / m_rob
     require_positive("m_rob", m_rob)
     _require_non_negative_mass("m_obj", m_obj)
     x_t = _as_float_or_array(x_t)

@@ -4,6 +4,10 @@ run log (:data:`heavylift.io.runlog.CHANNELS`) from what a tick read, commanded 
 The loop hands it a :class:`Tick` (time, plan time, phase, encoders, torques, wrench, gripper
 command) with the robot, the controller and the safety layer the tick used; nothing in the loop
 itself writes the log.
+
+What follows from logged channels alone is not computed per tick but by :meth:`LogRecorder.finish`
+after the run, over all rows at once (:data:`DERIVED`), with the same floating-point operations in
+the same order as the per-tick formula, so the log is bit for bit the same.
 """
 
 from __future__ import annotations
@@ -14,7 +18,6 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.core.zmp import zmp_from_wrench
 from heavylift.io.runlog import RunLog
 
 if TYPE_CHECKING:
@@ -36,13 +39,43 @@ class Tick:
     targets: HandTargets  #: the palm targets the controller tracked
 
 
+#: Channels :meth:`LogRecorder.finish` derives from other logged channels after the run.
+DERIVED = ("zmp_ft",)
+
+
+def zmp_ft_rows(ft: NDArray[np.float64], sensor_height: float) -> NDArray[np.float64]:
+    """The F/T ZMP (x, y) [m] of every logged wrench row ``ft`` (F [N], M [N·m]; n x 6) at once:
+    :func:`heavylift.core.zmp.zmp_from_wrench` of each row, p_x = −(M_y + h·F_x)/F_z,
+    p_y = (M_x − h·F_y)/F_z, NaN where F_z <= 0 (or NaN). Element by element the same IEEE
+    operations in the same order as the per-row formula: the same bits."""
+    fz = ft[:, 2]
+    loaded = fz > 0.0
+    h = sensor_height
+    out = np.full((len(ft), 2), np.nan)
+    out[loaded, 0] = -(ft[loaded, 4] + h * ft[loaded, 0]) / fz[loaded]
+    out[loaded, 1] = (ft[loaded, 3] - h * ft[loaded, 1]) / fz[loaded]
+    return out
+
+
 class LogRecorder:
-    """Writes each tick into ``log``; ``sensor_height`` [m] places the F/T ZMP (eq. 5 from the wrench)."""
+    """Writes each tick into ``log``; ``sensor_height`` [m] places the F/T ZMP (eq. 5 from the wrench).
+
+    Call :meth:`finish` once the run is over (and before reading :data:`DERIVED` channels).
+    """
 
     def __init__(self, log: RunLog, sensor_height: float) -> None:
         self.log = log
         self.sensor_height = sensor_height
         self._phase_index = {name: i for i, name in enumerate(log.phases)}
+        self._derived = 0  # rows whose DERIVED channels are filled
+
+    def finish(self) -> None:
+        """Fill the :data:`DERIVED` channels of the rows recorded since the last call."""
+        log, start = self.log, self._derived
+        if log.size > start:
+            cols = log.data
+            cols["zmp_ft"][start:log.size] = zmp_ft_rows(cols["ft"][start:log.size], self.sensor_height)
+        self._derived = log.size
 
     def record(self, tick: Tick, robot: Any, ctrl: WholeBodyController, supervisor: Any) -> int:
         """Write ``tick`` and what ``ctrl`` computed from it; returns the log row."""
@@ -77,7 +110,6 @@ class LogRecorder:
         cols["ft"][i] = wrench
         sequence = getattr(robot, "wrench_sequence", None)  # as the safety layer read it this tick
         cols["ft_sequence"][i] = -1 if sequence is None else sequence
-        cols["zmp_ft"][i] = zmp_from_wrench(wrench[:3], wrench[3:], self.sensor_height)
         cols["grip"][i] = -1 if tick.grip is None else int(tick.grip)
         if supervisor is not None:
             cols["safety_mode"][i] = supervisor.mode

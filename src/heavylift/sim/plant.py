@@ -105,7 +105,8 @@ class SimulatedRobot:
         self.friction = PlantFriction(friction, scene.model, scene.dof_idx) if friction is not None else None
         self.gripper = GripperDrive(scene, data) if len(scene.gripper_actuators) else None
         self.control_period = float(scene.model.opt.timestep)
-        self._palm_sites = [scene.model.site(site).id for site in PALM_SITES.values()]  # left, right
+        # left, right; an index array (a list would be converted on every fancy index)
+        self._palm_sites = np.array([scene.model.site(site).id for site in PALM_SITES.values()], dtype=np.intp)
         self._pending_row: tuple[NDArray[np.float32], int] | None = None
         self._floor_rim = floor_rim_pairs(scene)
 
@@ -155,7 +156,7 @@ class SimulatedRobot:
     def observe(self, log: RunLog, i: int) -> float:
         """Write the plant's ground truth into log row ``i``; returns the plate tilt [deg]."""
         data, cols, scene = self.data, log.data, self.scene
-        cols["palm"][i] = data.site_xpos[self._palm_sites]
+        cols["palm"][i] = data.site_xpos.take(self._palm_sites, axis=0)
         # the contact forces of this state are solved in the next mj_step2: written there
         self._pending_row = (cols["zmp_contact"], i)
         tilt = self.plate_tilt_deg()
@@ -182,23 +183,27 @@ def floor_rim_pairs(scene: Scene) -> NDArray[np.bool_]:
 def floor_centre_of_pressure(data: mujoco.MjData, floor_rim: NDArray[np.bool_]) -> tuple[float, float]:
     """Centre of pressure of the plate's floor contacts, from the solver's normal forces [m].
 
-    ``floor_rim``: :func:`floor_rim_pairs` of the scene (one table look-up per contact).
+    ``floor_rim``: :func:`floor_rim_pairs` of the scene (one table look-up per contact). The
+    contact fields are strided views into MuJoCo's contact structs: the floor-rim contacts'
+    indices are found once (one ``flatnonzero``) and each field is gathered with them, so the
+    struct arrays are walked three times instead of six; the sum and the two dot products are
+    the same calls on the same contiguous arrays as before (the same bits).
     """
     n = data.ncon
     if n == 0:
         return math.nan, math.nan
     contact = data.contact
     address = contact.efc_address[:n]
-    mask = floor_rim[contact.geom1[:n], contact.geom2[:n]]
-    mask &= address >= 0  # contacts inside the margin but not yet active
-    if not mask.any():
+    # contacts inside the margin but not yet active have no constraint row (address -1)
+    rows = np.flatnonzero(floor_rim[contact.geom1[:n], contact.geom2[:n]] & (address >= 0))
+    if not len(rows):
         return math.nan, math.nan
     # with elliptic cones the first constraint row of a contact carries its normal force
-    normal = data.efc_force[address[mask]]
+    normal = data.efc_force.take(address.take(rows))
     total = normal.sum()
     if total <= 0:
         return math.nan, math.nan
-    pos = contact.pos[:n][mask]
+    pos = contact.pos.take(rows, axis=0)
     return float(normal @ pos[:, 0] / total), float(normal @ pos[:, 1] / total)
 
 

@@ -177,6 +177,7 @@ def run_scenario(config: Scenario, progress: bool = False,
         if pacer is not None:
             pacer.tick_done()
         k += 1
+    loop.finish()  # the channels derived after the run are part of its wall time
     wall = time.perf_counter() - wall
     if bar is not None:
         bar.close()

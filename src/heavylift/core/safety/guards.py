@@ -55,7 +55,7 @@ class BalanceGuard:
 
     def x_ahead(self, t: float) -> float:
         """Largest palm-midpoint x of the plan from time ``t`` [s] on [m]."""
-        i = int(np.searchsorted(self._times, t, side="left"))
+        i = int(self._times.searchsorted(t, side="left"))  # the method: no np.searchsorted wrapper
         i = max(0, i - 1)  # the sample at or before t covers the move in progress
         return float(self._ahead[i])
 

@@ -144,7 +144,8 @@ class SensorScreens:
         if self._enc_failed_any or self._q_prev is None:
             return False
         # joint_overtravel is the tighter of the two range tests, the speed limit the tighter of two
-        past = max(float(_max(self._lo - q)), float(_max(q - self._hi)))
+        # the farther past either end, every joint in one reduction (a NaN in q propagates as before)
+        past = float(_max(np.maximum(np.subtract(self._lo, q), np.subtract(q, self._hi))))
         speed = float(_max(np.abs(qdot)))
         jump = float(_max(np.abs(q - self._q_prev)))
         return (past <= min(s.joint_overtravel, s.encoder_tolerance)
