@@ -3,6 +3,7 @@ compensator, the task plan (segments), the eq. 8 controller with its planner, th
 
 from __future__ import annotations
 
+import dataclasses
 from contextlib import contextmanager
 from typing import Any, Callable, Iterator
 
@@ -125,8 +126,13 @@ def build_controller(config: Scenario, robot: RobotModel) -> WholeBodyController
         load_estimator=LoadEstimator(robot, cutoff_hz=est.cutoff_hz, dt=dt))
     if c.kind == "qp":  # the constrained QP beside eq. 8 (heavylift.core.qp_controller)
         from heavylift.core.qp_controller import QpController
+        from heavylift.robots.support import SupportRegion
 
-        return QpController(*args, support_radius=config.plate.radius, settings=c.qp, **kwargs)
+        # the plate's disk (a robot standing on its feet brings its soles' polygon here)
+        support = SupportRegion("plate", float(config.plate.radius), None, None)
+        # one ZMP rule with the balance watch: the QP's margin is the watch's pause margin
+        settings = dataclasses.replace(c.qp, zmp_margin=float(config.safety.balance.zmp_pause_margin_m))
+        return QpController(*args, support=support, settings=settings, **kwargs)
     # issue 19's uses of the load estimate, in eq. 8 (the QP has its own load handling)
     kwargs["load_use"] = LoadUse(load_com=est.load_com, momentum=est.momentum,
                                  y_compensation=p.y_compensation, lever_split=c.lever_split)
