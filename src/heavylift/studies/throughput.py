@@ -1,5 +1,5 @@
 """Sweep throughput: closed-loop runs per minute on 1 and 2 local worker processes and on a 2-node
-local Ray cluster (not yet: see below), and the fixed cost of one run (:mod:`heavylift.studies.run_cost`).
+local Ray cluster (when Ray is installed), and the fixed cost of one run (:mod:`heavylift.studies.run_cost`).
 
     uv run python benchmarks/sweep_throughput.py [--runs-per-worker 3] [--scenario pickup] [--out FILE.json]
     uv run heavylift bench --sweep      (the loop benchmark and this one, in one JSON)
@@ -13,22 +13,31 @@ for a pure-Python CPU loop (1 process, then 2 at once) just before: the ratio it
 most that this machine gives two processes at that moment, and the sweep's ratio should be read
 against it. The target of the issue is 2 workers ≥ 1.8 × 1 worker.
 
-Not measured yet: a 2-node local Ray cluster (``ray.cluster_utils.Cluster``, two 1-CPU nodes on
-127.0.0.1): on this machine the driver kept looking for the cluster's GCS at the machine's own
-address instead of loopback and never connected.
+The 2-node Ray cluster (:func:`local_ray_cluster`): ``ray start --head`` and a second ``ray start``
+joining it, one CPU each, both on the loopback address 127.0.0.2, token authentication off (the
+cluster is reachable from this machine only). Not 127.0.0.1: Ray rewrites that address to the
+machine's own network address (``services.resolve_ip_for_localhost``), where a sandboxed machine's
+raylet never registers with the GCS, which is why the first try timed out; any other 127/8 address
+is taken as given. The cluster's processes are the ones whose command line names its own
+temporary directory, and only those are stopped afterwards (``ray stop`` would stop every Ray
+cluster of the user).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import multiprocessing
 import os
+import shutil
+import signal
+import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterator
 
 from heavylift.studies.append_table import TIMINGS_FILE, read_table
 from heavylift.studies.executor import Backend, ProcessBackend
@@ -73,6 +82,82 @@ def measure(scenario: str, workers: int, runs: int, backend: Backend | None = No
             "steady_runs_per_minute": steady, "mean_run_wall_s": sum(per_run) / len(per_run)}
 
 
+#: The loopback address of the local Ray cluster (not 127.0.0.1, which Ray rewrites: see the module doc).
+RAY_LOOPBACK = "127.0.0.2"
+
+
+def _cluster_pids(temp_dir: str) -> list[int]:
+    """Processes whose command line names ``temp_dir`` (Linux /proc; the Ray cluster started there)."""
+    pids = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit() and int(entry.name) != os.getpid():
+            try:
+                if temp_dir.encode() in (entry / "cmdline").read_bytes():
+                    pids.append(int(entry.name))
+            except OSError:
+                continue
+    return pids
+
+
+@contextlib.contextmanager
+def local_ray_cluster(nodes: int = 2, port: int = 46379, ip: str = RAY_LOOPBACK) -> Iterator[str]:
+    """A Ray cluster of ``nodes`` one-CPU nodes on this machine's loopback address; yields its address.
+
+    The driver is pointed at the same address (``RAY_NODE_IP_ADDRESS``) while the cluster runs;
+    on exit the cluster's own processes (and nothing else) are stopped and its directory removed.
+    """
+    ray_exe = shutil.which("ray") or str(Path(sys.executable).with_name("ray"))
+    temp = tempfile.mkdtemp(prefix="heavylift-ray-")
+    # a loaded machine starts a raylet slowly: give it 5 min to register, not Ray's default
+    env = {**os.environ, "RAY_NODE_IP_ADDRESS": ip, "RAY_AUTH_MODE": "disabled", "RAY_TMPDIR": temp,
+           "RAY_raylet_start_wait_time_s": "300"}
+    common = [f"--node-ip-address={ip}", "--num-cpus=1", "--disable-usage-stats"]
+    saved = {k: os.environ.get(k) for k in ("RAY_NODE_IP_ADDRESS", "RAY_AUTH_MODE")}
+    try:
+        subprocess.run([ray_exe, "start", "--head", f"--port={port}", "--include-dashboard=false",
+                        f"--temp-dir={temp}", *common], env=env, check=True, capture_output=True, timeout=600)
+        for _ in range(nodes - 1):
+            subprocess.run([ray_exe, "start", f"--address={ip}:{port}", *common], env=env, check=True,
+                           capture_output=True, timeout=600)
+        os.environ.update({"RAY_NODE_IP_ADDRESS": ip, "RAY_AUTH_MODE": "disabled"})
+        yield f"{ip}:{port}"
+    finally:
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
+        for sig in (signal.SIGTERM, signal.SIGKILL):
+            pids = _cluster_pids(temp)
+            for pid in pids:
+                with contextlib.suppress(OSError):
+                    os.kill(pid, sig)
+            if pids:
+                time.sleep(3.0)
+        shutil.rmtree(temp, ignore_errors=True)
+
+
+def ray_cluster_throughput(scenario: str, runs: int, nodes: int = 2) -> dict[str, Any]:
+    """``runs`` runs of ``scenario`` as Ray tasks on a local ``nodes``-node cluster, or why not."""
+    try:
+        import ray
+    except ImportError:
+        return {"nodes": nodes, "skipped": "Ray is not installed (the 'ray' extra)"}
+    from heavylift.studies.executor import RayBackend
+
+    try:
+        with local_ray_cluster(nodes) as address:
+            backend = RayBackend(address)
+            try:
+                alive = [n for n in ray.nodes() if n["Alive"]]
+                result = measure(scenario, nodes, runs, backend=backend)
+            finally:
+                backend.close()
+    except (subprocess.SubprocessError, OSError) as err:
+        return {"nodes": nodes, "skipped": f"the local Ray cluster did not start: {type(err).__name__}"}
+    return {**result, "nodes": len(alive), "address": address, "cpus_per_node": 1}
+
+
 def throughput_report(scenario: str = "pickup", runs_per_worker: int = 3) -> dict[str, Any]:
     """Runs per minute with 1 and 2 workers, against what a pure-Python loop gets from 2 processes;
     and the fixed cost of one run."""
@@ -80,12 +165,14 @@ def throughput_report(scenario: str = "pickup", runs_per_worker: int = 3) -> dic
     costs = fixed_costs(scenario)
     machine = machine_parallelism()
     results = [measure(scenario, w, runs_per_worker * w) for w in (1, 2)]
+    ray_cluster = ray_cluster_throughput(scenario, 2 * runs_per_worker)
     one, two = results
     ratio = two["runs_per_minute"] / one["runs_per_minute"]
     steady_ratio = two["steady_runs_per_minute"] / one["steady_runs_per_minute"]
     report = {"scenario": scenario, "cpus": os.cpu_count(), "load_average_before": load_before,
               "fixed_costs": costs, **machine, "results": results, "speedup_2_over_1": ratio,
-              "steady_speedup_2_over_1": steady_ratio, "target": TARGET, "target_met": ratio >= TARGET}
+              "steady_speedup_2_over_1": steady_ratio, "target": TARGET, "target_met": ratio >= TARGET,
+              "ray_cluster": ray_cluster}
     report["load_average_after"] = os.getloadavg()[0]
     return report
 
@@ -111,6 +198,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{r['workers']} worker(s): {r['runs']} runs of {args.scenario} in {r['wall_s']:.1f} s = "
               f"{r['runs_per_minute']:.1f} runs/min, steady {r['steady_runs_per_minute']:.1f} runs/min "
               f"(a run takes {r['mean_run_wall_s']:.1f} s in its worker)")
+    rc = report["ray_cluster"]
+    print(f"2-node local Ray cluster: {rc['skipped']}" if "skipped" in rc else
+          f"2-node local Ray cluster ({rc['address']}, 1 CPU a node): {rc['runs']} runs in {rc['wall_s']:.1f} s = "
+          f"{rc['runs_per_minute']:.1f} runs/min, steady {rc['steady_runs_per_minute']:.1f} runs/min")
     print(f"2 workers / 1 worker = {ratio:.2f}x overall, {steady_ratio:.2f}x steady "
           f"(target {TARGET}x: {'met' if ratio >= TARGET else 'NOT met'})")
     c = report["fixed_costs"]
