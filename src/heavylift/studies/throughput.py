@@ -154,7 +154,10 @@ def ray_cluster_throughput(scenario: str, runs: int, nodes: int = 2) -> dict[str
             finally:
                 backend.close()
     except (subprocess.SubprocessError, OSError) as err:
-        return {"nodes": nodes, "skipped": f"the local Ray cluster did not start: {type(err).__name__}"}
+        said = getattr(err, "stderr", None) or b""
+        last = said.decode(errors="replace").strip().splitlines()[-1:] if isinstance(said, bytes) else []
+        return {"nodes": nodes, "skipped": f"the local Ray cluster did not start: {type(err).__name__}"
+                                           + (f" ({last[0][:200]})" if last else "")}
     return {**result, "nodes": len(alive), "address": address, "cpus_per_node": 1}
 
 
