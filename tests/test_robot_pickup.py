@@ -100,7 +100,7 @@ def test_a_file_naming_its_robot_keeps_its_own_values(tmp_path):
 def test_kist19_pickup_is_unchanged_by_its_own_profile():
     """pickup.yaml names no robot (kist19) and gives every key kist19's profile does."""
     assert load_scenario("pickup").to_dict() == load_scenario("pickup", ["robot.spec=kist19"]).to_dict()
-    assert load_scenario("pickup").tasks[-2].get("frame", "world") == "world"  # Table 1's literal row 3
+    assert load_scenario("pickup").tasks[-2].frame == "world"  # Table 1's literal row 3
 
 
 @pytest.mark.parametrize("name", ["circle", "experiment"])

@@ -8,6 +8,7 @@ import yaml
 from heavylift.core.faults import FaultSpec, resolve_faults
 from heavylift.exceptions import ConfigError
 from heavylift.io.safe_yaml import read_yaml_file
+from heavylift.robots import load_robot_spec
 from heavylift.scenario.load import load_scenario, shipped_scenarios
 from heavylift.scenario.segments import CircleSpec, TaskSpec
 from heavylift.sim.factories import build_segments
@@ -16,7 +17,10 @@ from heavylift.sim.factories import build_segments
 @pytest.mark.parametrize("name", sorted(shipped_scenarios()))
 def test_every_shipped_task_list_is_typed_and_written_back_as_the_file_holds_it(name):
     config = load_scenario(name)
-    written = read_yaml_file(shipped_scenarios()[name], "scenario file")["tasks"]
+    raw = read_yaml_file(shipped_scenarios()[name], "scenario file")
+    written = raw.get("tasks")
+    if written is None:  # a robot's pick-up under its own name: the tasks are its profile's (pickup:)
+        written = read_yaml_file(load_robot_spec(raw["robot"]["spec"]).source, "robot mapping")["pickup"]["tasks"]
     assert all(isinstance(task, TaskSpec) for task in config.tasks)
     assert [task.to_dict() for task in config.tasks] == written
     # key order too: config.yaml keeps the file's order
