@@ -330,17 +330,15 @@ def test_bad_override_in_a_point_names_the_point(tmp_path):
 
 
 def test_a_run_that_raises_stops_the_sweep_with_one_line_naming_the_point(tmp_path, capsys):
-    bad_robot = tmp_path / "robot.xml"
-    # the shipped robot without its motors: the loader's checks (body, palms, reach) pass, the run breaks
-    from heavylift.core.model import default_robot_path
-
-    text = default_robot_path().read_text(encoding="utf-8")
-    bad_robot.write_text(text[: text.index("<actuator>")] + text[text.index("</actuator>") + len("</actuator>"):],
-                         encoding="utf-8")
-    path = write_spec(tmp_path, {"scenario": "tiny.yaml", "grid": {"robot.model": [str(bad_robot)]}})
+    # a task list that closes a gripper the shipped robot does not have: the loader's checks pass
+    # (grip is a valid command), the run itself raises when it builds the plant
+    path = write_spec(tmp_path, {"scenario": "tiny.yaml", "grid": {"planner.tau": [0.5]}})
+    gripping = dict(TINY, tasks=[*TINY["tasks"], {"phase": "grasp", "hold": 0.1, "grip": "close"}])
+    (tmp_path / "tiny.yaml").write_text(yaml.safe_dump(gripping), encoding="utf-8")
     assert main(["sweep", str(path), "--out", str(tmp_path / "o"), "--workers", "1", "--quiet"]) == 2
     err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "robot.model=" in err and "--resume" in err, err
+    assert len(err.splitlines()) == 1 and "planner.tau=0.5" in err and "--resume" in err, err
+    assert "gripper" in err, err
 
 
 # ----------------------------------------------------------------------- corrupted rows (issue 13 class 9)
