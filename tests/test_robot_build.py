@@ -21,6 +21,8 @@ import pytest
 from heavylift.core.model import JOINT_NAMES, RobotModel
 from heavylift.robots import build_robot, load_robot_spec
 
+from pinocchio_reduced import reduced_model
+
 TOL = 1e-9
 #: a user's mapping, not a shipped profile (README "Your robot")
 ALEX = str(Path(__file__).resolve().parents[1] / "examples" / "robots" / "alex.yaml")
@@ -30,23 +32,8 @@ ALEX = str(Path(__file__).resolve().parents[1] / "examples" / "robots" / "alex.y
 def robot_pair(request):
     spec = load_robot_spec(request.param)
     built = build_robot(spec)
-    full = pin.buildModelFromUrdf(str(spec.model.file))
-    q_ref = pin.neutral(full)
-    lock = []
-    for jid in range(1, full.njoints):
-        name = full.names[jid]
-        if name in spec.joint_names:
-            continue
-        lock.append(jid)
-        q_ref[full.joints[jid].idx_q] = spec.locked.get(name, 0.0)
-    reduced = pin.buildReducedModel(full, lock, q_ref)
+    reduced = reduced_model(spec)
     assert reduced.nq == built.dof  # only the mapped joints move
-    for side in ("left", "right"):
-        palm = spec.palms[side]
-        body = reduced.frames[reduced.getFrameId(palm.body, pin.FrameType.BODY)]
-        placement = body.placement * pin.SE3(np.eye(3), np.asarray(palm.pos))
-        reduced.addFrame(pin.Frame(f"palm_{side}", body.parentJoint, reduced.getFrameId(palm.body),
-                                   placement, pin.FrameType.OP_FRAME))
     return spec, built, reduced
 
 

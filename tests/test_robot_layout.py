@@ -19,6 +19,8 @@ from heavylift.core.sequencer import FINGERS_FORWARD, palm_orientation
 from heavylift.core.controller import orientation_error
 from heavylift.robots.layout import robot_layout
 
+from pinocchio_reduced import reduced_model
+
 TOL = 1e-9
 PLATE = 0.02  #: plate thickness under the robot [m]
 
@@ -27,21 +29,7 @@ PLATE = 0.02  #: plate thickness under the robot [m]
 def pair(request):
     layout = robot_layout(request.param)
     spec = layout.spec
-    full = pin.buildModelFromUrdf(str(spec.model.file))
-    q_ref = pin.neutral(full)
-    lock = []
-    for jid in range(1, full.njoints):
-        name = full.names[jid]
-        if name not in spec.joint_names:
-            lock.append(jid)
-            q_ref[full.joints[jid].idx_q] = spec.locked.get(name, 0.0)
-    reduced = pin.buildReducedModel(full, lock, q_ref)
-    for side in ("left", "right"):
-        palm = spec.palms[side]
-        body = reduced.frames[reduced.getFrameId(palm.body, pin.FrameType.BODY)]
-        placement = body.placement * pin.SE3(np.eye(3), np.asarray(palm.pos))
-        reduced.addFrame(pin.Frame(f"palm_{side}", body.parentJoint, reduced.getFrameId(palm.body),
-                                   placement, pin.FrameType.OP_FRAME))
+    reduced = reduced_model(spec)
     return layout, RobotModel(robot=layout, base_height=PLATE), reduced
 
 
