@@ -252,6 +252,13 @@ class FaultInjector:
         self._delivered = np.zeros(6)
         self._frozen: dict[int, NDArray[np.float64]] = {}
 
+    def deliver_wrench(self, t: float, value: NDArray[np.float64]) -> bool:
+        """:meth:`wrench` in place: ``value`` [N, N·m] (6,) becomes the sample delivered at ``t``
+        [s]; True when it is new (a dropout delivers the previous one again)."""
+        delivered, fresh = self.wrench(t, value)
+        value[:] = delivered
+        return fresh
+
     def wrench(self, t: float, reading: NDArray[np.float64]) -> tuple[NDArray[np.float64], bool]:
         """The F/T sample delivered at time ``t`` [s] for the true ``reading``, and whether it is new."""
         if not self._ft:

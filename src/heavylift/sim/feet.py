@@ -123,10 +123,7 @@ class AnkleFtSensors:
         if self._noise > 0:
             raw += self._rng.normal(0.0, self._noise, raw.shape)
         self.value[:] = self.array.combine(raw)
-        fresh = True
-        if self._faults is not None:
-            delivered, fresh = self._faults.wrench(float(data.time), self.value)
-            self.value[:] = delivered
+        fresh = self._faults is None or self._faults.deliver_wrench(float(data.time), self.value)
         self.sequence += fresh
         return self.value
 

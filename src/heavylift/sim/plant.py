@@ -46,10 +46,7 @@ class FtSensor:
         self.value += self._bias
         if self._noise > 0:
             self.value += self._rng.normal(0.0, self._noise, 6)
-        fresh = True
-        if self._faults is not None:
-            delivered, fresh = self._faults.wrench(float(data.time), self.value)
-            self.value[:] = delivered
+        fresh = self._faults is None or self._faults.deliver_wrench(float(data.time), self.value)
         self.sequence += fresh
         return self.value
 
