@@ -15,6 +15,12 @@ from heavylift.exceptions import ConfigError
 from heavylift.io.safe_yaml import MAX_DEPTH, MAX_INT_DIGITS, MAX_NODES, load_yaml
 
 
+def _address_space_in_use() -> int:
+    """Virtual memory this process maps now [bytes] (Linux ``/proc/self/statm``)."""
+    with open("/proc/self/statm") as statm:
+        return int(statm.read().split()[0]) * resource.getpagesize()
+
+
 @pytest.mark.parametrize("text, why", [
     (_laughs(8), f"more than {MAX_NODES} values"),
     (_laughs(9), f"more than {MAX_NODES} values"),
@@ -30,7 +36,13 @@ from heavylift.io.safe_yaml import MAX_DEPTH, MAX_INT_DIGITS, MAX_NODES, load_ya
         "1.1-MB", "broken"])
 def test_a_document_outside_the_bounds_is_one_short_line(text, why, tmp_path):
     limit = resource.getrlimit(resource.RLIMIT_AS)
-    resource.setrlimit(resource.RLIMIT_AS, (4 * 2**30, limit[1]))  # a bomb that expands fails the test, not the host
+    # a bomb that expands fails the test, not the host: at most 4 GiB more than this process already
+    # maps (a whole-suite process maps several GiB of libraries and threads; a fixed cap below
+    # that makes every allocation fail)
+    cap = _address_space_in_use() + 4 * 2**30
+    if limit[1] != resource.RLIM_INFINITY:
+        cap = min(cap, limit[1])
+    resource.setrlimit(resource.RLIMIT_AS, (cap, limit[1]))
     try:
         path = tmp_path / "s.yaml"
         path.write_text(text)
