@@ -79,7 +79,7 @@ def test_unconstrained_equal_weights_match_numpy_least_squares() -> None:
     assert np.linalg.norm(qdd) > 0.1  # the tasks ask for real motion, not a trivial zero
     assert np.allclose(tau, expected, rtol=1e-6, atol=1e-5), np.abs(tau - expected).max()
     # and it is not eq. 8: the QP is a different controller
-    assert np.abs(tau - ctrl.tau_fallback).max() > 0.1
+    assert np.abs(tau - ctrl.fallback_torques()).max() > 0.1
 
 
 def test_infeasible_constraints_fall_back_to_eq8_and_are_counted() -> None:

@@ -217,6 +217,21 @@ class WholeBodyController:
         whole F/T reading (F [N], M [N·m]), feeds the load estimator (default: :attr:`ft_wrench`,
         which the control loop sets every tick).
         """
+        self.references(q, qdot, ft_force_z, targets, epsilon, wrench)
+        return self.spring_torques(q, qdot, self.tau_unsaturated, self.tau)
+
+    def references(
+        self,
+        q: NDArray[np.float64],
+        qdot: NDArray[np.float64],
+        ft_force_z: float,
+        targets: HandTargets,
+        epsilon: float,
+        wrench: NDArray[np.float64] | None = None,
+    ) -> None:
+        """The first half of :meth:`step`: the model at ``q``, the estimates, the CoM reference chain
+        (eqs. 1–7), the task errors and eq. 8's task-space forces (``palm_force_z``, the springs);
+        the tick counter advances. :meth:`spring_torques` then gives eq. 8's torques."""
         robot = self.robot
         robot.update(q, qdot)
         m_obj = self.estimator.update(ft_force_z)
@@ -302,15 +317,21 @@ class WholeBodyController:
             force[lz] += weight
             force[rz] += weight
         self.palm_force_z[0], self.palm_force_z[1] = force[lz], force[rz]
-        tau = robot.jacobian.T @ force
+        self._tick += 1
+
+    def spring_torques(self, q: NDArray[np.float64], qdot: NDArray[np.float64],
+                       unsaturated: NDArray[np.float64], out: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Eq. 8's torques [N·m] from this tick's :meth:`references`: before saturation into
+        ``unsaturated``, saturated into ``out`` (returned)."""
+        robot = self.robot
+        tau = robot.jacobian.T @ self._force
         tau += robot.gravity
         tau -= self.gains.joint_damping * qdot
         if self.posture_task.stiffness > 0:
             tau += self.posture_task.stiffness * (self.posture - q)
 
         if self.friction_compensator is not None:  # friction compensation (heavylift.core.friction), Sec. 3.3
-            tau += self.friction_compensator.torque(qdot, tau, robot, 0.5 * m_obj * GRAVITY)
-        self._tick += 1
-        self.tau_unsaturated[:] = tau
-        np.minimum(np.maximum(tau, self._torque_low, out=self.tau), robot.torque_limit, out=self.tau)
-        return self.tau
+            tau += self.friction_compensator.torque(qdot, tau, robot, 0.5 * self.mass_estimate * GRAVITY)
+        unsaturated[:] = tau
+        np.minimum(np.maximum(tau, self._torque_low, out=out), robot.torque_limit, out=out)
+        return out

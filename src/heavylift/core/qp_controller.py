@@ -11,8 +11,10 @@ the fixed-base inverse dynamics, :mod:`heavylift.core.qp_problem`):
 The tasks are eq. 8's: both palms (6D) and the CoM, whose reference comes from the very same
 planner chain (eqs. 1–7: planner, eq. 4 with the F/T mass estimate, eq. 6 smoothing), plus a
 posture task; each with a PD reference acceleration a_ref = ẍ_d + K_p·e − K_d·ė. The controller
-is a :class:`~heavylift.core.controller.WholeBodyController` that first runs its eq. 8 tick (which
-updates the estimator and the CoM reference chain and gives the fallback torques), then solves.
+is a :class:`~heavylift.core.controller.WholeBodyController` that first runs the first half of its
+eq. 8 tick (:meth:`~heavylift.core.controller.WholeBodyController.references`: the estimator, the
+CoM reference chain, the task errors), then solves; eq. 8's torques are computed only for a tick
+whose solve failed. The assembly is one compiled kernel (:mod:`heavylift.core.qp_kernel`).
 
 The squeeze of Table 1: the palm targets lie past the box faces and a blocked palm cannot reach
 them, so an acceleration task alone would squeeze only by the arm's small apparent inertia. The
@@ -40,14 +42,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from heavylift.core.controller import GRAVITY, HandTargets, WholeBodyController
-from heavylift.core.qp_problem import (
-    FixedBaseDynamics,
-    ZmpRows,
-    joint_acceleration_bounds,
-    spring_scale,
-    support_halfspaces,
-    zmp_of_acceleration,
-)
+from heavylift.core.qp_problem import FixedBaseDynamics, ZmpRows, support_halfspaces, zmp_of_acceleration
 from heavylift.core.qp_solve import NO_BOUND, QpSolver
 from heavylift.core.smoothing import FirstOrderLag
 from heavylift.core.zmp import zmp_from_wrench
@@ -55,6 +50,7 @@ from heavylift.exceptions import ConfigError
 from heavylift.robots.support import SupportRegion
 
 log = logging.getLogger(__name__)
+_all = np.logical_and.reduce  # a ufunc reduction: ndarray.all goes through a Python wrapper
 
 
 
@@ -127,6 +123,10 @@ class QpController(WholeBodyController):
         super().__init__(*args, **kwargs)
         import qpsolvers
 
+        # imported here, not with the module: the scenario schema imports QpSettings, and numba's
+        # import (≈ 1 s) should not be paid by every eq. 8 run
+        from heavylift.core.qp_kernel import fill_qp
+
         self.settings = s = settings
         if s.solver not in qpsolvers.available_solvers:
             raise ConfigError(f"controller.qp_solver: {s.solver!r} is not installed "
@@ -143,23 +143,26 @@ class QpController(WholeBodyController):
         # the task rows, from eq. 8's task stack
         sides = ("left", "right")
         self._pos_rows = [stack.position_rows(side) for side in sides]
-        self._lin_rows = np.concatenate([np.arange(r.start, r.stop) for r in self._pos_rows])
-        self._lift_rows = [r.start + 2 for r in self._pos_rows]  # each palm's z row
         self._com_rows = stack.rows["com"]
         rows = stack.size
-        self._kp, self._kd = np.zeros(rows), np.zeros(rows)
-        weights = np.zeros(rows)
+        # the kernel's packed constants (heavylift.core.qp_kernel): rows K_p, K_d, weights; the
+        # springs' and the joints' torque limits
+        self._gains = np.zeros((3, rows))
+        kp, kd, weights = self._gains
         for side in sides:
-            self._kp[stack.position_rows(side)], self._kd[stack.position_rows(side)] = s.palm_kp, s.palm_kd
-            self._kp[stack.rotation_rows(side)], self._kd[stack.rotation_rows(side)] = s.palm_rot_kp, s.palm_rot_kd
+            kp[stack.position_rows(side)], kd[stack.position_rows(side)] = s.palm_kp, s.palm_kd
+            kp[stack.rotation_rows(side)], kd[stack.rotation_rows(side)] = s.palm_rot_kp, s.palm_rot_kd
             weights[stack.rows[f"{side}_palm"]] = s.palm_weight
-        self._kp[self._com_rows], self._kd[self._com_rows] = s.com_kp, s.com_kd
+        kp[self._com_rows], kd[self._com_rows] = s.com_kp, s.com_kd
         weights[self._com_rows] = s.com_weight if self.planner is not None else 0.0
-        self._weights = weights[:, None]
         self._palm_stiffness = np.asarray(self.gains.hand_stiffness[:3], dtype=float)
-        self._spring_limit = s.torque_headroom * robot.torque_limit
-        self._vel_prev: dict[str, NDArray[np.float64]] = {}
-        self._com_desired_prev: NDArray[np.float64] | None = None
+        self._limits = np.vstack([s.torque_headroom * robot.torque_limit, robot.torque_limit])
+        self._rows = np.array([self._pos_rows[0].start, self._pos_rows[1].start, self._com_rows.start, 0, 0],
+                              dtype=np.int64)
+        self._par = np.array([self.dt, s.squeeze_deadband, 0.0, 0.0, 0.0, 1.0, s.posture_kp, s.posture_kd,
+                              s.posture_weight, s.torque_weight, robot.mass, s.joint_velocity, s.horizon_s, GRAVITY])
+        self._vel_prev = np.zeros((2, 3))
+        self._com_desired_prev = np.zeros(3)
         self.tau_fallback = np.zeros(n)
         #: The mass the palms carry now, for the ZMP rows [kg]: the F/T's F_z minus the robot's
         #: weight, low-passed at ``load_cutoff_hz`` (the estimator's 2 Hz would lag the ZMP).
@@ -187,17 +190,13 @@ class QpController(WholeBodyController):
         self.lower, self.upper = np.full(2 * n + k, NO_BOUND), np.zeros(2 * n + k)
         self.offset = np.zeros(n)  #: τ = M_eff·q̈ + offset [N·m]
         self.mass_matrix = np.zeros((n, n))  #: M_eff: M plus the held object's point masses [kg·m²]
-        self._H_diag = self.H.reshape(-1)[:: n + 1]
         self._jac_prev = np.zeros_like(robot.jacobian)
         self._jac_started = False
         self._err, self._rate_qp = np.zeros(rows), np.zeros(rows)
-        self._Jw, self._J_lin = np.zeros((rows, n)), np.zeros((len(self._lin_rows), n))
-        self._JtJ = np.zeros((n, n))
-        self._rows_tmp, self._n_tmp, self._n_tmp2 = np.zeros(rows), np.zeros(n), np.zeros(n)
-        self._base, self._spring = np.zeros(n), np.zeros(n)
+        self._spring = np.zeros(n)
         self._load = np.zeros(2)
-        self._zmp_out = (self.A[n:], self.upper[2 * n:])
-        self._bounds_out = (self.lower[:n], self.upper[:n])
+        self._nnr = self.zmp.nnr
+        self._fill_qp = fill_qp
         self.solve_failures = 0
         self.failure_times: list[float] = []
         self._solve_us: list[float] = []
@@ -205,12 +204,11 @@ class QpController(WholeBodyController):
     # -- the tick -------------------------------------------------------------------------------
     def step(self, q: NDArray[np.float64], qdot: NDArray[np.float64], ft_force_z: float,
              targets: HandTargets, epsilon: float, wrench: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
-        """One tick: eq. 8 (reference chain and fallback), then the QP; torques [N·m] out."""
-        tau_jt = super().step(q, qdot, ft_force_z, targets, epsilon, wrench)
+        """One tick: eq. 8's reference chain, then the QP (eq. 8's torques if it fails); torques [N·m] out."""
+        self.references(q, qdot, ft_force_z, targets, epsilon, wrench)  # eq. 8's chain, not its torques
         est = self.estimator
         raw = (ft_force_z - est.bias) / GRAVITY - est.robot_mass
         self.load_mass = est.estimate if est.frozen else max(0.0, self._load_lag.step(raw))
-        self.tau_fallback[:] = tau_jt
         self.assemble(targets, epsilon)
         start = time.perf_counter()
         try:
@@ -219,7 +217,7 @@ class QpController(WholeBodyController):
             log.debug("QP solver %s raised %s", self.settings.solver, err)
             x = None
         self._solve_us.append((time.perf_counter() - start) * 1e6)
-        if x is None or not np.all(np.isfinite(x)):
+        if x is None or not _all(np.isfinite(x)):
             self.last_solved = False
             self.solve_failures += 1
             t = (self._tick - 1) * self.dt
@@ -228,7 +226,8 @@ class QpController(WholeBodyController):
                 log.warning("QP (%s) failed at t = %.3f s: eq. 8 torques used for that tick", self.settings.solver, t)
             self.solver.reset()
             self._zmp_predicted = None  # eq. 8's tick: no prediction to compare with
-            self.tau[:] = self.tau_fallback
+            self.spring_torques(q, qdot, self.tau_unsaturated, self.tau)  # eq. 8's, only now
+            self.tau_fallback[:] = self.tau
             return self.tau
         self.last_solved = True
         self.qddot[:] = x
@@ -241,6 +240,12 @@ class QpController(WholeBodyController):
         np.minimum(np.maximum(tau, self._torque_low, out=self.tau), self.robot.torque_limit, out=self.tau)
         return self.tau
 
+    def fallback_torques(self) -> NDArray[np.float64]:
+        """Eq. 8's saturated torques for this tick [N·m] (into :attr:`tau_fallback`), which a
+        failed solve uses; a solved tick does not compute them."""
+        robot = self.robot
+        return self.spring_torques(robot.q, robot.qdot, np.zeros(self._n), self.tau_fallback)
+
     def assemble(self, targets: HandTargets, epsilon: float) -> None:
         """Fill this tick's QP in place (after eq. 8's tick updated the model and the references).
 
@@ -251,106 +256,39 @@ class QpController(WholeBodyController):
         s, robot, n = self.settings, self.robot, self._n
         q, qdot = robot.q, robot.qdot
         dyn = self.dynamics
-        dyn.update(q, qdot)
+        dyn.update(qdot)  # on the model's data, at the q its update just set
         J = robot.jacobian
         if not self._jac_started:
             self._jac_prev[:] = J
             self._jac_started = True
-        bias = self.task_bias  # J̇·q̇ by a backward difference of the Jacobians [m/s², rad/s²]
-        np.subtract(J, self._jac_prev, out=self._Jw)
-        np.dot(self._Jw, qdot, out=bias)
-        bias *= 1.0 / self.dt
-        self._jac_prev[:] = J
-
-        err, rate = self._err, self._rate_qp
-        err[:] = self._error
-        rate[:] = self._rate
-        force = self.palm_force
-        force[:] = 0.0
-        stiffness, band = self._palm_stiffness, s.squeeze_deadband
-        for i, rows in enumerate(self._pos_rows):
-            e = err[rows]
-            size = math.sqrt(float(e @ e))
-            if size > band:  # blocked or loaded: eq. 8's spring takes the excess
-                excess = force[i]
-                np.multiply(e, 1.0 - band / size, out=excess)
-                e -= excess
-                excess *= stiffness
         share = 1.0 if s.load_feedforward == "estimate" else epsilon
-        lift_each = 0.5 * share * self.mass_estimate * GRAVITY  # (ε·)g_obj, shared by the palms
-        J_lin = self._J_lin  # both palms' linear rows
-        np.take(J, self._lin_rows, axis=0, out=J_lin)
-        base = self._base
-        np.add(J[self._lift_rows[0]], J[self._lift_rows[1]], out=base)
-        base *= lift_each
-        base += dyn.bias
-        spring = np.dot(force.reshape(-1), J_lin, out=self._spring)
-        scale = spring_scale(base, spring, self._spring_limit, self._n_tmp)
-        force *= scale
-        force[:, 2] += lift_each
-        self.spring_scale = scale
-        load = self._load  # what the palms carry, fed forward or not [N]
-        load[:] = 0.5 * self.load_mass * GRAVITY
-
-        com = self._com_rows
-        if self.planner is not None:  # damp the CoM error's rate, not the CoM velocity (eq. 8's)
-            if self._com_desired_prev is not None:
-                rate[com] -= (self.com_desired - self._com_desired_prev) / self.dt
-                self._com_desired_prev[:] = self.com_desired
-            else:
-                self._com_desired_prev = self.com_desired.copy()
-        acc = self.task_acceleration
-        np.multiply(self._kp, err, out=acc)
-        acc -= np.multiply(self._kd, rate, out=self._rows_tmp)
-        for side, rows in zip(("left", "right"), self._pos_rows):  # the targets' own acceleration, differenced
-            v = targets.velocity[side]
-            prev = self._vel_prev.get(side)
-            if prev is not None:
-                acc[rows] += (v - prev) / self.dt
-                prev[:] = v
-            else:
-                self._vel_prev[side] = np.array(v, dtype=float)
+        par, flags = self._par, self._rows
+        par[2] = 0.5 * share * self.mass_estimate * GRAVITY  # (ε·)g_obj, shared by the palms [N]
+        par[3] = 0.5 * share * self.mass_estimate  # the fed-forward object as a point mass per palm [kg]
+        load_each = par[4] = 0.5 * self.load_mass * GRAVITY  # what each palm carries, fed forward or not [N]
+        soft = 1.0
         if self.planner is not None and self._tick <= self._soft_start_ticks:  # eq. 8's CoM soft start
             x = (self._tick - 1) / self._soft_start_ticks
-            acc[com] *= x * x * (3.0 - 2.0 * x)
-        post = self.posture_acceleration
-        np.subtract(self.posture, q, out=post)
-        post *= s.posture_kp
-        post -= np.multiply(qdot, s.posture_kd, out=self._n_tmp)
-
-        offset, M = self.offset, self.mass_matrix
-        np.multiply(spring, scale, out=offset)
-        offset += base
-        M[:] = dyn.mass_matrix
-        held = 0.5 * share * self.mass_estimate  # the fed-forward object as a point mass per palm [kg]
-        if held > 0:  # its inertia too: τ += Σ m_h·J_pᵀ(J_p·q̈ + J̇_p·q̇)
-            JtJ = np.dot(J_lin.T, J_lin, out=self._JtJ)
-            JtJ *= held
-            M += JtJ
-            offset += np.dot(bias[self._lin_rows], J_lin, out=self._n_tmp) * held
-        Jw = np.multiply(J, self._weights, out=self._Jw)
-        H, f = self.H, self.f
-        np.dot(J.T, Jw, out=H)
-        self._H_diag += s.posture_weight
-        np.subtract(acc, bias, out=self._rows_tmp)
-        np.dot(self._rows_tmp, Jw, out=f)
-        f *= -1.0
-        f -= np.multiply(post, s.posture_weight, out=self._n_tmp)
-        if s.torque_weight > 0:
-            H += s.torque_weight * (M.T @ M)
-            f += s.torque_weight * (M.T @ offset)
-
-        A, lower, upper = self.A, self.lower, self.upper
-        A[:n] = M
-        limit = robot.torque_limit
-        np.subtract(limit, offset, out=upper[n:2 * n])
-        np.subtract(self._torque_low, offset, out=lower[n:2 * n])
-        self.zmp.rows(robot.mass, robot.com, robot.com_jacobian, bias[com], robot.palm_positions(), load,
-                      out=self._zmp_out)
-        self._observe_zmp(load)
+            soft = x * x * (3.0 - 2.0 * x)
+        par[5] = soft
+        velocity = targets.velocity
+        self.spring_scale = self._fill_qp(
+            J, self._jac_prev, q, qdot, self._error, self._rate, flags, par, self._gains, self._limits,
+            self._palm_stiffness, self._nnr, robot.joint_range, dyn.mass_matrix, dyn.bias, robot.com,
+            robot.palm_positions(), self.com_desired, self._com_desired_prev, velocity["left"], velocity["right"],
+            self._vel_prev, self.posture, self._err, self._rate_qp, self.task_bias, self.task_acceleration,
+            self.posture_acceleration, self.palm_force, self._spring, self.offset, self.mass_matrix, self.H, self.f,
+            self.A, self.lower, self.upper)
+        flags[3] = 1  # the targets' velocities are known from now on
+        flags[4] = self.planner is not None  # and the CoM reference's (when there is one)
+        load = self._load
+        load[0] = load[1] = load_each
+        self._zmp_force_z = robot.mass * GRAVITY + 2.0 * load_each
+        self._zmp_load = load
         if self._observer_gain > 0:
+            self._observe_zmp(load)
+            upper = self.upper
             upper[2 * n:] -= self._zmp_force_z * (self.zmp.normals @ self.zmp_disturbance)
-        joint_acceleration_bounds(q, qdot, robot.joint_range, s.joint_velocity, s.horizon_s, out=self._bounds_out)
 
     def _observe_zmp(self, load: NDArray[np.float64]) -> None:
         """Update the ZMP disturbance: measured (F/T) minus what last tick's q̈ predicted [m].

@@ -32,41 +32,48 @@ GRAVITY = 9.81
 
 
 class FixedBaseDynamics:
-    """M(q) and h(q, q̇) of the controller's model in the paper's joint order, on its own MjData.
+    """M(q) and h(q, q̇) of the controller's model in the paper's joint order.
 
-    A separate MjData keeps :class:`RobotModel`'s zero-velocity RNE (its gravity torques) intact.
+    :meth:`update` works on the model's own MjData right after :meth:`RobotModel.update
+    <heavylift.core.model.RobotModel.update>` (which ran ``mj_kinematics`` and ``mj_comPos`` at
+    this q): one forward-position pass a tick serves eq. 8, the load estimator and the QP. Only the
+    velocity terms are added (``mj_comVel``, ``mj_rne``), and that data's ``qvel``, ``cvel`` and
+    ``cdof_dot`` are put back to zero afterwards, so its ``mj_rne`` keeps giving pure gravity torques.
     """
 
     def __init__(self, robot: RobotModel) -> None:
         self.model = robot.model
-        self.data = mujoco.MjData(robot.model)
+        self.robot = robot
+        d = robot.data
+        self._qvel, self._cvel, self._cdof_dot = d.qvel, d.cvel, d.cdof_dot
         self._qadr, self._dadr = robot._qadr, robot._dadr
         nv, n = robot.model.nv, len(robot._dadr)
         self._full = np.zeros((nv, nv))
         self._bias = np.zeros(nv)
-        self._ix = np.ix_(self._dadr, self._dadr)
+        #: M's entries in the paper's joint order, as flat indices into the nv×nv matrix
+        self._flat = (self._dadr[:, None] * nv + self._dadr[None, :]).astype(np.intp)
         #: Joint-space inertia M(q) [kg·m²], n×n.
         self.mass_matrix = np.zeros((n, n))
         #: Coriolis, centrifugal and gravity torques h(q, q̇) [N·m].
         self.bias = np.zeros(n)
         self._make_m = getattr(mujoco, "mj_makeM", None) or mujoco.mj_crb
-        self._new_full_m = not hasattr(self.data, "qM")
+        self._new_full_m = not hasattr(d, "qM")
 
-    def update(self, q: NDArray[np.float64], qdot: NDArray[np.float64]) -> None:
-        """Recompute M and h at ``q`` [rad], ``qdot`` [rad/s]."""
-        m, d = self.model, self.data
-        d.qpos[self._qadr] = q
-        d.qvel[self._dadr] = qdot
-        mujoco.mj_kinematics(m, d)
-        mujoco.mj_comPos(m, d)
-        self._make_m(m, d)
+    def update(self, qdot: NDArray[np.float64]) -> None:
+        """Recompute M and h at the model's current q (its last ``update``) and ``qdot`` [rad/s]."""
+        m, d = self.model, self.robot.data
+        self._make_m(m, d)  # composite rigid bodies: cinert and cdof from mj_comPos
+        self._qvel.put(self._dadr, qdot)
         mujoco.mj_comVel(m, d)
         mujoco.mj_rne(m, d, 0, self._bias)
+        self._qvel.fill(0.0)
+        self._cvel.fill(0.0)
+        self._cdof_dot.fill(0.0)
         if self._new_full_m:
             mujoco.mj_fullM(m, d, self._full)
         else:  # MuJoCo 3.x: mj_fullM(m, dst, qM)
             mujoco.mj_fullM(m, self._full, d.qM)
-        self.mass_matrix[:] = self._full[self._ix]
+        self._full.take(self._flat, out=self.mass_matrix)
         self._bias.take(self._dadr, out=self.bias)
 
 
@@ -128,7 +135,9 @@ class ZmpRows:
         self.normals = normals
         self.offsets = offsets
         k = len(offsets)
-        self._nnr = np.vstack([normals.T, offsets])  # rows n_x, n_y, r (3×k)
+        #: rows n_x, n_y, r (3×k)
+        self.nnr = np.vstack([normals.T, offsets])
+        self._nnr = self.nnr
         self._vec = np.zeros(3)
         self._coef = np.zeros((3, k))
         self._tmp = np.zeros(k)
