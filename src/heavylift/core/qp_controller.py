@@ -50,7 +50,6 @@ from heavylift.exceptions import ConfigError
 from heavylift.robots.support import SupportRegion
 
 log = logging.getLogger(__name__)
-_all = np.logical_and.reduce  # a ufunc reduction: ndarray.all goes through a Python wrapper
 
 
 
@@ -125,7 +124,7 @@ class QpController(WholeBodyController):
 
         # imported here, not with the module: the scenario schema imports QpSettings, and numba's
         # import (≈ 1 s) should not be paid by every eq. 8 run
-        from heavylift.core.qp_kernel import fill_qp
+        from heavylift.core.qp_kernel import fill_qp, qp_torques
 
         self.settings = s = settings
         if s.solver not in qpsolvers.available_solvers:
@@ -196,7 +195,7 @@ class QpController(WholeBodyController):
         self._spring = np.zeros(n)
         self._load = np.zeros(2)
         self._nnr = self.zmp.nnr
-        self._fill_qp = fill_qp
+        self._fill_qp, self._qp_torques = fill_qp, qp_torques
         self.solve_failures = 0
         self.failure_times: list[float] = []
         self._solve_us: list[float] = []
@@ -217,7 +216,9 @@ class QpController(WholeBodyController):
             log.debug("QP solver %s raised %s", self.settings.solver, err)
             x = None
         self._solve_us.append((time.perf_counter() - start) * 1e6)
-        if x is None or not _all(np.isfinite(x)):
+        robot, friction = self.robot, self.friction_compensator
+        if x is None or not self._qp_torques(self.mass_matrix, x, self.offset, self._torque_low, robot.torque_limit,
+                                             self.qddot, self.tau_unsaturated, self.tau, friction is None):
             self.last_solved = False
             self.solve_failures += 1
             t = (self._tick - 1) * self.dt
@@ -229,15 +230,13 @@ class QpController(WholeBodyController):
             self.spring_torques(q, qdot, self.tau_unsaturated, self.tau)  # eq. 8's, only now
             self.tau_fallback[:] = self.tau
             return self.tau
-        self.last_solved = True
-        self.qddot[:] = x
+        self.last_solved = True  # q̈ and τ = M_eff·q̈ + offset written, saturated unless friction comes first
         if self._observer_gain > 0:
             self._predict_zmp()
-        tau = np.dot(self.mass_matrix, x, out=self.tau_unsaturated)
-        tau += self.offset
-        if self.friction_compensator is not None:  # as in eq. 8's tick (heavylift.core.friction)
-            tau += self.friction_compensator.torque(qdot, tau, self.robot, 0.5 * self.mass_estimate * GRAVITY)
-        np.minimum(np.maximum(tau, self._torque_low, out=self.tau), self.robot.torque_limit, out=self.tau)
+        if friction is not None:  # as in eq. 8's tick (heavylift.core.friction)
+            tau = self.tau_unsaturated
+            tau += friction.torque(qdot, tau, robot, 0.5 * self.mass_estimate * GRAVITY)
+            np.minimum(np.maximum(tau, self._torque_low, out=self.tau), robot.torque_limit, out=self.tau)
         return self.tau
 
     def fallback_torques(self) -> NDArray[np.float64]:

@@ -215,3 +215,24 @@ def fill_qp(J: F64, J_prev: F64, q: F64, qdot: F64, err_in: F64, rate_in: F64,
         lower[j] = low
         upper[j] = high
     return scale
+
+
+@njit(cache=True)
+def qp_torques(M: F64, x: F64, offset: F64, low: F64, high: F64, qddot: F64, unsaturated: F64, out: F64,
+               saturate: bool) -> bool:  # pragma: no cover
+    """τ = M_eff·q̈ + offset [N·m] of a solution ``x`` = q̈ [rad/s²]: False (nothing written) if ``x``
+    is not finite; else q̈ into ``qddot``, τ into ``unsaturated`` and, if ``saturate``, τ clipped
+    to [low, high] into ``out``."""
+    n = x.shape[0]
+    for j in range(n):
+        if not math.isfinite(x[j]):
+            return False
+    for i in range(n):
+        qddot[i] = x[i]
+        s = 0.0
+        for j in range(n):
+            s += M[i, j] * x[j]
+        unsaturated[i] = s + offset[i]
+        if saturate:
+            out[i] = min(max(unsaturated[i], low[i]), high[i])
+    return True
