@@ -115,7 +115,8 @@ class QpController(WholeBodyController):
 
     Task rows come from eq. 8's :class:`~heavylift.core.tasks.TaskStack` (``self.tasks``), sizes
     from the model: nothing here knows the robot. Every matrix of the QP is allocated once and
-    refilled in place each tick (the tick's cost is NumPy call overhead, not arithmetic).
+    refilled in place each tick by one compiled call (:func:`heavylift.core.qp_kernel.fill_qp`:
+    in NumPy the tick's cost was ≈ 60 calls' overhead, not arithmetic).
     """
 
     def __init__(self, *args: Any, support: SupportRegion, settings: QpSettings, **kwargs: Any) -> None:
