@@ -1,53 +1,100 @@
 """jt vs qp (issue 18): one run's summary plus the reaching-phase errors and the controller tick.
 
-    uv run python benchmarks/qp_compare.py SCENARIO jt|qp [KEY=VALUE ...]
+    uv run python benchmarks/qp_compare.py SCENARIO jt|qp [--robot NAME|FILE.yaml] [KEY=VALUE ...]
+
+SCENARIO is a shipped scenario or YAML file, or one of the robot-relative names
+
+- ``table1``: the Table 1 pick-up: ``pickup``, with ``--robot`` the robot's own (``pickup_NAME``
+  if shipped, as ``heavylift compare --robot``);
+- ``quick``: the quick lift: ``pickup_quick``; with ``--robot`` (not kist19) the robot's own
+  pick-up done as pickup_quick does Table 1's: the first lift segment (the straight raise) in
+  1 s with eps of eq. 8 at 1 from its start, ramped in 0.1 s (``controller.feedforward_ramp_s``);
+- ``circle``: ``circle``; with ``--robot`` the circle scenario on that robot (``robot.spec``).
 
 Prints JSON: the summary keys of the README's QP table, the palm (3D, plant) and CoM x errors
 RMS over the ``approach`` phase [m], mean Στ² over the run and the hold [N²m²], and the
-median/p99 of every controller ``step`` call of the run [µs].
+median/p99 of every controller ``step`` call of the run [µs]; and the scenario and overrides
+it ran (``ran``), so ``heavylift run`` can repeat it.
 """
+import argparse
 import json
-import sys
+import os
 import time
 
 import numpy as np
 
+from heavylift.analysis.metrics import summarize
+from heavylift.cli.commands.run import robot_scenario
+from heavylift.core.controller import WholeBodyController
+from heavylift.core.qp_controller import QpController
 from heavylift.scenario.load import load_scenario
 from heavylift.sim import runner as S
-from heavylift.core.controller import WholeBodyController
-from heavylift.analysis.metrics import summarize
-from heavylift.core.qp_controller import QpController
-scen, kind = sys.argv[1], sys.argv[2]
-extra = sys.argv[3:]
-cfg = load_scenario(scen, [f"controller.kind={kind}"] + extra)
-ticks = []
-def wrap(cls):
-    orig = cls.step
-    def step(self, *a):
-        t = time.perf_counter()
-        r = orig(self, *a)
-        ticks.append(time.perf_counter() - t)
-        return r
-    cls.step = step
-wrap(QpController if kind == "qp" else WholeBodyController)
-r = S.run_scenario(cfg)
-s = summarize(r)
-log = r.log.arrays()
-ph = {n: i for i, n in enumerate(r.log.phases)}
-out = {k: s.get(k) for k in ["success", "reason", "zmp_margin_min_m", "object_slip_m", "object_lift_m",
-       "max_plate_tilt_deg", "controller", "qp_solver", "qp_solve_failures", "qp_solve_us",
-       "tau2_mean_Nm2", "tau2_near_Nm2", "tau2_far_Nm2", "track_err_rms_m", "com_err_rms_m", "wall_time_s"]}
-tau2 = (log["tau"].astype(float) ** 2).sum(1)
-out["tau2_mean_run_Nm2"] = float(tau2.mean())
-if "hold" in ph:
-    out["tau2_mean_hold_Nm2"] = float(tau2[log["phase"] == ph["hold"]].mean())
-if "approach" in ph:
-    m = log["phase"] == ph["approach"]
-    pe = np.linalg.norm(log["palm"][m] - log["palm_target"][m], axis=2)
-    d = (log["com_desired"][m] - log["com"][m]).astype(float)
-    out["reach_palm_err_rms_m"] = float(np.sqrt(np.mean(pe ** 2)))
-    out["reach_com_x_err_rms_m"] = float(np.sqrt(np.mean(d[:, 0] ** 2)))
-    out["reach_com_xz_err_rms_m"] = float(np.sqrt(np.mean(d[:, 0] ** 2 + d[:, 2] ** 2)))
-tk = np.array(ticks) * 1e6
-out["controller_tick_us"] = {"median": float(np.median(tk)), "p99": float(np.percentile(tk, 99))}
-print(json.dumps(out, indent=1, default=str))
+from heavylift.studies.sweep_spec import override_strings
+
+
+def resolve(name: str, robot: str | None) -> tuple[str, list[str]]:
+    """The scenario and ``--set`` overrides of a (robot-relative) scenario name."""
+    own_robot = robot not in (None, "kist19")
+    if name == "table1":
+        return robot_scenario("pickup", robot if own_robot else None)
+    if name == "quick":
+        if not own_robot:
+            return "pickup_quick", []
+        scenario, extra = robot_scenario("pickup", robot)
+        tasks = [t.to_dict() for t in load_scenario(scenario, extra).tasks]
+        first = next(i for i, t in enumerate(tasks) if t["phase"] == "lift")
+        tasks[first] = {**tasks[first], "move": 1.0, "feedforward": True}
+        return scenario, [*extra, *override_strings({"tasks": tasks, "controller.feedforward_ramp_s": 0.1})]
+    return robot_scenario(name, robot if own_robot else None)
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("scenario")
+    p.add_argument("kind", choices=("jt", "qp"))
+    p.add_argument("--robot", default=None)
+    p.add_argument("overrides", nargs="*", metavar="KEY=VALUE")
+    args = p.parse_args()
+    scen, extra = resolve(args.scenario, args.robot)
+    extra = [*extra, f"controller.kind={args.kind}", *args.overrides]
+    cfg = load_scenario(scen, extra)
+    ticks = []
+
+    def wrap(cls):
+        orig = cls.step
+
+        def step(self, *a):
+            t = time.perf_counter()
+            r = orig(self, *a)
+            ticks.append(time.perf_counter() - t)
+            return r
+        cls.step = step
+    wrap(QpController if args.kind == "qp" else WholeBodyController)
+    r = S.run_scenario(cfg)
+    s = summarize(r)
+    log = r.log.arrays()
+    ph = {n: i for i, n in enumerate(r.log.phases)}
+    out = {k: s.get(k) for k in ["success", "reason", "zmp_margin_min_m", "object_slip_m", "object_lift_m",
+           "object_target_error_m", "max_plate_tilt_deg", "max_base_tilt_deg", "controller", "qp_solver",
+           "qp_solve_failures", "qp_solve_us", "tau2_mean_Nm2", "tau2_near_Nm2", "tau2_far_Nm2",
+           "track_err_rms_m", "com_err_rms_m", "wall_time_s"]}
+    tau2 = (log["tau"].astype(float) ** 2).sum(1)
+    out["tau2_mean_run_Nm2"] = float(tau2.mean())
+    if "hold" in ph:
+        out["tau2_mean_hold_Nm2"] = float(tau2[log["phase"] == ph["hold"]].mean())
+    if "approach" in ph:
+        m = log["phase"] == ph["approach"]
+        pe = np.linalg.norm(log["palm"][m] - log["palm_target"][m], axis=2)
+        d = (log["com_desired"][m] - log["com"][m]).astype(float)
+        out["reach_palm_err_rms_m"] = float(np.sqrt(np.mean(pe ** 2)))
+        out["reach_com_x_err_rms_m"] = float(np.sqrt(np.mean(d[:, 0] ** 2)))
+        out["reach_com_xz_err_rms_m"] = float(np.sqrt(np.mean(d[:, 0] ** 2 + d[:, 2] ** 2)))
+    tk = np.array(ticks) * 1e6
+    out["controller_tick_us"] = {"median": float(np.median(tk)), "p99": float(np.percentile(tk, 99))}
+    out["load_average_1min"] = os.getloadavg()[0]
+    out["ran"] = {"scenario": scen, "overrides": extra}
+    print(json.dumps(out, indent=1, default=str))
+
+
+if __name__ == "__main__":
+    main()

@@ -188,7 +188,8 @@ for argv in [["compare", "nosuch"], ["compare", "pickup", "--planners", "magic"]
              ["compare", "pickup", "--out", "notes/t.txt"], ["compare", "pickup", "--set", "object.mass=-1"],
              ["compare", "pickup", "--out", "."], ["compare", "pickup", "--seed", "-3"],
              ["compare", "pickup", "--out", "/proc/x"], ["compare", "bomb9.yaml"],
-             ["compare", "pickup", "--out", "sweepdir"]]:
+             ["compare", "pickup", "--out", "sweepdir"], ["compare", "pickup", "--robot", "nosuch"],
+             ["compare", "circle", "--robot", "notes"]]:
     case("-".join(argv)[:60], argv, "bomb9.yaml", "sweepdir/heavylift.json", "sweepdir/sweep.json")
 
 # --------------------------------------------------------------- plot

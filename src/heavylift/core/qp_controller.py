@@ -77,6 +77,10 @@ class QpSettings:
         horizon_s: horizon of the joint range bounds [s].
         joint_velocity: joint speed limit [rad/s].
         squeeze_deadband: d_0, inward palm error left to the acceleration task [m].
+        rotation_deadband: θ_0, palm orientation error left to the acceleration task [rad]; the
+            excess becomes eq. 8's rotational spring K_tp,rot·(excess), fed forward (an
+            unmodelled moment on a light wrist, which the acceleration task resists only with
+            the wrist's tiny inertia times its gain, docs/qp.md).
         load_feedforward: ``estimate``: the palms always carry the F/T estimate m̂·g in the
             inverse dynamics; ``epsilon``: only eq. 8's share ε·m̂·g. (The ZMP rows always count
             the load: it pulls on the palms whether it is fed forward or not.)
@@ -106,6 +110,7 @@ class QpSettings:
     horizon_s: float = 0.1
     joint_velocity: float = 4.0
     squeeze_deadband: float = 0.01
+    rotation_deadband: float = 0.05
     load_feedforward: str = "epsilon"
     load_cutoff_hz: float = 30.0
     torque_headroom: float = 0.9
@@ -157,6 +162,9 @@ class QpController(WholeBodyController):
         weights[self._com_rows] = s.com_weight if self.planner is not None else 0.0
         self._weights = weights[:, None]
         self._palm_stiffness = np.asarray(self.gains.hand_stiffness[:3], dtype=float)
+        self._rot_stiffness = np.asarray(self.gains.hand_stiffness[3:6], dtype=float)
+        self._palm_rot_rows = [np.asarray(stack.rotation_rows(side)) for side in sides]
+        self._ang_rows = np.concatenate(self._palm_rot_rows)
         self._spring_limit = s.torque_headroom * robot.torque_limit
         self._vel_prev: dict[str, NDArray[np.float64]] = {}
         self._com_desired_prev: NDArray[np.float64] | None = None
@@ -171,6 +179,7 @@ class QpController(WholeBodyController):
         self.task_bias = np.zeros(rows)
         self.posture_acceleration = np.zeros(n)
         self.palm_force = np.zeros((2, 3))
+        self.palm_moment = np.zeros((2, 3))
         self.qddot = np.zeros(n)
         self.last_solved = False
         self.spring_scale = 1.0
@@ -192,6 +201,8 @@ class QpController(WholeBodyController):
         self._jac_started = False
         self._err, self._rate_qp = np.zeros(rows), np.zeros(rows)
         self._Jw, self._J_lin = np.zeros((rows, n)), np.zeros((len(self._lin_rows), n))
+        self._J_ang = np.zeros((len(self._ang_rows), n))
+        self._moment_spring = np.zeros(n)
         self._JtJ = np.zeros((n, n))
         self._rows_tmp, self._n_tmp, self._n_tmp2 = np.zeros(rows), np.zeros(n), np.zeros(n)
         self._base, self._spring = np.zeros(n), np.zeros(n)
@@ -276,6 +287,18 @@ class QpController(WholeBodyController):
                 np.multiply(e, 1.0 - band / size, out=excess)
                 e -= excess
                 excess *= stiffness
+        moment = self.palm_moment  # the same for the orientation beyond θ_0: eq. 8's rotational spring
+        moment[:] = 0.0
+        twisted = False
+        for i, rot in enumerate(self._palm_rot_rows):
+            e_rot = err[rot]
+            size = math.sqrt(float(e_rot @ e_rot))
+            if size > s.rotation_deadband:
+                excess = moment[i]
+                np.multiply(e_rot, 1.0 - s.rotation_deadband / size, out=excess)
+                err[rot] = e_rot - excess
+                excess *= self._rot_stiffness
+                twisted = True
         share = 1.0 if s.load_feedforward == "estimate" else epsilon
         lift_each = 0.5 * share * self.mass_estimate * GRAVITY  # (ε·)g_obj, shared by the palms
         J_lin = self._J_lin  # both palms' linear rows
@@ -285,8 +308,13 @@ class QpController(WholeBodyController):
         base *= lift_each
         base += dyn.bias
         spring = np.dot(force.reshape(-1), J_lin, out=self._spring)
+        if twisted:
+            J_ang = self._J_ang
+            np.take(J, self._ang_rows, axis=0, out=J_ang)
+            spring += np.dot(moment.reshape(-1), J_ang, out=self._moment_spring)
         scale = spring_scale(base, spring, self._spring_limit, self._n_tmp)
         force *= scale
+        moment *= scale
         force[:, 2] += lift_each
         self.spring_scale = scale
         load = self._load  # what the palms carry, fed forward or not [N]

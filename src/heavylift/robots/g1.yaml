@@ -49,6 +49,11 @@ pickup:
     s_x: 0.56
     k_x: 0.14
     tau: 0.5
+  controller:
+    # the QP (controller.kind: qp) squeezes with its palm spring beyond a dead band (1 cm by
+    # default), 10 N less than eq. 8's 30 N here: the box crept out in pitch (as eq. 8's with a
+    # 2.5 cm squeeze, below); 3 mm gives 27 N (docs/qp.md)
+    qp_squeeze_deadband: 0.003
   tasks:
     - {phase: settle, hold: 1.0}
     # palms 5 cm off the box's side faces, then 3 cm past them: the y springs (1000 N/m) squeeze

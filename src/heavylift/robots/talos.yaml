@@ -81,6 +81,13 @@ pickup:
     com_damping: [300, 80, 80]
     joint_damping: 0.5
     posture_stiffness: 2.0
+    # the QP (controller.kind: qp) tracks the palms' orientation by acceleration; its default gain
+    # (400 1/s²) asked 360 rad/s² of the 0.9 rad between the half-sitting palms and the targets'
+    # fingers-forward frame, unreachable within the arm ranges (6 joints pinned at their limits,
+    # palms still 0.3 rad and 75-90 mm off at the end of the approach, the box 5.8 cm short):
+    # as soft as eq. 8's 10 N·m/rad here, critically damped (docs/qp.md)
+    qp_palm_rot_kp: 4.0
+    qp_palm_rot_kd: 4.0
   tasks:
     - {phase: settle, hold: 1.0}
     # palms 7 cm off the side faces, then 10 cm past them: the y springs (300 N/m) squeeze with

@@ -179,6 +179,7 @@ class ControllerSection:
     qp_horizon_s: float = leaf(up_to(_QP.horizon_s, 10.0, " s"))
     qp_joint_velocity: float = leaf(up_to(_QP.joint_velocity, 100.0, " rad/s"))
     qp_squeeze_deadband: float = leaf(between(_QP.squeeze_deadband, 0.0, 1.0, " m"))
+    qp_rotation_deadband: float = leaf(between(_QP.rotation_deadband, 0.0, 3.15, " rad"))
     qp_load_cutoff_hz: float = leaf(up_to(_QP.load_cutoff_hz, 500.0, " Hz"))
     qp_zmp_observer_hz: float = leaf(between(_QP.zmp_observer_hz, 0.0, 500.0, " Hz"))  # 0: off
     qp_zmp_observer_limit: float = leaf(between(_QP.zmp_observer_limit, 0.0, 1.0, " m"))

@@ -1,4 +1,4 @@
-"""``heavylift compare SCENARIO``: one scenario run with several CoM planners, side by side.
+"""``heavylift compare SCENARIO``: one scenario run with several CoM planners (and controllers), side by side.
 
 Every planner gets a full run folder ``DIR/PLANNER`` (as ``heavylift run`` writes it); the
 runs go to two worker processes. ``DIR`` then gets the comparison figures
@@ -114,12 +114,16 @@ def format_table(summaries: dict[str, dict[str, Any]], planners: list[str]) -> s
     return "\n".join(rows)
 
 
-def default_compare_dir(config: Scenario, controllers: Sequence[str | None]) -> Path:
+def default_compare_dir(config: Scenario, controllers: Sequence[str | None], robot: str | None = None) -> Path:
     """``runs/compare-SCENARIO``; without ``--controllers`` (``[None]``) every run has the scenario's
-    controller, and a qp comparison is ``runs/compare-SCENARIO-qp`` so it does not replace the jt one."""
+    controller, and a qp comparison is ``runs/compare-SCENARIO-qp`` so it does not replace the jt one.
+    ``robot``, a robot swapped in by ``--robot`` (on a scenario not its own), adds its name
+    (``runs/compare-circle-g1``), so it does not replace the shipped robot's comparison."""
     from heavylift.studies.runs import controller_tag
 
     tag = controller_tag(config) if controllers == [None] else ""
+    if robot:
+        tag = f"-{Path(robot).stem}{tag}"
     return Path("runs") / f"compare-{config.name}{tag}"
 
 
@@ -130,20 +134,31 @@ def _write_json(path: Path, data: dict[str, Any]) -> None:
     write_atomically(path, json.dumps(json_safe(data), indent=2) + "\n")
 
 
-def _compare(args: argparse.Namespace) -> int:
-    from heavylift.io.runlog import load_log
-    from heavylift.reports.compare_plots import ComparedRun, write_compare_figures
+def compare_configs(args: argparse.Namespace) -> tuple[list[str], dict[str, Scenario], str | None]:
+    """The runs of a comparison: one per planner and controller, named by what varies (``bpb``,
+    or ``qp``, or ``bpb-qp``), each the scenario (``--robot``: :func:`robot_scenario`) resolved;
+    and the robot swapped in by ``robot.spec`` (None for a scenario of the robot's own)."""
+    from heavylift.cli.commands.run import robot_scenario
 
     planner_names = parse_planners(args.planners)
     controllers = parse_controllers(args.controllers) if args.controllers else [None]
-    # one run per planner and controller, named by what varies (bpb, or qp, or bpb-qp)
+    scenario, robot = robot_scenario(args.scenario, getattr(args, "robot", None))
     planners, configs = [], {}
     for p in planner_names:
         for c in controllers:
             name = p if c is None else (c if len(planner_names) == 1 else f"{p}-{c}")
             extra = [] if c is None else [f"controller.kind={c}"]
             planners.append(name)
-            configs[name] = load_scenario(args.scenario, [*args.overrides, *extra], planner=p, seed=args.seed)
+            configs[name] = load_scenario(scenario, [*robot, *args.overrides, *extra], planner=p, seed=args.seed)
+    return planners, configs, (args.robot if robot else None)
+
+
+def _compare(args: argparse.Namespace) -> int:
+    from heavylift.io.runlog import load_log
+    from heavylift.reports.compare_plots import ComparedRun, write_compare_figures
+
+    controllers = parse_controllers(args.controllers) if args.controllers else [None]
+    planners, configs, swapped = compare_configs(args)
     name = configs[planners[0]].name
     from heavylift.io.outputs import (
         check_output_dir,
@@ -156,8 +171,8 @@ def _compare(args: argparse.Namespace) -> int:
     from heavylift.scenario.bounds import run_folder_bytes
     from heavylift.studies.runs import earlier_folder
 
-    out = check_output_dir(args.out if args.out is not None else default_compare_dir(configs[planners[0]], controllers),
-                           "compare")
+    out = check_output_dir(args.out if args.out is not None else default_compare_dir(configs[planners[0]], controllers,
+                                                                                         swapped), "compare")
     folders = {p: out / p for p in planners}
     need = sum(run_folder_bytes(configs[p]) for p in planners)
     check_output_dir(out, "compare", need_bytes=need)
@@ -211,4 +226,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a scenario field for every run, e.g. --set plate.radius=0.2 (repeatable)")
+    p.add_argument("--robot", default=None, metavar="NAME|FILE.yaml",
+                   help="compare on this robot: for pickup its own pick-up (pickup_NAME if shipped), "
+                        "for any other scenario that scenario with robot.spec=NAME (as run and chart)")
     p.set_defaults(func=_compare)

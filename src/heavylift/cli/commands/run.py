@@ -23,6 +23,31 @@ def add_scenario_arguments(p: argparse.ArgumentParser) -> None:
                         "(the same as --set robot.spec=...)")
 
 
+def robot_scenario(scenario: str, robot: str | None) -> tuple[str, list[str]]:
+    """The scenario and overrides ``--robot NAME|FILE.yaml`` stands for, as ``heavylift chart``
+    reads it: the pick-up (``pickup``) becomes the robot's own ``pickup_NAME`` where one is
+    shipped; any other scenario (or a robot without its own pick-up) is run with
+    ``robot.spec=NAME``. A robot that is neither a shipped profile nor a valid mapping file is a
+    ConfigError naming ``--robot``.
+    """
+    from heavylift.exceptions import ConfigError, RobotSpecError
+
+    if robot is None:
+        return scenario, []
+    if not robot.strip():
+        raise ConfigError("--robot: empty; name a shipped profile (heavylift robots) or a mapping YAML")
+    from heavylift.robots.spec import load_robot_spec
+
+    try:
+        load_robot_spec(robot)
+    except RobotSpecError as err:
+        raise ConfigError(f"--robot {robot!r}: {err}") from None
+    own = f"pickup_{robot}"
+    if scenario == "pickup" and own in shipped_scenarios():
+        return own, []
+    return scenario, [f"robot.spec={robot}"]
+
+
 def scenario_overrides(args: argparse.Namespace) -> list[str]:
     """The --set overrides with --robot in front (a later --set robot.spec wins)."""
     robot = getattr(args, "robot", None)
