@@ -231,3 +231,34 @@ def test_spring_scale_is_the_largest_share_the_torque_limits_allow() -> None:
         assert np.all(np.abs(base + alpha * spring) <= limit + 1e-9)
         if alpha < 1.0:  # and no larger share fits
             assert np.any(np.abs(base + (alpha + 1e-6) * spring) > limit)
+
+
+@pytest.mark.parametrize("angle", [0.02, 0.3])
+def test_palm_orientation_error_beyond_the_dead_band_becomes_eq8_rotational_spring(angle: float) -> None:
+    """A palm target turned by ``angle`` [rad]: inside θ_0 (0.05 rad) the acceleration task has all
+    of the error and no moment is fed forward; beyond it the task keeps θ_0 along the same axis
+    and the excess is eq. 8's K_tp,rot·(excess), restoring (same sense as the error)."""
+    ctrl = _controller([])
+    band = ctrl.settings.rotation_deadband
+    q = ctrl.robot.home_pose()
+    targets = _targets(ctrl, q, np.zeros(3))
+    c, s = math.cos(angle), math.sin(angle)
+    turn = np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+    targets.rotation["left"] = turn @ targets.rotation["left"]
+    fz = ctrl.robot.mass * 9.81
+    for _ in range(2):
+        ctrl.step(q, np.zeros_like(q), fz, targets, 0.0)
+    left = ctrl.tasks.rotation_rows("left")
+    full = ctrl._error[left]  # eq. 8's orientation error [rad]
+    kept = ctrl._err[left]  # what the acceleration task tracks
+    assert np.linalg.norm(full) == pytest.approx(math.sin(angle), rel=0.05)
+    assert np.allclose(ctrl.palm_moment[1], 0.0)  # the right palm is on target
+    if angle < band:
+        assert np.allclose(ctrl.palm_moment[0], 0.0) and np.allclose(kept, full)
+    else:
+        assert np.linalg.norm(kept) == pytest.approx(band, rel=1e-9)
+        assert np.allclose(np.cross(kept, full), 0.0, atol=1e-12)  # same axis
+        stiffness = np.asarray(ctrl.gains.hand_stiffness[3:6])
+        excess = full * (1.0 - band / np.linalg.norm(full))
+        assert np.allclose(ctrl.palm_moment[0], stiffness * excess * ctrl.spring_scale)
+        assert float(ctrl.palm_moment[0] @ full) > 0.0

@@ -21,7 +21,10 @@ task and turned into eq. 8's spring force f = K_tp·(excess) that the palm appli
 fed forward as J_pᵀ·f inside the inverse dynamics (the box pushes back with −f): the squeeze of
 eq. 8, and the spring that carries a load not yet fed forward. The springs are scaled down to
 what the joints can give after gravity and the weight (``qp_torque_headroom``). In free motion
-the error stays below d_0, so nothing changes there. The estimated object weight is fed forward
+the error stays below d_0, so nothing changes there. Likewise a palm's orientation error beyond
+θ_0 (``qp_rotation_deadband``, 0.05 rad) becomes eq. 8's rotational spring, fed forward as J_ωᵀ·m:
+an acceleration task resists an unmodelled moment on a light wrist only by the wrist's inertia
+times its gain (docs/qp.md). The estimated object weight is fed forward
 as in eq. 8 (ε·m̂·g, half per palm), and then also as a point mass m̂/2 at each palm in M;
 ``qp_load_feedforward: estimate`` feeds the whole estimate from the start instead.
 
