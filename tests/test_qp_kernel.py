@@ -59,12 +59,21 @@ def _numpy_assembly(ctrl: QpController, J_prev: np.ndarray, com_prev: np.ndarray
             force[i] = err[rows] * (1.0 - s.squeeze_deadband / size)
             err[rows] -= force[i]
             force[i] *= ctrl.gains.hand_stiffness[:3]
+    rot = [stack.rotation_rows(side) for side in SIDES]
+    moment = np.zeros((2, 3))
+    for i, rows in enumerate(rot):  # the orientation error beyond θ_0: eq. 8's rotational spring
+        size = np.linalg.norm(err[rows])
+        if size > s.rotation_deadband:
+            moment[i] = err[rows] * (1.0 - s.rotation_deadband / size)
+            err[rows] -= moment[i]
+            moment[i] *= ctrl.gains.hand_stiffness[3:6]
     share = 1.0 if s.load_feedforward == "estimate" else epsilon
     lift = 0.5 * share * ctrl.mass_estimate * GRAVITY
     base = h + lift * (J[pos[0].start + 2] + J[pos[1].start + 2])
-    spring = force.reshape(-1) @ J[lin]
+    spring = force.reshape(-1) @ J[lin] + moment.reshape(-1) @ J[np.r_[rot[0], rot[1]]]
     scale = spring_scale(base, spring, s.torque_headroom * robot.torque_limit, np.zeros(n))
     force = force * scale
+    moment = moment * scale
     force[:, 2] += lift
     rate[com] -= (ctrl.com_desired - com_prev) / ctrl.dt
     kp, kd, w = ctrl._gains
@@ -87,15 +96,17 @@ def _numpy_assembly(ctrl: QpController, J_prev: np.ndarray, com_prev: np.ndarray
     return {"H": H, "f": f, "A": np.vstack([M, G]),
             "lower": np.r_[low, -robot.torque_limit - offset, np.full(len(b), NO_BOUND)],
             "upper": np.r_[high, robot.torque_limit - offset, b], "offset": offset, "scale": scale,
-            "palm_force": force, "task_acceleration": acc, "task_bias": bias, "posture_acceleration": post}
+            "palm_force": force, "palm_moment": moment, "task_acceleration": acc, "task_bias": bias,
+            "posture_acceleration": post}
 
 
-@pytest.mark.parametrize("reach, overrides", [
-    (0.004, []),  # inside the dead band: no spring
-    (0.05, ["controller.qp_torque_weight=1e-4"]),  # springs that fit the torque limits, a torque cost
-    (0.6, ["controller.qp_load_feedforward=estimate"]),  # springs too strong: scaled down to the limits
+@pytest.mark.parametrize("reach, turn, overrides", [
+    (0.004, 0.0, []),  # inside the dead band: no spring
+    (0.05, 0.0, ["controller.qp_torque_weight=1e-4"]),  # springs that fit the torque limits, a torque cost
+    (0.6, 0.0, ["controller.qp_load_feedforward=estimate"]),  # springs too strong: scaled down to the limits
+    (0.004, 0.3, []),  # the left palm turned 0.3 rad: a rotational spring beyond θ_0 only
 ])
-def test_kernel_assembly_matches_numpy(reach: float, overrides: list[str]) -> None:
+def test_kernel_assembly_matches_numpy(reach: float, turn: float, overrides: list[str]) -> None:
     """Three ticks at moving states with a held estimate; the third's QP equals NumPy's to rounding."""
     ctrl = _controller(overrides)
     robot = ctrl.robot
@@ -107,6 +118,8 @@ def test_kernel_assembly_matches_numpy(reach: float, overrides: list[str]) -> No
     targets = HandTargets(position={s: robot.palm_position(s) + np.array([reach, -reach, reach]) for s in SIDES},
                           velocity={s: np.zeros(3) for s in SIDES},
                           rotation={s: robot.palm_rotation(s).copy() for s in SIDES})
+    c, s_ = np.cos(turn), np.sin(turn)
+    targets.rotation["left"] = np.array([[1.0, 0.0, 0.0], [0.0, c, -s_], [0.0, s_, c]]) @ targets.rotation["left"]
     for q, qdot in states:
         for side in SIDES:  # moving targets: their velocity differences enter the task accelerations
             targets.velocity[side] = rng.normal(0.0, 0.05, 3)
@@ -124,6 +137,10 @@ def test_kernel_assembly_matches_numpy(reach: float, overrides: list[str]) -> No
         assert scale == 1.0 and np.abs(ctrl.palm_force[:, 0]).min() > 10.0  # a real squeeze
     else:
         assert np.allclose(ctrl.palm_force[:, :2], 0.0)
+    if turn > ctrl.settings.rotation_deadband:
+        assert np.abs(ctrl.palm_moment[0]).max() > 1.0  # the turned palm's rotational spring [N·m]
+    else:
+        assert np.allclose(ctrl.palm_moment, 0.0)
     for name, value in expected.items():
         got = getattr(ctrl, name)
         tol = 1e-9 * max(1.0, float(np.abs(value).max()))

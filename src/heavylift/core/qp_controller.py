@@ -23,7 +23,10 @@ task and turned into eq. 8's spring force f = K_tp·(excess) that the palm appli
 fed forward as J_pᵀ·f inside the inverse dynamics (the box pushes back with −f): the squeeze of
 eq. 8, and the spring that carries a load not yet fed forward. The springs are scaled down to
 what the joints can give after gravity and the weight (``qp_torque_headroom``). In free motion
-the error stays below d_0, so nothing changes there. The estimated object weight is fed forward
+the error stays below d_0, so nothing changes there. Likewise a palm's orientation error beyond
+θ_0 (``qp_rotation_deadband``, 0.05 rad) becomes eq. 8's rotational spring, fed forward as J_ωᵀ·m:
+an acceleration task resists an unmodelled moment on a light wrist only by the wrist's inertia
+times its gain (docs/qp.md). The estimated object weight is fed forward
 as in eq. 8 (ε·m̂·g, half per palm), and then also as a point mass m̂/2 at each palm in M;
 ``qp_load_feedforward: estimate`` feeds the whole estimate from the start instead.
 
@@ -72,6 +75,10 @@ class QpSettings:
         horizon_s: horizon of the joint range bounds [s].
         joint_velocity: joint speed limit [rad/s].
         squeeze_deadband: d_0, inward palm error left to the acceleration task [m].
+        rotation_deadband: θ_0, palm orientation error left to the acceleration task [rad]; the
+            excess becomes eq. 8's rotational spring K_tp,rot·(excess), fed forward (an
+            unmodelled moment on a light wrist, which the acceleration task resists only with
+            the wrist's tiny inertia times its gain, docs/qp.md).
         load_feedforward: ``estimate``: the palms always carry the F/T estimate m̂·g in the
             inverse dynamics; ``epsilon``: only eq. 8's share ε·m̂·g. (The ZMP rows always count
             the load: it pulls on the palms whether it is fed forward or not.)
@@ -101,6 +108,7 @@ class QpSettings:
     horizon_s: float = 0.1
     joint_velocity: float = 4.0
     squeeze_deadband: float = 0.01
+    rotation_deadband: float = 0.05
     load_feedforward: str = "epsilon"
     load_cutoff_hz: float = 30.0
     torque_headroom: float = 0.9
@@ -155,12 +163,15 @@ class QpController(WholeBodyController):
             weights[stack.rows[f"{side}_palm"]] = s.palm_weight
         kp[self._com_rows], kd[self._com_rows] = s.com_kp, s.com_kd
         weights[self._com_rows] = s.com_weight if self.planner is not None else 0.0
-        self._palm_stiffness = np.asarray(self.gains.hand_stiffness[:3], dtype=float)
+        # eq. 8's translational and rotational hand stiffness, K_tp [N/m] and K_tp,rot [N·m/rad]
+        self._palm_stiffness = np.asarray(self.gains.hand_stiffness[:6], dtype=float)
         self._limits = np.vstack([s.torque_headroom * robot.torque_limit, robot.torque_limit])
-        self._rows = np.array([self._pos_rows[0].start, self._pos_rows[1].start, self._com_rows.start, 0, 0],
-                              dtype=np.int64)
+        rot_starts = [stack.rotation_rows(side)[0] for side in sides]
+        self._rows = np.array([self._pos_rows[0].start, self._pos_rows[1].start, self._com_rows.start, 0, 0,
+                               *rot_starts], dtype=np.int64)
         self._par = np.array([self.dt, s.squeeze_deadband, 0.0, 0.0, 0.0, 1.0, s.posture_kp, s.posture_kd,
-                              s.posture_weight, s.torque_weight, robot.mass, s.joint_velocity, s.horizon_s, GRAVITY])
+                              s.posture_weight, s.torque_weight, robot.mass, s.joint_velocity, s.horizon_s, GRAVITY,
+                              s.rotation_deadband])
         self._vel_prev = np.zeros((2, 3))
         self._com_desired_prev = np.zeros(3)
         self.tau_fallback = np.zeros(n)
@@ -174,6 +185,7 @@ class QpController(WholeBodyController):
         self.task_bias = np.zeros(rows)
         self.posture_acceleration = np.zeros(n)
         self.palm_force = np.zeros((2, 3))
+        self.palm_moment = np.zeros((2, 3))  # eq. 8's rotational spring beyond θ_0 [N·m]
         self.qddot = np.zeros(n)
         self.last_solved = False
         self.spring_scale = 1.0
@@ -277,8 +289,8 @@ class QpController(WholeBodyController):
             self._palm_stiffness, self._nnr, robot.joint_range, dyn.mass_matrix, dyn.bias, robot.com,
             robot.palm_positions(), self.com_desired, self._com_desired_prev, velocity["left"], velocity["right"],
             self._vel_prev, self.posture, self._err, self._rate_qp, self.task_bias, self.task_acceleration,
-            self.posture_acceleration, self.palm_force, self._spring, self.offset, self.mass_matrix, self.H, self.f,
-            self.A, self.lower, self.upper)
+            self.posture_acceleration, self.palm_force, self.palm_moment, self._spring, self.offset,
+            self.mass_matrix, self.H, self.f, self.A, self.lower, self.upper)
         flags[3] = 1  # the targets' velocities are known from now on
         flags[4] = self.planner is not None  # and the CoM reference's (when there is one)
         load = self._load

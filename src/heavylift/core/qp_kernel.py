@@ -13,10 +13,13 @@ from NumPy's BLAS products, so the results agree to rounding (≈ 1e-15 relative
 Layout of the packed arguments (filled by the controller):
 
 * ``rows``: int64 [left palm's first row, right palm's first row, CoM's first row, 1 if the
-  targets' previous velocities are known, 1 if the CoM reference's previous value is known];
+  targets' previous velocities are known, 1 if the CoM reference's previous value is known,
+  left palm's first orientation row, right palm's first orientation row];
 * ``par``: float64 [dt [s], d_0 [m], lift per palm [N], held point mass per palm [kg], load per
   palm in the ZMP rows [N], CoM soft-start factor [-], posture K_p [1/s²], posture K_d [1/s],
-  posture weight, torque weight, robot mass [kg], joint speed limit [rad/s], horizon [s], g [m/s²]];
+  posture weight, torque weight, robot mass [kg], joint speed limit [rad/s], horizon [s], g [m/s²],
+  θ_0 [rad]];
+* ``stiffness``: eq. 8's hand stiffness, K_tp [N/m] (3) then K_tp,rot [N·m/rad] (3);
 * ``gains``: 3×rows, the task rows' K_p [1/s²], K_d [1/s] and weights;
 * ``limits``: 2×n, the springs' torque limit and the joints' torque limit [N·m].
 """
@@ -37,7 +40,7 @@ def fill_qp(J: F64, J_prev: F64, q: F64, qdot: F64, err_in: F64, rate_in: F64,
             rows: NDArray[np.int64], par: F64, gains: F64, limits: F64, stiffness: F64,
             nnr: F64, joint_range: F64, M_dyn: F64, h_dyn: F64, com: F64, palms: F64,
             com_desired: F64, com_prev: F64, v_left: F64, v_right: F64, v_prev: F64, posture: F64,
-            err: F64, rate: F64, bias: F64, acc: F64, post: F64, force: F64, spring: F64,
+            err: F64, rate: F64, bias: F64, acc: F64, post: F64, force: F64, moment: F64, spring: F64,
             offset: F64, M: F64, H: F64, f: F64, A: F64, lower: F64, upper: F64) -> float:  # pragma: no cover
     """Fill the tick's QP in place; returns the palm springs' scale α [-] (:func:`spring_scale`).
 
@@ -48,7 +51,8 @@ def fill_qp(J: F64, J_prev: F64, q: F64, qdot: F64, err_in: F64, rate_in: F64,
     (2×3, overwritten) [m/s]; the posture [rad]; nnr (3×k: edge normals' x, y and offsets [m]);
     joint_range (n×2) [rad]. Outputs, as the NumPy assembly's attributes: the QP's task errors
     and rates, J̇·q̇ (bias), the task accelerations (acc), the posture acceleration, the palm
-    forces (2×3) [N], the spring torques J_pᵀ·f [N·m], the torque offset, M_eff, the cost H, f,
+    forces (2×3) [N] and moments beyond θ_0 (2×3) [N·m], the spring torques J_pᵀ·f + J_ωᵀ·m
+    [N·m], the torque offset, M_eff, the cost H, f,
     A = [M_eff; G_zmp] and the two-sided bounds (lower, upper; the ZMP rows' lower bounds are
     left as they are: −∞).
     """
@@ -58,8 +62,9 @@ def fill_qp(J: F64, J_prev: F64, q: F64, qdot: F64, err_in: F64, rate_in: F64,
     left, right, c0 = rows[0], rows[1], rows[2]
     dt, band, lift_each, held, load_each = par[0], par[1], par[2], par[3], par[4]
     soft, post_kp, post_kd, post_w, tau_w = par[5], par[6], par[7], par[8], par[9]
-    mass, v_lim, horizon, g = par[10], par[11], par[12], par[13]
+    mass, v_lim, horizon, g, rot_band = par[10], par[11], par[12], par[13], par[14]
     starts = (left, right)
+    rot_starts = (rows[5], rows[6])
 
     # J̇·q̇ by a backward difference of the Jacobians [m/s², rad/s²]; the errors and rates copied
     for r in range(n_rows):
@@ -83,6 +88,18 @@ def fill_qp(J: F64, J_prev: F64, q: F64, qdot: F64, err_in: F64, rate_in: F64,
                 excess = err[st + c] * share
                 err[st + c] -= excess
                 force[i, c] = excess * stiffness[c]
+    # and the orientation error beyond θ_0 eq. 8's rotational spring m = K_tp,rot·(excess)
+    for i in range(2):
+        st = rot_starts[i]
+        size = math.sqrt(err[st] * err[st] + err[st + 1] * err[st + 1] + err[st + 2] * err[st + 2])
+        for c in range(3):
+            moment[i, c] = 0.0
+        if size > rot_band:
+            share = 1.0 - rot_band / size
+            for c in range(3):
+                excess = err[st + c] * share
+                err[st + c] -= excess
+                moment[i, c] = excess * stiffness[3 + c]
 
     # base = h + (ε·)g_obj/2 at each palm; spring = J_linᵀ·f; α: the share of the springs that fits
     fits = True
@@ -93,6 +110,9 @@ def fill_qp(J: F64, J_prev: F64, q: F64, qdot: F64, err_in: F64, rate_in: F64,
             st = starts[i]
             for c in range(3):
                 s += force[i, c] * J[st + c, j]
+            st = rot_starts[i]
+            for c in range(3):
+                s += moment[i, c] * J[st + c, j]
         spring[j] = s
         offset[j] = base  # the spring share is added once α is known
         if abs(base + s) > limits[0, j]:
@@ -113,6 +133,7 @@ def fill_qp(J: F64, J_prev: F64, q: F64, qdot: F64, err_in: F64, rate_in: F64,
     for i in range(2):
         for c in range(3):
             force[i, c] *= scale
+            moment[i, c] *= scale
         force[i, 2] += lift_each
     for j in range(n):
         offset[j] = spring[j] * scale + offset[j]
