@@ -61,6 +61,7 @@ def tripwires(monkeypatch):
     monkeypatch.setattr(heavylift.studies.runs, "run_scenario", _tripwire)
     monkeypatch.setattr(heavylift.studies.fault_matrix, "run_matrix", _tripwire)
     monkeypatch.setattr(heavylift.studies.benchmark, "measure_loop", _tripwire)
+    monkeypatch.setattr(heavylift.studies.benchmark, "measure_config", _tripwire)
     monkeypatch.setattr(heavylift.studies.executor.ProcessBackend, "map_unordered", _tripwire)
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)

@@ -5,6 +5,12 @@ the heaviest moment): a bare ``mj_step`` of the plant (the physical limit of the
 controller tick alone (sensors in, torques out) and the full closed-loop tick with logging on.
 Rounds alternate between the three so that a machine slowing down or speeding up during the
 measurement affects all of them alike.
+
+:func:`bench_report` (``heavylift bench``) does this for the default pick-up (the top-level keys)
+and for every shipped robot profile on its own pick-up (``robots``: the same keys per robot, so
+the controller's cost can be read against its DOF count and model size). The robots are measured
+one after another, each interleaved within itself: compare ratios across robots, and absolute
+figures only at a similar load average (both are in each entry).
 """
 
 from __future__ import annotations
@@ -19,6 +25,7 @@ import mujoco
 import numpy as np
 
 from heavylift.scenario.load import load_scenario
+from heavylift.scenario.schema import Scenario
 from heavylift.sim.factories import scene_spec
 from heavylift.sim.plant import FtSensor, SimulatedRobot, settle_plant
 from heavylift.sim.runner import FALLEN_TILT_DEG, build_control_loop, run_scenario
@@ -69,10 +76,19 @@ def _time_calls(fn: Callable[[], Any], n: int, out: list[float]) -> None:
 
 
 def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup",
-                 overrides: list[str] | None = None) -> dict[str, Any]:
+                 overrides: list[str] | None = None, state_time_s: float = STATE_TIME_S,
+                 whole_run: bool = True) -> dict[str, Any]:
     """Median and p99 [µs] of the bare step, the controller tick and the closed-loop tick
-    (``overrides``: ``--set`` strings, e.g. ``controller.kind=qp``)."""
-    config = load_scenario(scenario, overrides or [])
+    (``overrides``: ``--set`` strings, e.g. ``controller.kind=qp``), from the state at
+    ``state_time_s`` [s]; with ``whole_run``, also the wall time of the whole run (else those
+    keys are None: tests use that, with a few rounds of a few ticks)."""
+    return measure_config(load_scenario(scenario, overrides or []), scenario, rounds, per_round,
+                          state_time_s, whole_run)
+
+
+def measure_config(config: Scenario, scenario: str, rounds: int = 40, per_round: int = 100,
+                   state_time_s: float = STATE_TIME_S, whole_run: bool = True) -> dict[str, Any]:
+    """:func:`measure_loop` of a loaded scenario (``scenario``: its name, for the report)."""
     dt = config.simulation.timestep
     spec = scene_spec(config)
     scene = build_scene(spec)
@@ -82,7 +98,7 @@ def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup
     settle_plant(scene, data, parts.home)
     robot = SimulatedRobot(scene, data, FtSensor(scene, config.sensor.ft_noise_std, 0.0,
                                                  np.random.default_rng(config.seed)))
-    ticks = int(round(STATE_TIME_S / dt))
+    ticks = int(round(state_time_s / dt))
     # the timed loop logs into rows past this run's capacity: give it room
     log = loop.log
     spare = rounds * per_round + 1
@@ -93,6 +109,7 @@ def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup
         i = loop.step(robot, k * dt)
         robot.observe(log, i)
         robot.wait_for_next_tick()
+    state_phase = loop.sequencer.sample(ticks * dt)[0]
     # The closed loop runs on from the timed state (a monitor that saw time jump back would
     # rightly call it an encoder fault); each round the bare step is timed on a copy of the
     # live state, so both see the same physics.
@@ -127,11 +144,13 @@ def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup
     load_after = _load_average()
     faults = len(parts.monitor.outcome.faults) if parts.monitor is not None else 0
 
-    wall = time.perf_counter()
-    full = run_scenario(config)
-    wall = time.perf_counter() - wall
-    sim_time = float(full.log.arrays()["t"][-1])
-    log_bytes_per_min = full.log.nbytes() / (full.log.capacity * dt) * 60.0
+    rtf = wall = log_mb_per_min = None
+    if whole_run:
+        wall = time.perf_counter()
+        full = run_scenario(config)
+        wall = time.perf_counter() - wall
+        rtf = float(full.log.arrays()["t"][-1]) / wall
+        log_mb_per_min = full.log.nbytes() / (full.log.capacity * dt) * 60.0 / 1e6
 
     b, c, cl = Timing(np.array(bare)), Timing(np.array(tick)), Timing(np.array(closed))
     # the ratio round by round (each round's 3 x 100 ticks within a few tens of ms): a machine
@@ -142,8 +161,15 @@ def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup
         "scenario": scenario,
         "robot": spec.layout().name,
         "dof": len(spec.layout().joint_names),
+        # the controller's own model of the robot (its kinematics and g(q) are a part of each tick):
+        # bodies without MuJoCo's world body, and velocity DOFs (nv); the plant's, box and plate included
+        "model_bodies": controller.robot.model.nbody - 1,
+        "model_nv": controller.robot.model.nv,
+        "plant_bodies": model.nbody - 1,
+        "plant_nv": model.nv,
         "controller": config.controller.kind,
-        "state_time_s": STATE_TIME_S,
+        "state_time_s": state_time_s,
+        "state_phase": state_phase,
         "samples_each": rounds * per_round,
         "bare_step_us": b.stats(),
         "controller_tick_us": c.stats(),
@@ -154,12 +180,45 @@ def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup
                                           "max": float(per_round_ratio.max())},
         "loop_overhead_us": cl.stats()["median"] - b.stats()["median"],
         "controller_share_of_period": c.stats()["median"] / (dt * 1e6),
-        "real_time_factor": sim_time / wall,
+        "real_time_factor": rtf,
         "pickup_wall_time_s": wall,
-        "log_mb_per_sim_minute": log_bytes_per_min / 1e6,
+        "log_mb_per_sim_minute": log_mb_per_min,
         "faults_during_timing": faults,
         # 1-, 5- and 15-minute load averages before and after the timed rounds: timings on a
         # shared machine are only comparable at a similar load (cores: machine.cores)
         "load_average": {"before": load_before, "after": load_after},
         "machine": _machine(),
     }
+
+
+def robot_configs(overrides: list[str] | None = None) -> dict[str, tuple[str, Scenario]]:
+    """Every shipped robot profile's own pick-up (:func:`heavylift.studies.chart.robot_pickup`),
+    with ``overrides`` on top: profile name → (scenario name, config)."""
+    from heavylift.robots.spec import shipped_profiles
+    from heavylift.studies.chart import robot_pickup
+
+    out = {}
+    for name in shipped_profiles():
+        pickup = robot_pickup(name)
+        out[name] = (pickup.scenario, load_scenario(pickup.scenario, [*pickup.overrides, *(overrides or [])]))
+    return out
+
+
+def bench_report(rounds: int = 40, per_round: int = 100, overrides: list[str] | None = None,
+                 state_time_s: float = STATE_TIME_S, whole_run: bool = True,
+                 progress: Callable[[str], None] | None = None) -> dict[str, Any]:
+    """The default pick-up's figures (top-level keys) and ``robots``: the same figures of every
+    shipped profile on its own pick-up. A robot whose pick-up is the default one, config for
+    config (the default robot's), is not measured twice: its entry is the top-level figures."""
+    default = load_scenario("pickup", overrides or [])
+    configs = robot_configs(overrides)  # every config loaded (and checked) before any timing
+    report = measure_config(default, "pickup", rounds, per_round, state_time_s, whole_run)
+    robots: dict[str, dict[str, Any]] = {}
+    for name, (scenario, config) in configs.items():
+        if progress is not None:
+            progress(name)
+        same = config == default
+        entry = report if same else measure_config(config, scenario, rounds, per_round, state_time_s, whole_run)
+        robots[name] = {k: v for k, v in entry.items() if k != "machine"}
+    report["robots"] = robots
+    return report

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 from heavylift.exceptions import ParameterError
@@ -23,7 +24,7 @@ def is_bench_json(path: Path) -> bool:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from heavylift.studies.benchmark import measure_loop
+    from heavylift.studies.benchmark import bench_report, measure_loop
     from heavylift.io.outputs import check_output_file, write_atomically
 
     if not 1 <= args.rounds <= MAX_ROUNDS:
@@ -32,13 +33,15 @@ def _run(args: argparse.Namespace) -> int:
         raise ParameterError(f"--sweep-runs must be in [1, {MAX_SWEEP_RUNS}], got {args.sweep_runs}")
     if args.out is not None:  # before a minute of timing, not after it
         check_output_file(args.out, is_bench_json, "a heavylift bench JSON file")
-    scenario, extra = "pickup", []
-    if args.robot:  # that robot's own pick-up (heavylift.studies.chart.robot_pickup)
+    if args.robot:  # that robot's own pick-up (heavylift.studies.chart.robot_pickup), alone
         from heavylift.studies.chart import robot_pickup
 
         pickup = robot_pickup(args.robot)
-        scenario, extra = pickup.scenario, list(pickup.overrides)
-    result = measure_loop(rounds=args.rounds, scenario=scenario, overrides=extra + list(args.overrides))
+        result = measure_loop(rounds=args.rounds, scenario=pickup.scenario,
+                              overrides=list(pickup.overrides) + list(args.overrides))
+    else:  # the default pick-up, and every shipped profile's own under "robots"
+        result = bench_report(rounds=args.rounds, overrides=list(args.overrides),
+                              progress=lambda name: print(f"bench: timing {name}", file=sys.stderr, flush=True))
     if args.sweep:
         from heavylift.studies.throughput import throughput_report
 
@@ -59,7 +62,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a pickup scenario field, e.g. --set controller.kind=qp (repeatable)")
     p.add_argument("--robot", default=None, metavar="NAME|FILE.yaml",
-                   help="time this robot's own pick-up (pickup_NAME if shipped, else pickup with robot.spec)")
+                   help="time only this robot's own pick-up (pickup_NAME if shipped, else pickup with robot.spec); "
+                        "default: the default pick-up and every shipped profile's own (under 'robots')")
     p.add_argument("--sweep", action="store_true",
                    help="also measure sweep throughput: runs/minute with 1 and 2 worker processes")
     p.add_argument("--sweep-runs", type=int, default=3, help="pick-ups per worker for --sweep [default: 3]")
