@@ -221,11 +221,14 @@ def test_a_worker_gives_what_an_in_process_run_gives(spec_path, reference):
 
 
 def test_ray_cluster_gives_the_identical_table(spec_path, reference, tmp_path):
-    from heavylift.studies.executor import import_ray
+    from heavylift.studies.executor import RayStartError, import_ray, start_local_ray
 
     ray = import_ray()  # the optional extra heavylift[ray], also in the dev group: plain `uv run pytest` has it
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level="ERROR",
-             _node_ip_address="127.0.0.1")  # the test's cluster stays on loopback
+    try:  # retried; only a node that never came up (the machine, not heavylift) skips the test
+        start_local_ray(num_cpus=2, include_dashboard=False, log_to_driver=False, logging_level="ERROR",
+                        _node_ip_address="127.0.0.1")  # the test's cluster stays on loopback
+    except RayStartError as err:
+        pytest.skip(str(err))
     try:
         backend = RayBackend()
         run_sweep(load_sweep(spec_path), tmp_path / "ray", backend, progress=False)
@@ -425,3 +428,44 @@ def test_stopping_the_pool_after_a_worker_died_leaves_no_worker_and_no_traceback
         results.throw(KeyboardInterrupt())
     assert multiprocessing.active_children() == []
     assert "Traceback" not in capfd.readouterr().err
+
+
+class _FlakyRay:
+    """A stand-in for ``ray`` whose ``init`` raises the given errors in turn, then succeeds."""
+
+    def __init__(self, errors):
+        self.errors, self.inits, self.shutdowns = list(errors), 0, 0
+
+    def init(self, **kwargs):
+        self.inits += 1
+        if self.errors:
+            raise self.errors.pop(0)
+
+    def shutdown(self):
+        self.shutdowns += 1
+
+
+def test_a_ray_node_that_fails_to_start_is_tried_again(monkeypatch):
+    import heavylift.studies.executor as executor
+
+    timed_out = Exception("The current node timed out during startup. This could happen because ...")
+    fake = _FlakyRay([timed_out, ConnectionError("GCS refused")])
+    monkeypatch.setattr(executor, "import_ray", lambda: fake)
+    executor.start_local_ray(attempts=3, pause_s=0.0, num_cpus=1)
+    assert (fake.inits, fake.shutdowns) == (3, 2)  # each failed node shut down before the next try
+
+
+def test_a_ray_node_that_never_starts_is_one_line_and_a_wrong_argument_is_not_retried(monkeypatch):
+    import heavylift.studies.executor as executor
+
+    fake = _FlakyRay([RuntimeError("raylet died\nCheck failed: node_manager.cc:3576")] * 5)
+    monkeypatch.setattr(executor, "import_ray", lambda: fake)
+    with pytest.raises(executor.RayStartError) as caught:
+        executor.start_local_ray(attempts=2, pause_s=0.0)
+    assert fake.inits == 2 and "\n" not in str(caught.value)
+    assert "after 2 tries" in str(caught.value) and "RuntimeError: raylet died" in str(caught.value)
+    fake = _FlakyRay([TypeError("init() got an unexpected keyword argument 'num_cpu'")])
+    monkeypatch.setattr(executor, "import_ray", lambda: fake)
+    with pytest.raises(TypeError):
+        executor.start_local_ray(attempts=3, pause_s=0.0, num_cpu=1)
+    assert fake.inits == 1

@@ -10,7 +10,7 @@ import signal
 import sys
 import time
 from collections.abc import Callable, Iterator, Sequence
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
@@ -156,6 +156,54 @@ def import_ray() -> Any:
     return ray
 
 
+class RayStartError(SweepError):
+    """Ray could not start (or join) its node on this machine: the machine's state, not a result."""
+
+
+#: Tries at starting a Ray node, and the pause before the second (doubled before each next) [s].
+RAY_START_ATTEMPTS = 3
+RAY_START_PAUSE_S = 5.0
+#: Ray's own setting (its name as Ray spells it) of how long a node waits for its GCS port [s]
+RAY_GCS_PORT_WAIT = "RAY_gcs_server_port_wait_time_s"
+
+
+def _is_startup_failure(err: BaseException) -> bool:
+    """Whether ``err`` is how Ray says its node did not come up: a plain ``Exception`` ("the current
+    node timed out during startup", "head node temp_dir not found"), a timeout, a refused or
+    failed connection to its own GCS, a raylet that died. A wrong argument (``TypeError``,
+    ``ValueError``) is not: it is raised at once, never retried."""
+    return type(err) is Exception or isinstance(err, (RuntimeError, ConnectionError, TimeoutError, OSError))
+
+
+def start_local_ray(attempts: int = RAY_START_ATTEMPTS, pause_s: float = RAY_START_PAUSE_S,
+                    **init: Any) -> None:
+    """``ray.init(**init)`` of a private local node, tried ``attempts`` times (each failure shut
+    down before the next); a node that never comes up is one :class:`RayStartError` line.
+
+    Ray waits a fixed 30 s for its raylet to register: on a loaded machine it may need more, or
+    the raylet may crash while starting; a later try usually succeeds. The GCS port wait is
+    raised from Ray's 30 s to 120 s (``RAY_gcs_server_port_wait_time_s``, unless set).
+    """
+    ray = import_ray()
+    os.environ.setdefault(RAY_GCS_PORT_WAIT, "120")
+    last = ""
+    for attempt in range(attempts):
+        try:
+            ray.init(**init)
+            return
+        except Exception as err:
+            if not _is_startup_failure(err):
+                raise
+            text = str(err).strip()
+            last = f"{type(err).__name__}: {text.splitlines()[0][:200] if text else ''}".rstrip(": ")
+            with suppress(Exception):  # whatever of the node did start
+                ray.shutdown()
+            if attempt + 1 < attempts:
+                time.sleep(pause_s * 2 ** attempt)
+    raise RayStartError(f"Ray could not start its local node on this machine after {attempts} tries "
+                        f"(last: {last}); a heavily loaded machine is the usual cause: try again later")
+
+
 @dataclass
 class RayBackend:
     """Ray tasks (one CPU each) on a Ray cluster.
@@ -177,11 +225,15 @@ class RayBackend:
         if ray.is_initialized():
             return
         address = None if self.address in (None, "local") else self.address
-        # a private cluster binds to loopback: nothing of it is reachable from, or sent to, the network
-        local = {"_node_ip_address": "127.0.0.1"} if address is None else {}
+        options: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False, "logging_level": "ERROR",
+                   "runtime_env": {"env_vars": _SINGLE_THREAD_ENV}}
+        if address is None:  # a node of our own: retried, and one line if it never starts;
+            # it binds to loopback: nothing of it is reachable from, or sent to, the network
+            start_local_ray(**options, _node_ip_address="127.0.0.1")
+            self._owned = True
+            return
         try:
-            ray.init(address=address, include_dashboard=False, log_to_driver=False,
-                     logging_level="ERROR", runtime_env={"env_vars": _SINGLE_THREAD_ENV}, **local)
+            ray.init(address=address, **options)
         except (ConnectionError, RuntimeError, ValueError) as err:
             first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
             raise SweepError(f"--ray {self.address}: cannot connect to a Ray cluster ({first}); "

@@ -20,7 +20,10 @@ machine's own network address (``services.resolve_ip_for_localhost``), where a s
 raylet never registers with the GCS, which is why the first try timed out; any other 127/8 address
 is taken as given. The cluster's processes are the ones whose command line names its own
 temporary directory, and only those are stopped afterwards (``ray stop`` would stop every Ray
-cluster of the user).
+cluster of the user). On a loaded machine a raylet may miss Ray's fixed 30 s to register, or crash
+while starting (``node_manager.cc`` check failures seen at load 10-12): starting is tried three
+times, and the whole cluster measurement twice (a node that dies mid-run included); then the
+report's ``ray_cluster`` says ``skipped`` and why, in one line.
 """
 
 from __future__ import annotations
@@ -40,10 +43,17 @@ from pathlib import Path
 from typing import Any, Iterator
 
 from heavylift.studies.append_table import TIMINGS_FILE, read_table
-from heavylift.studies.executor import Backend, ProcessBackend
+from heavylift.studies.executor import (
+    RAY_GCS_PORT_WAIT,
+    RAY_START_ATTEMPTS,
+    RAY_START_PAUSE_S,
+    Backend,
+    ProcessBackend,
+    RayStartError,
+)
 from heavylift.studies.run_cost import fixed_costs
 from heavylift.studies.sweep import run_sweep
-from heavylift.studies.sweep_spec import build_sweep
+from heavylift.studies.sweep_spec import SweepError, build_sweep
 
 TARGET = 1.8
 
@@ -99,26 +109,73 @@ def _cluster_pids(temp_dir: str) -> list[int]:
     return pids
 
 
+def _stop_cluster(temp: str) -> None:
+    """Stop the processes of the cluster started in ``temp`` (and nothing else), remove ``temp``."""
+    for sig in (signal.SIGTERM, signal.SIGKILL):
+        pids = _cluster_pids(temp)
+        for pid in pids:
+            with contextlib.suppress(OSError):
+                os.kill(pid, sig)
+        if pids:
+            time.sleep(3.0)
+    shutil.rmtree(temp, ignore_errors=True)
+
+
+def _why(err: BaseException) -> str:
+    """One line of what a failed ``ray start`` (or connection) said."""
+    said = getattr(err, "stderr", None) or b""
+    lines = said.decode(errors="replace").strip().splitlines() if isinstance(said, bytes) else []
+    text = lines[-1] if lines else (str(err).strip().splitlines() or [""])[0]
+    return f"{type(err).__name__}" + (f" ({text[:200]})" if text else "")
+
+
+def _start_cluster(ray_exe: str, nodes: int, port: int, ip: str) -> tuple[str, dict[str, str]]:
+    """``ray start`` the head and ``nodes - 1`` nodes joining it, in a new temporary directory;
+    returns that directory and the environment. A failure stops what did start and raises."""
+    temp = tempfile.mkdtemp(prefix="heavylift-ray-")
+    # Ray waits a fixed 30 s for a raylet to register (2.x): a loaded machine may need more, which
+    # the caller's retry gives; the GCS port wait is raised from 30 s to 120 s
+    env = {RAY_GCS_PORT_WAIT: "120", **os.environ, "RAY_NODE_IP_ADDRESS": ip, "RAY_AUTH_MODE": "disabled",
+           "RAY_TMPDIR": temp}
+    common = [f"--node-ip-address={ip}", "--num-cpus=1", "--disable-usage-stats"]
+    try:
+        subprocess.run([ray_exe, "start", "--head", f"--port={port}", "--include-dashboard=false",
+                        f"--temp-dir={temp}", *common], env=env, check=True, capture_output=True, timeout=300)
+        for _ in range(nodes - 1):
+            subprocess.run([ray_exe, "start", f"--address={ip}:{port}", *common], env=env, check=True,
+                           capture_output=True, timeout=300)
+    except BaseException:
+        _stop_cluster(temp)
+        raise
+    return temp, env
+
+
 @contextlib.contextmanager
-def local_ray_cluster(nodes: int = 2, port: int = 46379, ip: str = RAY_LOOPBACK) -> Iterator[str]:
+def local_ray_cluster(nodes: int = 2, port: int = 46379, ip: str = RAY_LOOPBACK,
+                      attempts: int = RAY_START_ATTEMPTS, pause_s: float = RAY_START_PAUSE_S) -> Iterator[str]:
     """A Ray cluster of ``nodes`` one-CPU nodes on this machine's loopback address; yields its address.
 
+    Starting it is tried ``attempts`` times (on a loaded machine a raylet may miss Ray's 30 s to
+    register, or crash while starting); each failed try's processes are stopped before the next.
+    A cluster that never starts is one :class:`heavylift.studies.executor.RayStartError` line.
     The driver is pointed at the same address (``RAY_NODE_IP_ADDRESS``) while the cluster runs;
     on exit the cluster's own processes (and nothing else) are stopped and its directory removed.
     """
     ray_exe = shutil.which("ray") or str(Path(sys.executable).with_name("ray"))
-    temp = tempfile.mkdtemp(prefix="heavylift-ray-")
-    # a loaded machine starts a raylet slowly: give it 5 min to register, not Ray's default
-    env = {**os.environ, "RAY_NODE_IP_ADDRESS": ip, "RAY_AUTH_MODE": "disabled", "RAY_TMPDIR": temp,
-           "RAY_raylet_start_wait_time_s": "300"}
-    common = [f"--node-ip-address={ip}", "--num-cpus=1", "--disable-usage-stats"]
+    last = ""
+    for attempt in range(attempts):
+        try:
+            temp, _ = _start_cluster(ray_exe, nodes, port, ip)
+            break
+        except (subprocess.SubprocessError, OSError) as err:
+            last = _why(err)
+            if attempt + 1 < attempts:
+                time.sleep(pause_s * 2 ** attempt)
+    else:
+        raise RayStartError(f"the local {nodes}-node Ray cluster did not start after {attempts} tries "
+                            f"(last: {last})")
     saved = {k: os.environ.get(k) for k in ("RAY_NODE_IP_ADDRESS", "RAY_AUTH_MODE")}
     try:
-        subprocess.run([ray_exe, "start", "--head", f"--port={port}", "--include-dashboard=false",
-                        f"--temp-dir={temp}", *common], env=env, check=True, capture_output=True, timeout=600)
-        for _ in range(nodes - 1):
-            subprocess.run([ray_exe, "start", f"--address={ip}:{port}", *common], env=env, check=True,
-                           capture_output=True, timeout=600)
         os.environ.update({"RAY_NODE_IP_ADDRESS": ip, "RAY_AUTH_MODE": "disabled"})
         yield f"{ip}:{port}"
     finally:
@@ -127,38 +184,37 @@ def local_ray_cluster(nodes: int = 2, port: int = 46379, ip: str = RAY_LOOPBACK)
                 os.environ.pop(key, None)
             else:
                 os.environ[key] = value
-        for sig in (signal.SIGTERM, signal.SIGKILL):
-            pids = _cluster_pids(temp)
-            for pid in pids:
-                with contextlib.suppress(OSError):
-                    os.kill(pid, sig)
-            if pids:
-                time.sleep(3.0)
-        shutil.rmtree(temp, ignore_errors=True)
+        _stop_cluster(temp)
 
 
-def ray_cluster_throughput(scenario: str, runs: int, nodes: int = 2) -> dict[str, Any]:
-    """``runs`` runs of ``scenario`` as Ray tasks on a local ``nodes``-node cluster, or why not."""
+def ray_cluster_throughput(scenario: str, runs: int, nodes: int = 2, attempts: int = 2) -> dict[str, Any]:
+    """``runs`` runs of ``scenario`` as Ray tasks on a local ``nodes``-node cluster, or why not.
+
+    A cluster that does not start, a driver that cannot join it, or a node that dies during the
+    runs (a raylet crash under load) is tried again with a new cluster, ``attempts`` times in
+    all; then the report says ``skipped`` and why, in one line, instead of a traceback.
+    """
     try:
         import ray
     except ImportError:
         return {"nodes": nodes, "skipped": "Ray is not installed (the 'ray' extra)"}
     from heavylift.studies.executor import RayBackend
 
-    try:
-        with local_ray_cluster(nodes) as address:
-            backend = RayBackend(address)
-            try:
-                alive = [n for n in ray.nodes() if n["Alive"]]
-                result = measure(scenario, nodes, runs, backend=backend)
-            finally:
-                backend.close()
-    except (subprocess.SubprocessError, OSError) as err:
-        said = getattr(err, "stderr", None) or b""
-        last = said.decode(errors="replace").strip().splitlines()[-1:] if isinstance(said, bytes) else []
-        return {"nodes": nodes, "skipped": f"the local Ray cluster did not start: {type(err).__name__}"
-                                           + (f" ({last[0][:200]})" if last else "")}
-    return {**result, "nodes": len(alive), "address": address, "cpus_per_node": 1}
+    why = ""
+    for _ in range(attempts):
+        try:
+            with local_ray_cluster(nodes) as address:
+                backend = RayBackend(address)
+                try:
+                    alive = [n for n in ray.nodes() if n["Alive"]]
+                    result = measure(scenario, nodes, runs, backend=backend)
+                finally:
+                    backend.close()
+            return {**result, "nodes": len(alive), "address": address, "cpus_per_node": 1}
+        except (SweepError, ray.exceptions.RayError) as err:  # RayStartError is a SweepError
+            text = str(err).strip()
+            why = f"{type(err).__name__}: {text.splitlines()[0][:300] if text else ''}"
+    return {"nodes": nodes, "skipped": f"the local Ray cluster failed {attempts} times (last: {why})"}
 
 
 def throughput_report(scenario: str = "pickup", runs_per_worker: int = 3) -> dict[str, Any]:
