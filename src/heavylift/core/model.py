@@ -253,7 +253,7 @@ class RobotModel:
         m, d = self.model, self.data
         self.q[:] = q
         self.qdot[:] = qdot
-        self._qpos[self._qadr] = q
+        self._qpos.put(self._qadr, q)  # = qpos[qadr] = q, without the fancy index's parsing
         # qvel stays zero in this MjData so that mj_rne returns pure gravity torques.
         mujoco.mj_kinematics(m, d)
         mujoco.mj_comPos(m, d)  # mj_jac* read cdof and subtree_com from here

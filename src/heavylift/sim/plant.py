@@ -5,7 +5,7 @@ records of the plant's ground truth (palms, plate, object, the floor's centre of
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import mujoco
 import numpy as np
@@ -170,18 +170,29 @@ class SimulatedRobot:
         return tilt
 
 
-def floor_rim_pairs(scene: Scene) -> NDArray[np.bool_]:
-    """Geom-pair table (ngeom x ngeom, symmetric): True for the floor against a plate rim geom."""
-    table = np.zeros((scene.model.ngeom, scene.model.ngeom), dtype=bool)
+class FloorRim(NamedTuple):
+    """The floor-rim geom pairs as a flat table: ``table[geom1 * ngeom + geom2]`` is True for the
+    floor against a plate rim geom (either order); ``codes`` = (ngeom, 1), so that the contacts'
+    (geom1, geom2) rows times ``codes`` are their indices into ``table`` (one integer product)."""
+
+    table: NDArray[np.bool_]
+    codes: NDArray[np.int32]
+
+
+def floor_rim_pairs(scene: Scene) -> FloorRim:
+    """The floor-rim geom pairs of ``scene`` (:class:`FloorRim`)."""
+    ngeom = scene.model.ngeom
+    table = np.zeros((ngeom, ngeom), dtype=bool)
     table[scene.floor_geom, scene.rim_geoms] = True
     table[scene.rim_geoms, scene.floor_geom] = True
-    return table
+    return FloorRim(table.ravel(), np.array([ngeom, 1], dtype=np.int32))
 
 
-def floor_centre_of_pressure(data: mujoco.MjData, floor_rim: NDArray[np.bool_]) -> tuple[float, float]:
+def floor_centre_of_pressure(data: mujoco.MjData, floor_rim: FloorRim) -> tuple[float, float]:
     """Centre of pressure of the plate's floor contacts, from the solver's normal forces [m].
 
-    ``floor_rim``: :func:`floor_rim_pairs` of the scene (one table look-up per contact). The
+    ``floor_rim``: :func:`floor_rim_pairs` of the scene (one flat-table ``take`` for all
+    contacts, faster than the 2-D fancy index it replaces: the same contacts are selected). The
     contact fields are strided views into MuJoCo's contact structs: the floor-rim contacts'
     indices are found once (one ``flatnonzero``) and each field is gathered with them, so the
     struct arrays are walked three times instead of six; the sum and the two dot products are
@@ -193,7 +204,7 @@ def floor_centre_of_pressure(data: mujoco.MjData, floor_rim: NDArray[np.bool_]) 
     contact = data.contact
     address = contact.efc_address[:n]
     # contacts inside the margin but not yet active have no constraint row (address -1)
-    rows = np.flatnonzero(floor_rim[contact.geom1[:n], contact.geom2[:n]] & (address >= 0))
+    rows = np.flatnonzero(floor_rim.table.take(contact.geom[:n] @ floor_rim.codes) & (address >= 0))
     if not len(rows):
         return math.nan, math.nan
     # with elliptic cones the first constraint row of a contact carries its normal force

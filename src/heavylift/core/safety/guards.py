@@ -3,6 +3,7 @@ would need, against the plate) and the slip detector (the held mass estimate dri
 
 from __future__ import annotations
 
+import bisect
 import math
 
 import numpy as np
@@ -53,15 +54,17 @@ class BalanceGuard:
         self.holding_kg = holding_kg
         times = np.arange(0.0, sequencer.duration + sample_s, sample_s)
         xs = np.array([0.5 * (p["left"][0] + p["right"][0]) for p in (sequencer.sample(t)[1] for t in times)])
-        self._times = times
-        self._ahead = np.maximum.accumulate(xs[::-1])[::-1]  # largest x from each sample on
+        # Python lists for the per-tick look-up: bisect on a list of floats finds the index
+        # np.searchsorted(side="left") finds (times sorted, t a float), in a tenth of its time
+        self._times: list[float] = times.tolist()
+        self._ahead: list[float] = np.maximum.accumulate(xs[::-1])[::-1].tolist()  # largest x from each sample on
         self.margin_min = math.inf
 
     def x_ahead(self, t: float) -> float:
         """Largest palm-midpoint x of the plan from time ``t`` [s] on [m]."""
-        i = int(self._times.searchsorted(t, side="left"))  # the method: no np.searchsorted wrapper
+        i = bisect.bisect_left(self._times, t)
         i = max(0, i - 1)  # the sample at or before t covers the move in progress
-        return float(self._ahead[i])
+        return self._ahead[i]
 
     def predicted_zmp(self, x_obj: float, m_obj: float, com_x: float) -> float:
         """Static ZMP x with ``m_obj`` [kg] held at ``x_obj`` [m] (robot CoM now at ``com_x``) [m]."""

@@ -191,7 +191,8 @@ class SensorScreens:
             names = ", ".join(FT_CHANNELS[i] for i in np.flatnonzero(~finite))
             self._ft_fault(tick, t, "ft_nan", f"F/T channel(s) {names} read {wrench[~finite][0]}")
             return self._ft_good
-        force, torque = _max(np.abs(wrench[:3])), _max(np.abs(wrench[3:]))
+        magnitude = np.abs(wrench)  # one ufunc call for both halves (|x| is exact: the same values)
+        force, torque = _max(magnitude[:3]), _max(magnitude[3:])
         if force > s.ft_force_range or torque > s.ft_torque_range:
             self._ft_fault(tick, t, "ft_range", f"F/T read |F| {force:.0f} N, |M| {torque:.0f} N·m; range "
                            f"{s.ft_force_range:.0f} N, {s.ft_torque_range:.0f} N·m")
