@@ -105,6 +105,9 @@ def main(argv: list[str] | None = None) -> int:
     wrap(robot, "observe", "ground truth (palms, plate, object)")
     wrap(plant, "floor_centre_of_pressure", "  floor CoP")
     wrap(robot, "wait_for_next_tick", "physics (mj_step2 + mj_step1, floor CoP)")
+    bare_step = mujoco.mj_step  # the bare steps between the rounds: not wrapped
+    wrap(mujoco, "mj_step2", "  mj_step2 + mj_step1 (in the loop)")
+    wrap(mujoco, "mj_step1", "  mj_step2 + mj_step1 (in the loop)")
     step = timed("loop.step (all but ground truth and physics)", loop.step)
     nothing = timed("wrapper", lambda: None)
 
@@ -120,7 +123,7 @@ def main(argv: list[str] | None = None) -> int:
         mujoco.mj_forward(scene.model, bare_data)
         for _ in range(args.per_round):
             t0 = clock()
-            mujoco.mj_step(scene.model, bare_data)
+            bare_step(scene.model, bare_data)
             bare.append((clock() - t0) / 1e3)
         for _ in range(args.per_round):
             spent.clear()
