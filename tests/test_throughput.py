@@ -33,10 +33,12 @@ def test_a_cluster_that_fails_to_start_is_started_again_and_stopped_after(monkey
     start, calls = _failing(2, tmp_path)
     monkeypatch.setattr(throughput, "_start_cluster", start)
     monkeypatch.setattr(throughput, "_stop_cluster", stopped.append)
-    with throughput.local_ray_cluster(nodes=2, port=46999, attempts=3, pause_s=0.0) as address:
+    failures: list[str] = []
+    with throughput.local_ray_cluster(nodes=2, port=46999, attempts=3, pause_s=0.0, failures=failures) as address:
         assert address == f"{throughput.RAY_LOOPBACK}:46999"
         assert stopped == []
     assert calls == [2, 2, 2]
+    assert failures == ["CalledProcessError (raylet failed to register)"] * 2
     assert [Path(p).name for p in stopped] == ["cluster3"]  # the one that started, once
 
 
@@ -54,7 +56,7 @@ def test_the_report_says_skipped_and_why_when_the_cluster_never_starts(monkeypat
     pytest.importorskip("ray")  # in the dev group: plain `uv run pytest` has it
     tries = []
 
-    def never(nodes):
+    def never(nodes, failures):
         tries.append(nodes)
         raise RayStartError("the local 2-node Ray cluster did not start after 3 tries (last: timed out)")
 
@@ -64,3 +66,4 @@ def test_the_report_says_skipped_and_why_when_the_cluster_never_starts(monkeypat
     assert report["nodes"] == 2 and "runs_per_minute" not in report
     assert report["skipped"].startswith("the local Ray cluster failed 2 times (last: RayStartError: ")
     assert "\n" not in report["skipped"]
+    assert len(report["failed_tries"]) == 2

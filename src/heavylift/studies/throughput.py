@@ -152,12 +152,14 @@ def _start_cluster(ray_exe: str, nodes: int, port: int, ip: str) -> tuple[str, d
 
 @contextlib.contextmanager
 def local_ray_cluster(nodes: int = 2, port: int = 46379, ip: str = RAY_LOOPBACK,
-                      attempts: int = RAY_START_ATTEMPTS, pause_s: float = RAY_START_PAUSE_S) -> Iterator[str]:
+                      attempts: int = RAY_START_ATTEMPTS, pause_s: float = RAY_START_PAUSE_S,
+                      failures: list[str] | None = None) -> Iterator[str]:
     """A Ray cluster of ``nodes`` one-CPU nodes on this machine's loopback address; yields its address.
 
     Starting it is tried ``attempts`` times (on a loaded machine a raylet may miss Ray's 30 s to
     register, or crash while starting); each failed try's processes are stopped before the next.
-    A cluster that never starts is one :class:`heavylift.studies.executor.RayStartError` line.
+    A cluster that never starts is one :class:`heavylift.studies.executor.RayStartError` line;
+    ``failures``, if given, gets one line per failed try.
     The driver is pointed at the same address (``RAY_NODE_IP_ADDRESS``) while the cluster runs;
     on exit the cluster's own processes (and nothing else) are stopped and its directory removed.
     """
@@ -169,6 +171,8 @@ def local_ray_cluster(nodes: int = 2, port: int = 46379, ip: str = RAY_LOOPBACK,
             break
         except (subprocess.SubprocessError, OSError) as err:
             last = _why(err)
+            if failures is not None:
+                failures.append(last)
             if attempt + 1 < attempts:
                 time.sleep(pause_s * 2 ** attempt)
     else:
@@ -201,20 +205,24 @@ def ray_cluster_throughput(scenario: str, runs: int, nodes: int = 2, attempts: i
     from heavylift.studies.executor import RayBackend
 
     why = ""
+    failed: list[str] = []  # every failed try, of the cluster's start or of a whole measurement
     for _ in range(attempts):
         try:
-            with local_ray_cluster(nodes) as address:
+            with local_ray_cluster(nodes, failures=failed) as address:
                 backend = RayBackend(address)
                 try:
                     alive = [n for n in ray.nodes() if n["Alive"]]
                     result = measure(scenario, nodes, runs, backend=backend)
                 finally:
                     backend.close()
-            return {**result, "nodes": len(alive), "address": address, "cpus_per_node": 1}
+            return {**result, "nodes": len(alive), "address": address, "cpus_per_node": 1,
+                    "failed_tries": failed}
         except (SweepError, ray.exceptions.RayError) as err:  # RayStartError is a SweepError
             text = str(err).strip()
             why = f"{type(err).__name__}: {text.splitlines()[0][:300] if text else ''}"
-    return {"nodes": nodes, "skipped": f"the local Ray cluster failed {attempts} times (last: {why})"}
+            failed.append(why)
+    return {"nodes": nodes, "skipped": f"the local Ray cluster failed {attempts} times (last: {why})",
+            "failed_tries": failed}
 
 
 def throughput_report(scenario: str = "pickup", runs_per_worker: int = 3) -> dict[str, Any]:
