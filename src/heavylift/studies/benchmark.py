@@ -215,9 +215,9 @@ def bench_report(rounds: int = 40, per_round: int = 100, overrides: list[str] | 
     report = measure_config(default, "pickup", rounds, per_round, state_time_s, whole_run)
     robots: dict[str, dict[str, Any]] = {}
     for name, (scenario, config) in configs.items():
-        if progress is not None:
-            progress(name)
         same = config == default
+        if progress is not None:
+            progress(f"{name}: the default pick-up's figures" if same else f"timing {name}")
         entry = report if same else measure_config(config, scenario, rounds, per_round, state_time_s, whole_run)
         robots[name] = {k: v for k, v in entry.items() if k != "machine"}
     report["robots"] = robots

@@ -41,7 +41,7 @@ def _run(args: argparse.Namespace) -> int:
                               overrides=list(pickup.overrides) + list(args.overrides))
     else:  # the default pick-up, and every shipped profile's own under "robots"
         result = bench_report(rounds=args.rounds, overrides=list(args.overrides),
-                              progress=lambda name: print(f"bench: timing {name}", file=sys.stderr, flush=True))
+                              progress=lambda what: print(f"bench: {what}", file=sys.stderr, flush=True))
     if args.sweep:
         from heavylift.studies.throughput import throughput_report
 
