@@ -9,7 +9,8 @@ SCENARIO is a shipped scenario or YAML file, or one of the robot-relative names
 - ``quick``: the quick lift: ``pickup_quick``; with ``--robot`` (not kist19) the robot's own
   pick-up done as pickup_quick does Table 1's: the first lift segment (the straight raise) in
   1 s with eps of eq. 8 at 1 from its start, ramped in 0.1 s (``controller.feedforward_ramp_s``);
-- ``circle``: ``circle``; with ``--robot`` the circle scenario on that robot (``robot.spec``).
+- ``circle``: ``circle``; with ``--robot`` the robot's own (``circle_NAME`` if shipped, else the
+  circle scenario on that robot, ``robot.spec``).
 
 Prints JSON: the summary keys of the README's QP table, the palm (3D, plant) and CoM x errors
 RMS over the ``approach`` phase [m], mean Στ² over the run and the hold [N²m²], and the

@@ -33,16 +33,29 @@ def test_the_pickup_on_a_robot_with_its_own_is_that_robots_pickup():
     assert default_compare_dir(configs["jt"], ["jt", "qp"], swapped) == Path("runs/compare-pickup_talos")
 
 
+@pytest.mark.parametrize("robot", ["g1", "talos"])
+def test_the_circle_on_a_robot_with_its_own_is_that_robots_circle(robot):
+    planners, configs, swapped = compare_configs(_args("circle", robot))
+    assert planners == ["jt", "qp"] and swapped is None
+    own = load_scenario(f"circle_{robot}")
+    for kind, config in configs.items():
+        assert config.name == f"circle_{robot}" and config.controller.kind == kind
+        assert config.robot.spec == robot and config.tasks == own.tasks
+    assert configs["jt"].tasks != load_scenario("circle").tasks  # not kist19's circle
+    assert default_compare_dir(configs["jt"], ["jt", "qp"], swapped) == Path(f"runs/compare-circle_{robot}")
+    assert robot_scenario("circle", robot) == (f"circle_{robot}", [])
+
+
 def test_another_scenario_runs_with_the_robot_spec():
-    planners, configs, swapped = compare_configs(_args("circle", "g1"))
+    # kist19 has no circle_kist19: the circle itself, with the spec (as before circle_NAME existed)
+    assert robot_scenario("circle", "kist19") == ("circle", ["robot.spec=kist19"])
+    planners, configs, swapped = compare_configs(_args("pickup_quick", "g1"))
     assert swapped == "g1"
-    assert {c.name for c in configs.values()} == {"circle"}
+    assert {c.name for c in configs.values()} == {"pickup_quick"}
     assert {c.robot.spec for c in configs.values()} == {"g1"}
-    circle = load_scenario("circle")
-    assert configs["qp"].tasks == circle.tasks and circle.robot.spec == "kist19"
     # the folder names the robot, so it does not replace the kist19 comparison
-    assert default_compare_dir(configs["jt"], ["jt", "qp"], swapped) == Path("runs/compare-circle-g1")
-    assert default_compare_dir(circle, [None]) == Path("runs/compare-circle")
+    assert default_compare_dir(configs["jt"], ["jt", "qp"], swapped) == Path("runs/compare-pickup_quick-g1")
+    assert default_compare_dir(load_scenario("circle"), [None]) == Path("runs/compare-circle")
 
 
 def test_a_mapping_file_is_a_robot_spec(tmp_path):

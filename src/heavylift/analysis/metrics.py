@@ -23,9 +23,13 @@ from heavylift.sim.factories import support_of
 from heavylift.sim.feet import feet_layout, sole_lift_mm
 from heavylift.sim.runner import RunResult
 
-#: The circle test's "near the origin" and "far side" (issue 5): palms' midpoint x below / above [m].
+#: The circle test's "near the origin" and "far side" (issue 5): palms' midpoint x below / above [m],
+#: for the paper's circle (x_c 0.5 m, diameter 0.5 m); any circle: :func:`near_far_x`.
 NEAR_X_M = 0.35
 FAR_X_M = 0.65
+#: "near"/"far": the palms' midpoint x more than this many diameters before/beyond the circle's
+#: centre [−]; 0.5 ∓ 0.3·0.5 is NEAR_X_M and FAR_X_M exactly (in binary floating point too).
+NEAR_FAR_DIAMETERS = 0.3
 
 
 def _phase_start(result: RunResult, phase: str) -> float:
@@ -69,17 +73,30 @@ def circle_windows(config: Scenario,
     return windows
 
 
+def near_far_x(config: Scenario) -> tuple[float, float]:
+    """The palms' midpoint x [m] below which a tick is "near" and above which "far": the first
+    circle's centre x_c ∓ :data:`NEAR_FAR_DIAMETERS` · diameter (so a robot-scaled circle,
+    ``circle_g1``, is split as the paper's is); (NEAR_X_M, FAR_X_M) with no circle."""
+    for task in config.tasks:
+        if task.circle is not None:
+            c = task.circle
+            return c.x - NEAR_FAR_DIAMETERS * c.diameter, c.x + NEAR_FAR_DIAMETERS * c.diameter
+    return NEAR_X_M, FAR_X_M
+
+
 def _mean(values: NDArray[np.float64]) -> float:
     return float(np.mean(values)) if values.size else math.nan
 
 
 def circle_metrics(log: dict[str, NDArray[Any]], windows: list[tuple[float, float]],
-                   joint_names: tuple[str, ...] = JOINT_NAMES) -> dict[str, Any]:
+                   joint_names: tuple[str, ...] = JOINT_NAMES,
+                   near_far: tuple[float, float] = (NEAR_X_M, FAR_X_M)) -> dict[str, Any]:
     """The circle test's numbers (paper Figs. 4 and 5), over the ticks inside ``windows``.
 
     Consumed torque is Σ_i τ_i² (:mod:`heavylift.analysis.torque`) over the (saturated) torques of a tick [N²·m²], as
     in Fig. 5; "near" and "far" are the ticks whose actual palms' midpoint x (plant) is below
-    :data:`NEAR_X_M` or above :data:`FAR_X_M`. Tracking errors are RMS over ticks: the palm
+    ``near_far[0]`` or above ``near_far[1]`` (:func:`near_far_x`; default :data:`NEAR_X_M`,
+    :data:`FAR_X_M`, the paper's circle). Tracking errors are RMS over ticks: the palm
     error is the 3D distance between actual (plant) and desired palm, over both hands [m]; the
     CoM error is the x–z distance between the desired (eqs. 6–7) and the actual robot CoM [m].
     """
@@ -92,7 +109,7 @@ def circle_metrics(log: dict[str, NDArray[Any]], windows: list[tuple[float, floa
     tau2 = consumed_torque_per_tick(tau)
     palm = log["palm"][inside].astype(float)
     x_mid = palm[:, :, 0].mean(axis=1)
-    near, far = x_mid < NEAR_X_M, x_mid > FAR_X_M
+    near, far = x_mid < near_far[0], x_mid > near_far[1]
     palm_err = np.linalg.norm(palm - log["palm_target"][inside].astype(float), axis=2)
     com = log["com"][inside].astype(float)
     com_err = np.linalg.norm((log["com_desired"][inside].astype(float) - com)[:, [0, 2]], axis=1)
@@ -256,7 +273,7 @@ def summarize(result: RunResult) -> dict[str, Any]:
         summary["success"] = bool(not tipped and not result.stopped_early)
     windows = circle_windows(config, result.phase_starts)
     if windows:
-        summary.update(circle_metrics(log, windows, result.scene.spec.layout().joint_names))
+        summary.update(circle_metrics(log, windows, result.scene.spec.layout().joint_names, near_far_x(config)))
         # the circle's task is its turns: a run that ended before them (fall, safe state) failed
         summary["circle_complete"] = bool(len(t) and t[-1] >= max(end for _, end in windows) - 1e-9)
         summary["success"] = bool(summary["success"] and summary["circle_complete"])

@@ -28,7 +28,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
-from heavylift.analysis.metrics import FAR_X_M, NEAR_X_M
+from heavylift.analysis.metrics import near_far_x
 from heavylift.core.model import ARM_JOINTS, DEFAULT_SPEC, JOINT_NAMES, TRUNK_JOINTS, layout_for
 from heavylift.robots import RobotSpec
 from heavylift.reports.run_plots import boundary_label, support_x_bounds
@@ -142,10 +142,11 @@ def _fig5(runs: list[ComparedRun]) -> Figure:
     t0 = np.asarray(runs[0].log["t"], dtype=float)
     shade_outside_turns(ax, t0, config)
     inside, x_mid = turns_mask(runs[0].log, config), palm_mid_x(runs[0].log)
-    shade_mask(ax, t0, inside & (x_mid < NEAR_X_M), color=NEAR_COLOUR, alpha=0.12, lw=0, zorder=0,
-               label=f"palms near ({runs[0].planner} run: x < {NEAR_X_M:g} m)")
-    shade_mask(ax, t0, inside & (x_mid > FAR_X_M), color=FAR_COLOUR, alpha=0.12, lw=0, zorder=0,
-               label=f"palms far (x > {FAR_X_M:g} m)")
+    near_x, far_x = near_far_x(config)
+    shade_mask(ax, t0, inside & (x_mid < near_x), color=NEAR_COLOUR, alpha=0.12, lw=0, zorder=0,
+               label=f"palms near ({runs[0].planner} run: x < {near_x:g} m)")
+    shade_mask(ax, t0, inside & (x_mid > far_x), color=FAR_COLOUR, alpha=0.12, lw=0, zorder=0,
+               label=f"palms far (x > {far_x:g} m)")
     lines = []
     for k, run in enumerate(runs):
         t = np.asarray(run.log["t"], dtype=float)
@@ -186,9 +187,10 @@ def _by_joint(runs: list[ComparedRun]) -> Figure:
     axes = fig.subplots(2, 1)
     width = 0.8 / max(len(runs), 1)
     x = np.arange(len(groups))
+    near_x, far_x = near_far_x(runs[0].config) if runs else (math.nan, math.nan)
     for ax, key, title in zip(axes, ("tau2_near_by_joint_Nm2", "tau2_far_by_joint_Nm2"),
-                              (f"palms near the robot (x < {NEAR_X_M:g} m)",
-                               f"palms on the far side (x > {FAR_X_M:g} m)")):
+                              (f"palms near the robot (x < {near_x:g} m)",
+                               f"palms on the far side (x > {far_x:g} m)")):
         for k, run in enumerate(runs):
             per_joint = run.summary.get(key) or {}
             heights = [sum(float(per_joint.get(names[j]) or 0.0) for j in idx) for _, idx in groups]

@@ -227,6 +227,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a scenario field for every run, e.g. --set plate.radius=0.2 (repeatable)")
     p.add_argument("--robot", default=None, metavar="NAME|FILE.yaml",
-                   help="compare on this robot: for pickup its own pick-up (pickup_NAME if shipped), "
-                        "for any other scenario that scenario with robot.spec=NAME (as run and chart)")
+                   help="compare on this robot: its own version of the scenario where one is shipped "
+                        "(pickup -> pickup_NAME, circle -> circle_NAME), else that scenario with "
+                        "robot.spec=NAME (as run and chart)")
     p.set_defaults(func=_compare)

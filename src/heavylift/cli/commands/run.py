@@ -25,10 +25,10 @@ def add_scenario_arguments(p: argparse.ArgumentParser) -> None:
 
 def robot_scenario(scenario: str, robot: str | None) -> tuple[str, list[str]]:
     """The scenario and overrides ``--robot NAME|FILE.yaml`` stands for, as ``heavylift chart``
-    reads it: the pick-up (``pickup``) becomes the robot's own ``pickup_NAME`` where one is
-    shipped; any other scenario (or a robot without its own pick-up) is run with
-    ``robot.spec=NAME``. A robot that is neither a shipped profile nor a valid mapping file is a
-    ConfigError naming ``--robot``.
+    reads it: a scenario ``SCENARIO`` becomes the robot's own ``SCENARIO_NAME`` where one is
+    shipped (``pickup`` -> ``pickup_g1``, ``circle`` -> ``circle_talos``); any other scenario (or
+    a robot without its own version of it) is run with ``robot.spec=NAME``. A robot that is
+    neither a shipped profile nor a valid mapping file is a ConfigError naming ``--robot``.
     """
     from heavylift.exceptions import ConfigError, RobotSpecError
 
@@ -42,8 +42,8 @@ def robot_scenario(scenario: str, robot: str | None) -> tuple[str, list[str]]:
         load_robot_spec(robot)
     except RobotSpecError as err:
         raise ConfigError(f"--robot {robot!r}: {err}") from None
-    own = f"pickup_{robot}"
-    if scenario == "pickup" and own in shipped_scenarios():
+    own = f"{scenario}_{robot}"
+    if own in shipped_scenarios():
         return own, []
     return scenario, [f"robot.spec={robot}"]
 
