@@ -273,8 +273,8 @@ def test_run_circle_prints_the_circle_rows_not_the_pickup_rows(tmp_path, capsys)
     rows = {line[:42].strip(): line[42:].strip() for line in out.splitlines() if line.startswith("  ")}
     assert rows["circle completed"] == "True"
     assert rows["Στ² over the turns, mean [N²m²]"] == f"{summary['tau2_mean_Nm2']:.0f}"
-    assert rows[f"Στ² near, palms x < {NEAR_X_M} m [N²m²]"] == f"{summary['tau2_near_Nm2']:.0f}"
-    assert rows[f"Στ² far, palms x > {FAR_X_M} m [N²m²]"] == f"{summary['tau2_far_Nm2']:.0f}"
+    assert rows["Στ² near, palms x < x_c − 0.3 d [N²m²]"] == f"{summary['tau2_near_Nm2']:.0f}"
+    assert rows["Στ² far, palms x > x_c + 0.3 d [N²m²]"] == f"{summary['tau2_far_Nm2']:.0f}"
     assert rows["palm tracking error, RMS [m]"] == f"{summary['track_err_rms_m']:.4f}"
     assert rows["CoM error (x, z), RMS [m]"] == f"{summary['com_err_rms_m']:.4f}"
     assert rows["robot CoM x over the turns [m]"] == (f"{summary['circle_com_x_min_m']:.3f} … "

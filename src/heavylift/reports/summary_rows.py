@@ -11,7 +11,7 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
-from heavylift.analysis.metrics import FAR_X_M, NEAR_X_M
+from heavylift.analysis.metrics import NEAR_FAR_DIAMETERS
 
 SUMMARY_ROWS: list[tuple[str, str, str]] = [
     ("success", "task succeeded", "{}"),
@@ -54,8 +54,10 @@ CIRCLE_ROWS: list[SummaryRow] = [
     ("circle_complete", "circle completed", "{}"),
     ("circle_time_s", "full-speed turns, time [s]", "{:.1f}"),
     ("tau2_mean_Nm2", "Στ² over the turns, mean [N²m²]", "{:.0f}"),
-    ("tau2_near_Nm2", f"Στ² near, palms x < {NEAR_X_M} m [N²m²]", "{:.0f}"),
-    ("tau2_far_Nm2", f"Στ² far, palms x > {FAR_X_M} m [N²m²]", "{:.0f}"),
+    # x_c, d: the circle's centre x and diameter (analysis.metrics.near_far_x; the paper's circle:
+    # NEAR_X_M / FAR_X_M)
+    ("tau2_near_Nm2", f"Στ² near, palms x < x_c − {NEAR_FAR_DIAMETERS} d [N²m²]", "{:.0f}"),
+    ("tau2_far_Nm2", f"Στ² far, palms x > x_c + {NEAR_FAR_DIAMETERS} d [N²m²]", "{:.0f}"),
     ("track_err_rms_m", "palm tracking error, RMS [m]", "{:.4f}"),
     ("track_err_max_m", "palm tracking error, max [m]", "{:.4f}"),
     ("com_err_rms_m", "CoM error (x, z), RMS [m]", "{:.4f}"),
