@@ -87,8 +87,10 @@ def _numpy_assembly(ctrl: QpController, J_prev: np.ndarray, com_prev: np.ndarray
     held = 0.5 * share * ctrl.mass_estimate
     M = M_dyn + held * J[lin].T @ J[lin]
     offset = base + scale * spring + held * bias[lin] @ J[lin]
-    H = J.T @ (w[:, None] * J) + s.posture_weight * np.eye(n) + s.torque_weight * M.T @ M
-    f = -(acc - bias) @ (w[:, None] * J) - s.posture_weight * post + s.torque_weight * M.T @ offset
+    trunk = np.array([name in robot.layout.spec.trunk for name in robot.joint_names])
+    w_post = s.posture_weight * np.where(trunk, s.trunk_posture_factor, 1.0)
+    H = J.T @ (w[:, None] * J) + np.diag(w_post) + s.torque_weight * M.T @ M
+    f = -(acc - bias) @ (w[:, None] * J) - w_post * post + s.torque_weight * M.T @ offset
     load = np.full(2, 0.5 * ctrl.load_mass * GRAVITY)
     G, b = ZmpRows(ctrl.zmp.normals, ctrl.zmp.offsets).rows(robot.mass, robot.com, robot.com_jacobian, bias[com],
                                                              robot.palm_positions(), load)
@@ -105,6 +107,7 @@ def _numpy_assembly(ctrl: QpController, J_prev: np.ndarray, com_prev: np.ndarray
     (0.05, 0.0, ["controller.qp_torque_weight=1e-4"]),  # springs that fit the torque limits, a torque cost
     (0.6, 0.0, ["controller.qp_load_feedforward=estimate"]),  # springs too strong: scaled down to the limits
     (0.004, 0.3, []),  # the left palm turned 0.3 rad: a rotational spring beyond θ_0 only
+    (0.05, 0.0, ["controller.qp_trunk_posture_factor=50"]),  # the trunk's posture weighted 50× the arms'
 ])
 def test_kernel_assembly_matches_numpy(reach: float, turn: float, overrides: list[str]) -> None:
     """Three ticks at moving states with a held estimate; the third's QP equals NumPy's to rounding."""

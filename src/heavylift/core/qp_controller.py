@@ -68,6 +68,10 @@ class QpSettings:
         posture_kp, posture_kd: PD gains of the posture task [1/s², 1/s].
         palm_weight, posture_weight: task weights (dimensionless); com_weight: x, y, z (the z
             reference of eq. 2 is a wish the palms' heights fight, weighted low as eq. 8's K_cp,z).
+        trunk_posture_factor: the posture weight of the mapping's trunk joints is
+            ``posture_weight`` times this [-] (1: every joint alike); > 1 holds the trunk near its
+            pose harder than the arms, whose long lever would otherwise make a trunk joint the
+            cheapest way to move a palm (docs/qp.md, G1).
         torque_weight: weight of ‖τ‖² [1/(N·m)² in task units].
         zmp_margin: the support region is shrunk by this [m]: the balance watch's pause margin
             (``safety.balance.zmp_pause_margin_m``), one rule for both (docs/qp.md).
@@ -102,6 +106,7 @@ class QpSettings:
     palm_weight: float = 1.0
     com_weight: tuple[float, float, float] = (1.0, 1.0, 0.05)
     posture_weight: float = 1e-3
+    trunk_posture_factor: float = 1.0
     torque_weight: float = 0.0
     zmp_margin: float = 0.015
     polygon_sides: int = 32
@@ -172,6 +177,10 @@ class QpController(WholeBodyController):
         self._par = np.array([self.dt, s.squeeze_deadband, 0.0, 0.0, 0.0, 1.0, s.posture_kp, s.posture_kd,
                               s.posture_weight, s.torque_weight, robot.mass, s.joint_velocity, s.horizon_s, GRAVITY,
                               s.rotation_deadband])
+        # the posture weight per joint: the mapping's trunk joints (robot.layout.spec.trunk) scaled
+        trunk = set(robot.layout.spec.trunk)
+        self._posture_weights = np.array([s.posture_weight * (s.trunk_posture_factor if name in trunk else 1.0)
+                                          for name in robot.joint_names])
         self._vel_prev = np.zeros((2, 3))
         self._com_desired_prev = np.zeros(3)
         self.tau_fallback = np.zeros(n)
@@ -286,11 +295,11 @@ class QpController(WholeBodyController):
         velocity = targets.velocity
         self.spring_scale = self._fill_qp(
             J, self._jac_prev, q, qdot, self._error, self._rate, flags, par, self._gains, self._limits,
-            self._palm_stiffness, self._nnr, robot.joint_range, dyn.mass_matrix, dyn.bias, robot.com,
-            robot.palm_positions(), self.com_desired, self._com_desired_prev, velocity["left"], velocity["right"],
-            self._vel_prev, self.posture, self._err, self._rate_qp, self.task_bias, self.task_acceleration,
-            self.posture_acceleration, self.palm_force, self.palm_moment, self._spring, self.offset,
-            self.mass_matrix, self.H, self.f, self.A, self.lower, self.upper)
+            self._palm_stiffness, self._posture_weights, self._nnr, robot.joint_range, dyn.mass_matrix, dyn.bias,
+            robot.com, robot.palm_positions(), self.com_desired, self._com_desired_prev, velocity["left"],
+            velocity["right"], self._vel_prev, self.posture, self._err, self._rate_qp, self.task_bias,
+            self.task_acceleration, self.posture_acceleration, self.palm_force, self.palm_moment, self._spring,
+            self.offset, self.mass_matrix, self.H, self.f, self.A, self.lower, self.upper)
         flags[3] = 1  # the targets' velocities are known from now on
         flags[4] = self.planner is not None  # and the CoM reference's (when there is one)
         load = self._load

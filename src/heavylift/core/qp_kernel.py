@@ -21,7 +21,9 @@ Layout of the packed arguments (filled by the controller):
   θ_0 [rad]];
 * ``stiffness``: eq. 8's hand stiffness, K_tp [N/m] (3) then K_tp,rot [N·m/rad] (3);
 * ``gains``: 3×rows, the task rows' K_p [1/s²], K_d [1/s] and weights;
-* ``limits``: 2×n, the springs' torque limit and the joints' torque limit [N·m].
+* ``limits``: 2×n, the springs' torque limit and the joints' torque limit [N·m];
+* ``post_w``: n, the posture task's weight per joint (``qp_posture_weight``, times
+  ``qp_trunk_posture_factor`` on the mapping's trunk joints).
 """
 
 from __future__ import annotations
@@ -38,7 +40,7 @@ F64 = NDArray[np.float64]
 @njit(cache=True)
 def fill_qp(J: F64, J_prev: F64, q: F64, qdot: F64, err_in: F64, rate_in: F64,
             rows: NDArray[np.int64], par: F64, gains: F64, limits: F64, stiffness: F64,
-            nnr: F64, joint_range: F64, M_dyn: F64, h_dyn: F64, com: F64, palms: F64,
+            post_w: F64, nnr: F64, joint_range: F64, M_dyn: F64, h_dyn: F64, com: F64, palms: F64,
             com_desired: F64, com_prev: F64, v_left: F64, v_right: F64, v_prev: F64, posture: F64,
             err: F64, rate: F64, bias: F64, acc: F64, post: F64, force: F64, moment: F64, spring: F64,
             offset: F64, M: F64, H: F64, f: F64, A: F64, lower: F64, upper: F64) -> float:  # pragma: no cover
@@ -49,10 +51,10 @@ def fill_qp(J: F64, J_prev: F64, q: F64, qdot: F64, err_in: F64, rate_in: F64,
     the fixed-base model; the robot CoM [m], the palm positions (2×3) [m], the CoM reference
     and its last value (overwritten) [m]; the targets' palm velocities and their last values
     (2×3, overwritten) [m/s]; the posture [rad]; nnr (3×k: edge normals' x, y and offsets [m]);
-    joint_range (n×2) [rad]. Outputs, as the NumPy assembly's attributes: the QP's task errors
-    and rates, J̇·q̇ (bias), the task accelerations (acc), the posture acceleration, the palm
-    forces (2×3) [N] and moments beyond θ_0 (2×3) [N·m], the spring torques J_pᵀ·f + J_ωᵀ·m
-    [N·m], the torque offset, M_eff, the cost H, f,
+    joint_range (n×2) [rad]; post_w, the posture weight per joint. Outputs, as the NumPy
+    assembly's attributes: the QP's task errors and rates, J̇·q̇ (bias), the task accelerations
+    (acc), the posture acceleration, the palm forces (2×3) [N] and moments beyond θ_0 (2×3)
+    [N·m], the spring torques J_pᵀ·f + J_ωᵀ·m [N·m], the torque offset, M_eff, the cost H, f,
     A = [M_eff; G_zmp] and the two-sided bounds (lower, upper; the ZMP rows' lower bounds are
     left as they are: −∞).
     """
@@ -61,7 +63,7 @@ def fill_qp(J: F64, J_prev: F64, q: F64, qdot: F64, err_in: F64, rate_in: F64,
     k = nnr.shape[1]
     left, right, c0 = rows[0], rows[1], rows[2]
     dt, band, lift_each, held, load_each = par[0], par[1], par[2], par[3], par[4]
-    soft, post_kp, post_kd, post_w, tau_w = par[5], par[6], par[7], par[8], par[9]
+    soft, post_kp, post_kd, tau_w = par[5], par[6], par[7], par[9]
     mass, v_lim, horizon, g, rot_band = par[10], par[11], par[12], par[13], par[14]
     starts = (left, right)
     rot_starts = (rows[5], rows[6])
@@ -178,19 +180,19 @@ def fill_qp(J: F64, J_prev: F64, q: F64, qdot: F64, err_in: F64, rate_in: F64,
                 if j > i:
                     M[j, i] += s * held
 
-    # the cost: H = Jᵀ·W·J + w_post·I (+ w_τ·MᵀM), f = −Jᵀ·W·(a − J̇q̇) − w_post·a_post (− ...)
+    # the cost: H = Jᵀ·W·J + diag(w_post) (+ w_τ·MᵀM), f = −Jᵀ·W·(a − J̇q̇) − w_post∘a_post (− ...)
     for i in range(n):
         s_f = 0.0
         for r in range(n_rows):
             s_f += (acc[r] - bias[r]) * (J[r, i] * gains[2, r])
-        f[i] = -s_f - post[i] * post_w
+        f[i] = -s_f - post[i] * post_w[i]
         for j in range(i, n):
             s = 0.0
             for r in range(n_rows):
                 s += J[r, i] * (J[r, j] * gains[2, r])
             H[i, j] = s
             H[j, i] = s
-        H[i, i] += post_w
+        H[i, i] += post_w[i]
     if tau_w > 0:
         for i in range(n):
             s_f = 0.0

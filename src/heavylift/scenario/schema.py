@@ -174,6 +174,8 @@ class ControllerSection:
     qp_com_weight: tuple[float, ...] = leaf(vector(list(_QP.com_weight), 3, lambda v: min(v) >= 0 and max(v) <= 1e6,
                                                    "all in [0, 1e+06]"))  # x, y, z
     qp_posture_weight: float = leaf(up_to(_QP.posture_weight, 1e6))
+    # the trunk joints' posture weight is qp_posture_weight times this (heavylift.core.qp_controller)
+    qp_trunk_posture_factor: float = leaf(up_to(_QP.trunk_posture_factor, 1e6))
     qp_torque_weight: float = leaf(between(_QP.torque_weight, 0.0, 1e6))
     qp_polygon_sides: int = leaf(Field(_QP.polygon_sides, int, lambda v: 3 <= v <= 256, "in [3, 256]"))
     qp_horizon_s: float = leaf(up_to(_QP.horizon_s, 10.0, " s"))
