@@ -262,3 +262,27 @@ def test_palm_orientation_error_beyond_the_dead_band_becomes_eq8_rotational_spri
         excess = full * (1.0 - band / np.linalg.norm(full))
         assert np.allclose(ctrl.palm_moment[0], stiffness * excess * ctrl.spring_scale)
         assert float(ctrl.palm_moment[0] @ full) > 0.0
+
+
+def test_g1_pickup_with_the_trunk_posture_held_keeps_the_waist_off_its_stops() -> None:
+    """G1's Table 1 pick-up with the QP (pickup_g1, its profile's ``qp_trunk_posture_factor``):
+    the mapping's trunk joints stay well inside their range (G1's waist pitch and roll have only
+    ±0.52 rad; with one posture weight for every joint the pitch sat on its stop from 16 s, the
+    palms drifted apart and the box ended 60 mm off, docs/qp.md), the palms end symmetric and the
+    box reaches its lift target."""
+    from heavylift.analysis.metrics import summarize
+
+    config = load_scenario("pickup_g1", ["controller.kind=qp"])
+    assert config.controller.qp_trunk_posture_factor > 1  # the profile's, not the default
+    result = run_scenario(config)
+    summary = summarize(result)
+    log = result.log.arrays()
+    robot = build_control_loop(config).robot_model
+    trunk = np.array([name in robot.layout.spec.trunk for name in robot.joint_names])
+    q = log["q"].astype(float)[:, trunk]
+    low, high = robot.joint_range[trunk].T
+    assert np.min(np.minimum(q - low, high - q)) > 0.25  # [rad] from every stop, every tick
+    off = np.linalg.norm(log["palm"][-1] - log["palm_target"][-1], axis=1)  # the squeeze, each side [m]
+    assert abs(off[0] - off[1]) < 0.005
+    assert summary["success"] and summary["object_target_error_m"] < 0.01
+    assert summary["object_slip_m"] < 0.002 and summary["qp_solve_failures"] == 0
