@@ -88,6 +88,10 @@ pickup:
     # as soft as eq. 8's 10 N·m/rad here, critically damped (docs/qp.md)
     qp_palm_rot_kp: 4.0
     qp_palm_rot_kd: 4.0
+    # the QP's posture task holds the torso 1000x harder than the arms (weight 1, as the palms'):
+    # least F/T margin 10 -> 68 mm on Table 1 (59 on the quick lift), CoM x error while reaching
+    # 11.9 -> 2.8 mm, mean tau^2 6 % lower; the box 3 mm farther from its target (docs/qp.md)
+    qp_trunk_posture_factor: 1000
   tasks:
     - {phase: settle, hold: 1.0}
     # palms 7 cm off the side faces, then 10 cm past them: the y springs (300 N/m) squeeze with
