@@ -9,7 +9,7 @@
 # ramp are kist19's (the palms move 0.57 times as fast).
 # The support is G1's pick-up one (g1.yaml's `pickup:`, docs/robot-mapping.md "Pick-up defaults",
 # which a circle does not take): a loose 0.20 m-radius plate under its soles; the planner is the
-# profile's (BPB, u_x = 0.20 - margin). Compare with `heavylift compare circle --robot g1`.
+# profile's (BPB, u_x = 0.20 - margin); the QP's trunk posture factor is the pick-up's. Compare with `heavylift compare circle --robot g1`.
 name: circle_g1
 description: >-
   Unitree G1, Sec. 4.2 scaled to its reach: both palms, at y = +/-0.16 m, track a circle of
@@ -22,6 +22,9 @@ plate:
   radius: 0.20
 object:
   present: false
+controller:
+  # the QP's posture task holds the waist 1000x harder than the arms, as g1.yaml's pick-up
+  qp_trunk_posture_factor: 1000
 tasks:
   - {phase: settle, hold: 1.0}
   # from the home pose to the circle's near point (0.25 - 0.145, +/-0.16, 0.94)

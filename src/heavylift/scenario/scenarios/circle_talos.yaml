@@ -11,7 +11,7 @@
 # not take the profile's `pickup:` (docs/robot-mapping.md "Pick-up defaults"), so what the arms'
 # torque limits need is copied from talos.yaml's `pickup:` section: the soles' friction, the
 # planner (BPB, u_x = the soles' front edge 0.091 m less margin 0.04; the z planner about the
-# standing CoM height) and the softer gains (wrists of 3-6.6 N·m). Compare with
+# standing CoM height), the softer gains (wrists of 3-6.6 N·m) and the QP's settings. Compare with
 # `heavylift compare circle --robot talos`.
 name: circle_talos
 description: >-
@@ -44,6 +44,7 @@ controller:
   posture_stiffness: 2.0
   qp_palm_rot_kp: 4.0
   qp_palm_rot_kd: 4.0
+  qp_trunk_posture_factor: 1000
 tasks:
   - {phase: settle, hold: 1.0}
   # from the half-sitting pose to the circle's near point (0.40 - 0.23, +/-0.25, 1.07)
