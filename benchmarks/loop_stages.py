@@ -24,11 +24,7 @@ import numpy as np
 
 import heavylift.sim.plant as plant
 from heavylift.scenario.load import load_scenario
-from heavylift.sim.factories import scene_spec
-from heavylift.sim.plant import FtSensor, SimulatedRobot, settle_plant
-from heavylift.sim.runner import build_control_loop
-from heavylift.sim.scene import build_scene
-from heavylift.studies.benchmark import STATE_TIME_S
+from heavylift.studies.benchmark import STATE_TIME_S, bench_plant
 from heavylift.studies.chart import robot_pickup
 
 clock = time.perf_counter_ns
@@ -66,19 +62,9 @@ def main(argv: list[str] | None = None) -> int:
         scenario, extra = pickup.scenario, list(pickup.overrides)
     config = load_scenario(scenario, extra + args.overrides)
     dt = config.simulation.timestep
-    spec = scene_spec(config)
-    scene = build_scene(spec)
-    data = mujoco.MjData(scene.model)
-    parts = build_control_loop(config, spec)
+    spec, scene, data, parts, robot = bench_plant(config, args.ticks + 1)
     loop = parts.loop
-    settle_plant(scene, data, parts.home)
-    robot = SimulatedRobot(scene, data, FtSensor(scene, config.sensor.ft_noise_std, 0.0,
-                                                 np.random.default_rng(config.seed)))
     log = loop.log
-    spare = args.ticks + 1
-    for name, arr in log.data.items():
-        log.data[name] = np.concatenate([arr, np.zeros((spare, *arr.shape[1:]), dtype=arr.dtype)])
-    log.capacity += spare
     ticks = int(round(STATE_TIME_S / dt))
     for k in range(ticks):
         loop.step(robot, k * dt)

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 
-import mujoco
 import numpy as np
 import pytest
 
@@ -17,6 +16,7 @@ from heavylift.core.qp_solve import NO_BOUND, QpSolver
 from heavylift.robots.support import SupportRegion
 from heavylift.sim.runner import build_control_loop, run_scenario
 from heavylift.core.zmp import zmp_from_wrench
+from mujoco_dynamics import independent_dynamics
 
 SIDES = ("left", "right")
 
@@ -36,22 +36,6 @@ def _targets(ctrl: QpController, q: np.ndarray, offset: np.ndarray) -> HandTarge
                        rotation={s: robot.palm_rotation(s).copy() for s in SIDES})
 
 
-def _independent_dynamics(ctrl: QpController, q: np.ndarray, qdot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """M(q) and C(q,q̇)q̇ + g(q) in paper order from a fresh MjData (mj_forward: no shared state)."""
-    model = ctrl.robot.model
-    data = mujoco.MjData(model)
-    qadr, dadr = ctrl.robot._qadr, ctrl.robot._dadr
-    data.qpos[qadr] = q
-    data.qvel[dadr] = qdot
-    mujoco.mj_forward(model, data)
-    full = np.zeros((model.nv, model.nv))
-    if hasattr(data, "qM"):
-        mujoco.mj_fullM(model, full, data.qM)
-    else:
-        mujoco.mj_fullM(model, data, full)
-    return full[np.ix_(dadr, dadr)], data.qfrc_bias[dadr].copy()
-
-
 def test_unconstrained_equal_weights_match_numpy_least_squares() -> None:
     """No constraint active, every weight 1: τ = M·lstsq(A, b) + h, with A, b the stacked tasks."""
     ctrl = _controller(["controller.qp_palm_weight=1", "controller.qp_com_weight=[1,1,1]",
@@ -65,7 +49,7 @@ def test_unconstrained_equal_weights_match_numpy_least_squares() -> None:
         tau = ctrl.step(q, qdot, fz, targets, 0.0).copy()
     assert ctrl.last_solved
     assert np.allclose(ctrl.palm_force, 0.0)
-    M, h = _independent_dynamics(ctrl, q, qdot)
+    M, h = independent_dynamics(ctrl.robot, q, qdot)
     J = ctrl.robot.jacobian
     A = np.vstack([J, np.eye(len(q))])
     b = np.concatenate([ctrl.task_acceleration - ctrl.task_bias, ctrl.posture_acceleration])

@@ -3,7 +3,6 @@ heavylift.core.qp_problem's functions (the assembly as it was written before the
 
 from __future__ import annotations
 
-import mujoco
 import numpy as np
 import pytest
 
@@ -13,6 +12,7 @@ from heavylift.core.qp_problem import ZmpRows, joint_acceleration_bounds, spring
 from heavylift.core.qp_solve import NO_BOUND
 from heavylift.scenario.load import load_scenario
 from heavylift.sim.runner import build_control_loop
+from mujoco_dynamics import independent_dynamics
 
 SIDES = ("left", "right")
 
@@ -24,28 +24,12 @@ def _controller(overrides: list[str]) -> QpController:
     return ctrl
 
 
-def _independent_dynamics(ctrl: QpController, q: np.ndarray, qdot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """M(q) and C(q,q̇)q̇ + g(q) in paper order from a fresh MjData (mj_forward)."""
-    model = ctrl.robot.model
-    data = mujoco.MjData(model)
-    qadr, dadr = ctrl.robot._qadr, ctrl.robot._dadr
-    data.qpos[qadr] = q
-    data.qvel[dadr] = qdot
-    mujoco.mj_forward(model, data)
-    full = np.zeros((model.nv, model.nv))
-    if hasattr(data, "qM"):
-        mujoco.mj_fullM(model, full, data.qM)
-    else:
-        mujoco.mj_fullM(model, data, full)
-    return full[np.ix_(dadr, dadr)], data.qfrc_bias[dadr].copy()
-
-
 def _numpy_assembly(ctrl: QpController, J_prev: np.ndarray, com_prev: np.ndarray, v_prev: np.ndarray,
                     targets: HandTargets, epsilon: float) -> dict[str, np.ndarray | float]:
     """The QP of this tick in NumPy, from the controller's state before its assembly ran."""
     s, robot, n = ctrl.settings, ctrl.robot, len(ctrl.robot.q)
     q, qdot, J = robot.q, robot.qdot, robot.jacobian
-    M_dyn, h = _independent_dynamics(ctrl, q, qdot)
+    M_dyn, h = independent_dynamics(ctrl.robot, q, qdot)
     stack = ctrl.tasks
     pos = [stack.position_rows(side) for side in SIDES]
     lin = np.r_[pos[0], pos[1]]

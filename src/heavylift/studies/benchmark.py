@@ -86,10 +86,11 @@ def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup
                           state_time_s, whole_run)
 
 
-def measure_config(config: Scenario, scenario: str, rounds: int = 40, per_round: int = 100,
-                   state_time_s: float = STATE_TIME_S, whole_run: bool = True) -> dict[str, Any]:
-    """:func:`measure_loop` of a loaded scenario (``scenario``: its name, for the report)."""
-    dt = config.simulation.timestep
+def bench_plant(config: Scenario, spare_rows: int) -> tuple[Any, Any, Any, Any, SimulatedRobot]:
+    """The plant and closed loop of a timing run: (scene spec, scene, MjData, the control loop's
+    parts, simulated robot),
+    settled at the home pose, its log given ``spare_rows`` rows past the run's capacity (a timed
+    loop logs past the run's end)."""
     spec = scene_spec(config)
     scene = build_scene(spec)
     data = mujoco.MjData(scene.model)
@@ -98,13 +99,21 @@ def measure_config(config: Scenario, scenario: str, rounds: int = 40, per_round:
     settle_plant(scene, data, parts.home)
     robot = SimulatedRobot(scene, data, FtSensor(scene, config.sensor.ft_noise_std, 0.0,
                                                  np.random.default_rng(config.seed)))
-    ticks = int(round(state_time_s / dt))
-    # the timed loop logs into rows past this run's capacity: give it room
     log = loop.log
-    spare = rounds * per_round + 1
     for name, arr in log.data.items():
-        log.data[name] = np.concatenate([arr, np.zeros((spare, *arr.shape[1:]), dtype=arr.dtype)])
-    log.capacity += spare
+        log.data[name] = np.concatenate([arr, np.zeros((spare_rows, *arr.shape[1:]), dtype=arr.dtype)])
+    log.capacity += spare_rows
+    return spec, scene, data, parts, robot
+
+
+def measure_config(config: Scenario, scenario: str, rounds: int = 40, per_round: int = 100,
+                   state_time_s: float = STATE_TIME_S, whole_run: bool = True) -> dict[str, Any]:
+    """:func:`measure_loop` of a loaded scenario (``scenario``: its name, for the report)."""
+    dt = config.simulation.timestep
+    spec, scene, data, parts, robot = bench_plant(config, rounds * per_round + 1)
+    loop = parts.loop
+    log = loop.log
+    ticks = int(round(state_time_s / dt))
     for k in range(ticks):
         i = loop.step(robot, k * dt)
         robot.observe(log, i)
