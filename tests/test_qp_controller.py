@@ -16,16 +16,9 @@ from heavylift.core.qp_solve import NO_BOUND, QpSolver
 from heavylift.robots.support import SupportRegion
 from heavylift.sim.runner import build_control_loop, run_scenario
 from heavylift.core.zmp import zmp_from_wrench
-from mujoco_dynamics import independent_dynamics
+from qp_reference import independent_dynamics, pickup_qp_controller
 
 SIDES = ("left", "right")
-
-
-def _controller(overrides: list[str]) -> QpController:
-    config = load_scenario("pickup", ["controller.kind=qp", *overrides])
-    ctrl = build_control_loop(config).loop.controller
-    assert isinstance(ctrl, QpController)
-    return ctrl
 
 
 def _targets(ctrl: QpController, q: np.ndarray, offset: np.ndarray) -> HandTargets:
@@ -38,7 +31,7 @@ def _targets(ctrl: QpController, q: np.ndarray, offset: np.ndarray) -> HandTarge
 
 def test_unconstrained_equal_weights_match_numpy_least_squares() -> None:
     """No constraint active, every weight 1: τ = M·lstsq(A, b) + h, with A, b the stacked tasks."""
-    ctrl = _controller(["controller.qp_palm_weight=1", "controller.qp_com_weight=[1,1,1]",
+    ctrl = pickup_qp_controller(["controller.qp_palm_weight=1", "controller.qp_com_weight=[1,1,1]",
                         "controller.qp_posture_weight=1", "controller.qp_torque_weight=0"])
     rng = np.random.default_rng(3)
     q = ctrl.robot.home_pose() + rng.normal(0.0, 0.02, len(ctrl.robot.q))
@@ -70,7 +63,7 @@ def test_infeasible_constraints_fall_back_to_eq8_and_are_counted() -> None:
     """A ZMP region of 1 mm with the joints frozen (|q̈| ≈ 0) cannot hold the home pose's ZMP."""
     overrides = ["safety.balance.zmp_slow_margin_m=0.249", "safety.balance.zmp_pause_margin_m=0.249",
                  "controller.qp_joint_velocity=1e-6"]
-    ctrl = _controller(overrides)
+    ctrl = pickup_qp_controller(overrides)
     config = load_scenario("pickup", overrides)
     eq8 = build_control_loop(config).loop.controller
     assert type(eq8) is WholeBodyController
@@ -222,7 +215,7 @@ def test_palm_orientation_error_beyond_the_dead_band_becomes_eq8_rotational_spri
     """A palm target turned by ``angle`` [rad]: inside θ_0 (0.05 rad) the acceleration task has all
     of the error and no moment is fed forward; beyond it the task keeps θ_0 along the same axis
     and the excess is eq. 8's K_tp,rot·(excess), restoring (same sense as the error)."""
-    ctrl = _controller([])
+    ctrl = pickup_qp_controller([])
     band = ctrl.settings.rotation_deadband
     q = ctrl.robot.home_pose()
     targets = _targets(ctrl, q, np.zeros(3))

@@ -10,18 +10,9 @@ from heavylift.core.controller import GRAVITY, HandTargets
 from heavylift.core.qp_controller import QpController
 from heavylift.core.qp_problem import ZmpRows, joint_acceleration_bounds, spring_scale
 from heavylift.core.qp_solve import NO_BOUND
-from heavylift.scenario.load import load_scenario
-from heavylift.sim.runner import build_control_loop
-from mujoco_dynamics import independent_dynamics
+from qp_reference import independent_dynamics, pickup_qp_controller
 
 SIDES = ("left", "right")
-
-
-def _controller(overrides: list[str]) -> QpController:
-    config = load_scenario("pickup", ["controller.kind=qp", *overrides])
-    ctrl = build_control_loop(config).loop.controller
-    assert isinstance(ctrl, QpController)
-    return ctrl
 
 
 def _numpy_assembly(ctrl: QpController, J_prev: np.ndarray, com_prev: np.ndarray, v_prev: np.ndarray,
@@ -95,7 +86,7 @@ def _numpy_assembly(ctrl: QpController, J_prev: np.ndarray, com_prev: np.ndarray
 ])
 def test_kernel_assembly_matches_numpy(reach: float, turn: float, overrides: list[str]) -> None:
     """Three ticks at moving states with a held estimate; the third's QP equals NumPy's to rounding."""
-    ctrl = _controller(overrides)
+    ctrl = pickup_qp_controller(overrides)
     robot = ctrl.robot
     rng = np.random.default_rng(7)
     home = robot.home_pose()

@@ -67,10 +67,15 @@ _SINGLE_THREAD_ENV = {name: "1" for name in
 
 
 @contextmanager
-def _environment(values: dict[str, str]) -> Iterator[None]:
+def environment(values: dict[str, str], *, override: bool = False) -> Iterator[None]:
+    """Environment variables set for the ``with`` block and restored after it; a variable the
+    user already set is kept unless ``override``."""
     saved = {name: os.environ.get(name) for name in values}
     for name, value in values.items():
-        os.environ.setdefault(name, value)
+        if override:
+            os.environ[name] = value
+        else:
+            os.environ.setdefault(name, value)
     try:
         yield
     finally:
@@ -97,7 +102,7 @@ class ProcessBackend:
 
         if not items:
             return
-        with _environment(_SINGLE_THREAD_ENV):
+        with environment(_SINGLE_THREAD_ENV):
             pool = multiprocessing.get_context("spawn").Pool(min(self.workers, len(items)), _worker_init)
         try:
             jobs = [(work, i, item) for i, item in enumerate(items)]

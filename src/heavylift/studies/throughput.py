@@ -50,6 +50,7 @@ from heavylift.studies.executor import (
     Backend,
     ProcessBackend,
     RayStartError,
+    environment,
 )
 from heavylift.studies.run_cost import fixed_costs
 from heavylift.studies.sweep import run_sweep
@@ -178,16 +179,10 @@ def local_ray_cluster(nodes: int = 2, port: int = 46379, ip: str = RAY_LOOPBACK,
     else:
         raise RayStartError(f"the local {nodes}-node Ray cluster did not start after {attempts} tries "
                             f"(last: {last})")
-    saved = {k: os.environ.get(k) for k in ("RAY_NODE_IP_ADDRESS", "RAY_AUTH_MODE")}
     try:
-        os.environ.update({"RAY_NODE_IP_ADDRESS": ip, "RAY_AUTH_MODE": "disabled"})
-        yield f"{ip}:{port}"
+        with environment({"RAY_NODE_IP_ADDRESS": ip, "RAY_AUTH_MODE": "disabled"}, override=True):
+            yield f"{ip}:{port}"
     finally:
-        for key, value in saved.items():
-            if value is None:
-                os.environ.pop(key, None)
-            else:
-                os.environ[key] = value
         _stop_cluster(temp)
 
 

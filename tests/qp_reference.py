@@ -1,9 +1,22 @@
-"""An independent reference for the controller model's dynamics, shared by the QP tests."""
+"""What the QP tests share: the pick-up's QP controller, and an independent reference for its
+model's dynamics."""
 
 from __future__ import annotations
 
 import mujoco
 import numpy as np
+
+from heavylift.core.qp_controller import QpController
+from heavylift.scenario.load import load_scenario
+from heavylift.sim.runner import build_control_loop
+
+
+def pickup_qp_controller(overrides: list[str]) -> QpController:
+    """The QP controller of the Table 1 pick-up with ``overrides`` (``--set`` strings)."""
+    config = load_scenario("pickup", ["controller.kind=qp", *overrides])
+    ctrl = build_control_loop(config).loop.controller
+    assert isinstance(ctrl, QpController)
+    return ctrl
 
 
 def independent_dynamics(robot, q: np.ndarray, qdot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
