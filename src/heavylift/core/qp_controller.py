@@ -175,7 +175,7 @@ class QpController(WholeBodyController):
         self._rows = np.array([self._pos_rows[0].start, self._pos_rows[1].start, self._com_rows.start, 0, 0,
                                *rot_starts], dtype=np.int64)
         self._par = np.array([self.dt, s.squeeze_deadband, 0.0, 0.0, 0.0, 1.0, s.posture_kp, s.posture_kd,
-                              s.posture_weight, s.torque_weight, robot.mass, s.joint_velocity, s.horizon_s, GRAVITY,
+                              s.torque_weight, robot.mass, s.joint_velocity, s.horizon_s, GRAVITY,
                               s.rotation_deadband])
         # the posture weight per joint: the mapping's trunk joints (robot.layout.spec.trunk) scaled
         trunk = set(robot.layout.spec.trunk)

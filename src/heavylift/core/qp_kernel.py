@@ -17,7 +17,7 @@ Layout of the packed arguments (filled by the controller):
   left palm's first orientation row, right palm's first orientation row];
 * ``par``: float64 [dt [s], d_0 [m], lift per palm [N], held point mass per palm [kg], load per
   palm in the ZMP rows [N], CoM soft-start factor [-], posture K_p [1/s²], posture K_d [1/s],
-  posture weight, torque weight, robot mass [kg], joint speed limit [rad/s], horizon [s], g [m/s²],
+  torque weight, robot mass [kg], joint speed limit [rad/s], horizon [s], g [m/s²],
   θ_0 [rad]];
 * ``stiffness``: eq. 8's hand stiffness, K_tp [N/m] (3) then K_tp,rot [N·m/rad] (3);
 * ``gains``: 3×rows, the task rows' K_p [1/s²], K_d [1/s] and weights;
@@ -63,8 +63,8 @@ def fill_qp(J: F64, J_prev: F64, q: F64, qdot: F64, err_in: F64, rate_in: F64,
     k = nnr.shape[1]
     left, right, c0 = rows[0], rows[1], rows[2]
     dt, band, lift_each, held, load_each = par[0], par[1], par[2], par[3], par[4]
-    soft, post_kp, post_kd, tau_w = par[5], par[6], par[7], par[9]
-    mass, v_lim, horizon, g, rot_band = par[10], par[11], par[12], par[13], par[14]
+    soft, post_kp, post_kd, tau_w = par[5], par[6], par[7], par[8]
+    mass, v_lim, horizon, g, rot_band = par[9], par[10], par[11], par[12], par[13]
     starts = (left, right)
     rot_starts = (rows[5], rows[6])
 
