@@ -171,3 +171,12 @@ def test_a_box_the_arms_cannot_hold_is_charted_as_torque_bound_with_its_reason()
     assert failure_mode({"tipped": True, "torque_limit_ticks_pct": 50.0}) == TIPPED
     # nothing failed up to mass_max: no reason
     assert largest_mass(lambda m: lift(0.0), mass_max=4.0, resolution=1.0).reason == ""
+
+
+def test_every_reason_a_chart_cell_can_fail_for_has_a_letter_on_the_heatmap():
+    from heavylift.reports.chart_plots import LIMIT_MARKS
+    from heavylift.studies.chart import DROPPED, NOT_LIFTED, ROCKED, TORQUE
+
+    reasons = {TIPPED, ROCKED, DROPPED, NOT_LIFTED, TORQUE}
+    assert reasons == set(LIMIT_MARKS)
+    assert len(set(LIMIT_MARKS.values())) == len(reasons)  # one letter each, none shared

@@ -17,13 +17,14 @@ from matplotlib.figure import Figure
 
 from heavylift.reports.figures import save_atomically
 
-__all__ = ["ChartTable", "write_chart_figures"]
+__all__ = ["LIMIT_MARKS", "ChartTable", "write_chart_figures"]
 
 TABLE1 = (0.60, 0.20, 20.0)
 """Box centre x, z [m] and mass [kg] of the paper's Table 1 pick-up."""
 
 _PLANNER_COLOURS = {"bpb": "tab:red", "bp": "tab:blue", "none": "tab:gray", "fixed": "tab:green"}
-_LIMIT_MARKS = {"tipped": "T", "dropped": "D", "not lifted": "L", "torque": "τ"}
+LIMIT_MARKS = {"tipped": "T", "rocked": "R", "dropped": "D", "not lifted": "L", "torque": "τ"}
+"""The heatmap's letter for what failed at the next mass tried (a chart row's ``limited_by``)."""
 _Z_STYLES = ("-", "--", ":", "-.")
 
 
@@ -107,7 +108,7 @@ def _heatmap(table: ChartTable, robot_mass: float | None = None, table1: bool = 
                         if limit:  # charted, but the box would stand on the plate ("" : not charted)
                             ax.text(x, z, "n/a", ha="center", va="center", fontsize=8, color="0.3")
                         continue
-                    mark = _LIMIT_MARKS.get(limit, "≥" if limit.startswith("none") else "")
+                    mark = LIMIT_MARKS.get(limit, "≥" if limit.startswith("none") else "")
                     text = f"≥{mass:.1f}" if mark == "≥" else f"{mass:.1f} {mark}"
                     if robot_mass:
                         text += f"\n{mass / robot_mass:.3f} m_rob"
@@ -130,9 +131,10 @@ def _heatmap(table: ChartTable, robot_mass: float | None = None, table1: bool = 
     if mesh is not None:
         fig.colorbar(mesh, ax=axes, label="largest mass lifted [kg]", shrink=0.9)
     ratio = f" and over the robot's {robot_mass:.1f} kg" if robot_mass else ""
+    marks = ", ".join(f"{mark} {'at torque limits' if limit == 'torque' else limit}"
+                      for limit, mark in LIMIT_MARKS.items())
     fig.suptitle(f"Load chart: the largest box lifted without tipping or dropping it [kg]{ratio}\n"
-                 "what failed at the next mass tried: T tipped, D dropped, L not lifted, τ at torque limits; "
-                 "≥: none failed",
+                 f"what failed at the next mass tried: {marks}; ≥: none failed",
                  fontsize=10)
     return fig
 
