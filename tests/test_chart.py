@@ -180,3 +180,23 @@ def test_every_reason_a_chart_cell_can_fail_for_has_a_letter_on_the_heatmap():
     reasons = {TIPPED, ROCKED, DROPPED, NOT_LIFTED, TORQUE}
     assert reasons == set(LIMIT_MARKS)
     assert len(set(LIMIT_MARKS.values())) == len(reasons)  # one letter each, none shared
+
+
+def test_heatmap_labels_of_the_default_uneven_x_grid_do_not_overlap():
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from heavylift.reports.chart_plots import _heatmap
+
+    rows = [{"planner": "bpb", "plate.radius": "0.25", "object.x": str(x), "object.z": str(z),
+             "mass_max_kg": str(58.0 - 70 * (x - 0.3)), "limited_by": "rocked"}
+            for x in DEFAULT_X for z in DEFAULT_Z]
+    fig = _heatmap(ChartTable(rows))
+    FigureCanvasAgg(fig).draw()
+    ax = fig.axes[0]
+    boxes = [t.get_window_extent() for t in ax.texts if t.get_text().endswith(" R")]
+    assert len(boxes) == len(DEFAULT_X) * len(DEFAULT_Z)
+    assert not any(a.overlaps(b) for k, a in enumerate(boxes) for b in boxes[k + 1:])
+    # each label sits inside its own cell: its centre maps back to the cell's index
+    centres = sorted({round(float(ax.transData.inverted().transform(((b.x0 + b.x1) / 2, b.y0))[0]))
+                      for b in boxes})
+    assert centres == list(range(len(DEFAULT_X)))

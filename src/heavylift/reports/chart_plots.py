@@ -66,17 +66,12 @@ class ChartTable:
             self.limit[i] = r.get("limited_by", "")
 
 
-def _edges(centres: Sequence[float], half: float = 0.05) -> np.ndarray:
-    """Cell edges about the centres; a single centre gets a cell ``half`` [m] to each side."""
-    c = np.asarray(centres, dtype=float)
-    if len(c) == 1:
-        return np.array([c[0] - half, c[0] + half])
-    mid = (c[1:] + c[:-1]) / 2
-    return np.concatenate([[c[0] - (mid[0] - c[0])], mid, [c[-1] + (c[-1] - mid[-1])]])
-
-
-def _step(centres: Sequence[float]) -> float:
-    return float(np.min(np.diff(centres))) if len(centres) > 1 else 0.5
+def _index_of(value: float, centres: Sequence[float]) -> float | None:
+    """Where ``value`` [m] falls on a heatmap axis whose cells are the ``centres`` [m], one cell a
+    unit wide (linear between neighbouring centres); None outside the charted range."""
+    if not centres[0] <= value <= centres[-1]:
+        return None
+    return float(np.interp(value, centres, np.arange(len(centres))))
 
 
 def _support_title(radius: float, feet: bool, short: bool = True) -> str:
@@ -87,12 +82,14 @@ def _support_title(radius: float, feet: bool, short: bool = True) -> str:
 
 def _heatmap(table: ChartTable, robot_mass: float | None = None, table1: bool = True, feet: bool = False) -> Figure:
     n_rows, n_cols = len(table.radii), len(table.planners)
-    fig = Figure(figsize=(max(3.9 * n_cols + 1.2, 8.0), 3.5 * n_rows + 0.6), dpi=120, layout="constrained")
+    panel_width = max(3.9, (0.95 if robot_mass else 0.7) * len(table.xs))  # [in]: room for each label
+    fig = Figure(figsize=(max(panel_width * n_cols + 1.2, 8.0), 3.5 * n_rows + 0.6), dpi=120, layout="constrained")
     axes = np.atleast_2d(fig.subplots(n_rows, n_cols, squeeze=False))
     finite = table.mass[np.isfinite(table.mass)]
     norm = Normalize(0.0, max(float(finite.max()) if finite.size else 1.0, TABLE1[2] if table1 else 0.0))
-    x_edges = _edges(table.xs)
-    z_edges = np.clip(_edges(table.zs), 0.0, None)  # nothing stands below the floor
+    # one equal cell per charted value, whatever the spacing (the default x grid mixes 5 and 25 cm)
+    x_edges, z_edges = np.arange(len(table.xs) + 1) - 0.5, np.arange(len(table.zs) + 1) - 0.5
+    star = (_index_of(TABLE1[0], table.xs), _index_of(TABLE1[1], table.zs)) if table1 else (None, None)
     mesh = None
     for j, radius in enumerate(table.radii):
         for i, planner in enumerate(table.planners):
@@ -101,32 +98,36 @@ def _heatmap(table: ChartTable, robot_mass: float | None = None, table1: bool = 
             ax.set_facecolor("0.85")
             mesh = ax.pcolormesh(x_edges, z_edges, np.ma.masked_invalid(grid), cmap="viridis", norm=norm,
                                  edgecolors="white", linewidth=1.0)
-            for zi, z in enumerate(table.zs):
-                for xi, x in enumerate(table.xs):
+            for zi in range(len(table.zs)):
+                for xi in range(len(table.xs)):
                     mass, limit = grid[zi, xi], table.limit[i, j, zi, xi]
                     if not math.isfinite(mass):
                         if limit:  # charted, but the box would stand on the plate ("" : not charted)
-                            ax.text(x, z, "n/a", ha="center", va="center", fontsize=8, color="0.3")
+                            ax.text(xi, zi, "n/a", ha="center", va="center", fontsize=8, color="0.3")
                         continue
                     mark = LIMIT_MARKS.get(limit, "≥" if limit.startswith("none") else "")
                     text = f"≥{mass:.1f}" if mark == "≥" else f"{mass:.1f} {mark}"
                     if robot_mass:
                         text += f"\n{mass / robot_mass:.3f} m_rob"
                     light = norm(mass) > 0.6
-                    # keep the number off the Table 1 star when the star falls near it: move it away
-                    near = table1 and abs(x - TABLE1[0]) < 0.08 and abs(z - TABLE1[1]) < 0.06  # [m]: a label's size
-                    away = -1.0 if TABLE1[0] > x else 1.0
-                    ax.text(x + (away * 0.3 * _step(table.xs) if near else 0.0), z, text, ha="center",
-                            va="center", fontsize=9, color="black" if light else "white")
-            if table1:
-                ax.plot(TABLE1[0], TABLE1[1], marker="*", ms=14, mfc="none", mec="red", mew=1.8, ls="none",
-                        label="Table 1: 20 kg")
+                    # keep the number off the Table 1 star when the star falls in its cell: move it away
+                    shift = 0.0
+                    if star[0] is not None and star[1] is not None and abs(star[0] - xi) < 0.5 \
+                            and abs(star[1] - zi) < 0.5:
+                        shift = 0.25 if star[1] < zi else -0.25
+                    ax.text(xi, zi + shift, text, ha="center", va="center", fontsize=9,
+                            color="black" if light else "white")
+            if star[0] is not None and star[1] is not None:
+                ax.plot(star[0], star[1], marker="*", ms=14, mfc="none", mec="red", mew=1.8, ls="none",
+                        label=f"Table 1: {TABLE1[2]:.0f} kg at x {TABLE1[0]:.2f}, z {TABLE1[1]:.2f} m")
             ax.set_title(f"{_title(planner)}, {_support_title(radius, feet)}", fontsize=10)
+            ax.set_xticks(range(len(table.xs)), [f"{x:.2f}" for x in table.xs])
+            ax.set_yticks(range(len(table.zs)), [f"{z:.2f}" for z in table.zs])
             ax.set_xlabel("box centre x [m]")
             ax.set_ylabel("box centre z [m]")
             ax.set_xlim(x_edges[0], x_edges[-1])
             ax.set_ylim(z_edges[0], z_edges[-1])
-    if table1:
+    if star[0] is not None and star[1] is not None:
         axes[0, 0].legend(loc="upper right", fontsize=8, framealpha=0.9)
     if mesh is not None:
         fig.colorbar(mesh, ax=axes, label="largest mass lifted [kg]", shrink=0.9)
