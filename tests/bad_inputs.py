@@ -189,7 +189,10 @@ for argv in [["compare", "nosuch"], ["compare", "pickup", "--planners", "magic"]
              ["compare", "pickup", "--out", "."], ["compare", "pickup", "--seed", "-3"],
              ["compare", "pickup", "--out", "/proc/x"], ["compare", "bomb9.yaml"],
              ["compare", "pickup", "--out", "sweepdir"], ["compare", "pickup", "--robot", "nosuch"],
-             ["compare", "circle", "--robot", "notes"]]:
+             ["compare", "circle", "--robot", "notes"],
+             # --controllers: an empty value is a mistake, not "the scenario's controller" (omit the option for that)
+             ["compare", "pickup", "--controllers", ""], ["compare", "pickup", "--controllers", ","],
+             ["compare", "pickup", "--controllers", "jt,foo"], ["compare", "pickup", "--controllers", "jt,jt"]]:
     case("-".join(argv)[:60], argv, "bomb9.yaml", "sweepdir/heavylift.json", "sweepdir/sweep.json")
 
 # --------------------------------------------------------------- plot
@@ -228,7 +231,7 @@ for extra in [["--x", "abc"], ["--x", "0:1:0"], ["--x", "0:1:100000"], ["--plann
               ["--out", "notes"], ["--out", "notes/t.txt"], ["--out", "."], ["--set", "object.size=abc"],
               ["--set", "object.x=0.5"], ["--radii", "0"], ["--x", "nan"], ["--workers", "0"], ["--x", "10"],
               ["--x", "0.3:0.8:100", "--z", "0.1:0.6:100", "--planners", "bpb,bp"], ["--scenario", "bomb9.yaml"],
-              ["--resolution", "1e-9"]]:
+              ["--resolution", "1e-9"], ["--controllers", ""], ["--controllers", ","], ["--controllers", "jt,foo"]]:
     case("chart-" + "-".join(extra)[:40], ["chart", "--quiet", *extra], "bomb9.yaml")
 
 # --------------------------------------------------------------- tune

@@ -141,7 +141,7 @@ def compare_configs(args: argparse.Namespace) -> tuple[list[str], dict[str, Scen
     from heavylift.cli.commands.run import robot_scenario
 
     planner_names = parse_planners(args.planners)
-    controllers = parse_controllers(args.controllers) if args.controllers else [None]
+    controllers = parse_controllers(args.controllers) if args.controllers is not None else [None]
     scenario, robot = robot_scenario(args.scenario, getattr(args, "robot", None))
     planners, configs = [], {}
     for p in planner_names:
@@ -157,7 +157,7 @@ def _compare(args: argparse.Namespace) -> int:
     from heavylift.io.runlog import load_log
     from heavylift.reports.compare_plots import ComparedRun, write_compare_figures
 
-    controllers = parse_controllers(args.controllers) if args.controllers else [None]
+    controllers = parse_controllers(args.controllers) if args.controllers is not None else [None]
     planners, configs, swapped = compare_configs(args)
     name = configs[planners[0]].name
     from heavylift.io.outputs import (
