@@ -30,6 +30,7 @@ TABLE: list[tuple[str, str, str]] = [
     ("success", "success", "{}"),
     ("max_plate_tilt_deg", "tilt max [deg]", "{:.3f}"),
     ("zmp_x_peak_m", "ZMP x peak [m]", "{:.3f}"),
+    ("zmp_margin_min_m", "ZMP margin min [m]", "{:.4f}"),  # the least F/T ZMP margin (issue 18's comparison)
     ("com_x_min_m", "CoM x min [m]", "{:.3f}"),
     ("com_x_max_m", "CoM x max [m]", "{:.3f}"),
     ("circle_com_x_min_m", "CoM x min [m]", "{:.3f}"),
@@ -43,6 +44,7 @@ TABLE: list[tuple[str, str, str]] = [
     ("com_err_rms_m", "CoM err RMS [m]", "{:.4f}"),
     ("object_lift_m", "object lift [m]", "{:.3f}"),
     ("qp_solve_failures", "QP failures", "{}"),
+    ("qp_solve_us", "QP solve [µs]", "{0[median]:.0f}/{0[p99]:.0f}"),  # median/p99 of the solver call
     ("wall_time_s", "wall time [s]", "{:.1f}"),
 ]
 RATIO_KEYS = ("tau2_mean_Nm2", "tau2_near_Nm2", "tau2_far_Nm2")
