@@ -231,7 +231,10 @@ for extra in [["--x", "abc"], ["--x", "0:1:0"], ["--x", "0:1:100000"], ["--plann
               ["--out", "notes"], ["--out", "notes/t.txt"], ["--out", "."], ["--set", "object.size=abc"],
               ["--set", "object.x=0.5"], ["--radii", "0"], ["--x", "nan"], ["--workers", "0"], ["--x", "10"],
               ["--x", "0.3:0.8:100", "--z", "0.1:0.6:100", "--planners", "bpb,bp"], ["--scenario", "bomb9.yaml"],
-              ["--resolution", "1e-9"], ["--controllers", ""], ["--controllers", ","], ["--controllers", "jt,foo"]]:
+              ["--resolution", "1e-9"], ["--controllers", ""], ["--controllers", ","], ["--controllers", "jt,foo"],
+              # a repeated value: one line naming the argument, no chart folder made
+              ["--x", "0.3,0.3"], ["--x", "0.3:0.3:2"], ["--z", "0.6,0.60"], ["--radii", "0.25,0.25"],
+              ["--planners", "bpb,bpb"], ["--controllers", "jt,jt"]]:
     case("chart-" + "-".join(extra)[:40], ["chart", "--quiet", *extra], "bomb9.yaml")
 
 # --------------------------------------------------------------- tune

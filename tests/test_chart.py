@@ -171,3 +171,12 @@ def test_a_box_the_arms_cannot_hold_is_charted_as_torque_bound_with_its_reason()
     assert failure_mode({"tipped": True, "torque_limit_ticks_pct": 50.0}) == TIPPED
     # nothing failed up to mass_max: no reason
     assert largest_mass(lambda m: lift(0.0), mass_max=4.0, resolution=1.0).reason == ""
+
+
+def test_two_cells_at_one_place_are_refused_before_the_chart_folder_is_made(tmp_path):
+    from heavylift.studies.chart import load_chart
+
+    cells = chart_cells([0.3, 0.3], [0.6], ["bpb"])  # the same place twice: one point id
+    with pytest.raises(ConfigError, match="same place"):
+        load_chart(cells, tmp_path / "chart", progress=False)
+    assert not (tmp_path / "chart").exists()

@@ -353,6 +353,9 @@ def load_chart(cells: Sequence[ChartCell], out_dir: str | Path, backend: Backend
     """Chart ``cells`` into ``out_dir/chart.csv`` (one row per cell, resumable); returns its rows."""
     out_dir = Path(out_dir)
     jobs = chart_jobs(cells, scenario, base, box, mass_max, resolution, robot)
+    if len({job.id for job in jobs}) != len(jobs):  # before the folder is made, not in run_jobs after it
+        raise ConfigError("chart: two cells are the same place (a value repeated in x, z, planners, controllers "
+                          "or radii)")
     meta = {"chart_scenario": str(scenario), "base": sorted((k, str(v)) for k, v in (base or {}).items()),
             "box": list(box), "mass_max": mass_max, "resolution": resolution}
     if robot:

@@ -35,6 +35,14 @@ def parse_values(name: str, text: str) -> list[float]:
         raise ConfigError(f"--{name} {text!r}: expected START:STOP:COUNT (e.g. 0.30:0.80:3) or a list A,B,C") from None
     if not values or not all(math.isfinite(v) for v in values):
         raise ConfigError(f"--{name} {text!r}: needs at least one finite value")
+    return once(name, text, values)
+
+
+def once(name: str, text: str, values: list) -> list:
+    """``values`` if none repeats; a repeat is a ConfigError naming ``--name`` (two cells at one place
+    would share a point id, which the sweep refuses only after its folder is made)."""
+    if len(set(values)) != len(values):
+        raise ConfigError(f"--{name} {text!r}: a value is given twice")
     return values
 
 
@@ -59,13 +67,13 @@ def _chart(args: argparse.Namespace) -> int:
     xs = parse_values("x", args.x) if args.x is not None else list(grid_x)
     zs = parse_values("z", args.z) if args.z is not None else list(grid_z)
     radii = parse_values("radii", args.radii) if args.radii is not None else list(grid_r)
-    planners = [p.strip() for p in args.planners.split(",") if p.strip()]
+    planners = once("planners", args.planners, [p.strip() for p in args.planners.split(",") if p.strip()])
     for p in planners:
         if p not in PLANNER_KINDS:
             raise ConfigError(f"--planners: unknown planner {p!r} (known: {', '.join(PLANNER_KINDS)})")
     if not planners:
         raise ConfigError("--planners: name at least one planner")
-    controllers = list(dict.fromkeys(c.strip() for c in args.controllers.split(",") if c.strip()))
+    controllers = once("controllers", args.controllers, [c.strip() for c in args.controllers.split(",") if c.strip()])
     for c in controllers:
         if c not in CONTROLLER_KINDS:
             raise ConfigError(f"--controllers: unknown controller {c!r} (known: {', '.join(CONTROLLER_KINDS)})")
