@@ -56,6 +56,7 @@ def tripwires(monkeypatch):
     import heavylift.studies.runs
     import heavylift.sim.runner
     import heavylift.studies.executor
+    import heavylift.io.outputs
 
     monkeypatch.setattr(heavylift.sim.runner, "run_scenario", _tripwire)
     monkeypatch.setattr(heavylift.studies.runs, "run_scenario", _tripwire)
@@ -63,6 +64,9 @@ def tripwires(monkeypatch):
     monkeypatch.setattr(heavylift.studies.benchmark, "measure_loop", _tripwire)
     monkeypatch.setattr(heavylift.studies.benchmark, "measure_config", _tripwire)
     monkeypatch.setattr(heavylift.studies.executor.ProcessBackend, "map_unordered", _tripwire)
+    # compare's and the fault matrix's worker processes are spawned: a patched run_scenario does not
+    # reach them, so a bad input let through there ran real pick-ups (compare --controllers '')
+    monkeypatch.setattr(heavylift.io.outputs, "process_pool", _tripwire)
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
 
