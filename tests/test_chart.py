@@ -200,3 +200,12 @@ def test_heatmap_labels_of_the_default_uneven_x_grid_do_not_overlap():
     centres = sorted({round(float(ax.transData.inverted().transform(((b.x0 + b.x1) / 2, b.y0))[0]))
                       for b in boxes})
     assert centres == list(range(len(DEFAULT_X)))
+
+
+def test_two_cells_at_one_place_are_refused_before_the_chart_folder_is_made(tmp_path):
+    from heavylift.studies.chart import load_chart
+
+    cells = chart_cells([0.3, 0.3], [0.6], ["bpb"])  # the same place twice: one point id
+    with pytest.raises(ConfigError, match="same place"):
+        load_chart(cells, tmp_path / "chart", progress=False)
+    assert not (tmp_path / "chart").exists()
