@@ -32,6 +32,23 @@ def default_run(tmp_path_factory):
     return code, out, json.loads((out / "summary.json").read_text()), load_log(out / "log.npz")
 
 
+def test_the_summary_carries_the_controller_comparison_numbers_of_its_own_log(default_run):
+    """issue 18: Στ² over the run and the hold, the reaching errors and the controller tick are in
+    every run's summary.json, and agree with the logged channels they come from."""
+    _, _, summary, log = default_run
+    tau2 = (log["tau"].astype(float) ** 2).sum(axis=1)
+    assert summary["tau2_mean_run_Nm2"] == pytest.approx(tau2.mean(), rel=1e-12)
+    phases = list(log["phases"])
+    hold = log["phase"] == phases.index("hold")
+    assert summary["tau2_mean_hold_Nm2"] == pytest.approx(tau2[hold].mean(), rel=1e-12)
+    reach = log["phase"] == phases.index("approach")
+    err = np.linalg.norm(log["palm"][reach].astype(float) - log["palm_target"][reach].astype(float), axis=2)
+    assert summary["reach_palm_err_rms_m"] == pytest.approx(np.sqrt(np.mean(err**2)), rel=1e-12)
+    assert 0.0 < summary["reach_palm_err_rms_m"] < 0.05  # the palms reach their targets to centimetres
+    tick = summary["controller_tick_us"]
+    assert 0.0 < tick["median"] <= tick["p99"]
+
+
 def test_cli_run_writes_a_complete_run_folder(default_run):
     code, out, summary, log = default_run
     assert code == 0

@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from heavylift.analysis.controller_metrics import controller_metrics, tick_statistics
 from heavylift.analysis.friction_metrics import friction_summary, is_friction_study
 from heavylift.analysis.support_metrics import (  # re-exported: a run's support and tipping numbers
     rim_lift_mm as rim_lift_mm,
@@ -283,6 +284,7 @@ def summarize(result: RunResult) -> dict[str, Any]:
     from heavylift.analysis.load_eval import load_summary
 
     summary.update(load_summary(dict(log, phases=np.array(result.log.phases)), config))
+    summary.update(controller_metrics(log, result.log.phases))
     add_safety_summary(summary, result, log)
     add_controller_summary(summary, result)
     if result.realtime is not None:  # heavylift run --realtime: deadlines and tick latencies
@@ -291,11 +293,13 @@ def summarize(result: RunResult) -> dict[str, Any]:
 
 
 def add_controller_summary(summary: dict[str, Any], result: RunResult) -> None:
-    """``controller`` (jt or qp) and the QP's solver keys (null for eq. 8 runs)."""
+    """``controller`` (jt or qp), the QP's solver keys (null for eq. 8 runs) and the controller
+    tick's median and p99 [µs] (:func:`heavylift.analysis.controller_metrics.tick_statistics`)."""
     stats = result.controller_stats or {}
     summary["controller"] = result.config.controller.kind
     for key in ("qp_solver", "qp_solve_failures", "qp_solve_us"):
         summary[key] = stats.get(key)
+    summary["controller_tick_us"] = tick_statistics(result.controller_step_us)
 
 
 #: Downward speed of the object that only a fall reaches (planned and abort moves stay below) [m/s].

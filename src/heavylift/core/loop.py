@@ -7,6 +7,7 @@ the same for the simulator, a replayed log and a hardware driver.
 from __future__ import annotations
 
 import math
+import time
 from typing import Any, Callable, Protocol
 
 import numpy as np
@@ -106,6 +107,8 @@ class ControlLoop:
         self._tare_vz0 = 0.0
         self._grip_sent: bool | None = None
         self.tick = 0
+        #: wall time of each ``controller.step`` call [µs] (issue 18's controller tick; not logged)
+        self.controller_step_us: list[float] = []
 
     def epsilon(self, t: float) -> float:
         """ε of eq. 8 at time ``t`` [s]: 0, then a minimum-jerk ramp to 1."""
@@ -159,7 +162,9 @@ class ControlLoop:
         elif k == n_tare and n_tare > 0:
             self._apply_tare()
         ctrl.ft_wrench = wrench_use  # the whole base wrench, for controllers that use more than F_z (QP)
+        start = time.perf_counter()
         tau = ctrl.step(q_use, qdot_use, wrench_use[2], self._targets, epsilon)
+        self.controller_step_us.append((time.perf_counter() - start) * 1e6)
         if supervisor is not None:
             tau = supervisor.torques(k, t, q_use, qdot_use, tau)
         if k == 0:

@@ -48,6 +48,8 @@ class RunResult:
     safety: SafetyOutcome | None = None
     #: the QP controller's solver keys (:meth:`heavylift.core.qp_controller.QpController.stats`); None for eq. 8
     controller_stats: dict[str, Any] | None = None
+    #: wall time of each controller ``step`` call [µs], in tick order (issue 18's controller tick)
+    controller_step_us: tuple[float, ...] = ()
     #: ``--realtime``: the paced loop's deadlines and tick latencies
     #: (:meth:`heavylift.sim.realtime.DeadlineStats.summary`); None when run as fast as possible
     realtime: dict[str, Any] | None = None
@@ -196,4 +198,5 @@ def run_scenario(config: Scenario, progress: bool = False,
     return RunResult(config, log, scene, plan_starts, wall, stopped_early, loop.feedforward_start_s,
                      safety=monitor.result(injected) if monitor is not None else None,
                      controller_stats=stats() if callable(stats) else None,
+                     controller_step_us=tuple(loop.controller_step_us),
                      realtime=pacer.stats.summary() if pacer is not None else None)

@@ -40,11 +40,16 @@ TABLE: list[tuple[str, str, str]] = [
     ("tau2_mean_Nm2", "Στ² mean [N²m²]", "{:.0f}"),
     ("tau2_near_Nm2", "Στ² near [N²m²]", "{:.0f}"),
     ("tau2_far_Nm2", "Στ² far [N²m²]", "{:.0f}"),
+    ("tau2_mean_run_Nm2", "Στ² run mean [N²m²]", "{:.0f}"),
+    ("tau2_mean_hold_Nm2", "Στ² hold mean [N²m²]", "{:.0f}"),
     ("track_err_rms_m", "palm err RMS [m]", "{:.4f}"),
     ("com_err_rms_m", "CoM err RMS [m]", "{:.4f}"),
+    ("reach_palm_err_rms_m", "palm err reach [m]", "{:.4f}"),  # RMS over the approach (free motion)
+    ("reach_com_x_err_rms_m", "CoM x err reach [m]", "{:.4f}"),
     ("object_lift_m", "object lift [m]", "{:.3f}"),
     ("qp_solve_failures", "QP failures", "{}"),
     ("qp_solve_us", "QP solve [µs]", "{0[median]:.0f}/{0[p99]:.0f}"),  # median/p99 of the solver call
+    ("controller_tick_us", "ctrl tick [µs]", "{0[median]:.0f}/{0[p99]:.0f}"),  # median/p99 of its step
     ("wall_time_s", "wall time [s]", "{:.1f}"),
 ]
 RATIO_KEYS = ("tau2_mean_Nm2", "tau2_near_Nm2", "tau2_far_Nm2")
