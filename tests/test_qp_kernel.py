@@ -69,7 +69,8 @@ def _numpy_assembly(ctrl: QpController, J_prev: np.ndarray, com_prev: np.ndarray
     load = np.full(2, 0.5 * ctrl.load_mass * GRAVITY)
     G, b = ZmpRows(ctrl.zmp.normals, ctrl.zmp.offsets).rows(robot.mass, robot.com, robot.com_jacobian, bias[com],
                                                              robot.palm_positions(), load)
-    low, high = joint_acceleration_bounds(q, qdot, robot.joint_range, s.joint_velocity, s.horizon_s)
+    low, high = joint_acceleration_bounds(q, qdot, robot.joint_range, s.joint_velocity, s.horizon_s,
+                                          s.joint_deceleration, ctrl.dt)
     return {"H": H, "f": f, "A": np.vstack([M, G]),
             "lower": np.r_[low, -robot.torque_limit - offset, np.full(len(b), NO_BOUND)],
             "upper": np.r_[high, robot.torque_limit - offset, b], "offset": offset, "scale": scale,
@@ -83,6 +84,7 @@ def _numpy_assembly(ctrl: QpController, J_prev: np.ndarray, com_prev: np.ndarray
     (0.6, 0.0, ["controller.qp_load_feedforward=estimate"]),  # springs too strong: scaled down to the limits
     (0.004, 0.3, []),  # the left palm turned 0.3 rad: a rotational spring beyond θ_0 only
     (0.05, 0.0, ["controller.qp_trunk_posture_factor=50"]),  # the trunk's posture weighted 50× the arms'
+    (0.05, 0.0, ["controller.qp_joint_deceleration=20"]),  # the braking rule for the joint ranges
 ])
 def test_kernel_assembly_matches_numpy(reach: float, turn: float, overrides: list[str]) -> None:
     """Three ticks at moving states with a held estimate; the third's QP equals NumPy's to rounding."""

@@ -76,7 +76,13 @@ class QpSettings:
         zmp_margin: the support region is shrunk by this [m]: the balance watch's pause margin
             (``safety.balance.zmp_pause_margin_m``), one rule for both (docs/qp.md).
         polygon_sides: edges of the polygon inscribed in a shrunk support disk.
-        horizon_s: horizon of the joint range bounds [s].
+        horizon_s: horizon of the joint range bounds [s] (with ``joint_deceleration`` > 0 that of
+            the speed limit and of a joint's recovery only).
+        joint_deceleration: D, the deceleration [rad/s²] the joint range bounds leave a joint to
+            stop in range (viability, Del Prete RA-L 2018:
+            :func:`~heavylift.core.qp_problem.braking_limit`); 0: the horizon rule (the range
+            reached after ``horizon_s``), which lets a joint arrive at its stop with speed
+            (docs/qp.md, "circle g1").
         joint_velocity: joint speed limit [rad/s].
         squeeze_deadband: d_0, inward palm error left to the acceleration task [m].
         rotation_deadband: θ_0, palm orientation error left to the acceleration task [rad]; the
@@ -111,6 +117,7 @@ class QpSettings:
     zmp_margin: float = 0.015
     polygon_sides: int = 32
     horizon_s: float = 0.1
+    joint_deceleration: float = 0.0
     joint_velocity: float = 4.0
     squeeze_deadband: float = 0.01
     rotation_deadband: float = 0.05
@@ -176,7 +183,7 @@ class QpController(WholeBodyController):
                                *rot_starts], dtype=np.int64)
         self._par = np.array([self.dt, s.squeeze_deadband, 0.0, 0.0, 0.0, 1.0, s.posture_kp, s.posture_kd,
                               s.torque_weight, robot.mass, s.joint_velocity, s.horizon_s, GRAVITY,
-                              s.rotation_deadband])
+                              s.rotation_deadband, s.joint_deceleration])
         # the posture weight per joint: the mapping's trunk joints (robot.layout.spec.trunk) scaled
         trunk = set(robot.layout.spec.trunk)
         self._posture_weights = np.array([s.posture_weight * (s.trunk_posture_factor if name in trunk else 1.0)

@@ -18,7 +18,7 @@ Layout of the packed arguments (filled by the controller):
 * ``par``: float64 [dt [s], d_0 [m], lift per palm [N], held point mass per palm [kg], load per
   palm in the ZMP rows [N], CoM soft-start factor [-], posture K_p [1/s²], posture K_d [1/s],
   torque weight, robot mass [kg], joint speed limit [rad/s], horizon [s], g [m/s²],
-  θ_0 [rad]];
+  θ_0 [rad], the joints' braking deceleration D [rad/s²] (0: the horizon rule)];
 * ``stiffness``: eq. 8's hand stiffness, K_tp [N/m] (3) then K_tp,rot [N·m/rad] (3);
 * ``gains``: 3×rows, the task rows' K_p [1/s²], K_d [1/s] and weights;
 * ``limits``: 2×n, the springs' torque limit and the joints' torque limit [N·m];
@@ -35,6 +35,29 @@ from numba import njit
 from numpy.typing import NDArray
 
 F64 = NDArray[np.float64]
+
+
+@njit(cache=True)
+def braking_limit(distance: float, speed: float, deceleration: float, dt: float,
+                  horizon: float) -> float:  # pragma: no cover
+    """:func:`heavylift.core.qp_problem.braking_limit` for one joint and one stop: the largest q̈
+    toward the stop [rad/s²] at distance [rad] and speed toward it [rad/s] that still lets it
+    stop in range at ``deceleration`` D [rad/s²] (viability, Del Prete RA-L 2018)."""
+    x, v, d = distance, speed, deceleration
+    if x == math.inf:
+        return math.inf
+    b = dt * (2.0 * v + d * dt)
+    c = v * v + 2.0 * d * dt * v - 2.0 * d * x
+    disc = d * dt * dt * (d * dt * dt - 4.0 * v * dt + 8.0 * x)
+    limit = -v / dt
+    if disc >= 0.0:
+        s = math.sqrt(disc)
+        root = -2.0 * c / (b + s) if b > 0.0 else (-b + s) / (2.0 * dt * dt)
+        limit = max(limit, root)
+    limit = max(limit, -d - (v - math.sqrt(2.0 * d * max(x, 0.0))) / horizon)
+    if x < 0.0:
+        limit = min(limit, 2.0 * (x - v * horizon) / (horizon * horizon))
+    return limit
 
 
 @njit(cache=True)
@@ -65,6 +88,7 @@ def fill_qp(J: F64, J_prev: F64, q: F64, qdot: F64, err_in: F64, rate_in: F64,
     dt, band, lift_each, held, load_each = par[0], par[1], par[2], par[3], par[4]
     soft, post_kp, post_kd, tau_w = par[5], par[6], par[7], par[8]
     mass, v_lim, horizon, g, rot_band = par[9], par[10], par[11], par[12], par[13]
+    decel = par[14]
     starts = (left, right)
     rot_starts = (rows[5], rows[6])
 
@@ -227,12 +251,19 @@ def fill_qp(J: F64, J_prev: F64, q: F64, qdot: F64, err_in: F64, rate_in: F64,
         upper[2 * n + e] = (m0 * nnr[0, e] + m1 * nnr[1, e] + m2 * nnr[2, e]
                             - (bias[c0] * k0 + bias[c0 + 1] * k1 + bias[c0 + 2] * k2))
 
-    # q̈ bounds: the joint range after the horizon T and the speed limit (qp_problem.joint_acceleration_bounds)
+    # q̈ bounds: the joint range (the horizon rule, or with D > 0 the braking rule) and the speed
+    # limit (qp_problem.joint_acceleration_bounds)
     kk = 2.0 / (horizon * horizon)
     for j in range(n):
-        drift = q[j] + qdot[j] * horizon
-        low = max((joint_range[j, 0] - drift) * kk, (-v_lim - qdot[j]) / horizon)
-        high = min((joint_range[j, 1] - drift) * kk, (v_lim - qdot[j]) / horizon)
+        if decel > 0.0:  # the range rule wins over the speed rule where they clash
+            rng_high = braking_limit(joint_range[j, 1] - q[j], qdot[j], decel, dt, horizon)
+            rng_low = -braking_limit(q[j] - joint_range[j, 0], -qdot[j], decel, dt, horizon)
+            low = min(max(rng_low, (-v_lim - qdot[j]) / horizon), rng_high)
+            high = max(min(rng_high, (v_lim - qdot[j]) / horizon), rng_low)
+        else:
+            drift = q[j] + qdot[j] * horizon
+            low = max((joint_range[j, 0] - drift) * kk, (-v_lim - qdot[j]) / horizon)
+            high = min((joint_range[j, 1] - drift) * kk, (v_lim - qdot[j]) / horizon)
         if low > high:
             low = high = 0.5 * (low + high)
         lower[j] = low

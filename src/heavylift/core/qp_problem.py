@@ -205,27 +205,79 @@ def spring_scale(base: NDArray[np.float64], spring: NDArray[np.float64], limit: 
     return max(0.0, min(1.0, float(np.min(room[over] / push[over]))))
 
 
+def braking_limit(distance: NDArray[np.float64], speed: NDArray[np.float64], deceleration: float, dt: float,
+                  horizon: float) -> NDArray[np.float64]:
+    """The largest q̈ toward a joint stop [rad/s²] that keeps the joint able to stop before it.
+
+    Viability (Del Prete, RA-L 2018, "Joint position and velocity bounds in discrete-time
+    acceleration/torque control of robot manipulators"): with x the distance to the stop [rad]
+    and v the speed toward it [rad/s] (both per joint, may be negative), after one tick dt [s] at
+    q̈ = a the joint must still be able to stop within the remaining distance at the deceleration
+    D [rad/s²]:  (v + a·dt)² ≤ 2·D·(x − v·dt − ½·a·dt²)  whenever v + a·dt ≥ 0.  The largest such
+    a is the upper root of dt²·a² + dt·(2v + D·dt)·a + v² + 2D·dt·v − 2D·x = 0 (written in the
+    cancellation-free form −2c/(b + √Δ)), or −v/dt (stopped within the tick) when that is larger
+    or no root exists (Δ = D·dt²·(D·dt² − 4·v·dt + 8x) < 0: at the stop, still moving toward it).
+
+    Two guards for a plant that does not follow the model's q̈ exactly: outside the viable set
+    the demand is capped at −D − (v − √(2D·x⁺))/T (the excess over the viable speed shed over the
+    horizon T [s] on top of D, rather than within one tick: a jolt is what this bound is for
+    avoiding); a joint past its stop (x < 0) is brought back at most as the horizon rule does,
+    a ≤ 2(x − v·T)/T².
+    """
+    d = deceleration
+    x, v = np.asarray(distance, dtype=float), np.asarray(speed, dtype=float)
+    b = dt * (2.0 * v + d * dt)
+    c = v * v + 2.0 * d * dt * v - 2.0 * d * x
+    disc = d * dt * dt * (d * dt * dt - 4.0 * v * dt + 8.0 * x)
+    root = np.full(len(x), -np.inf)
+    real = disc >= 0.0
+    s = np.sqrt(np.where(real, disc, 0.0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        stable = np.where(b > 0.0, -2.0 * c / (b + s), (-b + s) / (2.0 * dt * dt))
+    root[real] = stable[real]
+    limit = np.maximum(root, -v / dt)
+    excess = v - np.sqrt(2.0 * d * np.maximum(x, 0.0))
+    limit = np.maximum(limit, -d - excess / horizon)
+    past = x < 0.0
+    limit[past] = np.minimum(limit[past], 2.0 * (x[past] - v[past] * horizon) / (horizon * horizon))
+    limit[np.isposinf(x)] = np.inf  # an unlimited joint
+    return limit
+
+
 def joint_acceleration_bounds(q: NDArray[np.float64], qdot: NDArray[np.float64], joint_range: NDArray[np.float64],
-                              velocity_limit: float, horizon: float,
+                              velocity_limit: float, horizon: float, deceleration: float = 0.0, dt: float = 0.001,
                               out: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None,
                               ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Bounds on q̈ [rad/s²] that keep the joints in range and under the velocity limit.
 
-    Position: q + q̇·T + ½·q̈·T² inside ``joint_range`` [rad] after the horizon T [s];
-    velocity: |q̇ + q̈·T| ≤ ``velocity_limit`` [rad/s]. Where a joint already is past a bound,
-    the tighter bound is relaxed so that the box is never empty (the joint is only asked to
-    come back). ``out``: preallocated (low, high) to write into.
+    Position, with ``deceleration`` 0 (the horizon rule): q + q̇·T + ½·q̈·T² inside
+    ``joint_range`` [rad] after the horizon T [s]. It lets a joint arrive at its stop with speed
+    (near a stop the bound is a spring-damper of natural frequency √2/T, damping ratio 1/√2:
+    it overshoots) and then brakes it at ≈ 2·q̇/T. With ``deceleration`` D > 0 [rad/s²] (the
+    braking rule): :func:`braking_limit` toward each stop with the control period ``dt`` [s], a
+    joint slows down in time to stop at the range at D at most. Velocity, either way:
+    |q̇ + q̈·T| ≤ ``velocity_limit`` [rad/s]; with the braking rule the range wins where the two
+    clash (a joint braking for its stop harder than the speed rule's (v_max + q̇)/T). Where a
+    joint already is past a bound, the tighter bound is relaxed so that the box is never empty
+    (the joint is only asked to come back).
+    ``out``: preallocated (low, high) to write into.
     """
     t = horizon
     low, high = out if out is not None else (np.empty(len(q)), np.empty(len(q)))
-    drift = q + qdot * t
-    k = 2.0 / (t * t)
-    np.subtract(joint_range[:, 0], drift, out=low)
-    low *= k
-    np.subtract(joint_range[:, 1], drift, out=high)
-    high *= k
-    np.maximum(low, (-velocity_limit - qdot) / t, out=low)
-    np.minimum(high, (velocity_limit - qdot) / t, out=high)
+    if deceleration > 0.0:  # the range rule wins over the speed rule where they clash
+        rng_high = braking_limit(joint_range[:, 1] - q, qdot, deceleration, dt, t)
+        rng_low = -braking_limit(q - joint_range[:, 0], -qdot, deceleration, dt, t)
+        np.minimum(np.maximum(rng_low, (-velocity_limit - qdot) / t), rng_high, out=low)
+        np.maximum(np.minimum(rng_high, (velocity_limit - qdot) / t), rng_low, out=high)
+    else:
+        drift = q + qdot * t
+        k = 2.0 / (t * t)
+        np.subtract(joint_range[:, 0], drift, out=low)
+        low *= k
+        np.subtract(joint_range[:, 1], drift, out=high)
+        high *= k
+        np.maximum(low, (-velocity_limit - qdot) / t, out=low)
+        np.minimum(high, (velocity_limit - qdot) / t, out=high)
     clash = low > high
     if clash.any():
         mid = 0.5 * (low + high)

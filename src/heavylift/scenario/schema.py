@@ -179,6 +179,8 @@ class ControllerSection:
     qp_torque_weight: float = leaf(between(_QP.torque_weight, 0.0, 1e6))
     qp_polygon_sides: int = leaf(Field(_QP.polygon_sides, int, lambda v: 3 <= v <= 256, "in [3, 256]"))
     qp_horizon_s: float = leaf(up_to(_QP.horizon_s, 10.0, " s"))
+    # 0: the joint range over qp_horizon_s; > 0: braking in time at this deceleration (docs/qp.md)
+    qp_joint_deceleration: float = leaf(between(_QP.joint_deceleration, 0.0, 1e4, " rad/s²"))
     qp_joint_velocity: float = leaf(up_to(_QP.joint_velocity, 100.0, " rad/s"))
     qp_squeeze_deadband: float = leaf(between(_QP.squeeze_deadband, 0.0, 1.0, " m"))
     qp_rotation_deadband: float = leaf(between(_QP.rotation_deadband, 0.0, 3.15, " rad"))
