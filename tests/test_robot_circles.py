@@ -73,9 +73,14 @@ def test_the_support_is_the_robots_pickup_support():
         circle, pickup = load_scenario(f"circle_{robot}"), load_scenario(f"pickup_{robot}")
         assert circle.plate == pickup.plate
         assert circle.planner == pickup.planner
-        # the gains too (TALOS's softer ones); G1's pick-up differs only by the QP's squeeze band
-        squeeze = {"qp_squeeze_deadband": pickup.controller.qp_squeeze_deadband}
-        assert dataclasses.replace(circle.controller, **squeeze) == pickup.controller
+        # the gains too (TALOS's softer ones); G1's pick-up differs only by the QP's squeeze band,
+        # and G1's circle by the QP's soft palm orientation gains (docs/qp.md, "circle g1")
+        own = {"qp_squeeze_deadband": pickup.controller.qp_squeeze_deadband}
+        if robot == "g1":
+            own |= {"qp_palm_rot_kp": pickup.controller.qp_palm_rot_kp,
+                    "qp_palm_rot_kd": pickup.controller.qp_palm_rot_kd}
+            assert circle.controller.qp_palm_rot_kp < pickup.controller.qp_palm_rot_kp
+        assert dataclasses.replace(circle.controller, **own) == pickup.controller
 
 
 def test_near_and_far_split_each_circle_at_the_same_fraction_of_its_diameter():
