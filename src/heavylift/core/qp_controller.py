@@ -47,6 +47,7 @@ from numpy.typing import NDArray
 from heavylift.core.controller import GRAVITY, HandTargets, WholeBodyController
 from heavylift.core.qp_problem import FixedBaseDynamics, ZmpRows, support_halfspaces, zmp_of_acceleration
 from heavylift.core.qp_solve import NO_BOUND, QpSolver
+from heavylift.core.qp_workspace import QpWorkspace
 from heavylift.core.smoothing import FirstOrderLag
 from heavylift.core.zmp import zmp_from_wrench
 from heavylift.exceptions import ConfigError
@@ -128,8 +129,9 @@ class QpController(WholeBodyController):
 
     Task rows come from eq. 8's :class:`~heavylift.core.tasks.TaskStack` (``self.tasks``), sizes
     from the model: nothing here knows the robot. Every matrix of the QP is allocated once and
-    refilled in place each tick by one compiled call (:func:`heavylift.core.qp_kernel.fill_qp`:
-    in NumPy the tick's cost was ≈ 60 calls' overhead, not arithmetic).
+    refilled in place each tick by one compiled call (:func:`heavylift.core.qp_kernel.fill_qp_packed`
+    on the :class:`~heavylift.core.qp_workspace.QpWorkspace`, one buffer holding them all: in
+    NumPy the tick's cost was ≈ 60 calls' overhead, not arithmetic).
     """
 
     def __init__(self, *args: Any, support: SupportRegion, settings: QpSettings, **kwargs: Any) -> None:
@@ -138,7 +140,7 @@ class QpController(WholeBodyController):
 
         # imported here, not with the module: the scenario schema imports QpSettings, and numba's
         # import (≈ 1 s) should not be paid by every eq. 8 run
-        from heavylift.core.qp_kernel import fill_qp, qp_torques
+        from heavylift.core.qp_kernel import fill_qp_packed, qp_torques_packed
 
         self.settings = s = settings
         if s.solver not in qpsolvers.available_solvers:
@@ -158,9 +160,12 @@ class QpController(WholeBodyController):
         self._pos_rows = [stack.position_rows(side) for side in sides]
         self._com_rows = stack.rows["com"]
         rows = stack.size
+        # every array the compiled tick reads or writes and the controller owns: views into one
+        # buffer (heavylift.core.qp_workspace), so a tick's compiled call takes 15 arguments, not 39
+        self.workspace = ws = QpWorkspace(n, rows, k)
         # the kernel's packed constants (heavylift.core.qp_kernel): rows K_p, K_d, weights; the
         # springs' and the joints' torque limits
-        self._gains = np.zeros((3, rows))
+        self._gains = ws.gains
         kp, kd, weights = self._gains
         for side in sides:
             kp[stack.position_rows(side)], kd[stack.position_rows(side)] = s.palm_kp, s.palm_kd
@@ -169,20 +174,25 @@ class QpController(WholeBodyController):
         kp[self._com_rows], kd[self._com_rows] = s.com_kp, s.com_kd
         weights[self._com_rows] = s.com_weight if self.planner is not None else 0.0
         # eq. 8's translational and rotational hand stiffness, K_tp [N/m] and K_tp,rot [N·m/rad]
-        self._palm_stiffness = np.asarray(self.gains.hand_stiffness[:6], dtype=float)
-        self._limits = np.vstack([s.torque_headroom * robot.torque_limit, robot.torque_limit])
+        self._palm_stiffness = ws.stiffness
+        ws.stiffness[:] = np.asarray(self.gains.hand_stiffness[:6], dtype=float)
+        self._limits = ws.limits
+        ws.limits[:] = np.vstack([s.torque_headroom * robot.torque_limit, robot.torque_limit])
         rot_starts = [stack.rotation_rows(side)[0] for side in sides]
-        self._rows = np.array([self._pos_rows[0].start, self._pos_rows[1].start, self._com_rows.start, 0, 0,
-                               *rot_starts], dtype=np.int64)
-        self._par = np.array([self.dt, s.squeeze_deadband, 0.0, 0.0, 0.0, 1.0, s.posture_kp, s.posture_kd,
-                              s.torque_weight, robot.mass, s.joint_velocity, s.horizon_s, GRAVITY,
-                              s.rotation_deadband])
+        self._rows = ws.rows
+        ws.rows[:] = (self._pos_rows[0].start, self._pos_rows[1].start, self._com_rows.start, 0, 0, *rot_starts)
+        self._par = ws.par
+        ws.par[:] = (self.dt, s.squeeze_deadband, 0.0, 0.0, 0.0, 1.0, s.posture_kp, s.posture_kd,
+                     s.torque_weight, robot.mass, s.joint_velocity, s.horizon_s, GRAVITY, s.rotation_deadband)
         # the posture weight per joint: the mapping's trunk joints (robot.layout.spec.trunk) scaled
         trunk = set(robot.layout.spec.trunk)
-        self._posture_weights = np.array([s.posture_weight * (s.trunk_posture_factor if name in trunk else 1.0)
-                                          for name in robot.joint_names])
-        self._vel_prev = np.zeros((2, 3))
-        self._com_desired_prev = np.zeros(3)
+        self._posture_weights = ws.post_w
+        ws.post_w[:] = [s.posture_weight * (s.trunk_posture_factor if name in trunk else 1.0)
+                        for name in robot.joint_names]
+        ws.nnr[:] = self.zmp.nnr
+        ws.joint_range[:] = robot.joint_range  # the model's joint range [rad], constant
+        self._vel_prev = ws.v_prev
+        self._com_desired_prev = ws.com_prev
         self.tau_fallback = np.zeros(n)
         #: The mass the palms carry now, for the ZMP rows [kg]: the F/T's F_z minus the robot's
         #: weight, low-passed at ``load_cutoff_hz`` (the estimator's 2 Hz would lag the ZMP).
@@ -190,12 +200,12 @@ class QpController(WholeBodyController):
         self._load_lag = FirstOrderLag.from_cutoff(s.load_cutoff_hz, self.dt, initial=0.0)
         #: Diagnostics of the last tick: reference accelerations of the task rows [m/s², rad/s²],
         #: J̇·q̇ [m/s²], posture reference [rad/s²], the palm wrenches fed forward (2×3) [N].
-        self.task_acceleration = np.zeros(rows)
-        self.task_bias = np.zeros(rows)
-        self.posture_acceleration = np.zeros(n)
-        self.palm_force = np.zeros((2, 3))
-        self.palm_moment = np.zeros((2, 3))  # eq. 8's rotational spring beyond θ_0 [N·m]
-        self.qddot = np.zeros(n)
+        self.task_acceleration = ws.acc
+        self.task_bias = ws.bias
+        self.posture_acceleration = ws.post
+        self.palm_force = ws.force
+        self.palm_moment = ws.moment  # eq. 8's rotational spring beyond θ_0 [N·m]
+        self.qddot = ws.qddot
         self.last_solved = False
         self.spring_scale = 1.0
         #: Low-passed measured-minus-predicted ZMP that shifts the constraint [m].
@@ -206,18 +216,18 @@ class QpController(WholeBodyController):
         self._observer_gain = 1.0 - math.exp(-2.0 * math.pi * s.zmp_observer_hz * self.dt)
         # the QP, allocated once: cost H, f; A = [M; G_zmp]; lower/upper = [q̈ bounds; torque rows; ZMP rows]
         self.solver = QpSolver(s.solver, n, n + k)
-        self.H, self.f = np.zeros((n, n)), np.zeros(n)
-        self.A = np.zeros((n + k, n))
-        self.lower, self.upper = np.full(2 * n + k, NO_BOUND), np.zeros(2 * n + k)
-        self.offset = np.zeros(n)  #: τ = M_eff·q̈ + offset [N·m]
-        self.mass_matrix = np.zeros((n, n))  #: M_eff: M plus the held object's point masses [kg·m²]
-        self._jac_prev = np.zeros_like(robot.jacobian)
+        self.H, self.f, self.A = ws.H, ws.f, ws.A
+        self.lower, self.upper = ws.lower, ws.upper
+        self.lower[:] = NO_BOUND
+        self.offset = ws.offset  #: τ = M_eff·q̈ + offset [N·m]
+        self.mass_matrix = ws.M  #: M_eff: M plus the held object's point masses [kg·m²]
+        self._jac_prev = ws.jac_prev
         self._jac_started = False
-        self._err, self._rate_qp = np.zeros(rows), np.zeros(rows)
-        self._spring = np.zeros(n)
+        self._err, self._rate_qp = ws.err, ws.rate
+        self._spring = ws.spring
         self._load = np.zeros(2)
-        self._nnr = self.zmp.nnr
-        self._fill_qp, self._qp_torques = fill_qp, qp_torques
+        self._fill_qp, self._qp_torques = fill_qp_packed, qp_torques_packed
+        self._ws_data, self._ws_index = ws.data, ws.index
         self.solve_failures = 0
         self.failure_times: list[float] = []
         self._solve_us: list[float] = []
@@ -239,8 +249,8 @@ class QpController(WholeBodyController):
             x = None
         self._solve_us.append((time.perf_counter() - start) * 1e6)
         robot, friction = self.robot, self.friction_compensator
-        if x is None or not self._qp_torques(self.mass_matrix, x, self.offset, self._torque_low, robot.torque_limit,
-                                             self.qddot, self.tau_unsaturated, self.tau, friction is None):
+        if x is None or not self._qp_torques(self._ws_data, self._ws_index, x, self._torque_low, robot.torque_limit,
+                                             self.tau_unsaturated, self.tau, friction is None):
             self.last_solved = False
             self.solve_failures += 1
             t = (self._tick - 1) * self.dt
@@ -294,12 +304,8 @@ class QpController(WholeBodyController):
         par[5] = soft
         velocity = targets.velocity
         self.spring_scale = self._fill_qp(
-            J, self._jac_prev, q, qdot, self._error, self._rate, flags, par, self._gains, self._limits,
-            self._palm_stiffness, self._posture_weights, self._nnr, robot.joint_range, dyn.mass_matrix, dyn.bias,
-            robot.com, robot.palm_positions(), self.com_desired, self._com_desired_prev, velocity["left"],
-            velocity["right"], self._vel_prev, self.posture, self._err, self._rate_qp, self.task_bias,
-            self.task_acceleration, self.posture_acceleration, self.palm_force, self.palm_moment, self._spring,
-            self.offset, self.mass_matrix, self.H, self.f, self.A, self.lower, self.upper)
+            self._ws_data, self._ws_index, J, q, qdot, self._error, self._rate, dyn.mass_matrix, dyn.bias,
+            robot.com, robot.palm_positions(), self.com_desired, velocity["left"], velocity["right"], self.posture)
         flags[3] = 1  # the targets' velocities are known from now on
         flags[4] = self.planner is not None  # and the CoM reference's (when there is one)
         load = self._load

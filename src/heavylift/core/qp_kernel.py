@@ -34,6 +34,8 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from heavylift.core.qp_workspace import ROW_FLAGS, SLOT_START
+
 F64 = NDArray[np.float64]
 
 
@@ -259,3 +261,43 @@ def qp_torques(M: F64, x: F64, offset: F64, low: F64, high: F64, qddot: F64, uns
         if saturate:
             out[i] = min(max(unsaturated[i], low[i]), high[i])
     return True
+
+
+@njit(cache=True, inline="always")
+def _slot(ws: F64, index: NDArray[np.int64], i: int) -> F64:  # pragma: no cover
+    """Slot ``i`` of the packed workspace (:data:`heavylift.core.qp_workspace.SLOTS`), flat."""
+    return ws[index[SLOT_START + i]:index[SLOT_START + i + 1]]
+
+
+@njit(cache=True)
+def fill_qp_packed(ws: F64, index: NDArray[np.int64], J: F64, q: F64, qdot: F64, err_in: F64, rate_in: F64,
+                   M_dyn: F64, h_dyn: F64, com: F64, palms: F64, com_desired: F64, v_left: F64, v_right: F64,
+                   posture: F64) -> float:  # pragma: no cover
+    """:func:`fill_qp` on a :class:`~heavylift.core.qp_workspace.QpWorkspace` (``ws`` its
+    ``data``, ``index`` its ``index``): the controller's own arrays are rebuilt as views of the
+    buffer (slot order of :data:`~heavylift.core.qp_workspace.SLOTS`), the others are passed as
+    they are; the same call of :func:`fill_qp`, so the same arithmetic (bit for bit), with 15
+    arguments to check and unbox instead of 39. Returns the palm springs' scale α [-]."""
+    n, r, k = index[ROW_FLAGS], index[ROW_FLAGS + 1], index[ROW_FLAGS + 2]
+    rows = index[:ROW_FLAGS]
+    return fill_qp(J, _slot(ws, index, 7).reshape((r, n)), q, qdot, err_in, rate_in, rows,
+                   _slot(ws, index, 0), _slot(ws, index, 1).reshape((3, r)), _slot(ws, index, 2).reshape((2, n)),
+                   _slot(ws, index, 3), _slot(ws, index, 4), _slot(ws, index, 5).reshape((3, k)),
+                   _slot(ws, index, 6).reshape((n, 2)), M_dyn, h_dyn, com, palms, com_desired,
+                   _slot(ws, index, 8), v_left, v_right, _slot(ws, index, 9).reshape((2, 3)), posture,
+                   _slot(ws, index, 10), _slot(ws, index, 11), _slot(ws, index, 12), _slot(ws, index, 13),
+                   _slot(ws, index, 14), _slot(ws, index, 15).reshape((2, 3)), _slot(ws, index, 16).reshape((2, 3)),
+                   _slot(ws, index, 17), _slot(ws, index, 18), _slot(ws, index, 19).reshape((n, n)),
+                   _slot(ws, index, 20).reshape((n, n)), _slot(ws, index, 21), _slot(ws, index, 22).reshape((n + k, n)),
+                   _slot(ws, index, 23), _slot(ws, index, 24))
+
+
+@njit(cache=True)
+def qp_torques_packed(ws: F64, index: NDArray[np.int64], x: F64, low: F64, high: F64, unsaturated: F64, out: F64,
+                      saturate: bool) -> bool:  # pragma: no cover
+    """:func:`qp_torques` on the packed workspace (M_eff, offset and q̈ from its slots): τ =
+    M_eff·q̈ + offset [N·m] into ``unsaturated`` (and, clipped to [low, high], into ``out`` if
+    ``saturate``); False, nothing written, if ``x`` is not finite."""
+    n = index[ROW_FLAGS]
+    return qp_torques(_slot(ws, index, 19).reshape((n, n)), x, _slot(ws, index, 18), low, high,
+                      _slot(ws, index, 25), unsaturated, out, saturate)

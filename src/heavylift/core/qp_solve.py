@@ -7,7 +7,11 @@ The problem comes in the two-sided form the assembly fills in place,
 (rows whose lower bound is −∞, here the ZMP rows, are one-sided). ``daqp`` takes exactly this
 form, so it is called directly (qpsolvers' wrapper would rebuild these arrays every tick and
 double the torque rows into G·x ≤ h), warm-started with the previous tick's active set through
-its multipliers (``dual_start``). Every other name goes through ``qpsolvers.solve_qp`` with
+its multipliers (``dual_start``): daqp starts with the constraints whose multiplier is nonzero
+active (``daqp_dual_init_active``: |λ| > 1e-12), so after a solve with no active constraint
+(every λ = 0, as in free motion) the warm start would set nothing and is skipped, which gives
+the same solve without its extra work (a copy of ``sense``, the multipliers' conversion, the
+start-up pass; tests/test_qp_controller.py compares the two). Every other name goes through ``qpsolvers.solve_qp`` with
 G = [A; −A] (the rows with a finite lower bound), warm-started with the previous solution.
 """
 
@@ -21,6 +25,9 @@ from numpy.typing import NDArray
 
 #: A lower bound at or below this is no bound (−∞) [-].
 NO_BOUND = -1e30
+
+# ndarray.any goes through a Python wrapper (numpy._core._methods); the ufunc reduction does not
+_any = np.logical_or.reduce
 
 
 class QpSolver:
@@ -58,12 +65,17 @@ class QpSolver:
         """The minimiser x, or None if the back-end found none (infeasible, failed)."""
         n = self.n
         if self.name == "daqp":
-            self._sense[:] = 0  # daqp writes the active set into it
-            x, _, exitflag, info = self._solve(H, f, A, upper, lower, self._sense, dual_start=self._dual_prev)
+            self._sense.fill(0)  # daqp writes the active set into it
+            dual = self._dual_prev
+            if dual is None:  # nothing active at the last solve (or none yet): a warm start adds nothing
+                x, _, exitflag, info = self._solve(H, f, A, upper, lower, self._sense)
+            else:
+                x, _, exitflag, info = self._solve(H, f, A, upper, lower, self._sense, dual_start=dual)
             if exitflag <= 0:
                 return None
-            self._dual_prev = info["lam"]
-            return np.asarray(x)
+            lam = info["lam"]
+            self._dual_prev = lam if _any(lam) else None
+            return x
         two = lower[n:] > NO_BOUND
         G = np.vstack([A, -A[two]])
         h = np.concatenate([upper[n:], -lower[n:][two]])
