@@ -7,9 +7,9 @@ then, as bench does, ``controller.step`` is called again and again on that tick'
 F/T reading. Two views of each part, rounds interleaved (the machine is shared):
 
 * alone: the part called by itself ``--calls`` times in a row (warm caches: its own cost);
-* in the tick: the whole ``step`` minus ``step`` with that part replaced by its last result
-  (what the tick would save without it: the part's cost with the caches the rest of the tick
-  leaves, usually more than alone).
+* inside the tick: the same calls wrapped with a clock inside the real ``step`` (the part's
+  cost with the caches the rest of the tick leaves, usually more than alone; the whole step
+  then includes the wrappers, ``clock wrapper, empty`` is one of them).
 
 Printed: per part the lowest and the median of the round medians [µs] (the lowest is the least
 disturbed by the machine's other jobs; medians drift with its load).
@@ -69,9 +69,6 @@ def main(argv: list[str] | None = None) -> int:
 
     step()
     model, dyn, solver, load = c.robot, c.dynamics, c.solver, c.load_estimator
-    x = solver.solve(c.H, c.f, c.A, c.lower, c.upper)
-    assert x is not None
-    x = x.copy()
     alone: dict[str, Callable[[], Any]] = {
         "step (the whole QP tick)": step,
         "eq. 8's half (references)": lambda: c.references(q, qdot, fz, targets, eps),
@@ -83,42 +80,60 @@ def main(argv: list[str] | None = None) -> int:
         "eq. 8's torques (jt's second half; not on a solved QP tick)":
             lambda: c.spring_torques(q, qdot, c.tau_unsaturated, c.tau_fallback),
     }
-    real = {"refs": c.references, "dyn": dyn.update, "fill": c._fill_qp, "solve": solver.solve}
-    skips: dict[str, dict[str, Callable[..., Any]]] = {
-        "eq. 8's half (references)": {"refs": lambda *a: None},
-        "  M, h (FixedBaseDynamics.update)": {"dyn": lambda *a: None},
-        "  compiled assembly call (fill_qp_packed)": {"fill": lambda *a: 1.0},
-        "daqp call (QpSolver.solve)": {"solve": lambda *a: x},
-        "all four": {"refs": lambda *a: None, "dyn": lambda *a: None, "fill": lambda *a: 1.0,
-                     "solve": lambda *a: x},
-    }
+    # in the tick: the same parts wrapped with a clock, inside the real step
+    spent: dict[str, int] = {}
+    clock = time.perf_counter_ns
 
-    def patch(which: dict[str, Callable[..., Any]]) -> None:
-        fns = {**real, **which}
-        c.references, dyn.update, c._fill_qp, solver.solve = fns["refs"], fns["dyn"], fns["fill"], fns["solve"]
+    def timed(name: str, fn: Callable[..., Any]) -> Callable[..., Any]:
+        def wrapper(*a: Any, **kw: Any) -> Any:
+            t0 = clock()
+            try:
+                return fn(*a, **kw)
+            finally:
+                spent[name] = spent.get(name, 0) + clock() - t0
+        return wrapper
+
+    real = (c.references, dyn.update, c._fill_qp, solver.solve, c._qp_torques, model.update,
+            load.update if load else None, c.assemble)
+    wrapped = (timed("eq. 8's half (references)", real[0]), timed("  M, h (FixedBaseDynamics.update)", real[1]),
+               timed("  compiled assembly call (fill_qp)", real[2]), timed("daqp call (QpSolver.solve)", real[3]),
+               timed("torques (qp_torques)", real[4]), timed("  RobotModel.update", real[5]),
+               timed("  load estimator", real[6]) if load else None, timed("assembly (assemble)", real[7]))
+    nothing = timed("clock wrapper, empty", lambda: None)
+
+    def patch(fns: tuple[Any, ...]) -> None:
+        c.references, dyn.update, c._fill_qp, solver.solve, c._qp_torques, model.update = fns[:6]
+        if load is not None:
+            load.update = fns[6]
+        c.assemble = fns[7]
 
     res_alone: dict[str, list[float]] = {k: [] for k in alone}
-    res_skip: dict[str, list[float]] = {k: [] for k in skips}
-    whole: list[float] = []
+    res_tick: dict[str, list[float]] = {}
     load_before = os.getloadavg()
     for _ in range(args.rounds):
         for name, fn in alone.items():
             res_alone[name].append(_median_us(fn, args.calls))
-        patch({})
-        whole.append(_median_us(step, args.calls))
-        for name, which in skips.items():
-            patch(which)
-            res_skip[name].append(whole[-1] - _median_us(step, args.calls))
-        patch({})
+        patch(wrapped)
+        per_call: dict[str, list[int]] = {}
+        for _ in range(args.calls):
+            spent.clear()
+            t0 = clock()
+            step()
+            spent["step (the whole QP tick)"] = clock() - t0
+            nothing()
+            for name, ns in spent.items():
+                per_call.setdefault(name, []).append(ns)
+        patch(real)
+        for name, values in per_call.items():
+            res_tick.setdefault(name, []).append(float(np.median(values)) / 1e3)
     print(f"{args.robot} (qp), {args.rounds} rounds of {args.calls} calls from t = {STATE_TIME_S} s; "
           f"load average {load_before[0]:.2f} -> {os.getloadavg()[0]:.2f}")
-    print("| part | alone, lowest / median [µs] | in the tick (step without it), lowest / median [µs] |")
+    print("| part | alone, lowest / median [µs] | inside the tick, lowest / median [µs] |")
     print("|---|---|---|")
-    for name in dict.fromkeys([*alone, *skips]):
+    for name in dict.fromkeys([*alone, *res_tick]):
         a = f"{min(res_alone[name]):.1f} / {np.median(res_alone[name]):.1f}" if name in res_alone else ""
-        # in the tick: the saving of the round with the fastest whole step, and the median saving
-        s = res_skip.get(name)
-        b = f"{s[int(np.argmin(whole))]:.1f} / {np.median(s):.1f}" if s else ""
+        t = res_tick.get(name)
+        b = f"{min(t):.1f} / {np.median(t):.1f}" if t else ""
         print(f"| {name} | {a} | {b} |")
     return 0
 
