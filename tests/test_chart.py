@@ -209,3 +209,14 @@ def test_two_cells_at_one_place_are_refused_before_the_chart_folder_is_made(tmp_
     with pytest.raises(ConfigError, match="same place"):
         load_chart(cells, tmp_path / "chart", progress=False)
     assert not (tmp_path / "chart").exists()
+
+
+def test_on_its_feet_the_box_needs_to_clear_only_the_soles_not_a_plate():
+    from heavylift.sim.factories import support_of
+
+    region = support_of(load_scenario("pickup_talos"))
+    assert region.kind == "feet"
+    cell = ChartCell("bpb", 0.25, 0.29, 0.9)  # TALOS's pick-up x 0.33 less 4 cm; the radius is unused
+    assert not box_fits(cell)  # against a 0.25 m plate its near face (0.24 m) would not clear
+    assert box_fits(cell, front_x=region.front_edge_x)  # the soles end at x 0.09 m
+    assert not box_fits(ChartCell("bpb", 0.25, region.front_edge_x + 0.04, 0.9), front_x=region.front_edge_x)

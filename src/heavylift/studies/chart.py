@@ -102,9 +102,12 @@ def chart_tasks(z: float) -> list[dict[str, Any]]:
     ]
 
 
-def box_fits(cell: ChartCell, box: Sequence[float] = CHART_BOX) -> bool:
-    """Whether the box stands clear of the plate (its near face beyond the plate's rim)."""
-    return cell.x - box[0] / 2 >= cell.radius - 1e-9
+def box_fits(cell: ChartCell, box: Sequence[float] = CHART_BOX, front_x: float | None = None) -> bool:
+    """Whether the box stands clear of the support: its near face beyond the plate's rim (the
+    cell's radius [m]), or beyond ``front_x`` [m], the soles' front edge of a robot on its feet
+    (whose cells carry an unused plate radius)."""
+    edge = cell.radius if front_x is None else front_x
+    return cell.x - box[0] / 2 >= edge - 1e-9
 
 
 def shifted_tasks(tasks: Sequence[TaskSpec], dz: float) -> list[dict[str, Any]]:
@@ -281,8 +284,11 @@ def _config_for(job: CellJob, mass: float) -> Scenario:
 
 def chart_cell(job: CellJob) -> tuple[dict[str, Any], dict[str, Any]]:
     """Bisect one cell (run in a worker): (its results row, its timings)."""
+    from heavylift.sim.factories import support_of
+
     start = time.perf_counter()
-    if not box_fits(job.cell, job.box):
+    region = support_of(job.scenario_config)
+    if not box_fits(job.cell, job.box, None if region.kind == "plate" else region.front_edge_x):
         result = CellResult(math.nan, math.nan, NO_ROOM, 0, "", math.nan)
     else:
         result = largest_mass(lambda m: run_config(_config_for(job, m))[0], job.mass_max, job.resolution)

@@ -185,8 +185,8 @@ def _compare(args: argparse.Namespace) -> int:
     check_output_dir(out, "compare", need_bytes=need)
     if earlier_folder(out):
         print(f"replacing the earlier comparison in {out}", file=sys.stderr, flush=True)
-    runs = "runs" if controllers != [None] else "running planners"  # with --controllers: planner-controller
-    print(f"{name}: {runs} {', '.join(planners)} -> {out}", flush=True)
+    doing = "runs" if controllers != [None] else "running planners"  # with --controllers: the runs' names
+    print(f"{name}: {doing} {', '.join(planners)} -> {out}", flush=True)
     # the whole comparison is built in a staging folder and renamed into place at the end:
     # a failure or a signal leaves nothing, a finished one replaces the old comparison at once
     staging = staging_name(out)
