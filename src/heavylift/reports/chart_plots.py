@@ -82,7 +82,7 @@ def _support_title(radius: float, feet: bool, short: bool = True) -> str:
 
 def _heatmap(table: ChartTable, robot_mass: float | None = None, table1: bool = True, feet: bool = False) -> Figure:
     n_rows, n_cols = len(table.radii), len(table.planners)
-    panel_width = max(3.9, (0.95 if robot_mass else 0.7) * len(table.xs))  # [in]: room for each label
+    panel_width = max(3.9, (1.2 if robot_mass else 0.7) * len(table.xs))  # [in]: room for each label
     fig = Figure(figsize=(max(panel_width * n_cols + 1.2, 8.0), 3.5 * n_rows + 0.6), dpi=120, layout="constrained")
     axes = np.atleast_2d(fig.subplots(n_rows, n_cols, squeeze=False))
     finite = table.mass[np.isfinite(table.mass)]
@@ -106,7 +106,8 @@ def _heatmap(table: ChartTable, robot_mass: float | None = None, table1: bool = 
                             ax.text(xi, zi, "n/a", ha="center", va="center", fontsize=8, color="0.3")
                         continue
                     mark = LIMIT_MARKS.get(limit, "≥" if limit.startswith("none") else "")
-                    text = f"≥{mass:.1f}" if mark == "≥" else f"{mass:.1f} {mark}"
+                    kg = f"{mass:.2f}".rstrip("0").rstrip(".")  # 52, 53.5, 2.25: the bisection's own steps
+                    text = f"≥{kg}" if mark == "≥" else f"{kg} {mark}"
                     if robot_mass:
                         text += f"\n{mass / robot_mass:.3f} m_rob"
                     light = norm(mass) > 0.6
