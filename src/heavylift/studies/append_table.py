@@ -30,6 +30,9 @@ META_FILE = "sweep.json"
 
 #: Summary entries that depend on the machine, not on the config: kept out of the results table.
 TIMING_KEYS = ("wall_time_s", "real_time_factor")
+#: Per-tick wall-clock statistics of a run ({median, p99} [µs]): the machine's too, dropped from the
+#: results table (a sweep's table is the same bytes on every machine and every re-run).
+CLOCK_STATS_KEYS = ("controller_tick_us", "qp_solve_us")
 
 
 def _complete_lines(path: Path) -> None:

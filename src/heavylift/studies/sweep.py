@@ -35,6 +35,7 @@ import yaml
 from heavylift.analysis.torque import consumed_torque
 from heavylift.scenario.load import load_scenario
 from heavylift.scenario.schema import Scenario
+from heavylift.studies.append_table import CLOCK_STATS_KEYS
 from heavylift.studies.executor import TIMING_KEYS, Backend, Job, ProcessBackend, prepare_out_dir, run_jobs
 from heavylift.studies.sweep_spec import Sweep, override_strings
 
@@ -43,7 +44,8 @@ def run_config(config: Scenario) -> tuple[dict[str, Any], dict[str, Any]]:
     """One closed-loop run of a resolved config: (its summary, its timings).
 
     The summary is :func:`heavylift.analysis.metrics.summarize` plus ``torque_sq_mean`` [N²·m²], less
-    the wall-clock entries, which are returned apart because they differ from machine to machine.
+    the wall-clock entries, which are returned apart because they differ from machine to machine,
+    and the per-tick clock statistics (controller tick, QP solve time), which are dropped.
     """
     from heavylift.analysis.metrics import summarize
     from heavylift.sim.runner import run_scenario
@@ -52,6 +54,8 @@ def run_config(config: Scenario) -> tuple[dict[str, Any], dict[str, Any]]:
     summary = summarize(result)
     summary["torque_sq_mean"] = consumed_torque(result.log.arrays()["tau"])
     timings = {key: summary.pop(key) for key in TIMING_KEYS if key in summary}
+    for key in CLOCK_STATS_KEYS:
+        summary.pop(key, None)
     return summary, timings
 
 
