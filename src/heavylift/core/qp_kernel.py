@@ -62,6 +62,21 @@ def braking_limit(distance: float, speed: float, deceleration: float, dt: float,
     return limit
 
 
+@njit(cache=True, inline="always")
+def _split_dead_band(err: F64, start: int, band: float, stiffness: F64, out: F64) -> None:  # pragma: no cover
+    """Move the part of the 3-row error ``err[start:start + 3]`` beyond ``band`` out of it, into the
+    spring ``out`` = ``stiffness``·(excess) (0 inside the band)."""
+    size = math.sqrt(err[start] * err[start] + err[start + 1] * err[start + 1] + err[start + 2] * err[start + 2])
+    for c in range(3):
+        out[c] = 0.0
+    if size > band:
+        share = 1.0 - band / size
+        for c in range(3):
+            excess = err[start + c] * share
+            err[start + c] -= excess
+            out[c] = excess * stiffness[c]
+
+
 @njit(cache=True)
 def fill_qp(J: F64, J_prev: F64, q: F64, qdot: F64, err_in: F64, rate_in: F64,
             rows: NDArray[np.int64], par: F64, gains: F64, limits: F64, stiffness: F64,
@@ -104,30 +119,11 @@ def fill_qp(J: F64, J_prev: F64, q: F64, qdot: F64, err_in: F64, rate_in: F64,
         err[r] = err_in[r]
         rate[r] = rate_in[r]
 
-    # the palm error beyond the dead band d_0 becomes eq. 8's spring force f = K_tp·(excess)
-    for i in range(2):
-        st = starts[i]
-        size = math.sqrt(err[st] * err[st] + err[st + 1] * err[st + 1] + err[st + 2] * err[st + 2])
-        for c in range(3):
-            force[i, c] = 0.0
-        if size > band:
-            share = 1.0 - band / size
-            for c in range(3):
-                excess = err[st + c] * share
-                err[st + c] -= excess
-                force[i, c] = excess * stiffness[c]
+    # the palm error beyond the dead band d_0 becomes eq. 8's spring force f = K_tp·(excess),
     # and the orientation error beyond θ_0 eq. 8's rotational spring m = K_tp,rot·(excess)
     for i in range(2):
-        st = rot_starts[i]
-        size = math.sqrt(err[st] * err[st] + err[st + 1] * err[st + 1] + err[st + 2] * err[st + 2])
-        for c in range(3):
-            moment[i, c] = 0.0
-        if size > rot_band:
-            share = 1.0 - rot_band / size
-            for c in range(3):
-                excess = err[st + c] * share
-                err[st + c] -= excess
-                moment[i, c] = excess * stiffness[3 + c]
+        _split_dead_band(err, starts[i], band, stiffness[0:3], force[i])
+        _split_dead_band(err, rot_starts[i], rot_band, stiffness[3:6], moment[i])
 
     # base = h + (ε·)g_obj/2 at each palm; spring = J_linᵀ·f; α: the share of the springs that fits
     fits = True
