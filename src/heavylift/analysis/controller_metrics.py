@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from heavylift.analysis.torque import consumed_torque_per_tick
 
-__all__ = ["controller_metrics", "tick_statistics"]
+__all__ = ["controller_metrics", "mean_or_nan", "tick_statistics"]
 
 
 def _phase_mask(log: Mapping[str, NDArray[Any]], phases: Sequence[str], name: str) -> NDArray[np.bool_]:
@@ -30,8 +30,9 @@ def _phase_mask(log: Mapping[str, NDArray[Any]], phases: Sequence[str], name: st
     return np.asarray(log["phase"] == phases.index(name))
 
 
-def _mean(values: NDArray[np.float64]) -> float:
-    return float(values.mean()) if values.size else math.nan
+def mean_or_nan(values: NDArray[np.float64]) -> float:
+    """The mean of ``values``, NaN for none."""
+    return float(np.mean(values)) if values.size else math.nan
 
 
 def _rms(values: NDArray[np.float64]) -> float:
@@ -48,8 +49,8 @@ def controller_metrics(log: Mapping[str, NDArray[Any]], phases: Sequence[str]) -
     com_x_err = (np.asarray(log["com_desired"][reach, 0], dtype=float)
                  - np.asarray(log["com"][reach, 0], dtype=float))
     return {
-        "tau2_mean_run_Nm2": _mean(tau2),
-        "tau2_mean_hold_Nm2": _mean(tau2[_phase_mask(log, phases, "hold")]),
+        "tau2_mean_run_Nm2": mean_or_nan(tau2),
+        "tau2_mean_hold_Nm2": mean_or_nan(tau2[_phase_mask(log, phases, "hold")]),
         "reach_palm_err_rms_m": _rms(palm_err),
         "reach_com_x_err_rms_m": _rms(com_x_err),
     }

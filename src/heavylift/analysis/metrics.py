@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.analysis.controller_metrics import controller_metrics, tick_statistics
+from heavylift.analysis.controller_metrics import controller_metrics, mean_or_nan, tick_statistics
 from heavylift.analysis.friction_metrics import friction_summary, is_friction_study
 from heavylift.analysis.support_metrics import (  # re-exported: a run's support and tipping numbers
     rim_lift_mm as rim_lift_mm,
@@ -85,10 +85,6 @@ def near_far_x(config: Scenario) -> tuple[float, float]:
     return NEAR_X_M, FAR_X_M
 
 
-def _mean(values: NDArray[np.float64]) -> float:
-    return float(np.mean(values)) if values.size else math.nan
-
-
 def circle_metrics(log: dict[str, NDArray[Any]], windows: list[tuple[float, float]],
                    joint_names: tuple[str, ...] = JOINT_NAMES,
                    near_far: tuple[float, float] = (NEAR_X_M, FAR_X_M)) -> dict[str, Any]:
@@ -117,13 +113,13 @@ def circle_metrics(log: dict[str, NDArray[Any]], windows: list[tuple[float, floa
     empty = not inside.any()
 
     def by_joint(mask: NDArray[np.bool_]) -> dict[str, float]:
-        return {name: _mean(tau2_joint[mask, j]) for j, name in enumerate(joint_names)}
+        return {name: mean_or_nan(tau2_joint[mask, j]) for j, name in enumerate(joint_names)}
 
     return {
         "circle_time_s": float(inside.sum() * np.median(np.diff(t))) if len(t) > 1 else 0.0,
-        "tau2_mean_Nm2": _mean(tau2),
-        "tau2_near_Nm2": _mean(tau2[near]),
-        "tau2_far_Nm2": _mean(tau2[far]),
+        "tau2_mean_Nm2": mean_or_nan(tau2),
+        "tau2_near_Nm2": mean_or_nan(tau2[near]),
+        "tau2_far_Nm2": mean_or_nan(tau2[far]),
         "tau2_min_Nm2": math.nan if empty else float(tau2.min()),
         "tau2_max_Nm2": math.nan if empty else float(tau2.max()),
         "track_err_rms_m": math.nan if empty else float(np.sqrt(np.mean(palm_err**2))),

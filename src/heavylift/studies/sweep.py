@@ -32,7 +32,6 @@ from typing import Any
 
 import yaml
 
-from heavylift.analysis.torque import consumed_torque
 from heavylift.scenario.load import load_scenario
 from heavylift.scenario.schema import Scenario
 from heavylift.studies.append_table import CLOCK_STATS_KEYS
@@ -52,7 +51,7 @@ def run_config(config: Scenario) -> tuple[dict[str, Any], dict[str, Any]]:
 
     result = run_scenario(config)
     summary = summarize(result)
-    summary["torque_sq_mean"] = consumed_torque(result.log.arrays()["tau"])
+    summary["torque_sq_mean"] = summary["tau2_mean_run_Nm2"]  # the same mean Στ² over the run, kept by name
     timings = {key: summary.pop(key) for key in TIMING_KEYS if key in summary}
     for key in CLOCK_STATS_KEYS:
         summary.pop(key, None)
