@@ -22,7 +22,7 @@ from qp_compare import resolve
 from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 
-from heavylift.core.sequencer import palm_orientation
+from heavylift.core.planning.sequencer import palm_orientation
 from heavylift.scenario.load import load_scenario
 from heavylift.sim.runner import build_control_loop
 

@@ -16,7 +16,7 @@ import numpy as np
 from qp_compare import resolve
 
 from heavylift.analysis.metrics import summarize
-from heavylift.core.qp_controller import QpController
+from heavylift.core.control.qp.controller import QpController
 from heavylift.scenario.load import load_scenario
 from heavylift.sim import runner as S
 

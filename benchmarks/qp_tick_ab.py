@@ -4,7 +4,7 @@
 
 On a shared machine two ``heavylift bench`` runs minutes apart differ by ±30 % (the jt tick,
 the same code, included): too much to see a change of a few µs. Here both controllers run in
-one process: ``OLD_CHECKOUT``'s ``core/qp_controller.py`` and ``core/qp_solve.py`` (e.g. a
+one process: ``OLD_CHECKOUT``'s ``core/control/qp/controller.py`` and ``core/control/qp/solve.py`` (e.g. a
 ``git worktree`` of main; the compiled kernel ``fill_qp``/``qp_torques`` is this checkout's,
 which kept them) and this checkout's, each in its own plant at ``heavylift bench``'s mid-lift
 state, their ``step`` timed alternately in rounds of 300 calls (the order swapped each round).
@@ -24,7 +24,7 @@ from types import ModuleType
 
 import numpy as np
 
-import heavylift.core.qp_controller as this
+import heavylift.core.control.qp.controller as this
 from heavylift.scenario.load import load_scenario
 from heavylift.studies.benchmark import STATE_TIME_S, bench_plant
 from heavylift.studies.chart import robot_pickup

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from heavylift.core.qp_controller import QpController
+from heavylift.core.control.qp.controller import QpController
 from heavylift.scenario.load import load_scenario
 from heavylift.studies.benchmark import STATE_TIME_S, bench_plant
 from heavylift.studies.chart import robot_pickup

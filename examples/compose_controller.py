@@ -11,12 +11,12 @@ import sys
 import mujoco
 import numpy as np
 
-from heavylift.core.controller import ControllerGains, WholeBodyController
-from heavylift.core.estimation import MassEstimator
+from heavylift.core.control.whole_body import ControllerGains, WholeBodyController
+from heavylift.core.estimation.mass import MassEstimator
 from heavylift.core.loop import ControlLoop
 from heavylift.core.model import RobotModel
-from heavylift.core.planning import ZPlanner, make_planner
-from heavylift.core.sequencer import Segment, TaskSequencer
+from heavylift.core.planning.com_planners import ZPlanner, make_planner
+from heavylift.core.planning.sequencer import Segment, TaskSequencer
 from heavylift.io.runlog import RunLog
 from heavylift.sim.plant import FtSensor, SimulatedRobot, settle_plant
 from heavylift.sim.scene import ObjectSpec, PlateSpec, SceneSpec, build_scene

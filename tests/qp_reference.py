@@ -6,7 +6,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from heavylift.core.qp_controller import QpController
+from heavylift.core.control.qp.controller import QpController
 from heavylift.scenario.load import load_scenario
 from heavylift.sim.runner import build_control_loop
 

@@ -152,3 +152,30 @@ def test_no_import_circle_in_src() -> None:
 def test_the_circle_finder_finds_a_three_module_loop_and_not_a_chain() -> None:
     assert import_cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
     assert import_cycles({"a": {"b"}, "b": {"c"}, "c": set()}) == []
+
+
+# The core's own floors, lowest first (docs/architecture.md): the paper's parts build on each other in
+# this order, and a module may import its own floor or a lower one. The control loop sits on top.
+CORE_FLOORS = [("checks", "smoothing"), ("tasks",), ("model",), ("estimation",), ("planning",),
+               ("control",), ("safety",), ("loop", "recorder", "robot_interface")]
+CORE_RANK = {name: i for i, names in enumerate(CORE_FLOORS) for name in names}
+
+
+def core_floor(module: str) -> str | None:
+    """The core floor of ``module`` (``heavylift.core.control.qp.kernel`` → ``control``), or None."""
+    parts = module.split(".")
+    return parts[2] if len(parts) > 2 and parts[:2] == ["heavylift", "core"] else None
+
+
+def test_every_core_module_sits_on_a_known_floor() -> None:
+    strays = [module_name(p) for p in MODULES if core_floor(module_name(p)) not in (None, *CORE_RANK)]
+    assert not strays, f"core modules outside the floor map: {strays}"
+
+
+@pytest.mark.parametrize("path", [p for p in MODULES if core_floor(module_name(p))], ids=lambda p: module_name(p))
+def test_core_imports_go_down_the_floors(path: Path) -> None:
+    here = module_name(path)
+    mine = CORE_RANK[core_floor(here) or ""]
+    bad = [(line, name) for line, name in imported(ast.parse(path.read_text(encoding="utf-8")), here)
+           if core_floor(name) and CORE_RANK.get(core_floor(name) or "", 99) > mine]
+    assert not bad, f"{here} imports a higher core floor: {bad}"

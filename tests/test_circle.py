@@ -14,14 +14,14 @@ import pytest
 
 from heavylift.cli.main import main
 from heavylift.scenario.load import load_scenario
-from heavylift.core.controller import orientation_error
+from heavylift.core.control.whole_body import orientation_error
 from heavylift.exceptions import ConfigError, ParameterError
 from heavylift.analysis.metrics import FAR_X_M, NEAR_X_M, circle_metrics, circle_windows
 from heavylift.core.model import RobotModel
 from kist19_names import JOINT_NAMES
-from heavylift.core.planning import BpbPlanner
+from heavylift.core.planning.com_planners import BpbPlanner
 from heavylift.io.runlog import load_log
-from heavylift.core.sequencer import FINGERS_FORWARD, Segment, TaskSequencer, minimum_jerk_integral
+from heavylift.core.planning.sequencer import FINGERS_FORWARD, Segment, TaskSequencer, minimum_jerk_integral
 
 START = {"left": np.array([0.3, 0.2, 0.45]), "right": np.array([0.3, -0.2, 0.45])}
 CIRCLE_KEYS = {"tau2_mean_Nm2", "tau2_near_Nm2", "tau2_far_Nm2", "track_err_rms_m", "com_err_rms_m"}

@@ -4,12 +4,12 @@ import numpy as np
 import pytest
 
 from conftest import random_poses
-from heavylift.core.controller import ControllerGains, HandTargets, WholeBodyController, orientation_error
-from heavylift.core.estimation import MassEstimator
+from heavylift.core.control.whole_body import ControllerGains, HandTargets, WholeBodyController, orientation_error
+from heavylift.core.estimation.mass import MassEstimator
 from heavylift.exceptions import ParameterError
 from heavylift.core.model import RobotModel
-from heavylift.core.planning import BpbPlanner, ZPlanner, compensated_reference
-from heavylift.core.sequencer import FINGERS_FORWARD, rotation_y
+from heavylift.core.planning.com_planners import BpbPlanner, ZPlanner, compensated_reference
+from heavylift.core.planning.sequencer import FINGERS_FORWARD, rotation_y
 
 G = 9.81
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from heavylift.core.estimation import MassEstimator
+from heavylift.core.estimation.mass import MassEstimator
 from heavylift.exceptions import ParameterError
 
 M_ROB = 52.0

@@ -17,7 +17,7 @@ from heavylift.cli.main import main
 from heavylift.scenario.load import load_scenario
 from heavylift.exceptions import ConfigError
 from heavylift.studies.fault_matrix import FAULTS, WINDOWS, aggregate, markdown, run_matrix
-from heavylift.core.faults import Fault, FaultInjector, FaultSpec, resolve_faults
+from heavylift.core.safety.faults import Fault, FaultInjector, FaultSpec, resolve_faults
 from heavylift.analysis.metrics import summarize
 from heavylift.core.safety import SafetySettings
 from heavylift.sim.factories import robot_of
@@ -133,7 +133,7 @@ def test_the_balance_guard_stops_the_reach_that_tips_a_robot_without_com_task():
     """Planner none tips the plate while reaching (tests/test_pickup.py); the guard refuses first."""
     s = summarize(run_scenario(load_scenario("pickup", ["planner.kind=none"])))
     assert not s["tipped"] and s["max_plate_tilt_deg"] < 1.0 and s["aborted"] and not s["success"]
-    # the static prediction refuses the plan, or the measured ZMP (heavylift.core.zmp_watch) stops it first
+    # the static prediction refuses the plan, or the measured ZMP (heavylift.core.safety.zmp_watch) stops it first
     assert [f["kind"] for f in s["faults"]] == ["balance"]
     assert "refused" in s["reason"] or "measured ZMP" in s["reason"]
 

@@ -60,7 +60,7 @@ def test_a_robot_rocking_onto_its_toes_lifts_its_heels_by_length_times_sin_tilt(
 
 
 def test_the_plant_stands_talos_on_its_soles_and_the_ankle_sensors_sum_to_the_weight_above_them() -> None:
-    from heavylift.core.zmp import zmp_from_wrench
+    from heavylift.core.estimation.zmp import zmp_from_wrench
     from heavylift.scenario.load import load_scenario
     from heavylift.sim.factories import scene_spec
     from heavylift.sim.feet import AnkleFtSensors, sole_geoms
@@ -95,7 +95,7 @@ def test_the_plant_stands_talos_on_its_soles_and_the_ankle_sensors_sum_to_the_we
 
 def test_on_feet_the_planner_bound_is_the_soles_front_edge_and_the_estimate_weighs_above_the_ankles() -> None:
     from heavylift.core.model import RobotModel
-    from heavylift.core.zmp import PolygonSupport
+    from heavylift.core.estimation.zmp import PolygonSupport
     from heavylift.scenario.load import load_scenario
     from heavylift.sim.factories import robot_of, sensed_mass, support_of, support_shape
 

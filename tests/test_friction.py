@@ -7,7 +7,7 @@ import pytest
 from heavylift.cli.main import main
 from heavylift.scenario.load import load_scenario
 from heavylift.exceptions import ConfigError, ParameterError
-from heavylift.core.friction import FrictionCompensator, FrictionSpec, PlantFriction
+from heavylift.core.control.friction import FrictionCompensator, FrictionSpec, PlantFriction
 from heavylift.core.model import RobotModel
 from kist19_names import JOINT_NAMES
 from heavylift.core.model import robot_model_path

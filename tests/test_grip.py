@@ -1,4 +1,4 @@
-"""The grip rule (heavylift.core.grip): the squeeze law N = s·m̂·g/(2μ), its ramp, its slip
+"""The grip rule (heavylift.core.control.grip): the squeeze law N = s·m̂·g/(2μ), its ramp, its slip
 response, and the arms' squeeze capacity against a brute-force search."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from heavylift.core.grip import GRAVITY, GripRule, GripSettings, squeeze_capacity
+from heavylift.core.control.grip import GRAVITY, GripRule, GripSettings, squeeze_capacity
 from heavylift.exceptions import ParameterError
 
 
@@ -93,7 +93,7 @@ def test_applied_force_never_exceeds_the_capacity() -> None:
 
 
 def test_the_bounding_joint_is_the_one_a_little_more_squeeze_breaks() -> None:
-    from heavylift.core.grip import squeeze_bound
+    from heavylift.core.control.grip import squeeze_bound
 
     rng = np.random.default_rng(11)
     for _ in range(100):

@@ -9,7 +9,7 @@ import functools
 import numpy as np
 
 from heavylift.analysis.metrics import summarize
-from heavylift.core.grip import GRAVITY
+from heavylift.core.control.grip import GRAVITY
 from heavylift.scenario.load import load_scenario
 from heavylift.sim.runner import RunResult, run_scenario
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from heavylift.analysis.metrics import summarize
-from heavylift.core.controller import GRAVITY
+from heavylift.core.control.whole_body import GRAVITY
 from heavylift.core.safety.lift_check import LiftCheck, shadow_model, squeeze_lever
 from heavylift.scenario.load import load_scenario
 from heavylift.sim.runner import build_control_loop, run_scenario

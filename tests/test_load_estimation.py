@@ -7,7 +7,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from heavylift.core.load_estimation import LoadEstimator
+from heavylift.core.estimation.load import LoadEstimator
 from heavylift.core.model import DEFAULT_BASE_HEIGHT, RobotModel, actuated_indices, default_robot_path
 from kist19_names import BASE_BODY, JOINT_NAMES
 from heavylift.exceptions import ParameterError

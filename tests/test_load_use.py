@@ -4,13 +4,13 @@ off-centre (its wrench from MuJoCo's inverse dynamics of the robot with the load
 import numpy as np
 import pytest
 
-from heavylift.core.controller import ControllerGains, HandTargets, WholeBodyController
-from heavylift.core.estimation import MassEstimator
-from heavylift.core.load_estimation import LoadEstimator
-from heavylift.core.load_use import LoadUse, lever_share, lever_shares
+from heavylift.core.control.whole_body import ControllerGains, HandTargets, WholeBodyController
+from heavylift.core.estimation.mass import MassEstimator
+from heavylift.core.estimation.load import LoadEstimator
+from heavylift.core.estimation.load_use import LoadUse, lever_share, lever_shares
 from heavylift.core.model import RobotModel
-from heavylift.core.planning import BpbPlanner, ZPlanner
-from heavylift.core.sequencer import FINGERS_FORWARD
+from heavylift.core.planning.com_planners import BpbPlanner, ZPlanner
+from heavylift.core.planning.sequencer import FINGERS_FORWARD
 from heavylift.exceptions import ParameterError
 from test_load_estimation import LOAD_KG, _loaded_model, _Plant
 

@@ -17,7 +17,7 @@ import pytest
 import heavylift
 import heavylift.core.model as core_model
 from heavylift.analysis.friction_metrics import pitch_joints
-from heavylift.core.faults import check_faults
+from heavylift.core.safety.faults import check_faults
 from heavylift.exceptions import ConfigError
 from heavylift.reports.compare_plots import joint_groups
 from heavylift.robots import load_robot_spec, shipped_profiles

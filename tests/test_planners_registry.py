@@ -2,7 +2,7 @@
 
 import pytest
 
-from heavylift.core.planning import PLANNER_CLASSES, make_planner
+from heavylift.core.planning.com_planners import PLANNER_CLASSES, make_planner
 from heavylift.exceptions import ConfigError
 from heavylift.scenario.bounds import support_front_edge
 from heavylift.scenario.load import load_scenario

@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from heavylift.exceptions import ParameterError
-from heavylift.core.planning import (
+from heavylift.core.planning.com_planners import (
     PLANNER_CLASSES,
     BpbPlanner,
     BpPlanner,

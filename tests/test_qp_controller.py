@@ -1,4 +1,4 @@
-"""The QP whole-body controller (heavylift.core.qp_controller, heavylift.core.qp_problem), issue 18."""
+"""The QP whole-body controller (heavylift.core.control.qp.controller, heavylift.core.control.qp.problem), issue 18."""
 
 from __future__ import annotations
 
@@ -8,14 +8,14 @@ import numpy as np
 import pytest
 
 from heavylift.scenario.load import load_scenario
-from heavylift.core.controller import HandTargets, WholeBodyController
-from heavylift.core.qp_controller import QpController
-from heavylift.core.qp_problem import (ZmpRows, joint_acceleration_bounds, spring_scale, support_halfspaces,
+from heavylift.core.control.whole_body import HandTargets, WholeBodyController
+from heavylift.core.control.qp.controller import QpController
+from heavylift.core.control.qp.problem import (ZmpRows, joint_acceleration_bounds, spring_scale, support_halfspaces,
                                        zmp_of_acceleration)
-from heavylift.core.qp_solve import NO_BOUND, QpSolver
+from heavylift.core.control.qp.solve import NO_BOUND, QpSolver
 from heavylift.robots.support import SupportRegion
 from heavylift.sim.runner import build_control_loop, run_scenario
-from heavylift.core.zmp import zmp_from_wrench
+from heavylift.core.estimation.zmp import zmp_from_wrench
 from qp_reference import independent_dynamics, pickup_qp_controller
 
 

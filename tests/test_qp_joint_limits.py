@@ -1,5 +1,5 @@
-"""The QP's joint range bounds (heavylift.core.qp_problem.joint_acceleration_bounds, braking_limit;
-the compiled twin in heavylift.core.qp_kernel): the horizon rule lets a joint arrive at its stop
+"""The QP's joint range bounds (heavylift.core.control.qp.problem.joint_acceleration_bounds, braking_limit;
+the compiled twin in heavylift.core.control.qp.kernel): the horizon rule lets a joint arrive at its stop
 with speed and overshoot it; the braking rule (``controller.qp_joint_deceleration`` D > 0,
 viability as in Del Prete, RA-L 2018) stops it in range, decelerating at D at most."""
 
@@ -8,9 +8,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from heavylift.core.controller import GRAVITY, HandTargets
-from heavylift.core.qp_kernel import braking_limit as kernel_braking_limit
-from heavylift.core.qp_problem import braking_limit, joint_acceleration_bounds
+from heavylift.core.control.whole_body import GRAVITY, HandTargets
+from heavylift.core.control.qp.kernel import braking_limit as kernel_braking_limit
+from heavylift.core.control.qp.problem import braking_limit, joint_acceleration_bounds
 from qp_reference import pickup_qp_controller
 
 DT = 1e-3  # the control period [s]

@@ -1,15 +1,15 @@
-"""The compiled QP assembly (heavylift.core.qp_kernel) against the same QP built with NumPy from
-heavylift.core.qp_problem's functions (the assembly as it was written before the kernel)."""
+"""The compiled QP assembly (heavylift.core.control.qp.kernel) against the same QP built with NumPy from
+heavylift.core.control.qp.problem's functions (the assembly as it was written before the kernel)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from heavylift.core.controller import GRAVITY, HandTargets
-from heavylift.core.qp_controller import QpController
-from heavylift.core.qp_problem import ZmpRows, joint_acceleration_bounds, spring_scale
-from heavylift.core.qp_solve import NO_BOUND
+from heavylift.core.control.whole_body import GRAVITY, HandTargets
+from heavylift.core.control.qp.controller import QpController
+from heavylift.core.control.qp.problem import ZmpRows, joint_acceleration_bounds, spring_scale
+from heavylift.core.control.qp.solve import NO_BOUND
 from qp_reference import independent_dynamics, pickup_qp_controller
 
 SIDES = ("left", "right")

@@ -1,11 +1,11 @@
-"""The QP controller's solver call (heavylift.core.qp_solve): daqp direct and qpsolvers agree."""
+"""The QP controller's solver call (heavylift.core.control.qp.solve): daqp direct and qpsolvers agree."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from heavylift.core.qp_solve import NO_BOUND, QpSolver
+from heavylift.core.control.qp.solve import NO_BOUND, QpSolver
 
 
 def _problem(rng: np.random.Generator, n: int = 8, rows: int = 6) -> tuple[np.ndarray, ...]:

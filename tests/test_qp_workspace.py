@@ -1,14 +1,14 @@
-"""The QP controller's packed workspace (heavylift.core.qp_workspace) and the packed kernel calls
-(heavylift.core.qp_kernel.fill_qp_packed, qp_torques_packed): one buffer, the same QP bit for bit."""
+"""The QP controller's packed workspace (heavylift.core.control.qp.workspace) and the packed kernel calls
+(heavylift.core.control.qp.kernel.fill_qp_packed, qp_torques_packed): one buffer, the same QP bit for bit."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from heavylift.core.controller import GRAVITY, HandTargets
-from heavylift.core.qp_kernel import fill_qp, fill_qp_packed, qp_torques, qp_torques_packed
-from heavylift.core.qp_workspace import PAR_SIZE, SLOTS, QpWorkspace, slot_shapes
+from heavylift.core.control.whole_body import GRAVITY, HandTargets
+from heavylift.core.control.qp.kernel import fill_qp, fill_qp_packed, qp_torques, qp_torques_packed
+from heavylift.core.control.qp.workspace import PAR_SIZE, SLOTS, QpWorkspace, slot_shapes
 from qp_reference import pickup_qp_controller
 
 SIDES = ("left", "right")

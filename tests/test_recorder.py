@@ -4,11 +4,11 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from heavylift.core.controller import HandTargets
+from heavylift.core.control.whole_body import HandTargets
 from heavylift.core.model import RobotModel
 from kist19_names import JOINT_NAMES
 from heavylift.core.recorder import LogRecorder, Tick
-from heavylift.core.zmp import zmp_from_wrench
+from heavylift.core.estimation.zmp import zmp_from_wrench
 from heavylift.io.runlog import RunLog
 
 
@@ -32,7 +32,7 @@ def test_a_tick_is_written_into_its_row_and_a_new_phase_is_named():
     assert np.array_equal(log.data["q"][0], q) and np.array_equal(log.data["tau"][0], tau.astype(np.float32))
     assert np.array_equal(log.data["palm_target"][0, 1], np.float32([0.5, -0.2, 0.3]))
     assert log.data["mass_estimate"][0] == 12.5 and log.data["grip"][0] == 1 and log.data["ft_sequence"][0] == -1
-    # the F/T ZMP is the wrench's centre of pressure on the floor (heavylift.core.zmp), derived at the end
+    # the F/T ZMP is the wrench's centre of pressure on the floor (heavylift.core.estimation.zmp), derived at the end
     rec.finish()
     assert np.array_equal(log.data["zmp_ft"][0], np.float32(zmp_from_wrench(wrench[:3], wrench[3:], 0.02)))
     assert abs(log.data["zmp_ft"][0, 0]) == np.float32(0.05)  # |M_y| / F_z with no F_x

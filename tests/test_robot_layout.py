@@ -16,8 +16,8 @@ import pytest
 
 from heavylift.core.model import RobotModel, layout_for
 from kist19_names import JOINT_NAMES, PALM_SITES
-from heavylift.core.sequencer import FINGERS_FORWARD, palm_orientation
-from heavylift.core.controller import orientation_error
+from heavylift.core.planning.sequencer import FINGERS_FORWARD, palm_orientation
+from heavylift.core.control.whole_body import orientation_error
 from heavylift.robots.layout import robot_layout
 
 from pinocchio_reduced import reduced_model

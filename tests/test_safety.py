@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from heavylift.scenario.load import load_scenario
-from heavylift.core.controller import HandTargets
+from heavylift.core.control.whole_body import HandTargets
 from heavylift.core.safety import NORMAL, SAFE, SlipDetector
-from heavylift.core.sequencer import Segment, TaskSequencer
+from heavylift.core.planning.sequencer import Segment, TaskSequencer
 from heavylift.sim.runner import build_control_loop
 
 ROBOT_WEIGHT = 52.0 * 9.81

@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 from heavylift.analysis.metrics import plan_duration, task_start_times
-from heavylift.core.planning import BpbPlanner, BpPlanner, FixedPlanner
+from heavylift.core.planning.com_planners import BpbPlanner, BpPlanner, FixedPlanner
 from heavylift.core.safety import SafetySettings
 from heavylift.exceptions import ConfigError
 from heavylift.scenario.load import _defaults, load_scenario, shipped_scenarios

@@ -5,7 +5,7 @@ import dataclasses
 import pytest
 import yaml
 
-from heavylift.core.faults import FaultSpec, resolve_faults
+from heavylift.core.safety.faults import FaultSpec, resolve_faults
 from heavylift.exceptions import ConfigError
 from heavylift.io.safe_yaml import read_yaml_file
 from heavylift.robots import load_robot_spec

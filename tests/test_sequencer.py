@@ -6,7 +6,7 @@ import pytest
 from heavylift.exceptions import ParameterError
 import math
 
-from heavylift.core.sequencer import FINGERS_FORWARD, Segment, TaskSequencer, minimum_jerk, rotation_y
+from heavylift.core.planning.sequencer import FINGERS_FORWARD, Segment, TaskSequencer, minimum_jerk, rotation_y
 
 START = {"left": np.array([0.3, 0.2, 0.45]), "right": np.array([0.3, -0.2, 0.45])}
 
@@ -63,7 +63,7 @@ def test_negative_durations_are_rejected():
 
 
 def test_rotation_blend_follows_the_shortest_arc() -> None:
-    from heavylift.core.sequencer import rotation_blend
+    from heavylift.core.planning.sequencer import rotation_blend
 
     rng = np.random.default_rng(3)
     for _ in range(50):

@@ -1,11 +1,11 @@
-"""heavylift.core.tasks: eq. 8's tasks stacked once, in the rows of the model's stacked Jacobian."""
+"""heavylift.core.tasks.stack: eq. 8's tasks stacked once, in the rows of the model's stacked Jacobian."""
 
 import numpy as np
 import pytest
 
-from heavylift.core.controller import ControllerGains
+from heavylift.core.control.whole_body import ControllerGains
 from heavylift.core.model import RobotModel
-from heavylift.core.tasks import ComTask, PalmTask, TaskStack
+from heavylift.core.tasks.stack import ComTask, PalmTask, TaskStack
 from heavylift.exceptions import ParameterError
 
 

@@ -1,4 +1,4 @@
-"""Several F/T sensors summed into one wrench (heavylift.core.wrench_sum): statics by hand, and the
+"""Several F/T sensors summed into one wrench (heavylift.core.estimation.wrench_sum): statics by hand, and the
 physics of PAL TALOS standing on its own soles in MuJoCo, where the ZMP of the summed ankle
 wrenches must be the floor contacts' centre of pressure and their vertical force the weight above
 the sensors (the mass estimate's m_rob·g)."""
@@ -9,8 +9,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from heavylift.core.wrench_sum import FtArray, sum_wrenches, zmp_from_wrenches
-from heavylift.core.zmp import PolygonSupport, zmp_from_wrench
+from heavylift.core.estimation.wrench_sum import FtArray, sum_wrenches, zmp_from_wrenches
+from heavylift.core.estimation.zmp import PolygonSupport, zmp_from_wrench
 from heavylift.exceptions import ParameterError
 
 G = 9.81

@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from heavylift.exceptions import ParameterError
-from heavylift.core.zmp import DiskSupport, PolygonSupport, zmp_from_com, zmp_from_wrench
+from heavylift.core.estimation.zmp import DiskSupport, PolygonSupport, zmp_from_com, zmp_from_wrench
 
 G = 9.81
 

@@ -1,4 +1,4 @@
-"""The measured-ZMP watch (heavylift.core.zmp_watch), the plate's rim lift, the planner margin and
+"""The measured-ZMP watch (heavylift.core.safety.zmp_watch), the plate's rim lift, the planner margin and
 success as the task's own goal (issue 20)."""
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ from heavylift.analysis.metrics import rim_lift_mm, summarize
 from heavylift.sim.factories import build_controller
 from heavylift.sim.runner import run_scenario
 from heavylift.core.model import RobotModel
-from heavylift.core.zmp import zmp_from_wrench
-from heavylift.core.zmp_watch import ZmpWatch
+from heavylift.core.estimation.zmp import zmp_from_wrench
+from heavylift.core.safety.zmp_watch import ZmpWatch
 
 
 def watch(**kw):
@@ -121,7 +121,7 @@ def test_a_box_that_starts_high_or_low_succeeds_when_it_reaches_the_target(z):
 
 
 def test_on_feet_the_watch_measures_the_margin_to_the_nearest_edge_of_the_soles_hull():
-    from heavylift.core.zmp import PolygonSupport
+    from heavylift.core.estimation.zmp import PolygonSupport
 
     # the hull of two feet side by side: x from -0.12 to 0.09 m, y from -0.15 to 0.15 m; the
     # combined ankle sensors sit at the base origin, 1.02 m above the floor

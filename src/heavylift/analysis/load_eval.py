@@ -1,4 +1,4 @@
-"""Offline check of the load estimator (:mod:`heavylift.core.load_estimation`) on a run's log.
+"""Offline check of the load estimator (:mod:`heavylift.core.estimation.load`) on a run's log.
 
 The estimator is replayed on what the controller logged, the encoders ``q``, ``qdot`` and the F/T
 wrench ``ft``, through the controller's own model of the run's scenario; only the *truth* it is
@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from heavylift.analysis.support_metrics import lowpass
-from heavylift.core.load_estimation import LoadEstimator
+from heavylift.core.estimation.load import LoadEstimator
 from heavylift.scenario.schema import Scenario
 
 __all__ = ["replay_load_estimates", "true_load_com", "lift_off_index", "evaluate_load"]

@@ -19,7 +19,7 @@ from heavylift.analysis.support_metrics import (  # re-exported: a run's support
     zmp_from_com_log as zmp_from_com_log,
 )
 from heavylift.analysis.torque import consumed_torque_per_tick, torque_limit_share
-from heavylift.core.sequencer import SIDES, TaskSequencer
+from heavylift.core.planning.sequencer import SIDES, TaskSequencer
 from heavylift.scenario.schema import Scenario
 from heavylift.sim.factories import support_of
 from heavylift.sim.feet import feet_layout, sole_lift_mm
@@ -178,7 +178,7 @@ def summarize(result: RunResult) -> dict[str, Any]:
     zmp = log["zmp_ft"].astype(float)
     valid = np.isfinite(zmp).all(axis=1)
     margin_raw = support_margins(region, zmp[valid])
-    # the balance guard's view: the F/T ZMP margin low-passed as it filters it (heavylift.core.zmp_watch);
+    # the balance guard's view: the F/T ZMP margin low-passed as it filters it (heavylift.core.safety.zmp_watch);
     # one sample of 3 N F/T noise moves the ZMP by ~4 mm
     margin = lowpass(margin_raw, config.simulation.timestep, config.safety.balance.zmp_filter_s)
     layout = result.scene.spec.layout()

@@ -13,10 +13,10 @@ from typing import Any, Callable, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.core.controller import HandTargets, WholeBodyController
+from heavylift.core.control.whole_body import HandTargets, WholeBodyController
 from heavylift.core.robot_interface import RobotInterface, send_grip
 from heavylift.io.runlog import RunLog
-from heavylift.core.sequencer import TaskSequencer, minimum_jerk
+from heavylift.core.planning.sequencer import TaskSequencer, minimum_jerk
 from heavylift.core.recorder import LogRecorder, Tick
 
 #: Optional hook between the controller and the actuators: (time [s], q, qdot, wrench, tau) →

@@ -22,7 +22,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.core.tasks import stacked_rows
+from heavylift.core.tasks.stack import stacked_rows
 from heavylift.exceptions import ModelError
 from heavylift.robots import RobotSpec, load_robot_spec
 from heavylift.robots.layout import RobotLayout, robot_layout
@@ -191,7 +191,7 @@ class RobotModel:
         self.q = np.zeros(self.num_joints)
         self.qdot = np.zeros(self.num_joints)
         #: All task Jacobians stacked (rows x joints): left palm (linear, angular), right palm, CoM
-        #: (:func:`heavylift.core.tasks.stacked_rows`).
+        #: (:func:`heavylift.core.tasks.stack.stacked_rows`).
         self.jacobian = np.zeros((stack_size, self.num_joints))
         #: Palm Jacobians 6xn (rows: linear [m/s], angular [rad/s]) at the palm-centre sites
         #: (views into :attr:`jacobian`).

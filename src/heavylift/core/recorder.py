@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 from heavylift.io.runlog import RunLog
 
 if TYPE_CHECKING:
-    from heavylift.core.controller import HandTargets, WholeBodyController
+    from heavylift.core.control.whole_body import HandTargets, WholeBodyController
 
 
 @dataclass
@@ -45,7 +45,7 @@ DERIVED = ("zmp_ft",)
 
 def zmp_ft_rows(ft: NDArray[np.float64], sensor_height: float) -> NDArray[np.float64]:
     """The F/T ZMP (x, y) [m] of every logged wrench row ``ft`` (F [N], M [N·m]; n x 6) at once:
-    :func:`heavylift.core.zmp.zmp_from_wrench` of each row, p_x = −(M_y + h·F_x)/F_z,
+    :func:`heavylift.core.estimation.zmp.zmp_from_wrench` of each row, p_x = −(M_y + h·F_x)/F_z,
     p_y = (M_x − h·F_y)/F_z, NaN where F_z <= 0 (or NaN). Element by element the same IEEE
     operations in the same order as the per-row formula: the same bits."""
     fz = ft[:, 2]

@@ -36,7 +36,7 @@ from heavylift.analysis.friction_metrics import (
     pitch_joints,
     robot_of_config,
 )
-from heavylift.core.planning import compensated_reference
+from heavylift.core.planning.com_planners import compensated_reference
 from heavylift.reports.figures import save_atomically
 from heavylift.reports.plot_style import (
     ACTUAL_LS,

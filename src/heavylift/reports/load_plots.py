@@ -110,7 +110,7 @@ def _zmp_top_view(log: dict[str, NDArray[Any]], config: Scenario) -> Figure:
 
 
 def _palm_forces(log: dict[str, NDArray[Any]], config: Scenario) -> Figure:
-    from heavylift.core.load_use import lever_shares
+    from heavylift.core.estimation.load_use import lever_shares
 
     t = log["t"].astype(float)
     fig = Figure(figsize=(9.0, 4.5), dpi=100, layout="constrained")

@@ -12,7 +12,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from heavylift.core.model import nominal_robot_mass
-from heavylift.core.planning import BpbPlanner, BpPlanner, ZPlanner, compensated_reference
+from heavylift.core.planning.com_planners import BpbPlanner, BpPlanner, ZPlanner, compensated_reference
 from heavylift.reports.figures import save_atomically
 
 __all__ = ["write_planner_figures"]

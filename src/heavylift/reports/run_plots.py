@@ -35,7 +35,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
-from heavylift.core.planning import compensated_reference
+from heavylift.core.planning.com_planners import compensated_reference
 from heavylift.reports.figures import save_atomically
 from heavylift.reports.plot_style import (
     ACTUAL_LS,

@@ -18,7 +18,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from heavylift.core.faults import check_faults
+from heavylift.core.safety.faults import check_faults
 from heavylift.exceptions import ConfigError, check_known_keys, excerpt, names_a_file
 from heavylift.io.safe_yaml import load_yaml, read_yaml_file
 from heavylift.scenario.schema import SCHEMA, Field, Scenario, non_negative, number, vector

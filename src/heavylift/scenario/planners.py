@@ -1,6 +1,6 @@
 """The CoM planner kinds a scenario may name (``planner.kind``), derived from the core's registry.
 
-A kind is a class of :data:`heavylift.core.planning.PLANNER_CLASSES` and the ``planner.*`` fields
+A kind is a class of :data:`heavylift.core.planning.com_planners.PLANNER_CLASSES` and the ``planner.*`` fields
 that feed its parameters: a parameter's field has the parameter's name (:data:`FIELD_RENAMES` the
 one exception), so :data:`PLANNERS` is built from the registry, plus ``none`` (no CoM task). The
 run's factory, the plots, the schema's ``planner.kind`` values and the CLI's choices all read it.
@@ -13,7 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 from typing import Any, Mapping
 
-from heavylift.core.planning import PLANNER_CLASSES, BpbPlanner, BpPlanner, ComPlanner, FixedPlanner
+from heavylift.core.planning.com_planners import PLANNER_CLASSES, BpbPlanner, BpPlanner, ComPlanner, FixedPlanner
 
 
 @dataclass(frozen=True)

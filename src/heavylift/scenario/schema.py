@@ -13,11 +13,11 @@ import re
 from dataclasses import dataclass, field
 from typing import Any
 
-from heavylift.core.controller import ControllerGains
-from heavylift.core.planning import BpbPlanner, BpPlanner, ComPlanner, FixedPlanner, ZPlanner
-from heavylift.core.qp_controller import QpSettings
-from heavylift.core.faults import FaultSpec
-from heavylift.core.grip import GripSettings
+from heavylift.core.control.whole_body import ControllerGains
+from heavylift.core.planning.com_planners import BpbPlanner, BpPlanner, ComPlanner, FixedPlanner, ZPlanner
+from heavylift.core.control.qp.controller import QpSettings
+from heavylift.core.safety.faults import FaultSpec
+from heavylift.core.control.grip import GripSettings
 from heavylift.robots.spec import shipped_profiles
 from heavylift.scenario.fields import (  # re-exported: the schema's leaves
     SPEC as SPEC,
@@ -57,7 +57,7 @@ def _single_folder_name(name: str) -> bool:
 CONTROLLER_KINDS = ("jt", "qp")
 
 
-QP_SOLVERS = ("daqp", "proxqp", "quadprog")  # dense qpsolvers back-ends (heavylift.core.qp_controller)
+QP_SOLVERS = ("daqp", "proxqp", "quadprog")  # dense qpsolvers back-ends (heavylift.core.control.qp.controller)
 
 _BPBPLANNER, _BPPLANNER, _FIXEDPLANNER, _ZPLANNER = BpbPlanner(), BpPlanner(), FixedPlanner(), ZPlanner()
 _GAINS = ControllerGains()
@@ -66,7 +66,7 @@ _GRIP = GripSettings()
 #: what a hold squeezes with (docs/grasp.md): the palm pads, or the forearm pads a mapping names
 HOLDS = ("palms", "forearms")
 #: how hard: the springs alone (the task's targets past the box faces, the paper's), or a force
-#: that follows the mass estimate (heavylift.core.grip)
+#: that follows the mass estimate (heavylift.core.control.grip)
 SQUEEZES = ("springs", "estimate")
 
 
@@ -166,7 +166,7 @@ class ControllerSection:
     feedforward_ramp_s: float = leaf(between(1.0, 0.0, 60.0, " s"))
     # eq. 8's feed-forward ε·g_obj split between the palms by the lever rule (issue 19)
     lever_split: bool = leaf(Field(True, bool))
-    # jt: eq. 8 (the paper); qp: the constrained QP whole-body controller (heavylift.core.qp_controller)
+    # jt: eq. 8 (the paper); qp: the constrained QP whole-body controller (heavylift.core.control.qp.controller)
     kind: str = leaf(Field("jt", str, lambda v: v in CONTROLLER_KINDS, f"one of {', '.join(CONTROLLER_KINDS)}"))
     qp_solver: str = leaf(Field(_QP.solver, str, lambda v: v in QP_SOLVERS, f"one of {', '.join(QP_SOLVERS)}"))
     qp_palm_kp: float = leaf(between(_QP.palm_kp, 0.0, 1e5, " 1/s²"))
@@ -181,7 +181,7 @@ class ControllerSection:
     qp_com_weight: tuple[float, ...] = leaf(vector(list(_QP.com_weight), 3, lambda v: min(v) >= 0 and max(v) <= 1e6,
                                                    "all in [0, 1e+06]"))  # x, y, z
     qp_posture_weight: float = leaf(up_to(_QP.posture_weight, 1e6))
-    # the trunk joints' posture weight is qp_posture_weight times this (heavylift.core.qp_controller)
+    # the trunk joints' posture weight is qp_posture_weight times this (heavylift.core.control.qp.controller)
     qp_trunk_posture_factor: float = leaf(up_to(_QP.trunk_posture_factor, 1e6))
     qp_torque_weight: float = leaf(between(_QP.torque_weight, 0.0, 1e6, " 1/(N·m)²"))
     # the effort Σ (τ_j/τ_max,j)²'s weight in the QP's cost (docs/qp.md, "Torque effort and CoM weight")
@@ -243,7 +243,7 @@ class SimulationSection:
 
 @dataclass(frozen=True)
 class FrictionSection:
-    """Joint friction of the plant and the controller's compensator (heavylift.core.friction)."""
+    """Joint friction of the plant and the controller's compensator (heavylift.core.control.friction)."""
 
     enabled: bool = leaf(Field(False, bool))
     static_pct: float = leaf(number(3.0, lambda v: 0 <= v < 100, "in [0, 100) % of the torque limit"))
@@ -294,11 +294,11 @@ class Scenario:
     friction: FrictionSection = field(default_factory=FrictionSection)
     friction_compensation: FrictionCompensationSection = field(default_factory=FrictionCompensationSection)
     success: SuccessSection = field(default_factory=SuccessSection)
-    # the task list (heavylift.core.sequencer's segments): TaskSpec entries, checked by scenario.load
+    # the task list (heavylift.core.planning.sequencer's segments): TaskSpec entries, checked by scenario.load
     tasks: tuple[TaskSpec, ...] = leaf(Field([], list))
     # the safety layer between controller and actuators (heavylift.core.safety)
     safety: SafetySection = field(default_factory=SafetySection)
-    # sensor faults injected into the plant (heavylift.core.faults): FaultSpec entries, checked by scenario.load
+    # sensor faults injected into the plant (heavylift.core.safety.faults): FaultSpec entries, checked by scenario.load
     faults: tuple[FaultSpec, ...] = leaf(Field([], list))
     source: str = leaf(Field("", str))  # filled in by load_scenario: where the scenario came from
 

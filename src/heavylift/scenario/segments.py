@@ -68,7 +68,7 @@ class CircleSpec:
 
 @dataclass(frozen=True)
 class TaskSpec:
-    """One task segment (:class:`heavylift.core.sequencer.Segment` before the frames are resolved).
+    """One task segment (:class:`heavylift.core.planning.sequencer.Segment` before the frames are resolved).
 
     ``left``/``right``: palm targets [m] (None: stay), in ``frame`` (``world`` or ``object``: from
     the box centre); ``raise_`` (the ``raise`` key): a lift [m] added to both; ``move``: the time to

@@ -10,17 +10,17 @@ from typing import Any, Callable, Iterator
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.core.controller import WholeBodyController
-from heavylift.core.estimation import MassEstimator
-from heavylift.core.friction import FrictionCompensator, FrictionSpec, JointFriction
-from heavylift.core.grip import GripRule
-from heavylift.core.load_estimation import LoadEstimator
-from heavylift.core.load_use import LoadUse
+from heavylift.core.control.whole_body import WholeBodyController
+from heavylift.core.estimation.mass import MassEstimator
+from heavylift.core.control.friction import FrictionCompensator, FrictionSpec, JointFriction
+from heavylift.core.control.grip import GripRule
+from heavylift.core.estimation.load import LoadEstimator
+from heavylift.core.estimation.load_use import LoadUse
 from heavylift.core.model import RobotModel, actuator_indices, layout_for, robot_model_path
-from heavylift.core.planning import ZPlanner
+from heavylift.core.planning.com_planners import ZPlanner
 from heavylift.core.safety import SafetyMonitor
-from heavylift.core.sequencer import SIDES, Circle, Segment, TaskSequencer
-from heavylift.core.zmp import DiskSupport, PolygonSupport, SupportShape
+from heavylift.core.planning.sequencer import SIDES, Circle, Segment, TaskSequencer
+from heavylift.core.estimation.zmp import DiskSupport, PolygonSupport, SupportShape
 from heavylift.exceptions import ConfigError, ModelError, names_a_file
 from heavylift.scenario.planners import PLANNERS
 from heavylift.robots import SupportRegion
@@ -46,7 +46,7 @@ def support_of(config: Scenario) -> SupportRegion:
 
 
 def support_shape(region: SupportRegion) -> SupportShape:
-    """The controller-side shape of a support region (:mod:`heavylift.core.zmp`): the plate's disk
+    """The controller-side shape of a support region (:mod:`heavylift.core.estimation.zmp`): the plate's disk
     about the origin, or the soles' hull as a convex polygon."""
     if region.polygon is None:
         assert region.radius is not None
@@ -83,7 +83,7 @@ def scene_spec(config: Scenario) -> SceneSpec:
 
 
 def friction_spec(config: Scenario) -> FrictionSpec:
-    """The scenario's ``friction`` section as a :class:`~heavylift.core.friction.FrictionSpec`."""
+    """The scenario's ``friction`` section as a :class:`~heavylift.core.control.friction.FrictionSpec`."""
     f = config.friction
     return FrictionSpec(static_pct=f.static_pct, coulomb_pct=f.coulomb_pct, viscous_pct=f.viscous_pct,
                         stribeck_velocity=f.stribeck_velocity)
@@ -163,8 +163,8 @@ def build_controller(config: Scenario, robot: RobotModel) -> WholeBodyController
         load_estimator=LoadEstimator(robot, cutoff_hz=est.cutoff_hz, dt=dt))
     if config.grasp.squeeze == "estimate":
         kwargs["grip"] = GripRule(config.grasp.settings, dt)
-    if c.kind == "qp":  # the constrained QP beside eq. 8 (heavylift.core.qp_controller)
-        from heavylift.core.qp_controller import QpController
+    if c.kind == "qp":  # the constrained QP beside eq. 8 (heavylift.core.control.qp.controller)
+        from heavylift.core.control.qp.controller import QpController
 
         # the plate's disk, or the soles' polygon of a robot standing on its feet
         support = support_of(config)

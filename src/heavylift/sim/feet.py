@@ -21,8 +21,8 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.core.faults import FaultInjector
-from heavylift.core.wrench_sum import FtArray
+from heavylift.core.safety.faults import FaultInjector
+from heavylift.core.estimation.wrench_sum import FtArray
 from heavylift.exceptions import ModelError
 from heavylift.robots import BuiltRobot, FeetSupport
 
@@ -86,7 +86,7 @@ class AnkleFtSensors:
     foot below it; the robot above feels the opposite, so each reading is negated (the plate's
     sensor, whose site body is the robot, needs no sign). Each gets its own noise (``noise_std``
     per channel) and F_z bias (``bias_z``), as separate sensors do, and the N readings are carried
-    to the base origin (:class:`heavylift.core.wrench_sum.FtArray`): the result is what one sensor
+    to the base origin (:class:`heavylift.core.estimation.wrench_sum.FtArray`): the result is what one sensor
     under the base would read, and everything downstream (the mass estimate, the F/T ZMP at the
     base's height) is the plate's. Injected faults act on the summed wrench (the driver's output).
     The same interface as :class:`heavylift.sim.plant.FtSensor` (``read``, ``value``, ``sequence``).

@@ -11,8 +11,8 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.core.faults import FaultInjector
-from heavylift.core.friction import JointFriction, PlantFriction
+from heavylift.core.safety.faults import FaultInjector
+from heavylift.core.control.friction import JointFriction, PlantFriction
 from heavylift.exceptions import ConfigError
 from heavylift.io.runlog import RunLog
 from heavylift.sim.scene import Scene, finger_qpos_addresses
@@ -25,7 +25,7 @@ class FtSensor:
     """The base F/T sensor as the controller sees it: the plant's reading plus noise and bias.
 
     :attr:`sequence` counts the samples delivered, as an F/T driver's packet counter does: a
-    dropout (injected by ``faults``, :class:`heavylift.core.faults.FaultInjector`) re-delivers the
+    dropout (injected by ``faults``, :class:`heavylift.core.safety.faults.FaultInjector`) re-delivers the
     last sample and leaves it unchanged.
     """
 

@@ -16,11 +16,11 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.core.faults import FaultInjector, resolve_faults
+from heavylift.core.safety.faults import FaultInjector, resolve_faults
 from heavylift.core.loop import ControlLoop
 from heavylift.core.model import DEFAULT_SPEC, RobotModel
 from heavylift.core.safety import ABORTING, NORMAL, SafetyMonitor, SafetyOutcome
-from heavylift.core.sequencer import TaskSequencer, palm_orientation
+from heavylift.core.planning.sequencer import TaskSequencer, palm_orientation
 from heavylift.robots.spec import SIDES
 from heavylift.exceptions import ConfigError
 from heavylift.io.runlog import RunLog
@@ -46,7 +46,7 @@ class RunResult:
     feedforward_start_s: float
     #: what the safety layer saw and did (None with ``safety.enabled: false``)
     safety: SafetyOutcome | None = None
-    #: the QP controller's solver keys (:meth:`heavylift.core.qp_controller.QpController.stats`); None for eq. 8
+    #: the QP controller's solver keys (:meth:`heavylift.core.control.qp.controller.QpController.stats`); None for eq. 8
     controller_stats: dict[str, Any] | None = None
     #: wall time of each controller ``step`` call [µs], in tick order (issue 18's controller tick)
     controller_step_us: tuple[float, ...] = ()

@@ -19,7 +19,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.core.friction import SOLIMP_FRICTION, SOLREF_FRICTION, JointFriction
+from heavylift.core.control.friction import SOLIMP_FRICTION, SOLREF_FRICTION, JointFriction
 from heavylift.core.model import DEFAULT_SPEC, actuated_indices, actuator_indices
 from heavylift.exceptions import ModelError, names_a_file
 from heavylift.robots.layout import RobotLayout, robot_layout
@@ -145,7 +145,7 @@ def _attach(scene: mujoco.MjSpec, robot: mujoco.MjSpec, spec: SceneSpec, layout:
 
 
 def _write_joint_friction(robot_base: ET.Element, friction: JointFriction, layout: RobotLayout) -> None:
-    """Write the breakaway level and the viscous friction onto the mapped joints (heavylift.core.friction).
+    """Write the breakaway level and the viscous friction onto the mapped joints (heavylift.core.control.friction).
 
     The damping written is the MJCF's own (resolved through its default classes by compiling
     the robot alone) plus the friction's viscous coefficient, so ``scene.xml`` states the

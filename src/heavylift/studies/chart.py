@@ -5,7 +5,7 @@ between 0 and ``mass_max`` [kg] down to ``resolution`` [kg], each probe a full c
 pick-up, and keeps the largest mass whose run succeeded (``summary["success"]``: at its lift
 target, held to the end, plate not tipped) without rocking the plate (its rim left the floor by
 more than ``success.max_rim_lift_mm``). That is done for every planner, controller (``jt``: eq. 8;
-``qp``: the constrained QP, :mod:`heavylift.core.qp_controller`) and plate radius asked for.
+``qp``: the constrained QP, :mod:`heavylift.core.control.qp.controller`) and plate radius asked for.
 
 The pick-up is the paper's Table 1 sequence (approach and squeeze in the box's frame, raise it
 0.08 m, then bring it to the body at (0.20, ±0.20) m), with the final height

@@ -1,6 +1,6 @@
 """The fault-injection matrix: every sensor fault kind in every phase of the pick-up, seeded.
 
-Each case runs a shipped scenario with one fault injected (:mod:`heavylift.core.faults`) at a time
+Each case runs a shipped scenario with one fault injected (:mod:`heavylift.core.safety.faults`) at a time
 drawn from a window of the chosen phase, and checks what the safety layer
 (:mod:`heavylift.core.safety`) did: was the fault detected, as which kind, how soon; did the plate
 tip; did the object fall. The balance guard and the slip detector get their own cases (a box
@@ -106,7 +106,7 @@ def run_case(window: str, fault: str, scenario: str, overrides: tuple[str, ...],
 
 def matrix_cases(seed: int = 0) -> list[tuple[str, str, str, tuple[str, ...], int, str]]:
     """Every case: (window, fault, scenario, overrides, seed, expected kind)."""
-    from heavylift.core.faults import DETECTED_AS
+    from heavylift.core.safety.faults import DETECTED_AS
 
     cases = []
     for i, (window, scenario, span, extra) in enumerate(WINDOWS):

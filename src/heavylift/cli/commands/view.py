@@ -131,7 +131,7 @@ class LiveView:
 def _mark_drawer(model: mujoco.MjModel, viewer: Any, robot: RobotLayout) -> Callable[[mujoco.MjData], None] | None:
     """Draws the F/T ZMP, the robot CoM and the support boundary (plate edge or soles' hull) into
     ``viewer.user_scn`` (if it has one)."""
-    from heavylift.core.zmp import zmp_from_wrench
+    from heavylift.core.estimation.zmp import zmp_from_wrench
     from heavylift.reports.replay import SupportMarks, draw_marks
 
     scene = getattr(viewer, "user_scn", None)

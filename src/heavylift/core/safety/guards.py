@@ -8,9 +8,9 @@ import math
 
 import numpy as np
 
-from heavylift.core.controller import WholeBodyController
-from heavylift.core.planning import compensated_reference
-from heavylift.core.sequencer import TaskSequencer
+from heavylift.core.control.whole_body import WholeBodyController
+from heavylift.core.planning.com_planners import compensated_reference
+from heavylift.core.planning.sequencer import TaskSequencer
 
 
 class BalanceGuard:

@@ -43,12 +43,12 @@ from typing import Any, Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.core.controller import GRAVITY, WholeBodyController, orientation_error
-from heavylift.core.grip import squeeze_bound
-from heavylift.core.load_use import lever_share
+from heavylift.core.control.whole_body import GRAVITY, WholeBodyController, orientation_error
+from heavylift.core.control.grip import squeeze_bound
+from heavylift.core.estimation.load_use import lever_share
 from heavylift.core.model import RobotModel, Side
-from heavylift.core.planning import compensated_reference
-from heavylift.core.sequencer import SIDES, TaskSequencer
+from heavylift.core.planning.com_planners import compensated_reference
+from heavylift.core.planning.sequencer import SIDES, TaskSequencer
 
 #: Phases in which the check may run: the first raise.
 CHECK_PHASES = frozenset({"lift"})
@@ -279,7 +279,7 @@ class LiftCheck:
                           allowed: NDArray[np.float64]) -> tuple[float, int]:
         """The largest squeeze per palm [N] at the model's pose, and the joint that bounds it: the
         box pushes each palm outwards, τ(f) = hold − f·lever, within ±allowed
-        (:func:`heavylift.core.grip.squeeze_bound`)."""
+        (:func:`heavylift.core.control.grip.squeeze_bound`)."""
         return squeeze_bound(hold, -squeeze_lever(model), allowed)
 
     def equilibrium(self, model: RobotModel, q0: NDArray[np.float64], left: NDArray[np.float64],

@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from enum import IntEnum
 from typing import Any
 
-from heavylift.core.faults import Fault
+from heavylift.core.safety.faults import Fault
 
 
 class SafetyMode(IntEnum):

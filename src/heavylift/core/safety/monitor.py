@@ -21,7 +21,7 @@ Any fault switches to the **safe state**: eq. 8 holding the frozen targets, i.e.
 compensation of robot and (estimated) object, joint damping, and the palms holding their pose.
 An infeasible lift (:class:`BalanceGuard`) or a slip (:class:`SlipDetector`) instead starts a
 careful **abort**: the sequencer retraces the plan (lower the object onto its support, release,
-retreat; :meth:`heavylift.core.sequencer.TaskSequencer.abort`). Every event is recorded as a
+retreat; :meth:`heavylift.core.planning.sequencer.TaskSequencer.abort`). Every event is recorded as a
 :class:`FaultRecord` (tick, time, kind, source, cause).
 """
 
@@ -33,8 +33,8 @@ from typing import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.core.controller import HandTargets, WholeBodyController
-from heavylift.core.faults import Fault
+from heavylift.core.control.whole_body import HandTargets, WholeBodyController
+from heavylift.core.safety.faults import Fault
 from heavylift.core.safety.guards import BalanceGuard, SlipDetector
 from heavylift.core.safety.lift_check import CHECK_PHASES, LiftCheck
 from heavylift.core.safety.modes import (
@@ -47,9 +47,9 @@ from heavylift.core.safety.modes import (
     SafetySettings,
 )
 from heavylift.core.safety.screens import SensorScreens
-from heavylift.core.sequencer import SIDES, TaskSequencer, minimum_jerk
-from heavylift.core.zmp import DiskSupport, SupportShape
-from heavylift.core.zmp_watch import ZmpWatch
+from heavylift.core.planning.sequencer import SIDES, TaskSequencer, minimum_jerk
+from heavylift.core.estimation.zmp import DiskSupport, SupportShape
+from heavylift.core.safety.zmp_watch import ZmpWatch
 from heavylift.exceptions import ParameterError
 
 # ufunc reductions called directly: ndarray.max/.all/.any go through a Python wrapper
@@ -64,13 +64,13 @@ class SafetyMonitor(SensorScreens):
     Args:
         settings: thresholds and switches.
         controller: the eq. 8 controller (its model, estimator and planner).
-        sequencer: the plan; aborted through :meth:`~heavylift.core.sequencer.TaskSequencer.abort`.
+        sequencer: the plan; aborted through :meth:`~heavylift.core.planning.sequencer.TaskSequencer.abort`.
         epsilon: ε of eq. 8 against plan time (the loop's schedule), retraced on an abort.
         radius: plate radius [m] for the balance guard (the support disk), unless ``support`` is given.
         watch_from_s: the balance guard and the slip detector start at this time [s] (the end of
             the F/T tare: before it the mass estimate means nothing).
         sensor_height: height of the (combined) F/T sensor above the floor [m].
-        support: the support region (:class:`heavylift.core.zmp.PolygonSupport` for a robot on
+        support: the support region (:class:`heavylift.core.estimation.zmp.PolygonSupport` for a robot on
             its feet): the balance guard's limit is its front edge, the ZMP watch's margin the
             distance to its boundary.
     """
@@ -100,7 +100,7 @@ class SafetyMonitor(SensorScreens):
                                    settings.holding_kg, int(round(settings.balance_persist_s / self._dt)),
                                    region=None if isinstance(support, DiskSupport) else support.describe())
                       if settings.balance else None)
-        #: the measured-ZMP watch and the plan clock (heavylift.core.zmp_watch)
+        #: the measured-ZMP watch and the plan clock (heavylift.core.safety.zmp_watch)
         self.watch = (ZmpWatch(radius, sensor_height, self._dt, settings.zmp_filter_s, settings.zmp_slow_margin_m,
                                settings.zmp_pause_margin_m, settings.zmp_abort_margin_m, settings.pause_max_s,
                                support=support)
@@ -176,7 +176,7 @@ class SafetyMonitor(SensorScreens):
 
     def plan_time(self, t: float) -> float:
         """The plan (sequencer) time of the tick at time ``t`` [s]: behind ``t`` by what slowing down
-        and pausing cost (:class:`heavylift.core.zmp_watch.ZmpWatch`); ``t`` itself if never slowed."""
+        and pausing cost (:class:`heavylift.core.safety.zmp_watch.ZmpWatch`); ``t`` itself if never slowed."""
         watch = self.watch
         if watch is None:
             self._tp = t

@@ -10,7 +10,7 @@ force at the sensor, one control period later, by
 
 (J_c the CoM Jacobian [m/rad], M the joint-space inertia [kg·m²], Δτ [N·m]). Such a step is real:
 the friction compensator switching its feed-forward as a joint's velocity changes sign
-(:mod:`heavylift.core.friction`), a grip, a phase change. It is neither a sensor bias nor a load
+(:mod:`heavylift.core.control.friction`), a grip, a phase change. It is neither a sensor bias nor a load
 arriving through the palms, so the F/T step screen (:mod:`heavylift.core.safety.screens`) takes
 it out of the jump before it judges one. Only the force is predicted: the moments would need the
 angular momentum about the sensor, and the bias screen does not need them (a moment-only jump is

@@ -15,8 +15,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.core.controller import WholeBodyController
-from heavylift.core.faults import FT_CHANNELS
+from heavylift.core.control.whole_body import WholeBodyController
+from heavylift.core.safety.faults import FT_CHANNELS
 from heavylift.core.safety.modes import (
     LOAD_PHASES,
     LOAD_TREND_TICKS,
@@ -26,7 +26,7 @@ from heavylift.core.safety.modes import (
     SafetySettings,
 )
 from heavylift.core.safety.reaction import ReactionModel
-from heavylift.core.zmp_watch import ZmpWatch
+from heavylift.core.safety.zmp_watch import ZmpWatch
 
 # ufunc reductions called directly: ndarray.max/.all/.any go through a Python wrapper
 # (numpy._core._methods) that costs more than the reduction of a 3- to 19-vector itself

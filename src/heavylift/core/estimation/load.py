@@ -61,7 +61,7 @@ def _cross(a: NDArray[np.float64], b: NDArray[np.float64], out: NDArray[np.float
 class LoadEstimator:
     """Low-pass, momentum-corrected estimate of the held load's mass [kg] and CoM (x, y) [m].
 
-    The interface follows :class:`heavylift.core.estimation.MassEstimator` (``estimate``, ``frozen``,
+    The interface follows :class:`heavylift.core.estimation.mass.MassEstimator` (``estimate``, ``frozen``,
     :meth:`freeze`, :meth:`unfreeze`, :meth:`reset`), so the safety layer can hold it on a bad F/T
     sample; :meth:`past` gives the estimate of some ticks ago, the last good one of a stuck sensor.
 

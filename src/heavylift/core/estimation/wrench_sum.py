@@ -11,7 +11,7 @@ the total wrench about a point c is
     F = Σ R_i f_i,        M_c = Σ [R_i m_i + (p_i − c) × R_i f_i]      (rigid-body statics).
 
 Carried about the base origin, it is what a single sensor under the base would read, so the
-plate's formulas apply unchanged (:func:`heavylift.core.zmp.zmp_from_wrench` with the base's
+plate's formulas apply unchanged (:func:`heavylift.core.estimation.zmp.zmp_from_wrench` with the base's
 height above the floor; the mass estimate from its F_z). The floor ZMP of N wrenches is
 :func:`zmp_from_wrenches`.
 """
@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from heavylift.core.zmp import zmp_from_wrench
+from heavylift.core.estimation.zmp import zmp_from_wrench
 from heavylift.exceptions import ParameterError
 
 __all__ = ["FtArray", "sum_wrenches", "zmp_from_wrenches"]

@@ -1,4 +1,4 @@
-"""The matrices of the QP whole-body controller (:mod:`heavylift.core.qp_controller`), one tick at a time.
+"""The matrices of the QP whole-body controller (:mod:`heavylift.core.control.qp.controller`), one tick at a time.
 
 Decision variable: the joint accelerations q̈ [rad/s²] of the controller's fixed-base model.
 Torques are eliminated through its inverse dynamics,

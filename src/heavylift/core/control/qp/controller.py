@@ -1,7 +1,7 @@
 """A constrained QP inverse-dynamics whole-body controller beside eq. 8 (``controller.kind: qp``).
 
 Per 1 ms tick one dense QP over the joint accelerations q̈ [rad/s²] (torques eliminated through
-the fixed-base inverse dynamics, :mod:`heavylift.core.qp_problem`):
+the fixed-base inverse dynamics, :mod:`heavylift.core.control.qp.problem`):
 
     min_q̈  Σ_tasks w·‖J·q̈ + J̇·q̇ − a_ref‖² + w_post·‖q̈ − a_post‖² + Σ_j (w_τ + w_e/τ_max,j²)·τ_j(q̈)²
     s.t.   −τ_max ≤ M·q̈ + h + Σ J_pᵀ·f_p ≤ τ_max                  (torque limits)
@@ -11,10 +11,10 @@ the fixed-base inverse dynamics, :mod:`heavylift.core.qp_problem`):
 The tasks are eq. 8's: both palms (6D) and the CoM, whose reference comes from the very same
 planner chain (eqs. 1–7: planner, eq. 4 with the F/T mass estimate, eq. 6 smoothing), plus a
 posture task; each with a PD reference acceleration a_ref = ẍ_d + K_p·e − K_d·ė. The controller
-is a :class:`~heavylift.core.controller.WholeBodyController` that first runs the first half of its
-eq. 8 tick (:meth:`~heavylift.core.controller.WholeBodyController.references`: the estimator, the
+is a :class:`~heavylift.core.control.whole_body.WholeBodyController` that first runs the first half of its
+eq. 8 tick (:meth:`~heavylift.core.control.whole_body.WholeBodyController.references`: the estimator, the
 CoM reference chain, the task errors), then solves; eq. 8's torques are computed only for a tick
-whose solve failed. The assembly is one compiled kernel (:mod:`heavylift.core.qp_kernel`).
+whose solve failed. The assembly is one compiled kernel (:mod:`heavylift.core.control.qp.kernel`).
 
 The squeeze of Table 1: the palm targets lie past the box faces and a blocked palm cannot reach
 them, so an acceleration task alone would squeeze only by the arm's small apparent inertia. The
@@ -44,12 +44,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.core.controller import GRAVITY, HandTargets, WholeBodyController
-from heavylift.core.qp_problem import FixedBaseDynamics, ZmpRows, support_halfspaces, zmp_of_acceleration
-from heavylift.core.qp_solve import NO_BOUND, QpSolver
-from heavylift.core.qp_workspace import QpWorkspace
+from heavylift.core.control.whole_body import GRAVITY, HandTargets, WholeBodyController
+from heavylift.core.control.qp.problem import FixedBaseDynamics, ZmpRows, support_halfspaces, zmp_of_acceleration
+from heavylift.core.control.qp.solve import NO_BOUND, QpSolver
+from heavylift.core.control.qp.workspace import QpWorkspace
 from heavylift.core.smoothing import FirstOrderLag
-from heavylift.core.zmp import zmp_from_wrench
+from heavylift.core.estimation.zmp import zmp_from_wrench
 from heavylift.exceptions import ConfigError
 from heavylift.robots.support import SupportRegion
 
@@ -84,7 +84,7 @@ class QpSettings:
             the speed limit and of a joint's recovery only).
         joint_deceleration: D, the deceleration [rad/s²] the joint range bounds leave a joint to
             stop in range (viability, Del Prete RA-L 2018:
-            :func:`~heavylift.core.qp_problem.braking_limit`); 0: the horizon rule (the range
+            :func:`~heavylift.core.control.qp.problem.braking_limit`); 0: the horizon rule (the range
             reached after ``horizon_s``), which lets a joint arrive at its stop with speed
             (docs/qp.md, "circle g1").
         joint_velocity: joint speed limit [rad/s].
@@ -138,10 +138,10 @@ class QpController(WholeBodyController):
     (:class:`~heavylift.robots.support.SupportRegion`: the plate's disk or the soles' polygon)
     and the :class:`QpSettings`. Everything else is eq. 8's.
 
-    Task rows come from eq. 8's :class:`~heavylift.core.tasks.TaskStack` (``self.tasks``), sizes
+    Task rows come from eq. 8's :class:`~heavylift.core.tasks.stack.TaskStack` (``self.tasks``), sizes
     from the model: nothing here knows the robot. Every matrix of the QP is allocated once and
-    refilled in place each tick by one compiled call (:func:`heavylift.core.qp_kernel.fill_qp_packed`
-    on the :class:`~heavylift.core.qp_workspace.QpWorkspace`, one buffer holding them all: in
+    refilled in place each tick by one compiled call (:func:`heavylift.core.control.qp.kernel.fill_qp_packed`
+    on the :class:`~heavylift.core.control.qp.workspace.QpWorkspace`, one buffer holding them all: in
     NumPy the tick's cost was ≈ 60 calls' overhead, not arithmetic).
     """
 
@@ -151,7 +151,7 @@ class QpController(WholeBodyController):
 
         # imported here, not with the module: the scenario schema imports QpSettings, and numba's
         # import (≈ 1 s) should not be paid by every eq. 8 run
-        from heavylift.core.qp_kernel import fill_qp_packed, qp_torques_packed
+        from heavylift.core.control.qp.kernel import fill_qp_packed, qp_torques_packed
 
         self.settings = s = settings
         if s.solver not in qpsolvers.available_solvers:
@@ -172,9 +172,9 @@ class QpController(WholeBodyController):
         self._com_rows = stack.rows["com"]
         rows = stack.size
         # every array the compiled tick reads or writes and the controller owns: views into one
-        # buffer (heavylift.core.qp_workspace), so a tick's compiled call takes 15 arguments, not 39
+        # buffer (heavylift.core.control.qp.workspace), so a tick's compiled call takes 15 arguments, not 39
         self.workspace = ws = QpWorkspace(n, rows, k)
-        # the kernel's packed constants (heavylift.core.qp_kernel): rows K_p, K_d, weights; the
+        # the kernel's packed constants (heavylift.core.control.qp.kernel): rows K_p, K_d, weights; the
         # springs' and the joints' torque limits
         self._gains = ws.gains
         kp, kd, weights = self._gains
@@ -281,7 +281,7 @@ class QpController(WholeBodyController):
         self.last_solved = True  # q̈ and τ = M_eff·q̈ + offset written, saturated unless friction comes first
         if self._observer_gain > 0:
             self._predict_zmp()
-        if friction is not None:  # as in eq. 8's tick (heavylift.core.friction)
+        if friction is not None:  # as in eq. 8's tick (heavylift.core.control.friction)
             tau = self.tau_unsaturated
             tau += friction.torque(qdot, tau, robot, 0.5 * self.mass_estimate * GRAVITY)
             np.minimum(np.maximum(tau, self._torque_low, out=self.tau), robot.torque_limit, out=self.tau)

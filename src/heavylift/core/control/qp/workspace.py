@@ -1,17 +1,17 @@
 """The QP controller's arrays packed in one buffer, so the compiled tick takes few arguments.
 
 A numba call checks the type of, and unboxes, every array argument on each call (≈ 0.1–0.2 µs
-each on this machine): the assembly of :mod:`heavylift.core.qp_kernel` took 39 arrays a tick.
+each on this machine): the assembly of :mod:`heavylift.core.control.qp.kernel` took 39 arrays a tick.
 Everything the QP controller owns (its constants, the previous tick's values, the task rows'
 diagnostics, the QP's H, f, A and bounds, q̈) lives here instead as views into one float64
 buffer :attr:`QpWorkspace.data`, located by one int64 table :attr:`QpWorkspace.index`; the
-compiled functions (:func:`heavylift.core.qp_kernel.fill_qp_packed`,
-:func:`~heavylift.core.qp_kernel.qp_torques_packed`) take the two and rebuild the same views.
-Nothing is computed here: the arithmetic and its order are :func:`~heavylift.core.qp_kernel.fill_qp`'s.
+compiled functions (:func:`heavylift.core.control.qp.kernel.fill_qp_packed`,
+:func:`~heavylift.core.control.qp.kernel.qp_torques_packed`) take the two and rebuild the same views.
+Nothing is computed here: the arithmetic and its order are :func:`~heavylift.core.control.qp.kernel.fill_qp`'s.
 
 Layout of :attr:`QpWorkspace.index` (int64):
 
-* ``[0:7]``: the kernel's ``rows`` flags (:mod:`heavylift.core.qp_kernel`), which the controller
+* ``[0:7]``: the kernel's ``rows`` flags (:mod:`heavylift.core.control.qp.kernel`), which the controller
   updates in place (:attr:`QpWorkspace.rows` is that view);
 * ``[7:10]``: n (joints), the task rows, k (ZMP rows);
 * ``[10:]``: the start of each slot of :data:`SLOTS` in :attr:`QpWorkspace.data`, in that
@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-#: Number of the kernel's ``par`` entries (:mod:`heavylift.core.qp_kernel`).
+#: Number of the kernel's ``par`` entries (:mod:`heavylift.core.control.qp.kernel`).
 PAR_SIZE = 15
 #: Number of the kernel's ``rows`` flags.
 ROW_FLAGS = 7

@@ -6,12 +6,12 @@ dynamics of the lift — the robot's CoM lagging its reference while the weight 
 reaction of an acceleration (eq. 5). :class:`ZmpWatch` closes that gap with what a real robot
 measures: the ZMP of the base F/T wrench,
 
-    p_x = −(M_y + h·F_x)/F_z,   p_y = (M_x − h·F_y)/F_z   (:func:`heavylift.core.zmp.zmp_from_wrench`),
+    p_x = −(M_y + h·F_x)/F_z,   p_y = (M_x − h·F_y)/F_z   (:func:`heavylift.core.estimation.zmp.zmp_from_wrench`),
 
 low-passed over ``filter_s``, and its margin to the support region's boundary: r − |p| on the
 plate, the signed distance to the nearest edge of the soles' convex hull on feet
-(:class:`heavylift.core.zmp.PolygonSupport`; the ankle sensors' wrenches summed into one,
-:class:`heavylift.core.wrench_sum.FtArray`). It is the robot-only ZMP (the plate's own weight,
+(:class:`heavylift.core.estimation.zmp.PolygonSupport`; the ankle sensors' wrenches summed into one,
+:class:`heavylift.core.estimation.wrench_sum.FtArray`). It is the robot-only ZMP (the plate's own weight,
 or the feet's below the ankle sensors, which the controller does not rely on, is not in it).
 
 It acts on the task's clock, not on the controller: the sequencer's plan time advances at a
@@ -36,7 +36,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.core.zmp import DiskSupport, SupportShape
+from heavylift.core.estimation.zmp import DiskSupport, SupportShape
 from heavylift.exceptions import ParameterError
 
 #: Below this F_z [N] the wrench says nothing about a ZMP (the robot is off the sensor).

@@ -1,7 +1,7 @@
 """Using the load estimate (issue 19): the palms' shares of the weight by the lever rule.
 
 The paper feeds ε·g_obj forward half and half through the palms (eq. 8) and puts the object's weight
-at the palms' midpoint (eq. 4). With the load's CoM estimated (:mod:`heavylift.core.load_estimation`),
+at the palms' midpoint (eq. 4). With the load's CoM estimated (:mod:`heavylift.core.estimation.load`),
 each palm carries what statics gives a beam resting on two supports: the left palm's share is
 
     λ = ((c − p_R)·(p_L − p_R)) / |p_L − p_R|²,  clipped to [0, 1],

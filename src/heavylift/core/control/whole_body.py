@@ -15,15 +15,15 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.core.estimation import MassEstimator
-from heavylift.core.friction import FrictionCompensator
-from heavylift.core.grip import GripRule, squeeze_capacity
-from heavylift.core.load_estimation import LoadEstimator
-from heavylift.core.load_use import LoadUse, lever_share
+from heavylift.core.estimation.mass import MassEstimator
+from heavylift.core.control.friction import FrictionCompensator
+from heavylift.core.control.grip import GripRule, squeeze_capacity
+from heavylift.core.estimation.load import LoadEstimator
+from heavylift.core.estimation.load_use import LoadUse, lever_share
 from heavylift.core.model import RobotModel
-from heavylift.core.planning import ComPlanner, ZPlanner, compensated_reference
+from heavylift.core.planning.com_planners import ComPlanner, ZPlanner, compensated_reference
 from heavylift.core.smoothing import FirstOrderLag
-from heavylift.core.tasks import ComTask, PalmTask, PostureTask, TaskStack
+from heavylift.core.tasks.stack import ComTask, PalmTask, PostureTask, TaskStack
 from heavylift.exceptions import ParameterError
 
 GRAVITY = 9.81
@@ -100,11 +100,11 @@ class WholeBodyController:
         soft_start_s: the CoM spring fades in over this time after the first tick [s], so a
             robot switched on away from its CoM reference does not jolt its loose base.
         friction_compensator: the "friction compensator" of the paper's Sec. 3.3
-            (:class:`heavylift.core.friction.FrictionCompensator`), added before saturation; None: off.
+            (:class:`heavylift.core.control.friction.FrictionCompensator`), added before saturation; None: off.
         load_estimator: the load's mass and CoM from the whole F/T wrench (issue 19), fed when
             :meth:`step` gets the wrench; None: not run.
-        load_use: which uses of it the controller makes (:class:`heavylift.core.load_use.LoadUse`).
-        grip: the squeeze from the mass estimate (:class:`heavylift.core.grip.GripRule`); None:
+        load_use: which uses of it the controller makes (:class:`heavylift.core.estimation.load_use.LoadUse`).
+        grip: the squeeze from the mass estimate (:class:`heavylift.core.control.grip.GripRule`); None:
             the palm springs alone squeeze, as in the paper.
     """
 
@@ -345,7 +345,7 @@ class WholeBodyController:
         if self.grip is not None:
             self._grip_squeeze(tau)
 
-        if self.friction_compensator is not None:  # friction compensation (heavylift.core.friction), Sec. 3.3
+        if self.friction_compensator is not None:  # friction compensation (heavylift.core.control.friction), Sec. 3.3
             tau += self.friction_compensator.torque(qdot, tau, robot, 0.5 * self.mass_estimate * GRAVITY)
         unsaturated[:] = tau
         np.minimum(np.maximum(tau, self._torque_low, out=out), robot.torque_limit, out=out)

@@ -1,4 +1,4 @@
-"""The QP controller's solver call (:mod:`heavylift.core.qp_controller`): one dense QP a tick.
+"""The QP controller's solver call (:mod:`heavylift.core.control.qp.controller`): one dense QP a tick.
 
 The problem comes in the two-sided form the assembly fills in place,
 

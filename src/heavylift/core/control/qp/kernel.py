@@ -1,4 +1,4 @@
-"""The QP controller's per-tick assembly (:meth:`heavylift.core.qp_controller.QpController.assemble`)
+"""The QP controller's per-tick assembly (:meth:`heavylift.core.control.qp.controller.QpController.assemble`)
 as one compiled kernel.
 
 The arithmetic of a tick is small (the cost H = Jᵀ·W·J is ≈ 5 000 multiply-adds for 19 joints and
@@ -6,7 +6,7 @@ The arithmetic of a tick is small (the cost H = Jᵀ·W·J is ≈ 5 000 multiply
 overhead (≈ 1–2 µs) and not its arithmetic: ≈ 140 µs of the 340 µs QP tick on kist19 (docs/qp.md,
 "Cost of a QP tick"). Written as loops and compiled once by numba (``cache=True``: the machine
 code is kept beside this file, so only the first run on a machine pays the compilation), the
-same assembly is one call of a few µs. The formulas are those of :mod:`heavylift.core.qp_problem`
+same assembly is one call of a few µs. The formulas are those of :mod:`heavylift.core.control.qp.problem`
 (whose NumPy functions stay the reference the tests compare against); summation orders differ
 from NumPy's BLAS products, so the results agree to rounding (≈ 1e-15 relative), not bit for bit.
 
@@ -36,7 +36,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from heavylift.core.qp_workspace import ROW_FLAGS, SLOT_START
+from heavylift.core.control.qp.workspace import ROW_FLAGS, SLOT_START
 
 F64 = NDArray[np.float64]
 
@@ -44,7 +44,7 @@ F64 = NDArray[np.float64]
 @njit(cache=True)
 def braking_limit(distance: float, speed: float, deceleration: float, dt: float,
                   horizon: float) -> float:  # pragma: no cover
-    """:func:`heavylift.core.qp_problem.braking_limit` for one joint and one stop: the largest q̈
+    """:func:`heavylift.core.control.qp.problem.braking_limit` for one joint and one stop: the largest q̈
     toward the stop [rad/s²] at distance [rad] and speed toward it [rad/s] that still lets it
     stop in range at ``deceleration`` D [rad/s²] (viability, Del Prete RA-L 2018)."""
     x, v, d = distance, speed, deceleration
@@ -299,7 +299,7 @@ def qp_torques(M: F64, x: F64, offset: F64, low: F64, high: F64, qddot: F64, uns
 
 @njit(cache=True, inline="always")
 def _slot(ws: F64, index: NDArray[np.int64], i: int) -> F64:  # pragma: no cover
-    """Slot ``i`` of the packed workspace (:data:`heavylift.core.qp_workspace.SLOTS`), flat."""
+    """Slot ``i`` of the packed workspace (:data:`heavylift.core.control.qp.workspace.SLOTS`), flat."""
     return ws[index[SLOT_START + i]:index[SLOT_START + i + 1]]
 
 
@@ -307,9 +307,9 @@ def _slot(ws: F64, index: NDArray[np.int64], i: int) -> F64:  # pragma: no cover
 def fill_qp_packed(ws: F64, index: NDArray[np.int64], J: F64, q: F64, qdot: F64, err_in: F64, rate_in: F64,
                    M_dyn: F64, h_dyn: F64, com: F64, palms: F64, com_desired: F64, v_left: F64, v_right: F64,
                    posture: F64) -> float:  # pragma: no cover
-    """:func:`fill_qp` on a :class:`~heavylift.core.qp_workspace.QpWorkspace` (``ws`` its
+    """:func:`fill_qp` on a :class:`~heavylift.core.control.qp.workspace.QpWorkspace` (``ws`` its
     ``data``, ``index`` its ``index``): the controller's own arrays are rebuilt as views of the
-    buffer (slot order of :data:`~heavylift.core.qp_workspace.SLOTS`), the others are passed as
+    buffer (slot order of :data:`~heavylift.core.control.qp.workspace.SLOTS`), the others are passed as
     they are; the same call of :func:`fill_qp`, so the same arithmetic (bit for bit), with 15
     arguments to check and unbox instead of 39. Returns the palm springs' scale α [-]."""
     n, r, k = index[ROW_FLAGS], index[ROW_FLAGS + 1], index[ROW_FLAGS + 2]

@@ -1,0 +1,1 @@
+"""The constrained whole-body QP: its problem, compiled assembly, workspace and solver."""
