@@ -15,7 +15,7 @@ def reduced_model(spec):
         name = full.names[jid]
         if name not in spec.joint_names:
             lock.append(jid)
-            q_ref[full.joints[jid].idx_q] = spec.locked.get(name, 0.0)
+            q_ref[full.joints[jid].idx_q] = spec.locked_value(name)
     reduced = pin.buildReducedModel(full, lock, q_ref)
     for side in ("left", "right"):
         palm = spec.palms[side]

@@ -36,7 +36,7 @@ def test_the_draft_has_the_hand_written_roles_and_passes_robot_check(name, tmp_p
     # the legs (every joint not in the arms and trunk) are locked, listed with a comment
     text = out.read_text()
     assert "locked (active legs are not supported yet)" in text or not isinstance(drafted.support, FeetSupport)
-    assert set(drafted.locked) >= {j for j in written.locked}
+    assert set(drafted.locked) >= set(written.locked) | set(written.leg_joints)
     # the palms face each other at the zero pose: the pad normals, in the world, point at the other hand
     import mujoco
 

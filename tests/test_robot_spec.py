@@ -100,7 +100,7 @@ def test_kist19_is_the_shipped_robot_in_paper_order():
 def test_shipped_profiles_load(name):
     spec = load_robot_spec(name)
     assert spec.name == name and spec.dof == len(set(spec.joint_names))
-    assert all(v > 0 for v in spec.torque_limits.values()) and set(spec.torque_limits) == set(spec.joint_names)
+    assert all(v > 0 for v in spec.torque_limits.values()) and set(spec.torque_limits) == set(spec.joint_names + spec.leg_joints)
 
 
 def test_g1_torque_limits_come_from_the_urdf_effort():

@@ -110,9 +110,11 @@ def _rotate(q: NDArray[np.float64], v: NDArray[np.float64]) -> NDArray[np.float6
     return out
 
 
-def _lock_joints(spec: RobotSpec, mj: mujoco.MjSpec, m0: mujoco.MjModel, fail: type[RobotSpecError]) -> None:
-    """Remove every unmapped joint, re-posing its body at the locked value (qpos0 + value − ref)."""
-    mapped = set(spec.joint_names)
+def _lock_joints(spec: RobotSpec, mj: mujoco.MjSpec, m0: mujoco.MjModel, fail: type[RobotSpecError],
+                 mapped_names: tuple[str, ...]) -> None:
+    """Remove every joint not in ``mapped_names``, re-posing its body at the locked value
+    (:meth:`~heavylift.robots.spec.RobotSpec.locked_value`: qpos0 + value − ref)."""
+    mapped = set(mapped_names)
     by_body: dict[str, list[mujoco.MjsJoint]] = {}
     for j in mj.joints:
         by_body.setdefault(j.parent.name, []).append(j)
@@ -133,7 +135,7 @@ def _lock_joints(spec: RobotSpec, mj: mujoco.MjSpec, m0: mujoco.MjModel, fail: t
             if jtype in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)):
                 qadr = m0.jnt_qposadr[jid]
                 # the model's body pose holds at qpos0 (the joint's ref); move it to the locked value
-                delta = spec.locked.get(j.name, 0.0) - float(m0.qpos0[qadr])
+                delta = spec.locked_value(j.name) - float(m0.qpos0[qadr])
                 axis = m0.jnt_axis[jid]
                 if jtype == int(mujoco.mjtJoint.mjJNT_SLIDE):
                     pos = pos + _rotate(quat, axis * delta)
@@ -263,15 +265,23 @@ def _mass_above(model: mujoco.MjModel, base: int, ft_sites: tuple[int, ...]) -> 
     return float(model.body_subtreemass[base]) - below
 
 
-def build_robot(spec: RobotSpec) -> BuiltRobot:
-    """Compile ``spec`` into a fixed-base :class:`BuiltRobot` (see the module docstring)."""
+def build_robot(spec: RobotSpec, active_legs: bool = False) -> BuiltRobot:
+    """Compile ``spec`` into a fixed-base :class:`BuiltRobot` (see the module docstring).
+
+    ``active_legs``: the mapping's ``legs:`` joints are mapped too, after the paper's order
+    (``[left arm, right arm, trunk, left leg, right leg]``, each hip to ankle), with motors and
+    their torque limits, starting at their ``home:`` values; without it they are locked there.
+    """
     def fail(key: str, why: str) -> RobotSpecError:
         return RobotSpecError(f"{spec.source}: {key}: {why}")
 
+    if active_legs and not spec.legs:
+        raise fail("legs", "active legs asked of a mapping without legs: {left: [...], right: [...]}")
+    names = spec.joint_names + (spec.leg_joints if active_legs else ())
     mj = source.load_spec(spec.model.file, spec.model.packages, fail)
     _strip(mj)
     m0 = _compile(mj, spec)
-    _lock_joints(spec, mj, m0, RobotSpecError)
+    _lock_joints(spec, mj, m0, RobotSpecError, names)
     base = mj.body(spec.base)
     base.pos = [0.0, 0.0, 0.0]
     base.quat = [1.0, 0.0, 0.0, 0.0]
@@ -279,17 +289,17 @@ def build_robot(spec: RobotSpec) -> BuiltRobot:
     for side in SIDES:
         _add_palm(mj, side, spec.palms[side])
     ft_site_names = _add_ft(spec, mj)
-    for name in spec.joint_names:
+    for name in names:
         lim = spec.torque_limits[name]
         mj.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT,
                         ctrllimited=mujoco.mjtLimited.mjLIMITED_TRUE, ctrlrange=[-lim, lim])
-    key = mj.add_key(name="home", qpos=[0.0] * len(spec.joint_names))
+    key = mj.add_key(name="home", qpos=[0.0] * len(names))
     model = _compile(mj, spec)  # MuJoCo caches the meshes: the compiles below are fast
 
     obj = mujoco.mjtObj
-    jids = np.array([mujoco.mj_name2id(model, obj.mjOBJ_JOINT, n) for n in spec.joint_names])
+    jids = np.array([mujoco.mj_name2id(model, obj.mjOBJ_JOINT, n) for n in names])
     qadr = model.jnt_qposadr[jids].copy()
-    home = np.array([spec.home.get(n, 0.0) for n in spec.joint_names])
+    home = np.array([spec.home.get(n, 0.0) for n in names])
     qpos = np.zeros(model.nq)
     qpos[qadr] = home
     key.qpos = list(qpos)
@@ -309,14 +319,14 @@ def build_robot(spec: RobotSpec) -> BuiltRobot:
     except ValueError as err:
         raise fail("support.soles", str(err)) from None
     return BuiltRobot(
-        spec=spec, model=model, mjspec=mj, joint_names=spec.joint_names, joint_ids=jids,
+        spec=spec, model=model, mjspec=mj, joint_names=names, joint_ids=jids,
         qpos_adr=qadr, dof_adr=model.jnt_dofadr[jids].copy(),
-        actuator_ids=np.array([mujoco.mj_name2id(model, obj.mjOBJ_ACTUATOR, n) for n in spec.joint_names]),
+        actuator_ids=np.array([mujoco.mj_name2id(model, obj.mjOBJ_ACTUATOR, n) for n in names]),
         palm_site={s: mujoco.mj_name2id(model, obj.mjOBJ_SITE, f"{PREFIX}palm_{s}") for s in SIDES},
         palm_normal={s: np.asarray(spec.palms[s].normal, dtype=float) for s in SIDES},
         base_body=base_id, ft_sites=ft_sites,
         ft_sensors=tuple((f"{PREFIX}ft_force_{i}", f"{PREFIX}ft_torque_{i}") for i in range(len(ft_sites))),
-        torque_limit=np.array([spec.torque_limits[n] for n in spec.joint_names]),
+        torque_limit=np.array([spec.torque_limits[n] for n in names]),
         joint_range=rng, home=home, mass=float(model.body_subtreemass[base_id]),
         mass_above_ft=_mass_above(model, base_id, ft_sites),
         support=region, excluded_pairs=excluded, soles=soles,

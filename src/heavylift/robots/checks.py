@@ -91,7 +91,8 @@ def check_against_model(spec: RobotSpec, mj: mujoco.MjSpec, fail: Fail) -> dict[
         raise fail("base", f"body '{spec.base}' is not a root body of the model (its parent is "
                    f"'{tree.parent[spec.base]}'); map the robot's root link")
     role: dict[str, str] = {}
-    groups = [("trunk", spec.trunk)] + [(f"arms.{s}", spec.arms[s]) for s in SIDES]
+    groups = ([("trunk", spec.trunk)] + [(f"arms.{s}", spec.arms[s]) for s in SIDES]
+              + [(f"legs.{s}", spec.legs[s]) for s in SIDES if s in spec.legs])
     for group, joints in groups:
         for i, name in enumerate(joints):
             key = f"{group}[{i}]"
@@ -105,6 +106,7 @@ def check_against_model(spec: RobotSpec, mj: mujoco.MjSpec, fail: Fail) -> dict[
                            f"mapped joints must be revolute")
             if not tree.below(tree.joint_body[name], spec.base):
                 raise fail(key, f"joint '{name}' does not move a body below the base '{spec.base}'")
+    _check_leg_chains(spec, tree, fail)
     for side in SIDES:
         arm = spec.arms[side]
         for i in range(1, len(arm)):
@@ -144,7 +146,7 @@ def check_against_model(spec: RobotSpec, mj: mujoco.MjSpec, fail: Fail) -> dict[
         if name not in role:
             raise fail(f"torque_limits.{name}", f"joint '{name}' is not a mapped joint")
     limits: dict[str, float] = {}
-    for name in spec.joint_names:
+    for name in spec.joint_names + spec.leg_joints:
         lim = spec.torque_limits.get(name)
         if lim is None:
             lim = source.model_torque_limit(mj, name)
@@ -163,6 +165,24 @@ def check_against_model(spec: RobotSpec, mj: mujoco.MjSpec, fail: Fail) -> dict[
             if ft.body is not None and ft.body not in tree.parent:
                 raise fail(f"support.ft[{i}]", f"no body named '{ft.body}' in {spec.model.file.name}")
     return limits
+
+
+def _check_leg_chains(spec: RobotSpec, tree: Tree, fail: Fail) -> None:
+    """Each leg is one chain, hip to ankle; the soles (feet support) hang below an ankle."""
+    if not spec.legs:
+        return
+    for side in SIDES:
+        leg = spec.legs[side]
+        for i in range(1, len(leg)):
+            if not tree.below(tree.joint_body[leg[i]], tree.joint_body[leg[i - 1]]):
+                raise fail(f"legs.{side}[{i}]", f"joint '{leg[i]}' is not below '{leg[i - 1]}': "
+                           f"list a leg from hip to ankle along one chain")
+    if isinstance(spec.support, FeetSupport):
+        ankles = [tree.joint_body[spec.legs[s][-1]] for s in SIDES]
+        for i, sole in enumerate(spec.support.soles):
+            if sole.body in tree.parent and not any(tree.below(sole.body, a) for a in ankles):
+                raise fail(f"support.soles[{i}]", f"body '{sole.body}' is below neither leg's last joint "
+                           f"({', '.join(spec.legs[s][-1] for s in SIDES)}): a sole hangs below an ankle")
 
 
 def load_robot_spec(path_or_name: str | Path) -> RobotSpec:

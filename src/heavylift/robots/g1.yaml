@@ -21,14 +21,21 @@ forearms:
   left:  {body: left_elbow_link,  pos: [0.09, -0.035, -0.01], normal: [0, -1, 0], pad: [0.08, 0.05, 0.01]}
   right: {body: right_elbow_link, pos: [0.09,  0.035, -0.01], normal: [0,  1, 0], pad: [0.08, 0.05, 0.01]}
 base: pelvis
-locked:   # Unitree's default standing pose [rad]; every other unmapped joint at 0
+# the legs, hip to ankle: locked at their home values (Unitree's default standing pose) unless a
+# build maps them (active legs, docs/robot-mapping.md); every other unmapped joint is locked at 0
+legs:
+  left:  [left_hip_pitch_joint, left_hip_roll_joint, left_hip_yaw_joint, left_knee_joint,
+          left_ankle_pitch_joint, left_ankle_roll_joint]
+  right: [right_hip_pitch_joint, right_hip_roll_joint, right_hip_yaw_joint, right_knee_joint,
+          right_ankle_pitch_joint, right_ankle_roll_joint]
+home:     # the legs in Unitree's default standing pose [rad]; elbows bent 1 rad, wrists pitched
+          # back as much: the palms face each other, fingers forward
   left_hip_pitch_joint: -0.1
   left_knee_joint: 0.3
   left_ankle_pitch_joint: -0.2
   right_hip_pitch_joint: -0.1
   right_knee_joint: 0.3
   right_ankle_pitch_joint: -0.2
-home:     # elbows bent 1 rad, wrists pitched back as much: the palms face each other, fingers forward
   left_elbow_joint: 1.0
   right_elbow_joint: 1.0
   left_wrist_pitch_joint: -1.0

@@ -117,6 +117,21 @@ class RobotSpec:
     #: the optional forearm pads (the mapping's ``forearms:``, the same keys as ``palms``): the
     #: frames and pads of a forearm hold (a scenario's ``grasp.hold: forearms``); None where absent
     forearms: Mapping[Side, Palm] | None = None
+    #: the optional leg chains (the mapping's ``legs:``), hip to ankle; empty where absent. A
+    #: leg joint's standing value is under ``home:``; a fixed-base build locks the legs there
+    #: (:meth:`locked_value`), a build with active legs maps them (``build_robot(active_legs=True)``)
+    legs: Mapping[Side, tuple[str, ...]] = field(default_factory=lambda: MappingProxyType({}))
+
+    @property
+    def leg_joints(self) -> tuple[str, ...]:
+        """The leg joints, left leg then right, each hip to ankle (empty without ``legs:``)."""
+        return tuple(name for side in SIDES for name in self.legs.get(side, ()))
+
+    def locked_value(self, name: str) -> float:
+        """The value an unmapped joint is locked at [rad or m]: ``locked:``, a leg's ``home:``, else 0."""
+        if name in self.locked:
+            return self.locked[name]
+        return self.home.get(name, 0.0) if name in self.leg_joints else 0.0
 
     def holding_with(self, hold: str) -> RobotSpec:
         """This mapping with the frames a hold squeezes with as its ``palms`` [-]: itself for
@@ -209,7 +224,7 @@ class _Reader:
         return {self.text(key, k): self.number(f"{key}.{k}", v, positive) for k, v in value.items()}
 
 
-_TOP = {"name", "description", "model", "trunk", "arms", "palms", "forearms", "base", "locked", "home",
+_TOP = {"name", "description", "model", "trunk", "arms", "palms", "forearms", "legs", "base", "locked", "home",
         "torque_limits", "support", "pickup"}
 
 #: Scenario sections a profile's ``pickup:`` may give (docs/robot-mapping.md, "Pick-up defaults").
@@ -320,6 +335,24 @@ def _forearms(r: _Reader, raw: Any) -> Mapping[Side, Palm] | None:
     return MappingProxyType(out)
 
 
+def _legs(r: _Reader, raw: Any, locked: Mapping[str, float]) -> Mapping[Side, tuple[str, ...]]:
+    """The optional ``legs:`` section: per side a non-empty chain of joint names, hip to ankle.
+
+    A leg joint has its standing value under ``home:``; one also under ``locked:`` is refused
+    (one line naming ``legs.SIDE[i]``): a joint has one role.
+    """
+    if raw is None:
+        return MappingProxyType({})
+    legs = r.mapping("legs", raw, set(SIDES), set(SIDES))
+    out = {s: r.names(f"legs.{s}", legs[s], allow_empty=False) for s in SIDES}
+    for s in SIDES:
+        for i, name in enumerate(out[s]):
+            if name in locked:
+                raise r.fail(f"legs.{s}[{i}]", f"joint '{name}' is also under locked: a leg joint's standing "
+                             "value goes under home (the build locks the legs there unless they are active)")
+    return MappingProxyType(out)
+
+
 def _support(r: _Reader, raw: Any) -> Support:
     s = r.mapping("support", raw, {"kind", "radius", "soles", "ft"}, {"kind"})
     kind = s["kind"]
@@ -391,6 +424,7 @@ def read_robot_spec(path_or_name: str | Path) -> RobotSpec:
     model = _model_source(r, d["model"])
     arms_raw = r.mapping("arms", d["arms"], set(SIDES), set(SIDES))
     palms_raw = r.mapping("palms", d["palms"], set(SIDES), set(SIDES))
+    locked = MappingProxyType(r.values("locked", d.get("locked")))
     return RobotSpec(
         name=name,
         description=str(d.get("description") or ""),
@@ -400,12 +434,13 @@ def read_robot_spec(path_or_name: str | Path) -> RobotSpec:
         arms=MappingProxyType({s: r.names(f"arms.{s}", arms_raw[s], allow_empty=False) for s in SIDES}),
         palms=MappingProxyType({s: _palm(r, f"palms.{s}", palms_raw[s]) for s in SIDES}),
         base=r.text("base", d["base"]),
-        locked=MappingProxyType(r.values("locked", d.get("locked"))),
+        locked=locked,
         home=MappingProxyType(r.values("home", d.get("home"))),
         torque_limits=MappingProxyType(r.values("torque_limits", d.get("torque_limits"), positive=True)),
         support=_support(r, d["support"]),
         pickup=MappingProxyType(_pickup(r, d.get("pickup"))),
         forearms=_forearms(r, d.get("forearms")),
+        legs=_legs(r, d.get("legs"), locked),
     )
 
 

@@ -1,5 +1,5 @@
 # PAL TALOS (example-robot-data's talos_reduced.urdf, unmodified): torso 2 + arms 2×7 mapped, legs
-# locked in the SRDF's half-sitting pose, standing on its own feet with one 6-axis F/T per ankle.
+# (legs:) locked in the SRDF's half-sitting pose, standing on its own feet with one 6-axis F/T per ankle.
 name: talos
 description: PAL TALOS, legs locked half-sitting, on its own feet, one F/T sensor per ankle
 model:
@@ -26,7 +26,14 @@ forearms:
   left:  {body: arm_left_4_link,  pos: [-0.009, -0.075, -0.10], normal: [0, -1, 0], pad: [0.08, 0.04, 0.01]}
   right: {body: arm_right_4_link, pos: [-0.009,  0.075, -0.10], normal: [0,  1, 0], pad: [0.08, 0.04, 0.01]}
 base: base_link
-locked:   # talos.srdf "half_sitting" [rad]
+# the legs, hip to ankle (hip yaw, roll, pitch, knee, ankle pitch, roll): locked at their home
+# values (half-sitting) unless a build maps them (active legs, docs/robot-mapping.md)
+legs:
+  left:  [leg_left_1_joint, leg_left_2_joint, leg_left_3_joint, leg_left_4_joint, leg_left_5_joint,
+          leg_left_6_joint]
+  right: [leg_right_1_joint, leg_right_2_joint, leg_right_3_joint, leg_right_4_joint, leg_right_5_joint,
+          leg_right_6_joint]
+home:     # talos.srdf "half_sitting" [rad]
   leg_left_3_joint: -0.411354
   leg_left_4_joint: 0.859395
   leg_left_5_joint: -0.448041
@@ -35,7 +42,6 @@ locked:   # talos.srdf "half_sitting" [rad]
   leg_right_4_joint: 0.859395
   leg_right_5_joint: -0.448041
   leg_right_6_joint: -0.001708
-home:     # talos.srdf "half_sitting"
   torso_2_joint: 0.006761
   arm_left_1_joint: 0.25847
   arm_left_2_joint: 0.173046

@@ -116,10 +116,44 @@ def _check(args: argparse.Namespace) -> int:
     return 0
 
 
+def legs_report(built: BuiltRobot, margin: float = MARGIN) -> str:
+    """The legs' reach (:mod:`heavylift.robots.leg_reach`): lowest pelvis and palm heights with both
+    soles flat, against the legs locked at home; empty for a mapping without ``legs:``."""
+    from heavylift.robots.leg_reach import leg_reach
+
+    spec = built.spec
+    if not spec.legs:
+        return ""
+    try:
+        reach = leg_reach(build_robot(spec, active_legs=True), margin)
+    except ValueError as err:
+        return f"\nlegs' reach: none ({err})"
+    pitch = ", ".join(reach.pitch_joints[0])
+    low, palm, stand = reach.lowest_pelvis, reach.lowest_palm, reach.standing
+    return "\n".join([
+        "", "", f"legs' reach (both legs alike over the pitch joints {pitch} and their mirror images, pelvis upright, "
+        f"soles flat and level, CoM {margin} m inside the soles, arms at home; self-collision ignored; "
+        "heights above the soles' plane [m], on a plate add its thickness):",
+        "| legs | pelvis | lower palm | pose (pitch joints) [deg] |", "|---|---|---|---|",
+        f"| locked at home | {stand.pelvis_height:.3f} | {stand.palm_height:.3f} | "
+        f"{_angles(built, reach, stand)} |",
+        f"| active, lowest pelvis | {low.pelvis_height:.3f} | {low.palm_height:.3f} | {_angles(built, reach, low)} |",
+        f"| active, lowest palm | {palm.pelvis_height:.3f} | {palm.palm_height:.3f} | {_angles(built, reach, palm)} |",
+        f"the legs lower the palms by {stand.palm_height - palm.palm_height:.3f} m"])
+
+
+def _angles(built: BuiltRobot, reach: object, pose: object) -> str:
+    from heavylift.robots.leg_reach import LegReach, SquatPose
+
+    assert isinstance(reach, LegReach) and isinstance(pose, SquatPose)
+    names = built.spec.joint_names + built.spec.leg_joints
+    return ", ".join(f"{np.degrees(pose.q[names.index(j)]):.1f}" for j in reach.pitch_joints[0])
+
+
 def _check_text(robot: str, margin: float, plate_thickness: float) -> str:
     built = build_robot(load_robot_spec(robot))
     return (check_report(built) + "\n" + capability_report(built, margin, plate_thickness, robot)
-            + "\n" + pickup_report(built, margin, plate_thickness))
+            + legs_report(built, margin) + "\n" + pickup_report(built, margin, plate_thickness))
 
 
 def _init(args: argparse.Namespace) -> int:
