@@ -91,6 +91,7 @@ nav:
   - Performance: performance.md
   - The robot: robot.md
   - Robot mapping files: robot-mapping.md
+  - Legs (active legs, IMU, base estimate, floating-base QP): legs.md
   - Planners and load charts on G1 and TALOS: robots-compared.md
   - Holding a heavy box: grasp.md
   - Using it as a library: library.md

@@ -24,6 +24,12 @@ A minimal driver (see ``examples/minimal_driver.py``)::
         wrench_sequence = 0             # optional: the F/T sensor's sample counter; a driver with no
                                         # new sample re-delivers the last one and leaves it unchanged,
                                         # which the safety layer (heavylift.core.safety) reads as a dropout
+        def read_imu(self):             # optional (ImuInterface): the pelvis IMU, an ImuReading
+            ...
+
+A robot with active legs also implements :class:`ImuInterface`: its floating base's pose is
+estimated from the IMU and the leg kinematics (:mod:`heavylift.core.estimation.base_pose`), never
+read from a simulator's state.
 """
 
 from __future__ import annotations
@@ -33,7 +39,10 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
+from heavylift.core.estimation.imu import ImuReading
 from heavylift.exceptions import HeavyliftError
+
+__all__ = ["GripperInterface", "ImuInterface", "ImuReading", "ReplayRobot", "RobotInterface", "send_grip"]
 
 
 @runtime_checkable
@@ -57,6 +66,15 @@ class RobotInterface(Protocol):
 
     def wait_for_next_tick(self) -> float:
         """Let one control period pass (step the plant, or block on a real clock); return the time [s]."""
+        ...
+
+
+@runtime_checkable
+class ImuInterface(Protocol):
+    """What the control loop needs from a robot's pelvis IMU (robots with active legs)."""
+
+    def read_imu(self) -> ImuReading:
+        """The latest IMU sample (:class:`ImuReading`)."""
         ...
 
 

@@ -14,7 +14,10 @@
 * a palm site at each palm's ``pos`` (the body's orientation), and a flat collision pad where the
   mapping gives ``pad``;
 * F/T sites with force and torque sensors: for a plate, one at the base body's origin ("under the
-  base"); for feet, one per sole as the mapping says.
+  base"); for feet, one per sole as the mapping says;
+* an IMU site at the base body's origin (the pelvis) with MuJoCo's ``framequat``, ``gyro`` and
+  ``accelerometer`` sensors (:data:`IMU_SENSORS`): what the plant's IMU model
+  (:mod:`heavylift.sim.imu`) reads. Sensors change no physics: a model with them steps the same bits.
 
 Nothing about a particular robot is written here: names, masses and limits come from the files.
 """
@@ -42,6 +45,10 @@ PAD_CONDIM = 6
 PAD_FRICTION = [1.0, 0.02, 0.002]
 PAD_SOLREF = [0.002, 1.0]
 PAD_SOLIMP = [0.99, 0.999, 0.001, 0.5, 2.0]
+#: The IMU's site on the base body and its sensors: orientation (world, w x y z), angular
+#: velocity [rad/s] and specific force [m/s²], both in the IMU's frame.
+IMU_SITE = f"{PREFIX}imu"
+IMU_SENSORS = (f"{PREFIX}imu_quat", f"{PREFIX}imu_gyro", f"{PREFIX}imu_accel")
 
 
 @dataclass(frozen=True)
@@ -205,6 +212,15 @@ def _add_ft(spec: RobotSpec, mj: mujoco.MjSpec) -> list[str]:
     return sites
 
 
+def _add_imu(spec: RobotSpec, mj: mujoco.MjSpec) -> None:
+    """The IMU site at the base body's origin and its three sensors (:data:`IMU_SENSORS`)."""
+    mj.body(spec.base).add_site(name=IMU_SITE, pos=[0.0, 0.0, 0.0], size=[0.015, 0.015, 0.015])
+    site = mujoco.mjtObj.mjOBJ_SITE
+    for name, kind in zip(IMU_SENSORS, (mujoco.mjtSensor.mjSENS_FRAMEQUAT, mujoco.mjtSensor.mjSENS_GYRO,
+                                        mujoco.mjtSensor.mjSENS_ACCELEROMETER), strict=True):
+        mj.add_sensor(name=name, type=kind, objtype=site, objname=IMU_SITE)
+
+
 def _strip(mj: mujoco.MjSpec) -> None:
     """Drop the file's actuators, sensors, keyframes, tendons and joint equalities."""
     for group in (mj.actuators, mj.sensors, mj.keys, mj.tendons, mj.equalities):
@@ -289,6 +305,7 @@ def build_robot(spec: RobotSpec, active_legs: bool = False) -> BuiltRobot:
     for side in SIDES:
         _add_palm(mj, side, spec.palms[side])
     ft_site_names = _add_ft(spec, mj)
+    _add_imu(spec, mj)
     for name in names:
         lim = spec.torque_limits[name]
         mj.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT,

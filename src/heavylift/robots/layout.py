@@ -70,7 +70,8 @@ class RobotLayout:
 
     @property
     def joint_names(self) -> tuple[str, ...]:
-        return self.spec.joint_names
+        """The joints the controller drives: the mapping's, and the legs of an active-legs build."""
+        return self.built.joint_names if self.built is not None else self.spec.joint_names
 
     @property
     def base(self) -> str:
@@ -243,3 +244,23 @@ def robot_layout(name_or_path: str | Path, model_file: str | Path | None = None,
     ft = tuple(mujoco.mj_id2name(built.model, mujoco.mjtObj.mjOBJ_SITE, s) for s in built.ft_sites)
     return RobotLayout(spec, None, built, palm, normals, fingers, ft, built.ft_sensors, _lift(built),
                        built.support)
+
+
+def standing_layout(name_or_path: str | Path) -> RobotLayout:
+    """The :class:`RobotLayout` of a mapping with its ``legs:`` active (``build_robot(active_legs=True)``):
+    the joints are ``[left arm, right arm, trunk, left leg, right leg]`` and the plant stands the
+    robot on its soles (``support: feet``) with a free base.
+
+    Raises:
+        RobotSpecError: a mistake in the mapping, or no ``legs:``, or a support that is not feet.
+    """
+    from heavylift.exceptions import RobotSpecError
+
+    spec = load_robot_spec(name_or_path)
+    if not isinstance(spec.support, FeetSupport):
+        raise RobotSpecError(f"{spec.source}: support: active legs stand on their soles: support.kind must be feet")
+    built = build_robot(spec, active_legs=True)
+    palm = {s: mujoco.mj_id2name(built.model, mujoco.mjtObj.mjOBJ_SITE, built.palm_site[s]) for s in SIDES}
+    ft = tuple(mujoco.mj_id2name(built.model, mujoco.mjtObj.mjOBJ_SITE, s) for s in built.ft_sites)
+    return RobotLayout(spec, None, built, palm, {s: np.asarray(spec.palms[s].normal, dtype=float) for s in SIDES},
+                       {s: _finger(spec, s) for s in SIDES}, ft, built.ft_sensors, _lift(built), built.support)

@@ -18,7 +18,9 @@ from heavylift.io.runlog import RunLog
 from heavylift.sim.scene import Scene, finger_qpos_addresses
 
 if TYPE_CHECKING:
+    from heavylift.core.robot_interface import ImuReading
     from heavylift.sim.feet import AnkleFtSensors
+    from heavylift.sim.imu import ImuSensor
 
 
 class FtSensor:
@@ -94,8 +96,10 @@ class SimulatedRobot:
     """
 
     def __init__(self, scene: Scene, data: mujoco.MjData, sensor: FtSensor | AnkleFtSensors,
-                 friction: JointFriction | None = None, faults: FaultInjector | None = None) -> None:
+                 friction: JointFriction | None = None, faults: FaultInjector | None = None,
+                 imu: ImuSensor | None = None) -> None:
         self.scene = scene
+        self.imu = imu
         self.faults = faults
         self.model = scene.model
         self.data = data
@@ -117,6 +121,12 @@ class SimulatedRobot:
 
     def read_wrench(self) -> NDArray[np.float64]:
         return self.sensor.read(self.data)
+
+    def read_imu(self) -> ImuReading:
+        """The pelvis IMU (:class:`heavylift.sim.imu.ImuSensor`; a plant built with one)."""
+        if self.imu is None:
+            raise ConfigError("this plant has no IMU model (SimulatedRobot(..., imu=ImuSensor(...)))")
+        return self.imu.read(self.data)
 
     @property
     def wrench_sequence(self) -> int:
