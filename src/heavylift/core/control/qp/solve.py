@@ -37,13 +37,16 @@ class QpSolver:
         name: qpsolvers back-end name (``daqp``, ``quadprog``, ``proxqp``, ...).
         n: number of variables (the first ``n`` bounds are simple bounds on x).
         rows: number of general constraint rows of A.
+        equalities: the first ``equalities`` rows of A are equalities (their lower and upper bounds
+            equal; daqp's sense 5, an equality it never drops: the floating-base QP's dynamics).
     """
 
-    def __init__(self, name: str, n: int, rows: int) -> None:
+    def __init__(self, name: str, n: int, rows: int, equalities: int = 0) -> None:
         import qpsolvers
 
         self.name = name
         self.n, self.rows = n, rows
+        self.equalities = equalities
         self._x_prev: NDArray[np.float64] | None = None
         self._dual_prev: NDArray[np.float64] | None = None
         self._solve: Callable[..., Any]
@@ -66,6 +69,8 @@ class QpSolver:
         n = self.n
         if self.name == "daqp":
             self._sense.fill(0)  # daqp writes the active set into it
+            if self.equalities:
+                self._sense[n:n + self.equalities] = 5
             dual = self._dual_prev
             if dual is None:  # nothing active at the last solve (or none yet): a warm start adds nothing
                 x, _, exitflag, info = self._solve(H, f, A, upper, lower, self._sense)
