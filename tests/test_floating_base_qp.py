@@ -88,6 +88,25 @@ def test_the_solution_satisfies_mujocos_dynamics_and_the_contact_limits(qp):
     assert np.all(np.abs(sol.tau) <= qp.built.torque_limit + 1e-9)
 
 
+def test_a_joint_running_at_its_limit_is_braked_within_the_horizon(qp):
+    base, q = _standing_state(qp)
+    built = qp.built
+    upper = built.joint_range[:, 1]
+    elbow = built.joint_names.index(built.spec.arms["left"][3])
+    q[elbow] = upper[elbow] - 0.01  # 10 mrad below its stop, running at it with 1 rad/s
+    qdot = np.zeros(built.dof)
+    qdot[elbow] = 1.0
+    qp.set_state(base, np.zeros(6), q, qdot)
+    sol = qp.solve(_targets(qp))
+    assert sol is not None
+    h = qp.limits.position_horizon
+    coast = q + qdot * h + 0.5 * sol.qacc[qp.dof_adr] * h**2
+    assert coast[elbow] <= upper[elbow] + 1e-9  # braked: it stops at the limit over the horizon
+    assert q[elbow] + qdot[elbow] * h > upper[elbow]  # without the bound it would have run past
+    assert sol.qacc[qp.dof_adr[elbow]] < -10.0
+    assert np.all(coast <= upper + 1e-9) and np.all(coast >= built.joint_range[:, 0] - 1e-9)
+
+
 def test_in_statics_the_soles_carry_the_robot_and_the_load(qp):
     base, q = _standing_state(qp)
     qp.set_state(base, np.zeros(6), q, np.zeros(qp.built.dof))

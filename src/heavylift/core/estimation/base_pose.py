@@ -69,6 +69,11 @@ def _rotation(quat: Vector) -> Vector:
     return mat.reshape(3, 3)
 
 
+def _cross(a: Vector, b: Vector) -> Vector:
+    """a × b of two 3-vectors (np.cross's general machinery costs more than the product)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 class BasePoseEstimator:
     """Base pose and velocity from the IMU and the soles' kinematics (see the module docstring).
 
@@ -120,6 +125,9 @@ class BasePoseEstimator:
         rotated = points @ rot.T
         pos = (self.anchors - rotated).mean(axis=0)
         omega = rot @ imu.gyro
-        vel = np.mean([-np.cross(omega, r) - rot @ (j @ qdot) for r, j in zip(rotated, jacs, strict=True)], axis=0)
+        vel = np.zeros(3)
+        for r, j in zip(rotated, jacs, strict=True):
+            vel -= _cross(omega, r) + rot @ (j @ qdot)
+        vel /= len(jacs)
         quat = np.asarray(imu.quat, dtype=float) / np.linalg.norm(imu.quat)
         return BaseState(pos, quat, vel, np.asarray(imu.gyro, dtype=float).copy(), imu.time)

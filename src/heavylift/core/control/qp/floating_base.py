@@ -14,7 +14,10 @@ dynamics and the soles' rows are the QP's equalities (daqp's, never dropped); th
 τ, linear in the variables, bounded by the torque limits. Each sole's wrench, in its own frame,
 keeps its normal force ≥ :attr:`FloatingBaseLimits.min_normal`, its tangential force inside the
 friction pyramid |f_x|, |f_y| ≤ μ·f_z and its centre of pressure inside the sole rectangle
-(|m_x| ≤ ½·l_y·f_z, |m_y| ≤ ½·l_x·f_z, each shrunk by ``cop_share``).
+(|m_x| ≤ ½·l_y·f_z, |m_y| ≤ ½·l_x·f_z, each shrunk by ``cop_share``). Each joint's q̈ is bounded
+so that q + q̇·h + ½·q̈·h² stays in its range over ``position_horizon`` h (a joint past a limit
+is driven back). Joint-velocity limits are not here yet (the compiled model keeps no
+URDF velocity).
 
 Tasks, each a weighted least-squares term ‖J·q̈ + J̇·q̇ − a*‖² with a PD reference a* [m/s² or
 rad/s²]: the CoM (x, y and z given), the pelvis orientation, each hand frame (position and
@@ -75,6 +78,8 @@ class FloatingBaseLimits:
     friction: float = 0.7
     min_normal: float = 10.0
     cop_share: float = 0.9
+    #: joint position limits: q + q̇·h + ½·q̈·h² stays within the joint's range over this horizon h [s]
+    position_horizon: float = 0.05
 
 
 @dataclass
@@ -224,11 +229,13 @@ class FloatingBaseQp:
         rot = self.data.xmat[self.sole_bodies[i]].reshape(3, 3)  # sole frame → world
         ex, ey, ez = rot[:, 0], rot[:, 1], rot[:, 2]
         mu, hx, hy = self.limits.friction, self.limits.cop_share * size[0] / 2, self.limits.cop_share * size[1] / 2
-        z3 = np.zeros(3)
-        rows = [np.r_[s * ex - mu * ez, z3] for s in (1, -1)] + [np.r_[s * ey - mu * ez, z3] for s in (1, -1)]
-        rows += [np.r_[-hy * ez, s * ex] for s in (1, -1)] + [np.r_[-hx * ez, s * ey] for s in (1, -1)]
-        rows.append(np.r_[-ez, z3])
-        return np.array(rows)
+        rows = np.zeros((9, 6))
+        rows[0:2, :3] = np.outer([1.0, -1.0], ex) - mu * ez  # |f_x| ≤ μ·f_z
+        rows[2:4, :3] = np.outer([1.0, -1.0], ey) - mu * ez  # |f_y| ≤ μ·f_z
+        rows[4:6, :3], rows[4:6, 3:] = -hy * ez, np.outer([1.0, -1.0], ex)  # |m_x| ≤ h_y·f_z
+        rows[6:8, :3], rows[6:8, 3:] = -hx * ez, np.outer([1.0, -1.0], ey)  # |m_y| ≤ h_x·f_z
+        rows[8, :3] = -ez  # f_z ≥ min_normal
+        return rows
 
     def _cost(self, targets: FloatingBaseTargets) -> tuple[Vector, Vector]:
         """H and g of Σ w·‖A·x − b‖² (q̈ part) plus the regularisation."""
@@ -255,15 +262,29 @@ class FloatingBaseQp:
                 site = self.palm_sites[side]
                 site_quat = np.zeros(4)
                 mujoco.mju_mat2Quat(site_quat, d.site_xmat[site])
-                err = np.r_[pos - d.site_xpos[site], self._rotation_error(quat, site_quat)]
+                err = np.concatenate([pos - d.site_xpos[site], self._rotation_error(quat, site_quat)])
                 add(w.hands, jac, g.hand_kp * err - g.hand_kd * (jac @ d.qvel) - drift)
-        sel = np.zeros((self.nj, nv))
-        sel[np.arange(self.nj), self.dof_adr] = 1.0
-        add(w.posture, sel, g.posture_kp * (targets.posture - d.qpos[self.qpos_adr])
-            - g.posture_kd * d.qvel[self.dof_adr])
+        # posture: the joints' own rows of q̈, a diagonal term
+        j = self.dof_adr
+        H[j, j] += w.posture
+        f[j] -= w.posture * (g.posture_kp * (targets.posture - d.qpos[self.qpos_adr]) - g.posture_kd * d.qvel[j])
         H[:nv, :nv] += w.acceleration * np.eye(nv)
         H[nv:, nv:] += w.wrench * np.eye(self.nf)
         return 2.0 * H, 2.0 * f
+
+    def _bounds(self) -> tuple[Vector, Vector]:
+        """Simple bounds on x: the joints' q̈ from their position limits over the horizon [rad/s²]."""
+        lo, hi = np.full(self.nx, NO_BOUND), np.full(self.nx, -NO_BOUND)
+        h = self.limits.position_horizon
+        q, qdot = self.data.qpos[self.qpos_adr], self.data.qvel[self.dof_adr]
+        coast = q + qdot * h
+        q_lo, q_hi = self.built.joint_range.T
+        with np.errstate(invalid="ignore"):  # unlimited joints: ±inf ranges
+            acc_lo = np.where(np.isfinite(q_lo), 2.0 * (q_lo - coast) / h**2, NO_BOUND)
+            acc_hi = np.where(np.isfinite(q_hi), 2.0 * (q_hi - coast) / h**2, -NO_BOUND)
+        lo[self.dof_adr] = acc_lo
+        hi[self.dof_adr] = acc_hi  # acc_hi − acc_lo = 2·(q_hi − q_lo)/h² ≥ 0: never crossed
+        return lo, hi
 
     @staticmethod
     def _rotation_error(target: Vector, current: Vector) -> Vector:
@@ -280,8 +301,8 @@ class FloatingBaseQp:
         _, jacs, drifts = self.sole_jacobians()
         A, lower, upper = self._constraints(h, jacs, drifts)
         H, f = self._cost(targets)
-        bounds_lo, bounds_hi = np.full(self.nx, NO_BOUND), np.full(self.nx, -NO_BOUND)
-        x = self.solver.solve(H, f, A, np.r_[bounds_lo, lower], np.r_[bounds_hi, upper])
+        bounds_lo, bounds_hi = self._bounds()
+        x = self.solver.solve(H, f, A, np.concatenate([bounds_lo, lower]), np.concatenate([bounds_hi, upper]))
         if x is None:
             self.solver.reset()
             return None
