@@ -4,7 +4,9 @@ active legs at half-sitting, both soles down, a 6 kg load estimate at the hands 
     uv run python benchmarks/floating_base_tick.py [--robot talos] [--rounds 7] [--calls 200]
 
 Timed with ``timeit`` (rounds of ``--calls`` calls; the lowest round is the least disturbed by the
-machine's other jobs, the median shows its load): the state update (``set_state``: MuJoCo's
+machine's other jobs, the median shows its load), by the wall clock and by this process's CPU time
+(``time.process_time``: on a shared machine the wall clock also counts the time other jobs held the
+core): the state update (``set_state``: MuJoCo's
 ``mj_forward`` on the controller's model), the base estimate (IMU + soles' kinematics), the
 assembly and daqp's solve (``solve``) and the whole tick. Printed per part [µs].
 """
@@ -12,6 +14,7 @@ assembly and daqp's solve (``solve``) and the whole tick. Printed per part [µs]
 from __future__ import annotations
 
 import argparse
+import time
 import timeit
 
 import numpy as np
@@ -52,8 +55,11 @@ def main() -> None:
     print(f"{args.robot}: {qp.nx} variables ({qp.nv} q̈ + {qp.nf} wrench), {qp.rows} constraint rows "
           f"({6 + qp.nf} equalities)")
     for name, fn in parts.items():
-        rounds = np.array(timeit.repeat(fn, number=args.calls, repeat=args.rounds)) / args.calls * 1e6
-        print(f"  {name}: lowest {rounds.min():.0f} µs, median {np.median(rounds):.0f} µs")
+        wall = np.array(timeit.repeat(fn, number=args.calls, repeat=args.rounds)) / args.calls * 1e6
+        cpu = np.array(timeit.repeat(fn, number=args.calls, repeat=args.rounds, timer=time.process_time)
+                       ) / args.calls * 1e6
+        print(f"  {name}: wall lowest {wall.min():.0f} µs, median {np.median(wall):.0f} µs; "
+              f"CPU lowest {cpu.min():.0f} µs, median {np.median(cpu):.0f} µs")
 
 
 if __name__ == "__main__":

@@ -55,7 +55,8 @@ IMU_SENSORS = (f"{PREFIX}imu_quat", f"{PREFIX}imu_gyro", f"{PREFIX}imu_accel")
 class BuiltRobot:
     """The compiled robot and where each mapped quantity lives in it.
 
-    Arrays are in the paper's joint order ``[left arm, right arm, trunk]`` (:attr:`joint_names`).
+    Arrays are in the paper's joint order ``[left arm, right arm, trunk]`` (:attr:`joint_names`),
+    followed by ``[left leg, right leg]`` in a build with active legs.
     """
 
     spec: RobotSpec

@@ -4,8 +4,9 @@ with the F/T sensors' noise model, white Gaussian noise on every channel plus a 
 What a real IMU's driver delivers (:class:`heavylift.core.robot_interface.ImuReading`): the orientation
 of an attitude filter (here MuJoCo's ``framequat`` of the IMU site, turned by a small random
 rotation of ``orientation_std`` per axis a sample), the gyro's rate with a constant bias, and the
-accelerometer's specific force. Its random numbers come from a generator of its own, so reading
-the IMU or not never changes any other sensor's noise (or a run's bits).
+accelerometer's specific force. Its random numbers come from the generator it is given: give it
+one the F/T sensors do not draw from, so that reading the IMU or not never changes their noise
+(or a run's bits).
 """
 
 from __future__ import annotations

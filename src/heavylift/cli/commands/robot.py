@@ -10,6 +10,7 @@ import numpy as np
 from heavylift.exceptions import RobotSpecError
 from heavylift.robots import BuiltRobot, build_robot, load_robot_spec
 from heavylift.robots.envelope import reach_envelope, suggest_planner_bounds, trunk_com_range
+from heavylift.robots.leg_reach import LegReach, SquatPose, leg_reach
 from heavylift.scenario.schema import SCHEMA
 from heavylift.scenario.suggest import MASS_MARGIN, TORQUE_SHARE
 
@@ -119,8 +120,6 @@ def _check(args: argparse.Namespace) -> int:
 def legs_report(built: BuiltRobot, margin: float = MARGIN) -> str:
     """The legs' reach (:mod:`heavylift.robots.leg_reach`): lowest pelvis and palm heights with both
     soles flat, against the legs locked at home; empty for a mapping without ``legs:``."""
-    from heavylift.robots.leg_reach import leg_reach
-
     spec = built.spec
     if not spec.legs:
         return ""
@@ -142,10 +141,8 @@ def legs_report(built: BuiltRobot, margin: float = MARGIN) -> str:
         f"the legs lower the palms by {stand.palm_height - palm.palm_height:.3f} m"])
 
 
-def _angles(built: BuiltRobot, reach: object, pose: object) -> str:
-    from heavylift.robots.leg_reach import LegReach, SquatPose
-
-    assert isinstance(reach, LegReach) and isinstance(pose, SquatPose)
+def _angles(built: BuiltRobot, reach: LegReach, pose: SquatPose) -> str:
+    """The pose's pitch angles of the left leg [deg]."""
     names = built.spec.joint_names + built.spec.leg_joints
     return ", ".join(f"{np.degrees(pose.q[names.index(j)]):.1f}" for j in reach.pitch_joints[0])
 
