@@ -12,11 +12,6 @@ exclude_docs: |
   gen_ref_pages.py
   hooks.py
 
-# built and linked (from robot-mapping.md), not yet in the nav: a nav page needs its README line
-# (tests/test_docs.py), which the README's owner adds
-not_in_nav: |
-  /legs.md
-
 # Sphinx roles of the docstrings (:func:`x`) rendered as plain code
 hooks:
   - docs/hooks.py
@@ -98,6 +93,7 @@ nav:
   - Robot mapping files: robot-mapping.md
   - Planners and load charts on G1 and TALOS: robots-compared.md
   - Holding a heavy box: grasp.md
+  - Active legs: legs.md
   - Using it as a library: library.md
   - Design choices: design.md
   - Architecture: architecture.md
