@@ -37,9 +37,9 @@ def _targets(ctrl: QpController, q: np.ndarray, offset: np.ndarray) -> HandTarge
 
 def test_unconstrained_equal_weights_match_numpy_least_squares() -> None:
     """No constraint active, every weight 1: τ = M·lstsq(A, b) + h, with A, b the stacked tasks."""
-    ctrl = pickup_qp_controller(["controller.qp_palm_weight=1", "controller.qp_com_weight=[1,1,1]",
-                        "controller.qp_posture_weight=1", "controller.qp_torque_weight=0",
-                        "controller.qp_effort_weight=0"])
+    ctrl = pickup_qp_controller(["controller.qp.palm_weight=1", "controller.qp.com_weight=[1,1,1]",
+                        "controller.qp.posture_weight=1", "controller.qp.torque_weight=0",
+                        "controller.qp.effort_weight=0"])
     rng = np.random.default_rng(3)
     q = ctrl.robot.home_pose() + rng.normal(0.0, 0.02, len(ctrl.robot.q))
     qdot = rng.normal(0.0, 0.05, len(q))
@@ -69,7 +69,7 @@ def test_unconstrained_equal_weights_match_numpy_least_squares() -> None:
 def test_infeasible_constraints_fall_back_to_eq8_and_are_counted() -> None:
     """A ZMP region of 1 mm with the joints frozen (|q̈| ≈ 0) cannot hold the home pose's ZMP."""
     overrides = ["safety.balance.zmp_slow_margin_m=0.249", "safety.balance.zmp_pause_margin_m=0.249",
-                 "controller.qp_joint_velocity=1e-6"]
+                 "controller.qp.joint_velocity=1e-6"]
     ctrl = pickup_qp_controller(overrides)
     config = load_scenario("pickup", overrides)
     eq8 = build_control_loop(config).loop.controller
@@ -249,7 +249,7 @@ def test_palm_orientation_error_beyond_the_dead_band_becomes_eq8_rotational_spri
 
 
 def test_g1_pickup_with_the_trunk_posture_held_keeps_the_waist_off_its_stops() -> None:
-    """G1's Table 1 pick-up with the QP (pickup_g1, its profile's ``qp_trunk_posture_factor``):
+    """G1's Table 1 pick-up with the QP (pickup_g1, its profile's ``qp.trunk_posture_factor``):
     the mapping's trunk joints stay well inside their range (G1's waist pitch and roll have only
     ±0.52 rad; with one posture weight for every joint the pitch sat on its stop from 16 s, the
     palms drifted apart and the box ended 60 mm off, docs/qp.md), the palms end symmetric and the
@@ -257,7 +257,7 @@ def test_g1_pickup_with_the_trunk_posture_held_keeps_the_waist_off_its_stops() -
     from heavylift.analysis.metrics import summarize
 
     config = load_scenario("pickup_g1", ["controller.kind=qp"])
-    assert config.controller.qp_trunk_posture_factor > 1  # the profile's, not the default
+    assert config.controller.qp.trunk_posture_factor > 1  # the profile's, not the default
     result = run_scenario(config)
     summary = summarize(result)
     log = result.log.arrays()

@@ -1,6 +1,6 @@
 """The QP's joint range bounds (heavylift.core.control.qp.problem.joint_acceleration_bounds, braking_limit;
 the compiled twin in heavylift.core.control.qp.kernel): the horizon rule lets a joint arrive at its stop
-with speed and overshoot it; the braking rule (``controller.qp_joint_deceleration`` D > 0,
+with speed and overshoot it; the braking rule (``controller.qp.joint_deceleration`` D > 0,
 viability as in Del Prete, RA-L 2018) stops it in range, decelerating at D at most."""
 
 from __future__ import annotations
@@ -78,9 +78,9 @@ def test_qp_driving_joints_at_their_stops(deceleration: float) -> None:
     shoulder yaw) referenced 0.5 rad past its upper stop, the QP's q̈ integrated on its own model
     for 1.5 s: with the braking rule both end at their stops and no joint passes one; with the
     horizon rule some joint passes its stop."""
-    ctrl = pickup_qp_controller([f"controller.qp_joint_deceleration={deceleration}", "controller.qp_palm_weight=0",
-                                 "controller.qp_com_weight=[0,0,0]", "controller.qp_torque_weight=0",
-                                 "controller.qp_effort_weight=0"])  # the posture task only, no torque cost
+    ctrl = pickup_qp_controller([f"controller.qp.joint_deceleration={deceleration}", "controller.qp.palm_weight=0",
+                                 "controller.qp.com_weight=[0,0,0]", "controller.qp.torque_weight=0",
+                                 "controller.qp.effort_weight=0"])  # the posture task only, no torque cost
     robot = ctrl.robot
     q = robot.home_pose()
     qdot = np.zeros_like(q)

@@ -81,13 +81,13 @@ def _numpy_assembly(ctrl: QpController, J_prev: np.ndarray, com_prev: np.ndarray
 
 @pytest.mark.parametrize("reach, turn, overrides", [
     (0.004, 0.0, []),  # inside the dead band: no spring
-    (0.05, 0.0, ["controller.qp_torque_weight=1e-4"]),  # springs that fit the torque limits, a torque cost
-    (0.05, 0.0, ["controller.qp_effort_weight=3"]),  # the effort Σ(τ_j/τ_max,j)²
-    (0.05, 0.0, ["controller.qp_torque_weight=1e-4", "controller.qp_effort_weight=3"]),  # both torque terms
-    (0.6, 0.0, ["controller.qp_load_feedforward=estimate"]),  # springs too strong: scaled down to the limits
+    (0.05, 0.0, ["controller.qp.torque_weight=1e-4"]),  # springs that fit the torque limits, a torque cost
+    (0.05, 0.0, ["controller.qp.effort_weight=3"]),  # the effort Σ(τ_j/τ_max,j)²
+    (0.05, 0.0, ["controller.qp.torque_weight=1e-4", "controller.qp.effort_weight=3"]),  # both torque terms
+    (0.6, 0.0, ["controller.qp.load_feedforward=estimate"]),  # springs too strong: scaled down to the limits
     (0.004, 0.3, []),  # the left palm turned 0.3 rad: a rotational spring beyond θ_0 only
-    (0.05, 0.0, ["controller.qp_trunk_posture_factor=50"]),  # the trunk's posture weighted 50× the arms'
-    (0.05, 0.0, ["controller.qp_joint_deceleration=20"]),  # the braking rule for the joint ranges
+    (0.05, 0.0, ["controller.qp.trunk_posture_factor=50"]),  # the trunk's posture weighted 50× the arms'
+    (0.05, 0.0, ["controller.qp.joint_deceleration=20"]),  # the braking rule for the joint ranges
 ])
 def test_kernel_assembly_matches_numpy(reach: float, turn: float, overrides: list[str]) -> None:
     """Three ticks at moving states with a held estimate; the third's QP equals NumPy's to rounding."""
@@ -159,7 +159,7 @@ def _torques(ctrl: QpController, x: np.ndarray) -> np.ndarray:
 
 
 EFFORT = 30.0
-NO_TORQUE_COST = ["controller.qp_effort_weight=0", "controller.qp_torque_weight=0"]
+NO_TORQUE_COST = ["controller.qp.effort_weight=0", "controller.qp.torque_weight=0"]
 
 
 def test_effort_term_is_half_the_weighted_squared_torque_ratio() -> None:
@@ -167,7 +167,7 @@ def test_effort_term_is_half_the_weighted_squared_torque_ratio() -> None:
     constant, with τ(q̈) the torque the controller would command: checked at random q̈ [rad/s²]
     against the same state's QP without it (whose torque map M_eff, offset is the same)."""
     off = _held_controller(NO_TORQUE_COST)
-    on = _held_controller(["controller.qp_torque_weight=0", f"controller.qp_effort_weight={EFFORT}"])
+    on = _held_controller(["controller.qp.torque_weight=0", f"controller.qp.effort_weight={EFFORT}"])
     assert np.array_equal(on.mass_matrix, off.mass_matrix) and np.array_equal(on.offset, off.offset)
     assert np.array_equal(on.A, off.A) and np.array_equal(on.upper, off.upper)  # constraints untouched
     limit = on.robot.torque_limit
@@ -187,7 +187,7 @@ def test_effort_weight_lowers_the_solved_effort_within_the_constraints() -> None
     than without it, its q̈ still inside the joint bounds, the torque limits and the ZMP rows,
     and it pays for it in task error (the trade the weight sets)."""
     efforts, task_costs = [], []
-    for overrides in (NO_TORQUE_COST, ["controller.qp_torque_weight=0", f"controller.qp_effort_weight={EFFORT}"]):
+    for overrides in (NO_TORQUE_COST, ["controller.qp.torque_weight=0", f"controller.qp.effort_weight={EFFORT}"]):
         ctrl = _held_controller(overrides)
         x = ctrl.solver.solve(ctrl.H, ctrl.f, ctrl.A, ctrl.lower, ctrl.upper)
         assert x is not None

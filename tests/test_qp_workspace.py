@@ -56,9 +56,9 @@ def _moving_controller(overrides: list[str], reach: float):
 
 
 @pytest.mark.parametrize("reach, overrides", [
-    (0.05, ["controller.qp_torque_weight=1e-4"]),  # a squeeze that fits, a torque cost
-    (0.05, ["controller.qp_effort_weight=3"]),  # a squeeze that fits, the effort Σ(τ_j/τ_max,j)²
-    (0.6, ["controller.qp_load_feedforward=estimate"]),  # springs scaled down to the torque limits
+    (0.05, ["controller.qp.torque_weight=1e-4"]),  # a squeeze that fits, a torque cost
+    (0.05, ["controller.qp.effort_weight=3"]),  # a squeeze that fits, the effort Σ(τ_j/τ_max,j)²
+    (0.6, ["controller.qp.load_feedforward=estimate"]),  # springs scaled down to the torque limits
 ])
 def test_packed_call_fills_the_same_qp_and_torques_as_the_unpacked_kernel(reach: float, overrides: list[str]) -> None:
     """The controller's packed tick and fill_qp on separate copies of every array: H, f, A, the

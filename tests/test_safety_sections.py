@@ -20,6 +20,8 @@ def _leaves(section, prefix=""):
 
 
 def _changed(value):
+    if isinstance(value, tuple):  # safety.screens: a name more
+        return (*value, "toy")
     return (not value) if isinstance(value, bool) else value + 1 if isinstance(value, int) else value * 1.5 + 0.01
 
 

@@ -19,6 +19,7 @@ from heavylift.analysis.support_metrics import (  # re-exported: a run's support
     zmp_from_com_log as zmp_from_com_log,
 )
 from heavylift.analysis.torque import consumed_torque_per_tick, torque_limit_share
+from heavylift.core.control.registry import summary_keys
 from heavylift.core.planning.sequencer import SIDES, TaskSequencer
 from heavylift.scenario.schema import Scenario
 from heavylift.sim.factories import support_of
@@ -277,11 +278,13 @@ def summarize(result: RunResult) -> dict[str, Any]:
 
 
 def add_controller_summary(summary: dict[str, Any], result: RunResult) -> None:
-    """``controller`` (jt or qp), the QP's solver keys (null for eq. 8 runs) and the controller
-    tick's median and p99 [µs] (:func:`heavylift.analysis.controller_metrics.tick_statistics`)."""
+    """``controller`` (its kind), every registered controller's summary keys
+    (:func:`heavylift.core.control.registry.summary_keys`: the QP's solver keys; null in a run of
+    another controller) and the controller tick's median and p99 [µs]
+    (:func:`heavylift.analysis.controller_metrics.tick_statistics`)."""
     stats = result.controller_stats or {}
     summary["controller"] = result.config.controller.kind
-    for key in ("qp_solver", "qp_solve_failures", "qp_solve_us"):
+    for key in summary_keys():
         summary[key] = stats.get(key)
     summary["controller_tick_us"] = tick_statistics(result.controller_step_us)
 

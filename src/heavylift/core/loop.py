@@ -13,7 +13,8 @@ from typing import Any, Callable, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.core.control.whole_body import HandTargets, WholeBodyController
+from heavylift.core.control.protocol import Controller
+from heavylift.core.control.whole_body import HandTargets
 from heavylift.core.robot_interface import RobotInterface, send_grip
 from heavylift.io.runlog import RunLog
 from heavylift.core.planning.sequencer import TaskSequencer, minimum_jerk
@@ -66,7 +67,7 @@ class ControlLoop:
     """Runs the controller against a robot and logs what the controller saw and did.
 
     Args:
-        controller: the eq. 8 controller.
+        controller: the controller (:class:`heavylift.core.control.protocol.Controller`: eq. 8, the QP, ...).
         sequencer: palm targets against time.
         log: where every tick goes (controller-side channels).
         sensor_height: height of the base F/T sensor above the floor [m], for the measured ZMP.
@@ -81,7 +82,7 @@ class ControlLoop:
 
     def __init__(
         self,
-        controller: WholeBodyController,
+        controller: Controller,
         sequencer: TaskSequencer,
         log: RunLog,
         sensor_height: float,

@@ -21,7 +21,8 @@ from numpy.typing import NDArray
 from heavylift.io.runlog import RunLog
 
 if TYPE_CHECKING:
-    from heavylift.core.control.whole_body import HandTargets, WholeBodyController
+    from heavylift.core.control.protocol import Controller
+    from heavylift.core.control.whole_body import HandTargets
 
 
 @dataclass
@@ -77,7 +78,7 @@ class LogRecorder:
             cols["zmp_ft"][start:log.size] = zmp_ft_rows(cols["ft"][start:log.size], self.sensor_height)
         self._derived = log.size
 
-    def record(self, tick: Tick, robot: Any, ctrl: WholeBodyController, supervisor: Any) -> int:
+    def record(self, tick: Tick, robot: Any, ctrl: Controller, supervisor: Any) -> int:
         """Write ``tick`` and what ``ctrl`` computed from it; returns the log row."""
         i = self.log.row()
         cols = self.log.data

@@ -15,6 +15,7 @@ import numpy as np
 from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
+from heavylift.core.control.registry import DEFAULT_CONTROLLER
 from heavylift.reports.figures import save_atomically
 
 __all__ = ["LIMIT_MARKS", "ChartTable", "write_chart_figures"]
@@ -37,8 +38,8 @@ def _float(text: str) -> float:
 
 def _series(row: dict[str, str]) -> str:
     """A row's series: its planner, with the controller when it is not eq. 8 (``bpb``, ``bpb+qp``)."""
-    controller = row.get("controller") or "jt"
-    return row["planner"] if controller == "jt" else f"{row['planner']}+{controller}"
+    controller = row.get("controller") or DEFAULT_CONTROLLER
+    return row["planner"] if controller == DEFAULT_CONTROLLER else f"{row['planner']}+{controller}"
 
 
 def _title(series: str) -> str:

@@ -56,18 +56,19 @@ pickup:
     k_x: 0.14
     tau: 0.5
   controller:
-    # the QP (controller.kind: qp) squeezes with its palm spring beyond a dead band (1 cm by
-    # default), 10 N less than eq. 8's 30 N here: the box crept out in pitch (as eq. 8's with a
-    # 2.5 cm squeeze, below); 3 mm gives 27 N (docs/qp.md)
-    qp_squeeze_deadband: 0.003
-    # the QP's posture task holds the waist 1000x harder than the arms (weight 1, as the palms'):
-    # with every joint alike the palm tasks took the cheap waist pitch, which sat on its -0.52 rad
-    # stop from 16 s, the roll then ran to +0.52 and the box ended 60 mm off (docs/qp.md, G1)
-    qp_trunk_posture_factor: 1000
-    # the QP's effort term w_e * sum (tau_j / tau_max_j)^2: at 2 kg no command reaches a limit; 10
-    # spends 1 % less torque (mean tau^2 342 against 345 N^2m^2), margin and slip as before (docs/qp.md,
-    # "Torque effort and CoM weight")
-    qp_effort_weight: 10
+    qp:
+      # the QP (controller.kind: qp) squeezes with its palm spring beyond a dead band (1 cm by
+      # default), 10 N less than eq. 8's 30 N here: the box crept out in pitch (as eq. 8's with a
+      # 2.5 cm squeeze, below); 3 mm gives 27 N (docs/qp.md)
+      squeeze_deadband: 0.003
+      # the QP's posture task holds the waist 1000x harder than the arms (weight 1, as the palms'):
+      # with every joint alike the palm tasks took the cheap waist pitch, which sat on its -0.52 rad
+      # stop from 16 s, the roll then ran to +0.52 and the box ended 60 mm off (docs/qp.md, G1)
+      trunk_posture_factor: 1000
+      # the QP's effort term w_e * sum (tau_j / tau_max_j)^2: at 2 kg no command reaches a limit; 10
+      # spends 1 % less torque (mean tau^2 342 against 345 N^2m^2), margin and slip as before (docs/qp.md,
+      # "Torque effort and CoM weight")
+      effort_weight: 10
   tasks:
     - {phase: settle, hold: 1.0}
     # palms 5 cm off the box's side faces, then 3 cm past them: the y springs (1000 N/m) squeeze

@@ -90,21 +90,22 @@ pickup:
     com_damping: [300, 80, 80]
     joint_damping: 0.5
     posture_stiffness: 2.0
-    # the QP (controller.kind: qp) tracks the palms' orientation by acceleration; its default gain
-    # (400 1/s²) asked 360 rad/s² of the 0.9 rad between the half-sitting palms and the targets'
-    # fingers-forward frame, unreachable within the arm ranges (6 joints pinned at their limits,
-    # palms still 0.3 rad and 75-90 mm off at the end of the approach, the box 5.8 cm short):
-    # as soft as eq. 8's 10 N·m/rad here, critically damped (docs/qp.md)
-    qp_palm_rot_kp: 4.0
-    qp_palm_rot_kd: 4.0
-    # the QP's posture task holds the torso 1000x harder than the arms (weight 1, as the palms'):
-    # least F/T margin 10 -> 68 mm on Table 1 (59 on the quick lift), CoM x error while reaching
-    # 11.9 -> 2.8 mm, mean tau^2 6 % lower; the box 3 mm farther from its target (docs/qp.md)
-    qp_trunk_posture_factor: 1000
-    # the QP's effort term w_e * sum (tau_j / tau_max_j)^2: 2 spends 3 % less torque (mean tau^2 1635
-    # against 1686 N^2m^2), margin as before; 10 loosened the palms' squeeze and lost the box (slip
-    # 88 mm): the 3-6.6 N·m wrists have little to spare (docs/qp.md, "Torque effort and CoM weight")
-    qp_effort_weight: 2
+    qp:
+      # the QP (controller.kind: qp) tracks the palms' orientation by acceleration; its default gain
+      # (400 1/s²) asked 360 rad/s² of the 0.9 rad between the half-sitting palms and the targets'
+      # fingers-forward frame, unreachable within the arm ranges (6 joints pinned at their limits,
+      # palms still 0.3 rad and 75-90 mm off at the end of the approach, the box 5.8 cm short):
+      # as soft as eq. 8's 10 N·m/rad here, critically damped (docs/qp.md)
+      palm_rot_kp: 4.0
+      palm_rot_kd: 4.0
+      # the QP's posture task holds the torso 1000x harder than the arms (weight 1, as the palms'):
+      # least F/T margin 10 -> 68 mm on Table 1 (59 on the quick lift), CoM x error while reaching
+      # 11.9 -> 2.8 mm, mean tau^2 6 % lower; the box 3 mm farther from its target (docs/qp.md)
+      trunk_posture_factor: 1000
+      # the QP's effort term w_e * sum (tau_j / tau_max_j)^2: 2 spends 3 % less torque (mean tau^2 1635
+      # against 1686 N^2m^2), margin as before; 10 loosened the palms' squeeze and lost the box (slip
+      # 88 mm): the 3-6.6 N·m wrists have little to spare (docs/qp.md, "Torque effort and CoM weight")
+      effort_weight: 2
   tasks:
     - {phase: settle, hold: 1.0}
     # palms 7 cm off the side faces, then 10 cm past them: the y springs (300 N/m) squeeze with

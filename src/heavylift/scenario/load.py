@@ -21,6 +21,7 @@ from typing import Any
 from heavylift.core.safety.faults import check_faults
 from heavylift.exceptions import ConfigError, check_known_keys, excerpt, names_a_file
 from heavylift.io.safe_yaml import load_yaml, read_yaml_file
+from heavylift.scenario.controller_sections import nest_flat_keys
 from heavylift.scenario.schema import SCHEMA, Field, Scenario, non_negative, number, vector
 from heavylift.scenario.segments import CIRCLE_KEYS, GRIP_COMMANDS, SEGMENT_KEYS
 from heavylift.robots.spec import RobotSpec
@@ -91,9 +92,15 @@ def _check_leaf(where: str, key: str, spec: Field, value: Any) -> Any:
     return value
 
 
+#: (source, section) pairs whose flat keys' deprecation line was written in this process.
+_DEPRECATED: set[tuple[str, str]] = set()
+
+
 def _validate(where: str, schema: dict[str, Any], data: Any, prefix: str = "") -> dict[str, Any]:
     if not isinstance(data, dict):
         raise ConfigError(f"{where}: {prefix.rstrip('.') or 'the file'} must be a mapping of keys to values")
+    if prefix.endswith("controller."):  # the old flat controller.qp_* keys, nested (one deprecation line)
+        data = nest_flat_keys(where, data, prefix, _DEPRECATED)
     out: dict[str, Any] = {}
     for key, value in data.items():
         dotted = f"{prefix}{key}"

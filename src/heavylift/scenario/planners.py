@@ -40,12 +40,28 @@ FIELD_RENAMES: dict[tuple[str, str], str] = {("fixed", "x"): "x_fixed"}
 #: the kind that builds no planner: no CoM task at all
 NO_PLANNER = "none"
 
+def _kind_of(kind: str, cls: Any) -> PlannerKind:
+    """The :class:`PlannerKind` of a registered class: each parameter fed by the ``planner.*`` field of its name."""
+    return PlannerKind(cls, {f.name: FIELD_RENAMES.get((kind, f.name), f.name) for f in fields(cls)},
+                       compensates_mass=cls.targets_total_com)
+
+
 #: Every planner kind, by its ``planner.kind`` name: the core's registry, then ``none``.
 PLANNERS: dict[str, PlannerKind] = {
-    **{kind: PlannerKind(cls, {f.name: FIELD_RENAMES.get((kind, f.name), f.name) for f in fields(cls)},
-                         compensates_mass=cls.targets_total_com)
-       for kind, cls in PLANNER_CLASSES.items()},
+    **{kind: _kind_of(kind, cls) for kind, cls in PLANNER_CLASSES.items()},
     NO_PLANNER: PlannerKind(None, {}),
 }
 
 PLANNER_KINDS: tuple[str, ...] = tuple(PLANNERS)
+
+
+def is_planner_kind(kind: Any) -> bool:
+    """Whether ``kind`` names a registered planner (read when asked: a class registered later counts) or ``none``."""
+    return kind == NO_PLANNER or kind in PLANNER_CLASSES
+
+
+def planner_kind(kind: str) -> PlannerKind:
+    """The :class:`PlannerKind` of ``planner.kind``, from the core's registry as it is now."""
+    if kind not in PLANNERS or (kind != NO_PLANNER and PLANNERS[kind].cls is not PLANNER_CLASSES[kind]):
+        return _kind_of(kind, PLANNER_CLASSES[kind])
+    return PLANNERS[kind]

@@ -7,6 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from heavylift.core.safety.modes import SafetySettings
+from heavylift.core.safety.screen_registry import SCREENS
 from heavylift.scenario.fields import Field, between, leaf, non_negative, number, positive, up_to
 
 _SAFETY = SafetySettings()
@@ -94,6 +95,9 @@ class SafetySection:
     slip: SafetySlip = field(default_factory=SafetySlip)
     lift_check: SafetyLiftCheck = field(default_factory=SafetyLiftCheck)
     abort: SafetyAbort = field(default_factory=SafetyAbort)
+    # add-on sensor screens by name (heavylift.core.safety.screen_registry.SCREENS), after the built-ins
+    screens: tuple[str, ...] = leaf(Field([], list, lambda v: all(isinstance(x, str) and x in SCREENS for x in v),
+                                          "a list of registered screen names (heavylift.core.safety.screen_registry)"))
 
     @property
     def settings(self) -> SafetySettings:
@@ -117,5 +121,5 @@ class SafetySection:
             slip_persist_s=slip.persist_s, lift_check=self.lift_check.enabled,
             lift_torque_margin=self.lift_check.torque_margin, lift_friction=self.lift_check.friction,
             lift_torsion_m=self.lift_check.torsion_m, lift_reach_m=self.lift_check.reach_tolerance_m,
-            abort_min_move_s=abort.min_move_s, abort_pause_s=abort.pause_s,
+            abort_min_move_s=abort.min_move_s, abort_pause_s=abort.pause_s, screens=tuple(self.screens),
         )

@@ -2,7 +2,7 @@
 field carries its default, type and valid range (a :class:`Field`), in one place. :data:`SCHEMA` is
 the same tree as a mapping, derived from the dataclasses; :mod:`heavylift.scenario.load` validates a
 YAML file against it and builds the :class:`Scenario`; the README's bounds table is generated from it.
-Defaults the core's own classes hold (the planners, :class:`ControllerGains`, :class:`QpSettings`,
+Defaults the core's own classes hold (the planners, :class:`ControllerGains`, the QP's settings,
 :class:`SafetySettings`) are read from them, not written again."""
 
 from __future__ import annotations
@@ -13,9 +13,9 @@ import re
 from dataclasses import dataclass, field
 from typing import Any
 
+from heavylift.core.control.registry import CONTROLLERS, DEFAULT_CONTROLLER, controller_kinds
 from heavylift.core.control.whole_body import ControllerGains
 from heavylift.core.planning.com_planners import BpbPlanner, BpPlanner, ComPlanner, FixedPlanner, ZPlanner
-from heavylift.core.control.qp.controller import QpSettings
 from heavylift.core.safety.faults import FaultSpec
 from heavylift.core.control.grip import GripSettings
 from heavylift.robots.spec import shipped_profiles
@@ -32,7 +32,9 @@ from heavylift.scenario.fields import (  # re-exported: the schema's leaves
     up_to as up_to,
     vector as vector,
 )
-from heavylift.scenario.planners import PLANNER_KINDS, PLANNERS
+from heavylift.scenario.controller_sections import QP_SOLVERS as QP_SOLVERS
+from heavylift.scenario.controller_sections import QpSection
+from heavylift.scenario.planners import PLANNER_KINDS, is_planner_kind, planner_kind
 from heavylift.scenario.safety_sections import (  # re-exported: the safety section and its parts
     SafetyAbort as SafetyAbort,
     SafetyBalance as SafetyBalance,
@@ -54,14 +56,13 @@ def _single_folder_name(name: str) -> bool:
     return bool(NAME_PATTERN.fullmatch(name)) and ".." not in name
 
 
-CONTROLLER_KINDS = ("jt", "qp")
+#: the ``controller.kind`` values: the registry's (:data:`heavylift.core.control.registry.CONTROLLERS`)
+CONTROLLER_KINDS = controller_kinds()
 
 
-QP_SOLVERS = ("daqp", "proxqp", "quadprog")  # dense qpsolvers back-ends (heavylift.core.control.qp.controller)
 
 _BPBPLANNER, _BPPLANNER, _FIXEDPLANNER, _ZPLANNER = BpbPlanner(), BpPlanner(), FixedPlanner(), ZPlanner()
 _GAINS = ControllerGains()
-_QP = QpSettings()
 _GRIP = GripSettings()
 #: what a hold squeezes with (docs/grasp.md): the palm pads, or the forearm pads a mapping names
 HOLDS = ("palms", "forearms")
@@ -108,7 +109,7 @@ class ObjectSection:
 class PlannerSection:
     """The CoM planners' parameters (eqs. 1-3); the defaults are the planner classes' own."""
 
-    kind: str = leaf(Field("bpb", str, lambda v: v in PLANNER_KINDS, f"one of {', '.join(PLANNER_KINDS)}"))
+    kind: str = leaf(Field("bpb", str, is_planner_kind, f"one of {', '.join(PLANNER_KINDS)}"))
     # eq. 1's bound; omitted: the plate radius less planner.margin (resolved by load_scenario)
     u_x: float | None = leaf(Field(None, (int, float), lambda v: 0 < v <= 5.0, "in (0, 5] m"))
     margin: float = leaf(between(0.02, 0.0, 1.0, " m"))
@@ -133,8 +134,9 @@ class PlannerSection:
         return float(self.u_x)
 
     def build(self) -> ComPlanner | None:
-        """The CoM planner of ``kind`` (None for ``none``): :data:`PLANNERS`' class and parameters."""
-        return PLANNERS[self.kind].build(self)
+        """The CoM planner of ``kind`` (None for ``none``): its registered class and parameters
+        (:func:`heavylift.scenario.planners.planner_kind`)."""
+        return planner_kind(self.kind).build(self)
 
 
 @dataclass(frozen=True)
@@ -155,7 +157,8 @@ class SensorSection:
 
 @dataclass(frozen=True)
 class ControllerSection:
-    """Eq. 8's gains (defaults: :class:`ControllerGains`) and the QP's settings (:class:`QpSettings`)."""
+    """Eq. 8's gains (defaults: :class:`ControllerGains`), the kind, and each controller's own section
+    (``controller.qp``: :class:`~heavylift.scenario.controller_sections.QpSection`)."""
 
     hand_stiffness: tuple[float, ...] = leaf(gains(list(_GAINS.hand_stiffness), 1e6))
     hand_damping: tuple[float, ...] = leaf(gains(list(_GAINS.hand_damping), 1e5))
@@ -167,49 +170,22 @@ class ControllerSection:
     # eq. 8's feed-forward ε·g_obj split between the palms by the lever rule (issue 19)
     lever_split: bool = leaf(Field(True, bool))
     # jt: eq. 8 (the paper); qp: the constrained QP whole-body controller (heavylift.core.control.qp.controller)
-    kind: str = leaf(Field("jt", str, lambda v: v in CONTROLLER_KINDS, f"one of {', '.join(CONTROLLER_KINDS)}"))
-    qp_solver: str = leaf(Field(_QP.solver, str, lambda v: v in QP_SOLVERS, f"one of {', '.join(QP_SOLVERS)}"))
-    qp_palm_kp: float = leaf(between(_QP.palm_kp, 0.0, 1e5, " 1/s²"))
-    qp_palm_kd: float = leaf(between(_QP.palm_kd, 0.0, 1e4, " 1/s"))
-    qp_palm_rot_kp: float = leaf(between(_QP.palm_rot_kp, 0.0, 1e5, " 1/s²"))
-    qp_palm_rot_kd: float = leaf(between(_QP.palm_rot_kd, 0.0, 1e4, " 1/s"))
-    qp_com_kp: float = leaf(between(_QP.com_kp, 0.0, 1e5, " 1/s²"))
-    qp_com_kd: float = leaf(between(_QP.com_kd, 0.0, 1e4, " 1/s"))
-    qp_posture_kp: float = leaf(between(_QP.posture_kp, 0.0, 1e5, " 1/s²"))
-    qp_posture_kd: float = leaf(between(_QP.posture_kd, 0.0, 1e4, " 1/s"))
-    qp_palm_weight: float = leaf(between(_QP.palm_weight, 0.0, 1e6))
-    qp_com_weight: tuple[float, ...] = leaf(vector(list(_QP.com_weight), 3, lambda v: min(v) >= 0 and max(v) <= 1e6,
-                                                   "all in [0, 1e+06]"))  # x, y, z
-    qp_posture_weight: float = leaf(up_to(_QP.posture_weight, 1e6))
-    # the trunk joints' posture weight is qp_posture_weight times this (heavylift.core.control.qp.controller)
-    qp_trunk_posture_factor: float = leaf(up_to(_QP.trunk_posture_factor, 1e6))
-    qp_torque_weight: float = leaf(between(_QP.torque_weight, 0.0, 1e6, " 1/(N·m)²"))
-    # the effort Σ (τ_j/τ_max,j)²'s weight in the QP's cost (docs/qp.md, "Torque effort and CoM weight")
-    qp_effort_weight: float = leaf(between(_QP.effort_weight, 0.0, 1e6))
-    qp_polygon_sides: int = leaf(Field(_QP.polygon_sides, int, lambda v: 3 <= v <= 256, "in [3, 256]"))
-    qp_horizon_s: float = leaf(up_to(_QP.horizon_s, 10.0, " s"))
-    # 0: the joint range over qp_horizon_s; > 0: braking in time at this deceleration (docs/qp.md)
-    qp_joint_deceleration: float = leaf(between(_QP.joint_deceleration, 0.0, 1e4, " rad/s²"))
-    qp_joint_velocity: float = leaf(up_to(_QP.joint_velocity, 100.0, " rad/s"))
-    qp_squeeze_deadband: float = leaf(between(_QP.squeeze_deadband, 0.0, 1.0, " m"))
-    qp_rotation_deadband: float = leaf(between(_QP.rotation_deadband, 0.0, 3.15, " rad"))
-    qp_load_cutoff_hz: float = leaf(up_to(_QP.load_cutoff_hz, 500.0, " Hz"))
-    qp_zmp_observer_hz: float = leaf(between(_QP.zmp_observer_hz, 0.0, 500.0, " Hz"))  # 0: off
-    qp_zmp_observer_limit: float = leaf(between(_QP.zmp_observer_limit, 0.0, 1.0, " m"))
-    qp_torque_headroom: float = leaf(number(_QP.torque_headroom, lambda v: 0 < v <= 1, "in (0, 1]"))
-    qp_load_feedforward: str = leaf(Field(_QP.load_feedforward, str, lambda v: v in ("estimate", "epsilon"),
-                                          "estimate or epsilon"))
+    kind: str = leaf(Field(DEFAULT_CONTROLLER, str, lambda v: v in CONTROLLERS,
+                           f"one of {', '.join(CONTROLLER_KINDS)}"))
+    # each registered controller's own settings (heavylift.scenario.controller_sections): controller.qp.*
+    qp: QpSection = field(default_factory=QpSection)
 
     @property
     def gains(self) -> ControllerGains:
         """Eq. 8's stiffness and damping."""
         return ControllerGains(**{f.name: getattr(self, f.name) for f in dataclasses.fields(ControllerGains)})
 
-    @property
-    def qp(self) -> QpSettings:
-        """The QP controller's settings (the ``qp_`` fields)."""
-        return QpSettings(**{f.name: getattr(self, f"qp_{f.name}") for f in dataclasses.fields(QpSettings)
-                              if f.name != "zmp_margin"})
+    def settings_of(self, kind: str) -> Any:
+        """The settings of controller ``kind`` (an instance of its registered ``settings_class``), or
+        None for a controller without a section of its own."""
+        if getattr(CONTROLLERS[kind], "settings_class", None) is None:
+            return None
+        return getattr(self, kind).settings
 
 
 @dataclass(frozen=True)

@@ -1,16 +1,17 @@
 """From a resolved scenario to the objects of a run: the scene's spec, the plant's friction and its
-compensator, the task plan (segments), the eq. 8 controller with its planner, the safety monitor."""
+compensator, the task plan (segments), the controller (its kind from the registry) with its planner,
+the safety monitor."""
 
 from __future__ import annotations
 
-import dataclasses
 from contextlib import contextmanager
 from typing import Any, Callable, Iterator
 
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.core.control.whole_body import WholeBodyController
+from heavylift.core.control.protocol import Controller, ControllerParts, RunContext
+from heavylift.core.control.registry import CONTROLLERS
 from heavylift.core.estimation.mass import MassEstimator
 from heavylift.core.control.friction import FrictionCompensator, FrictionSpec, JointFriction
 from heavylift.core.control.grip import GripRule
@@ -22,7 +23,7 @@ from heavylift.core.safety import SafetyMonitor
 from heavylift.core.planning.sequencer import SIDES, Circle, Segment, TaskSequencer
 from heavylift.core.estimation.zmp import DiskSupport, PolygonSupport, SupportShape
 from heavylift.exceptions import ConfigError, ModelError, names_a_file
-from heavylift.scenario.planners import PLANNERS
+from heavylift.scenario.planners import planner_kind
 from heavylift.robots import SupportRegion
 from heavylift.robots.layout import RobotLayout
 from heavylift.scenario.schema import Scenario
@@ -149,32 +150,38 @@ def build_segments(config: Scenario, start: dict[str, NDArray[np.float64]]) -> l
     return segments
 
 
-def build_controller(config: Scenario, robot: RobotModel) -> WholeBodyController:
-    """The eq. 8 controller of a resolved scenario (its planner from :data:`~heavylift.scenario.planners.PLANNERS`)."""
+def controller_parts(config: Scenario, robot: RobotModel) -> ControllerParts:
+    """What every controller of a resolved scenario is built from: the model, eq. 8's reference
+    chain (its planner from the registry, :func:`~heavylift.scenario.planners.planner_kind`; the
+    estimators), the gains."""
     p = config.planner
     dt = config.simulation.timestep
-    c = config.controller
     est = config.estimator
-    estimator = MassEstimator(sensed_mass(robot), cutoff_hz=est.cutoff_hz, dt=dt)
-    args = (robot, p.build(), ZPlanner(u_z=p.u_z, l_z=p.l_z, s_z=p.s_z, k_z=p.k_z), c.gains, estimator)
-    kwargs: dict[str, Any] = dict(
-        smoothing_tau=p.tau, mass_compensation=p.mass_compensation and PLANNERS[p.kind].compensates_mass, dt=dt,
+    return ControllerParts(
+        robot=robot, planner=p.build(), z_planner=ZPlanner(u_z=p.u_z, l_z=p.l_z, s_z=p.s_z, k_z=p.k_z),
+        gains=config.controller.gains, estimator=MassEstimator(sensed_mass(robot), cutoff_hz=est.cutoff_hz, dt=dt),
+        smoothing_tau=p.tau, mass_compensation=p.mass_compensation and planner_kind(p.kind).compensates_mass, dt=dt,
         friction_compensator=friction_compensator(config, robot),
-        load_estimator=LoadEstimator(robot, cutoff_hz=est.cutoff_hz, dt=dt))
-    if config.grasp.squeeze == "estimate":
-        kwargs["grip"] = GripRule(config.grasp.settings, dt)
-    if c.kind == "qp":  # the constrained QP beside eq. 8 (heavylift.core.control.qp.controller)
-        from heavylift.core.control.qp.controller import QpController
+        load_estimator=LoadEstimator(robot, cutoff_hz=est.cutoff_hz, dt=dt),
+        grip=GripRule(config.grasp.settings, dt) if config.grasp.squeeze == "estimate" else None)
 
-        # the plate's disk, or the soles' polygon of a robot standing on its feet
-        support = support_of(config)
-        # one ZMP rule with the balance watch: the QP's margin is the watch's pause margin
-        settings = dataclasses.replace(c.qp, zmp_margin=float(config.safety.balance.zmp_pause_margin_m))
-        return QpController(*args, support=support, settings=settings, **kwargs)
-    # issue 19's uses of the load estimate, in eq. 8 (the QP has its own load handling)
-    kwargs["load_use"] = LoadUse(load_com=est.load_com, momentum=est.momentum,
-                                 y_compensation=p.y_compensation, lever_split=c.lever_split)
-    return WholeBodyController(*args, **kwargs)
+
+def run_context(config: Scenario) -> RunContext:
+    """What the rest of a resolved scenario tells its controller: the support region (the plate's
+    disk or the soles' polygon), the balance watch's pause margin, the uses of the load estimate."""
+    est, p = config.estimator, config.planner
+    return RunContext(support=support_of(config), zmp_margin=float(config.safety.balance.zmp_pause_margin_m),
+                      load_use=LoadUse(load_com=est.load_com, momentum=est.momentum,
+                                       y_compensation=p.y_compensation, lever_split=config.controller.lever_split))
+
+
+def build_controller(config: Scenario, robot: RobotModel) -> Controller:
+    """The controller of a resolved scenario: its ``controller.kind``'s class in
+    :data:`~heavylift.core.control.registry.CONTROLLERS`, with its ``controller.KIND`` settings."""
+    cls = CONTROLLERS[config.controller.kind]
+    controller: Controller = cls.build(controller_parts(config, robot), config.controller.settings_of(cls.kind),
+                                       run_context(config))
+    return controller
 
 
 @contextmanager
@@ -189,7 +196,7 @@ def naming_the_model(config: Scenario) -> Iterator[None]:
         raise ModelError(f"{config.source}: robot.model ({path or 'the shipped robot'}): {err}") from None
 
 
-def build_safety_monitor(config: Scenario, controller: WholeBodyController, sequencer: TaskSequencer,
+def build_safety_monitor(config: Scenario, controller: Controller, sequencer: TaskSequencer,
                          epsilon: Callable[[float], float]) -> SafetyMonitor | None:
     """The safety monitor of a resolved scenario config (None when ``safety.enabled`` is false)."""
     section = config.safety

@@ -46,7 +46,7 @@ class RunResult:
     feedforward_start_s: float
     #: what the safety layer saw and did (None with ``safety.enabled: false``)
     safety: SafetyOutcome | None = None
-    #: the QP controller's solver keys (:meth:`heavylift.core.control.qp.controller.QpController.stats`); None for eq. 8
+    #: the controller's summary keys (:meth:`heavylift.core.control.protocol.Controller.stats`)
     controller_stats: dict[str, Any] | None = None
     #: wall time of each controller ``step`` call [µs], in tick order (issue 18's controller tick)
     controller_step_us: tuple[float, ...] = ()
@@ -199,9 +199,8 @@ def run_scenario(config: Scenario, progress: bool = False,
         bar.close()
     if monitor is not None and monitor.plan_lag:
         plan_starts = wall_clock_starts(plan_starts, log)
-    stats = getattr(loop.controller, "stats", None)
     return RunResult(config, log, scene, plan_starts, wall, stopped_early, loop.feedforward_start_s,
                      safety=monitor.result(injected) if monitor is not None else None,
-                     controller_stats=stats() if callable(stats) else None,
+                     controller_stats=loop.controller.stats(),
                      controller_step_us=tuple(loop.controller_step_us),
                      realtime=pacer.stats.summary() if pacer is not None else None)

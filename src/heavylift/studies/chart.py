@@ -36,6 +36,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+from heavylift.core.control.registry import DEFAULT_CONTROLLER
 from heavylift.exceptions import ConfigError
 from heavylift.scenario.load import load_scenario
 from heavylift.scenario.schema import Scenario
@@ -81,7 +82,7 @@ class ChartCell:
     radius: float  # plate radius [m]
     x: float  # box centre x [m]
     z: float  # box centre height [m]
-    controller: str = "jt"  # controller.kind
+    controller: str = DEFAULT_CONTROLLER  # controller.kind
 
 
 def lift_height(z: float) -> float:
@@ -305,7 +306,8 @@ def chart_cell(job: CellJob) -> tuple[dict[str, Any], dict[str, Any]]:
 
 
 def chart_cells(xs: Sequence[float], zs: Sequence[float], planners: Sequence[str] = CHART_PLANNERS,
-                radii: Sequence[float] = (0.25,), controllers: Sequence[str] = ("jt",)) -> list[ChartCell]:
+                radii: Sequence[float] = (0.25,),
+                controllers: Sequence[str] = (DEFAULT_CONTROLLER,)) -> list[ChartCell]:
     """Every (planner, controller, radius, z, x) of the chart, in that nesting order."""
     return [ChartCell(p, float(r), float(x), float(z), c)
             for p in planners for c in controllers for r in radii for z in zs for x in xs]
@@ -351,7 +353,8 @@ def chart_jobs(cells: Sequence[ChartCell], scenario: str = "pickup", base: dict[
                                     "resolution": resolution, "base": sorted(base.items())}
         columns: dict[str, Any] = {"planner": cell.planner, "plate.radius": cell.radius, "object.x": cell.x,
                                    "object.z": cell.z}
-        if cell.controller != "jt":  # eq. 8's cells keep the ids and columns they had before the QP (resume)
+        # eq. 8's cells keep the ids and columns they had before the QP (resume)
+        if cell.controller != DEFAULT_CONTROLLER:
             identity["controller"] = columns["controller"] = cell.controller
         m_rob = nominal_robot_mass(config.robot.model, config.robot.spec)
         jobs.append(Job(point_id(identity), columns,

@@ -6,6 +6,7 @@ import argparse
 import math
 
 from heavylift.cli.commands.sweep import add_backend_arguments
+from heavylift.core.control.registry import DEFAULT_CONTROLLER
 from heavylift.exceptions import ConfigError
 
 
@@ -145,7 +146,7 @@ def _chart(args: argparse.Namespace) -> int:
     print(f"{'planner':<8}{'ctrl':<5}{'radius':>7}{'z':>6}{'x':>6}{'max kg':>9}{'/m_rob':>8}  limited by")
     for row in rows:
         ratio = float(row.get("payload_ratio") or "nan")
-        print(f"{row['planner']:<8}{row.get('controller') or 'jt':<5}{float(row['plate.radius']):>7.2f}"
+        print(f"{row['planner']:<8}{row.get('controller') or DEFAULT_CONTROLLER:<5}{float(row['plate.radius']):>7.2f}"
               f"{float(row['object.z']):>6.2f}{float(row['object.x']):>6.2f}{float(row['mass_max_kg']):>9.1f}"
               f"{ratio:>8.3f}  {row['limited_by']}"
               + (f" at {float(row['mass_fail_kg']):g} kg: {row['reason']}" if row.get("reason") else ""))
@@ -167,8 +168,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--z", default=None, help="box centre heights [m], as --x "
                    f"[default: {listing(DEFAULT_Z)}; with --robot: its pick-up's z and 0.10 m lower]")
     p.add_argument("--planners", default="bpb,bp,none", help="comma-separated planners [default: bpb,bp,none]")
-    p.add_argument("--controllers", default="jt",
-                   help="comma-separated controllers: jt (eq. 8), qp (the constrained QP) [default: jt]")
+    p.add_argument("--controllers", default=DEFAULT_CONTROLLER,
+                   help="comma-separated controllers: jt (eq. 8), qp (the constrained QP) "
+                   f"[default: {DEFAULT_CONTROLLER}]")
     p.add_argument("--radii", default=None, help="plate radii [m], as --x [default: 0.25; with --robot: its "
                    "pick-up's plate]")
     p.add_argument("--robot", default=None, metavar="NAME|FILE.yaml",

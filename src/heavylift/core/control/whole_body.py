@@ -9,8 +9,8 @@ real robot has, joint encoders and the base F/T wrench; the CoM reference comes 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -21,10 +21,13 @@ from heavylift.core.control.grip import GripRule, squeeze_capacity
 from heavylift.core.estimation.load import LoadEstimator
 from heavylift.core.estimation.load_use import LoadUse, lever_share
 from heavylift.core.model import RobotModel
-from heavylift.core.planning.com_planners import ComPlanner, ZPlanner, compensated_reference
-from heavylift.core.smoothing import FirstOrderLag
+from heavylift.core.control.reference_chain import ReferenceChain, UsesReferenceChain
+from heavylift.core.planning.com_planners import ComPlanner, ZPlanner
 from heavylift.core.tasks.stack import ComTask, PalmTask, PostureTask, TaskStack
 from heavylift.exceptions import ParameterError
+
+if TYPE_CHECKING:
+    from heavylift.core.control.protocol import ControllerParts, RunContext
 
 GRAVITY = 9.81
 SIDES = ("left", "right")
@@ -85,8 +88,9 @@ def orientation_error(rotation: NDArray[np.float64], desired: NDArray[np.float64
     return 0.5 * np.cross(rotation.T, desired.T).sum(axis=0)
 
 
-class WholeBodyController:
-    """Eq. 8 with the CoM reference chain of eqs. 1–7.
+class WholeBodyController(UsesReferenceChain):
+    """Eq. 8 with the CoM reference chain of eqs. 1–7 (:class:`~heavylift.core.control.reference_chain.ReferenceChain`),
+    registered as ``controller.kind: jt`` (:mod:`heavylift.core.control.registry`).
 
     Args:
         robot: the controller's own model (fixed base, encoders in, quantities out).
@@ -108,6 +112,24 @@ class WholeBodyController:
             the palm springs alone squeeze, as in the paper.
     """
 
+    kind: ClassVar[str] = "jt"
+    #: eq. 8 adds no keys of its own to the summary
+    summary_keys: ClassVar[tuple[str, ...]] = ()
+    #: no ``controller.jt`` section: eq. 8's gains are the ``controller`` section's own
+    settings_class: ClassVar[type | None] = None
+
+    @classmethod
+    def build(cls, parts: ControllerParts, settings: Any, context: RunContext) -> WholeBodyController:
+        """Eq. 8 from the common parts (``settings``: None, eq. 8 has no section of its own), with the
+        scenario's uses of the load estimate (issue 19)."""
+        args, kwargs = parts.arguments()
+        kwargs["load_use"] = context.load_use
+        return cls(*args, **kwargs)
+
+    def stats(self) -> dict[str, Any]:
+        """The summary's keys of eq. 8: none beyond ``controller``."""
+        return {"controller": self.kind}
+
     def __init__(
         self,
         robot: RobotModel,
@@ -126,19 +148,12 @@ class WholeBodyController:
     ) -> None:
         self.robot = robot
         self.grip = grip
-        self.planner = planner
-        self.z_planner = z_planner
         self.gains = gains
-        self.estimator = estimator
-        self.mass_compensation = mass_compensation
         self.dt = dt
         self.friction_compensator = friction_compensator
-        self.load_estimator = load_estimator
-        self.load_use = load_use or LoadUse()
-        if load_estimator is None and self.load_use != LoadUse():
-            raise ParameterError("the load estimate's uses (load_com, momentum, y_compensation, lever_split) need a "
-                                 "load estimator")
-        self._lag_y = FirstOrderLag(smoothing_tau, dt)
+        #: eq. 8's reference chain (estimates, planners, eq. 4, eq. 6): the component every controller uses
+        self.chain = ReferenceChain(robot, planner, z_planner, estimator, smoothing_tau, mass_compensation, dt,
+                                    load_estimator, load_use)
         #: This tick's base F/T wrench (F [N], M [N·m]), set by the control loop before ``step``;
         #: eq. 8 reads only its F_z (the ``fz`` argument), the QP controller the whole wrench.
         self.ft_wrench: NDArray[np.float64] | None = None
@@ -168,24 +183,13 @@ class WholeBodyController:
         self._rotation_key: tuple[int, int] | None = None
         self._rotations = np.zeros((2, 3, 3))
         self._torque_low = -robot.torque_limit
-        self._lag = FirstOrderLag(smoothing_tau, dt)
         self._soft_start_ticks = max(1, int(round(soft_start_s / dt)))
         self._tick = 0
-        self._started = False
         #: Joint-space posture the posture spring pulls towards [rad] (default: the home pose).
         self.posture_task = PostureTask(gains.posture_stiffness, robot.home_pose())
         self.posture = self.posture_task.target
         self.tau = np.zeros(robot.num_joints)
         self.tau_unsaturated = np.zeros(robot.num_joints)
-        #: Diagnostics of the last tick, for the log.
-        self.x_obj = 0.0
-        self.z_obj = 0.0
-        self.com_target = np.zeros(2)  # x_t, z_t (eqs. 1-2), total CoM
-        self.com_reference_x = 0.0  # eq. 4, robot CoM
-        self.com_desired = np.zeros(3)  # eqs. 6-7, robot CoM
-        self.mass_estimate = 0.0
-        #: load CoM (x, y) the controller used this tick [m]: the estimate, or the palms' midpoint
-        self.load_com = np.zeros(2)
         #: vertical force commanded at each palm, springs and feed-forward, left/right [N]
         self.palm_force_z = np.zeros(2)
         #: vertical force of both palms' spring-dampers (eq. 8, without the ε·g_obj feed-forward),
@@ -211,7 +215,7 @@ class WholeBodyController:
 
     def reset(self) -> None:
         """Forget the smoothing state; the next tick starts the lag at the current reference."""
-        self._started = False
+        self.chain.reset()
         self._tick = 0
 
     def step(
@@ -247,18 +251,9 @@ class WholeBodyController:
         the tick counter advances. :meth:`spring_torques` then gives eq. 8's torques."""
         robot = self.robot
         robot.update(q, qdot)
-        m_obj = self.estimator.update(ft_force_z)
-        use = self.load_use
-        load = self.load_estimator
-        if wrench is None:
-            wrench = self.ft_wrench
-        if load is not None and wrench is not None:
-            if self.estimator.frozen != load.frozen:  # the safety layer holds both estimates alike
-                load.freeze() if self.estimator.frozen else load.unfreeze()
-            load.update(q, qdot, wrench, model_current=True)  # robot.update(q, qdot) just ran
-            if use.momentum and not self.estimator.frozen:
-                m_obj = load.estimate
-        self.mass_estimate = m_obj
+        chain = self.chain
+        m_obj = chain.estimate(q, qdot, ft_force_z, self.ft_wrench if wrench is None else wrench)
+        use = chain.load_use
 
         # All task errors in one vector (self.tasks: left palm 6, right palm 6, CoM 3), so the
         # spring-dampers are one product with the stacked Jacobian: per-tick cost is NumPy call
@@ -274,44 +269,15 @@ class WholeBodyController:
         self._rate_left -= targets.velocity["left"]
         self._rate_right -= targets.velocity["right"]
 
-        mid = 0.5 * (palms[0] + palms[1])
-        self.x_obj, self.z_obj = float(mid[0]), float(mid[2])
-        estimate = load.com if load is not None else None
-        if estimate is None or not (math.isfinite(estimate[0]) and math.isfinite(estimate[1])):
-            estimate = mid[:2]
-        load_xy = self.load_com  # eq. 4's load x: the estimate, or the paper's palms' midpoint
-        load_xy[0] = estimate[0] if use.load_com else mid[0]
-        load_xy[1] = estimate[1]
+        estimate = chain.com_reference(palms, m_obj)  # eqs. 1-7
         com_gain = 0.0
-        if self.planner is not None:
-            x_t = float(self.planner.x_target(self.x_obj))
-            z_t = float(self.z_planner.z_target(self.z_obj))
-            # eq. 4 with the load's CoM (the palms' midpoint unless the estimate is used)
-            x_ref = compensated_reference(x_t, float(load_xy[0]), m_obj, robot.mass) if self.mass_compensation else x_t
-            y_ref = 0.0
-            if use.y_compensation and self.mass_compensation:
-                # the total CoM over the support centre; the estimate's y (the midpoint's is 0 by symmetry)
-                y_ref = compensated_reference(0.0, float(estimate[1]), m_obj, robot.mass)
-            if not self._started:
-                self._lag.reset(x_ref)
-                self._lag_y.reset(y_ref)
-                self._started = True
-            x_d = self._lag.step(x_ref)
-            y_d = self._lag_y.step(y_ref) if use.y_compensation else 0.0
-            self.com_target[0], self.com_target[1] = x_t, z_t
-            self.com_reference_x = x_ref
-            desired = self.com_desired
-            desired[0], desired[1], desired[2] = x_d, y_d, z_t
-            np.subtract(desired, robot.com, out=self._err_com)
+        if chain.planner is not None:
+            np.subtract(chain.com_desired, robot.com, out=self._err_com)
             self._rate_com[:] = robot.com_velocity  # the CoM damper acts on the CoM velocity itself
             com_gain = 1.0
             if self._tick < self._soft_start_ticks:
                 s = self._tick / self._soft_start_ticks
                 com_gain = s * s * (3.0 - 2.0 * s)
-        else:
-            self.com_target[:] = np.nan
-            self.com_reference_x = np.nan
-            self.com_desired[:] = np.nan
 
         force = self._force
         np.multiply(self._stiffness, err, out=force)

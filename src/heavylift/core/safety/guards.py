@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from heavylift.core.control.whole_body import WholeBodyController
+from heavylift.core.control.protocol import Controller
 from heavylift.core.planning.com_planners import compensated_reference
 from heavylift.core.planning.sequencer import TaskSequencer
 
@@ -41,7 +41,7 @@ class BalanceGuard:
         region: the region in words for the messages (None: the plate of ``radius``).
     """
 
-    def __init__(self, controller: WholeBodyController, sequencer: TaskSequencer, radius: float, margin: float,
+    def __init__(self, controller: Controller, sequencer: TaskSequencer, radius: float, margin: float,
                  com_x_min: float, holding_kg: float, persist_ticks: int = 1, sample_s: float = 0.05,
                  region: str | None = None) -> None:
         self.controller = controller

@@ -43,7 +43,8 @@ from typing import Any, Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.core.control.whole_body import GRAVITY, WholeBodyController, orientation_error
+from heavylift.core.control.protocol import Controller
+from heavylift.core.control.whole_body import GRAVITY, orientation_error
 from heavylift.core.control.grip import squeeze_bound
 from heavylift.core.estimation.load_use import lever_share
 from heavylift.core.model import RobotModel, Side
@@ -147,7 +148,7 @@ class LiftCheck:
         dt: control period [s].
     """
 
-    def __init__(self, controller: WholeBodyController, sequencer: TaskSequencer, holding_kg: float,
+    def __init__(self, controller: Controller, sequencer: TaskSequencer, holding_kg: float,
                  torque_margin: float, friction: float, torsion: float = 0.0, settle_s: float = 0.5,
                  settle_band: float = 0.05, dt: float = 0.001) -> None:
         self.controller = controller

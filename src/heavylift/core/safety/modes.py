@@ -131,6 +131,8 @@ class SafetySettings:
             waypoint of the plan (in x and z) refuses the task [m].
         abort_min_move_s: shortest move of the way back [s].
         abort_pause_s: pause after each move of the way back [s].
+        screens: the add-on sensor screens to run, by their names in
+            :data:`heavylift.core.safety.screen_registry.SCREENS`.
     """
 
     hold_after_fault_s: float = 3.0
@@ -173,6 +175,7 @@ class SafetySettings:
     lift_reach_m: float = 0.10
     abort_min_move_s: float = 1.0
     abort_pause_s: float = 0.5
+    screens: tuple[str, ...] = ()
 
 
 @dataclass

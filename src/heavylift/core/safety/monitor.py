@@ -33,7 +33,8 @@ from typing import Callable
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.core.control.whole_body import HandTargets, WholeBodyController
+from heavylift.core.control.protocol import Controller
+from heavylift.core.control.whole_body import HandTargets
 from heavylift.core.safety.faults import Fault
 from heavylift.core.safety.guards import BalanceGuard, SlipDetector
 from heavylift.core.safety.lift_check import CHECK_PHASES, LiftCheck
@@ -75,7 +76,7 @@ class SafetyMonitor(SensorScreens):
             distance to its boundary.
     """
 
-    def __init__(self, settings: SafetySettings, controller: WholeBodyController, sequencer: TaskSequencer,
+    def __init__(self, settings: SafetySettings, controller: Controller, sequencer: TaskSequencer,
                  epsilon: Callable[[float], float], radius: float | None = None, watch_from_s: float = 0.0,
                  sensor_height: float = 0.0, support: SupportShape | None = None) -> None:
         if support is None:

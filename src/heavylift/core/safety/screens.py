@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from heavylift.core.control.whole_body import WholeBodyController
+from heavylift.core.control.protocol import Controller
 from heavylift.core.safety.faults import FT_CHANNELS
 from heavylift.core.safety.modes import (
     LOAD_PHASES,
@@ -26,6 +26,7 @@ from heavylift.core.safety.modes import (
     SafetySettings,
 )
 from heavylift.core.safety.reaction import ReactionModel
+from heavylift.core.safety.screen_registry import SCREENS
 from heavylift.core.safety.zmp_watch import ZmpWatch
 
 # ufunc reductions called directly: ndarray.max/.all/.any go through a Python wrapper
@@ -40,7 +41,7 @@ class SensorScreens:
     the screens' state, the monitor holds the settings, the mode and the fault record)."""
 
     settings: SafetySettings
-    controller: WholeBodyController
+    controller: Controller
     watch: ZmpWatch | None
     mode: SafetyMode
     outcome: SafetyOutcome
@@ -54,6 +55,7 @@ class SensorScreens:
 
     def _init_screens(self, settings: SafetySettings, n: int) -> None:
         """The screens' state for ``n`` joints."""
+        self._addons = [SCREENS[name](self.controller, self._dt) for name in settings.screens]
         # encoders
         self._enc_failed = np.zeros(n, dtype=bool)
         self._enc_failed_any = False
@@ -92,6 +94,11 @@ class SensorScreens:
         """Check the tick's readings; returns the ones the controller may use."""
         q_use, qdot_use = self._screen_encoders(tick, t, q, qdot)
         wrench_use = self._screen_ft(tick, t, getattr(robot, "wrench_sequence", None), wrench)
+        if self._addons:  # the add-on screens (heavylift.core.safety.screen_registry), on what passed
+            for addon in self._addons:
+                found = addon.check(tick, t, q_use, qdot_use, wrench_use)
+                if found is not None:
+                    self.fault(tick, t, addon.kind, found[0], found[1])
         if self.watch is not None and not self._ft_failed:
             self.watch.measure(wrench_use)
         return q_use, qdot_use, wrench_use

@@ -23,15 +23,16 @@ plate:
 object:
   present: false
 controller:
-  # the QP's posture task holds the waist 1000x harder than the arms, as g1.yaml's pick-up
-  qp_trunk_posture_factor: 1000
-  # the QP's palm orientation task as soft as TALOS's (critically damped, 4 1/s^2): at 400 1/s^2 the
-  # full fingers-forward pose over-constrains G1's 7-joint arms on this circle, whose local solution
-  # runs the shoulder roll onto its 2.25 rad stop before the far point and then swings the shoulder
-  # at 3.6-4.4 rad/s into another branch: the F/T ZMP crossed the plate's edge at 8.2 s (docs/qp.md,
-  # "circle g1"); no object is held, eq. 8's own rotational springs let the palms turn 8 deg
-  qp_palm_rot_kp: 4.0
-  qp_palm_rot_kd: 4.0
+  qp:
+    # the QP's posture task holds the waist 1000x harder than the arms, as g1.yaml's pick-up
+    trunk_posture_factor: 1000
+    # the QP's palm orientation task as soft as TALOS's (critically damped, 4 1/s^2): at 400 1/s^2 the
+    # full fingers-forward pose over-constrains G1's 7-joint arms on this circle, whose local solution
+    # runs the shoulder roll onto its 2.25 rad stop before the far point and then swings the shoulder
+    # at 3.6-4.4 rad/s into another branch: the F/T ZMP crossed the plate's edge at 8.2 s (docs/qp.md,
+    # "circle g1"); no object is held, eq. 8's own rotational springs let the palms turn 8 deg
+    palm_rot_kp: 4.0
+    palm_rot_kd: 4.0
 tasks:
   - {phase: settle, hold: 1.0}
   # from the home pose to the circle's near point (0.25 - 0.145, +/-0.16, 0.94)

@@ -42,9 +42,10 @@ controller:
   com_damping: [300, 80, 80]
   joint_damping: 0.5
   posture_stiffness: 2.0
-  qp_palm_rot_kp: 4.0
-  qp_palm_rot_kd: 4.0
-  qp_trunk_posture_factor: 1000
+  qp:
+    palm_rot_kp: 4.0
+    palm_rot_kd: 4.0
+    trunk_posture_factor: 1000
 tasks:
   - {phase: settle, hold: 1.0}
   # from the half-sitting pose to the circle's near point (0.40 - 0.23, +/-0.25, 1.07)

@@ -22,13 +22,13 @@ part of a palm's position error beyond a dead band d_0 (1 cm) is taken out of it
 task and turned into eq. 8's spring force f = K_tp·(excess) that the palm applies on the box,
 fed forward as J_pᵀ·f inside the inverse dynamics (the box pushes back with −f): the squeeze of
 eq. 8, and the spring that carries a load not yet fed forward. The springs are scaled down to
-what the joints can give after gravity and the weight (``qp_torque_headroom``). In free motion
+what the joints can give after gravity and the weight (``qp.torque_headroom``). In free motion
 the error stays below d_0, so nothing changes there. Likewise a palm's orientation error beyond
-θ_0 (``qp_rotation_deadband``, 0.05 rad) becomes eq. 8's rotational spring, fed forward as J_ωᵀ·m:
+θ_0 (``qp.rotation_deadband``, 0.05 rad) becomes eq. 8's rotational spring, fed forward as J_ωᵀ·m:
 an acceleration task resists an unmodelled moment on a light wrist only by the wrist's inertia
 times its gain (docs/qp.md). The estimated object weight is fed forward
 as in eq. 8 (ε·m̂·g, half per palm), and then also as a point mass m̂/2 at each palm in M;
-``qp_load_feedforward: estimate`` feeds the whole estimate from the start instead.
+``qp.load_feedforward: estimate`` feeds the whole estimate from the start instead.
 
 A failed or infeasible solve uses eq. 8's torques for that tick; it is counted and logged.
 """
@@ -38,8 +38,9 @@ from __future__ import annotations
 import logging
 import math
 import time
+import dataclasses
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -53,13 +54,16 @@ from heavylift.core.estimation.zmp import zmp_from_wrench
 from heavylift.exceptions import ConfigError
 from heavylift.robots.support import SupportRegion
 
+if TYPE_CHECKING:
+    from heavylift.core.control.protocol import ControllerParts, RunContext
+
 log = logging.getLogger(__name__)
 
 
 
 @dataclass(frozen=True)
 class QpSettings:
-    """The QP controller's weights, gains and constraints (``controller.qp_*`` keys).
+    """The QP controller's weights, gains and constraints (the ``controller.qp.*`` keys).
 
     Attributes:
         solver: qpsolvers back-end name.
@@ -145,6 +149,20 @@ class QpController(WholeBodyController):
     NumPy the tick's cost was ≈ 60 calls' overhead, not arithmetic).
     """
 
+    kind: ClassVar[str] = "qp"
+    summary_keys: ClassVar[tuple[str, ...]] = ("qp_solver", "qp_solve_failures", "qp_solve_us")
+    #: the ``controller.qp.*`` keys
+    settings_class: ClassVar[type] = QpSettings
+
+    @classmethod
+    def build(cls, parts: ControllerParts, settings: Any, context: RunContext) -> QpController:
+        """The QP from the common parts; its ZMP margin is the balance watch's pause margin (one rule
+        for both), its support the plate's disk or the soles' polygon. The QP handles the load itself:
+        it takes no :class:`~heavylift.core.estimation.load_use.LoadUse`."""
+        args, kwargs = parts.arguments()
+        settings = dataclasses.replace(settings, zmp_margin=float(context.zmp_margin))
+        return cls(*args, support=context.support, settings=settings, **kwargs)
+
     def __init__(self, *args: Any, support: SupportRegion, settings: QpSettings, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         import qpsolvers
@@ -155,7 +173,7 @@ class QpController(WholeBodyController):
 
         self.settings = s = settings
         if s.solver not in qpsolvers.available_solvers:
-            raise ConfigError(f"controller.qp_solver: {s.solver!r} is not installed "
+            raise ConfigError(f"controller.qp.solver: {s.solver!r} is not installed "
                               f"(available: {', '.join(qpsolvers.available_solvers)})")
         robot, stack = self.robot, self.tasks
         n = len(robot.q)
@@ -362,7 +380,7 @@ class QpController(WholeBodyController):
         """The summary's QP keys: solver, failures, solve time median and p99 [µs]."""
         times = np.asarray(self._solve_us)
         return {
-            "controller": "qp",
+            "controller": self.kind,
             "qp_solver": self.settings.solver,
             "qp_solve_failures": self.solve_failures,
             "qp_failure_times_s": list(self.failure_times),

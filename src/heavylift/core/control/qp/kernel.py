@@ -22,10 +22,10 @@ Layout of the packed arguments (filled by the controller):
 * ``stiffness``: eq. 8's hand stiffness, K_tp [N/m] (3) then K_tp,rot [N·m/rad] (3);
 * ``gains``: 3×rows, the task rows' K_p [1/s²], K_d [1/s] and weights;
 * ``limits``: 2×n, the springs' torque limit and the joints' torque limit [N·m];
-* ``post_w``: n, the posture task's weight per joint (``qp_posture_weight``, times
-  ``qp_trunk_posture_factor`` on the mapping's trunk joints);
-* ``tau_w``: n, the torque cost's weight per joint, d_j = ``qp_torque_weight`` +
-  ``qp_effort_weight``/τ_max,j² [1/(N·m)²]: the cost's term ½·Σ_j d_j·τ_j²(q̈).
+* ``post_w``: n, the posture task's weight per joint (``qp.posture_weight``, times
+  ``qp.trunk_posture_factor`` on the mapping's trunk joints);
+* ``tau_w``: n, the torque cost's weight per joint, d_j = ``qp.torque_weight`` +
+  ``qp.effort_weight``/τ_max,j² [1/(N·m)²]: the cost's term ½·Σ_j d_j·τ_j²(q̈).
 """
 
 from __future__ import annotations
