@@ -96,5 +96,6 @@ nav:
   - Using it as a library: library.md
   - Design choices: design.md
   - Architecture: architecture.md
+  - Extending it: extending.md
   - Development: development.md
   - API reference: reference/
