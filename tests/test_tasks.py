@@ -32,3 +32,38 @@ def test_a_stack_out_of_the_jacobians_order_or_with_wrong_gains_is_refused():
     with pytest.raises(ParameterError, match="6 values"):
         TaskStack([PalmTask("left", (1.0,), g.hand_damping),
                    PalmTask("right", g.hand_stiffness, g.hand_damping), ComTask(g.com_stiffness, g.com_damping)])
+
+
+def test_each_task_s_error_and_jacobian_are_the_rows_eq8_tracks():
+    """A task object's error and Jacobian (mink's style) are the rows of eq. 8's stacked tick: the
+    palms' errors to the targets, the CoM's to the chain's reference, the posture spring's torque."""
+    from heavylift.core.control.whole_body import HandTargets, WholeBodyController
+    from heavylift.core.estimation.mass import MassEstimator
+    from heavylift.core.planning.com_planners import BpbPlanner, ZPlanner
+    from heavylift.core.tasks.registry import TASK_CLASSES
+
+    robot = RobotModel()
+    ctrl = WholeBodyController(robot, BpbPlanner(), ZPlanner(), ControllerGains(), MassEstimator(robot.mass), 0.0)
+    q = robot.home_pose() + 0.05
+    qdot = np.linspace(-0.2, 0.2, robot.num_joints)
+    robot.update(q, qdot)
+    rng = np.random.default_rng(3)
+    targets = HandTargets(position={s: p + rng.normal(0, 0.03, 3) for s, p in zip(("left", "right"),
+                                                                                  robot.palm_positions())},
+                          velocity={"left": np.array([0.1, 0.0, 0.0]), "right": np.zeros(3)},
+                          rotation={s: np.eye(3) for s in ("left", "right")})
+    ctrl.step(q, qdot, robot.mass * 9.81, targets, 0.0)
+    stack = ctrl.tasks
+    for task in stack.tasks[:2]:
+        rows = stack.rows[task.name]
+        np.testing.assert_allclose(task.error(robot, targets), ctrl._error[rows], atol=1e-12)
+        np.testing.assert_array_equal(task.jacobian(robot), robot.jacobian[rows])
+        np.testing.assert_allclose(task.jacobian(robot) @ qdot - task.target_velocity(targets), ctrl._rate[rows],
+                                   atol=1e-12)
+    com = stack.tasks[2]
+    np.testing.assert_allclose(com.error(robot, ctrl.com_desired), ctrl._error[stack.rows["com"]], atol=1e-12)
+    assert np.linalg.norm(com.error(robot, ctrl.com_desired)) > 0  # a CoM reference off the CoM: not trivial
+    posture = ctrl.posture_task
+    np.testing.assert_allclose(posture.torque(q), posture.stiffness * (robot.home_pose() - q))
+    assert set(TASK_CLASSES) == {"palm", "com", "posture"}
+    assert {type(t) for t in stack.tasks} | {type(posture)} == set(TASK_CLASSES.values())

@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from heavylift.core.control.protocol import ControllerParts, RunContext
 from heavylift.core.control.reference_chain import ReferenceChain, UsesReferenceChain
-from heavylift.core.control.whole_body import GRAVITY, HandTargets, orientation_error
+from heavylift.core.control.whole_body import GRAVITY, HandTargets
 from heavylift.core.tasks.stack import ComTask, PalmTask, PostureTask, TaskStack
 
 
@@ -57,16 +57,12 @@ class PalmsOnlyController(UsesReferenceChain):
         robot, stack = self.robot, self.tasks
         robot.update(q, qdot)
         m_obj = self.chain.estimate(q, qdot, ft_force_z, self.ft_wrench if wrench is None else wrench)
-        palms, rotations = robot.palm_positions(), robot.palm_rotations()
-        self.chain.com_reference(palms, m_obj)  # logged; this toy tracks no CoM
-        tau = robot.gravity - self.joint_damping * qdot + self.posture_task.stiffness * (self.posture - q)
-        for k, side in enumerate(("left", "right")):
-            rows = stack.rows[f"{side}_palm"]
-            jac = robot.jacobian[rows]
-            error = np.concatenate([targets.position[side] - palms[k],
-                                    orientation_error(rotations[k], targets.rotation[side])])
-            rate = jac @ qdot - np.concatenate([targets.velocity[side], np.zeros(3)])
-            force = stack.stiffness[rows] * error - stack.damping[rows] * rate
+        self.chain.com_reference(robot.palm_positions(), m_obj)  # logged; this toy tracks no CoM
+        tau = robot.gravity - self.joint_damping * qdot + self.posture_task.torque(q)
+        for k, task in enumerate(stack.tasks[:2]):  # the palms' tasks: error and Jacobian from each
+            rows, jac = stack.rows[task.name], task.jacobian(robot)
+            rate = jac @ qdot - task.target_velocity(targets)
+            force = stack.stiffness[rows] * task.error(robot, targets) - stack.damping[rows] * rate
             self.palm_force_z[k] = force[2] + 0.5 * epsilon * m_obj * GRAVITY
             force[2] = self.palm_force_z[k]
             tau += jac.T @ force

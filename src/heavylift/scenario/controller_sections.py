@@ -71,7 +71,9 @@ class QpSection:
 CONTROLLER_SECTIONS: dict[str, type[Any]] = {"qp": QpSection}
 
 for _kind, _cls in CONTROLLERS.items():  # a controller with settings needs its section (and bounds) here
-    assert (getattr(_cls, "settings_class", None) is None) == (_kind not in CONTROLLER_SECTIONS), _kind
+    if (getattr(_cls, "settings_class", None) is None) != (_kind not in CONTROLLER_SECTIONS):
+        raise ImportError(f"controller {_kind!r}: its settings_class and CONTROLLER_SECTIONS disagree "
+                          "(a controller with settings needs a section here, one without none)")
 
 
 def nest_flat_keys(where: str, section: dict[str, Any], prefix: str, said: set[tuple[str, str]]) -> dict[str, Any]:

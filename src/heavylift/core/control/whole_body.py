@@ -23,6 +23,7 @@ from heavylift.core.estimation.load_use import LoadUse, lever_share
 from heavylift.core.model import RobotModel
 from heavylift.core.control.reference_chain import ReferenceChain, UsesReferenceChain
 from heavylift.core.planning.com_planners import ComPlanner, ZPlanner
+from heavylift.core.tasks.palm import orientation_error as orientation_error  # re-exported: eq. 8's
 from heavylift.core.tasks.stack import ComTask, PalmTask, PostureTask, TaskStack
 from heavylift.exceptions import ParameterError
 
@@ -77,15 +78,6 @@ class HandTargets:
     position: dict[str, NDArray[np.float64]] = field(default_factory=dict)
     velocity: dict[str, NDArray[np.float64]] = field(default_factory=dict)
     rotation: dict[str, NDArray[np.float64]] = field(default_factory=dict)
-
-
-def orientation_error(rotation: NDArray[np.float64], desired: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Rotation-vector-like error from ``rotation`` to ``desired`` (both 3x3, world frame) [rad].
-
-    ½ Σ_i r_i × r_d,i over the frame axes: equals axis·angle for small errors and keeps the
-    right sign up to 180°, without trigonometric functions.
-    """
-    return 0.5 * np.cross(rotation.T, desired.T).sum(axis=0)
 
 
 class WholeBodyController(UsesReferenceChain):
@@ -307,7 +299,7 @@ class WholeBodyController(UsesReferenceChain):
         tau += robot.gravity
         tau -= self.gains.joint_damping * qdot
         if self.posture_task.stiffness > 0:
-            tau += self.posture_task.stiffness * (self.posture - q)
+            tau += self.posture_task.torque(q)  # stiffness·(q_target − q)
         if self.grip is not None:
             self._grip_squeeze(tau)
 

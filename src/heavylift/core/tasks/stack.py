@@ -9,66 +9,14 @@ and rate into those rows.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from typing import ClassVar, Sequence
 
 import numpy as np
-from numpy.typing import NDArray
 
+from heavylift.core.tasks.com import ComTask as ComTask
+from heavylift.core.tasks.palm import PalmTask as PalmTask
+from heavylift.core.tasks.posture import PostureTask as PostureTask
 from heavylift.exceptions import ParameterError
-
-
-@dataclass(frozen=True)
-class PalmTask:
-    """One palm's pose spring-damper of eq. 8: error e = (p_d − p, ½·vee(R_d Rᵀ − R R_dᵀ)),
-    rate ė = J_palm·q̇ − ṗ_d; force K_tp·e − K_td·ė.
-
-    Attributes:
-        side: ``"left"`` or ``"right"``.
-        stiffness: K_tp, position [N/m] x, y, z then orientation [N·m/rad] x, y, z.
-        damping: K_td, [N·s/m] ×3 then [N·m·s/rad] ×3.
-    """
-
-    side: str
-    stiffness: tuple[float, ...]
-    damping: tuple[float, ...]
-    size: ClassVar[int] = 6
-    units: ClassVar[tuple[str, ...]] = ("m",) * 3 + ("rad",) * 3
-
-    @property
-    def name(self) -> str:
-        return f"{self.side}_palm"
-
-
-@dataclass(frozen=True)
-class ComTask:
-    """The robot CoM's spring-damper of eq. 8: error x_d − x_com (eqs. 6-7), rate the CoM velocity.
-
-    Attributes:
-        stiffness: K_cp [N/m] for CoM x, y, z.
-        damping: K_cd [N·s/m] for CoM x, y, z.
-    """
-
-    stiffness: tuple[float, ...]
-    damping: tuple[float, ...]
-    size: ClassVar[int] = 3
-    units: ClassVar[tuple[str, ...]] = ("m",) * 3
-    name: ClassVar[str] = "com"
-
-
-@dataclass(frozen=True)
-class PostureTask:
-    """A weak joint-space spring towards ``target`` (not in eq. 8: it picks one posture among the
-    redundant ones, away from joint limits): τ = stiffness·(q_target − q) [N·m]. Its Jacobian is
-    the identity, so it is added in joint space, not stacked.
-
-    Attributes:
-        stiffness: [N·m/rad], one value for every joint.
-        target: the joint posture [rad] (a view the controller may move).
-    """
-
-    stiffness: float
-    target: NDArray[np.float64] = field(repr=False)
 
 
 CartesianTask = PalmTask | ComTask
