@@ -12,7 +12,7 @@ import subprocess
 import sys
 
 from heavylift.studies.chart import ChartCell, probe_overrides
-from heavylift.studies.sweep_spec import override_strings
+from heavylift.studies.sweep_spec import yaml_text
 
 
 def main() -> None:
@@ -28,8 +28,8 @@ def main() -> None:
     cell = ChartCell(args.planner, args.radius, args.x, args.z, args.controller)
     out = args.out or f"runs/chart-probe-{args.planner}-{args.controller}-x{args.x}-z{args.z}-{args.mass}kg"
     cmd = ["heavylift", "run", "pickup", "--out", out]
-    for value in override_strings(probe_overrides(cell, args.mass)):
-        cmd += ["--set", value]
+    for key, value in probe_overrides(cell, args.mass).items():  # a command line for another process
+        cmd += ["--set", f"{key}={yaml_text(value)}"]
     sys.exit(subprocess.run(cmd).returncode)
 
 

@@ -23,6 +23,7 @@ import mujoco
 import numpy as np
 
 import heavylift.sim.plant as plant
+from heavylift.scenario.changes import as_mapping, parse_sets
 from heavylift.scenario.load import load_scenario
 from heavylift.studies.benchmark import STATE_TIME_S, bench_plant
 from heavylift.studies.chart import robot_pickup
@@ -56,11 +57,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--per-round", type=int, default=100)
     parser.add_argument("--set", dest="overrides", action="append", default=[])
     args = parser.parse_args(argv)
-    scenario, extra = "pickup", []
+    scenario, extra = "pickup", {}
     if args.robot:
         pickup = robot_pickup(args.robot)
-        scenario, extra = pickup.scenario, list(pickup.overrides)
-    config = load_scenario(scenario, extra + args.overrides)
+        scenario, extra = pickup.scenario, dict(pickup.changes)
+    config = load_scenario(scenario, {**extra, **as_mapping(parse_sets(args.overrides))})
     dt = config.simulation.timestep
     spec, scene, data, parts, robot = bench_plant(config, args.ticks + 1)
     loop = parts.loop

@@ -26,14 +26,15 @@ from heavylift.analysis.metrics import summarize
 from heavylift.cli.commands.run import robot_scenario
 from heavylift.scenario.load import load_scenario
 from heavylift.sim import runner as S
-from heavylift.studies.sweep_spec import override_strings
+from heavylift.scenario.changes import Change, parse_sets
 
 
-def resolve(name: str, robot: str | None) -> tuple[str, list[str]]:
-    """The scenario and ``--set`` overrides of a (robot-relative) scenario name."""
+def resolve(name: str, robot: str | None) -> tuple[str, list[Change]]:
+    """The scenario and changes of a (robot-relative) scenario name."""
     own_robot = robot not in (None, "kist19")
     if name == "table1":
-        return robot_scenario("pickup", robot if own_robot else None)
+        scenario, extra = robot_scenario("pickup", robot if own_robot else None)
+        return scenario, list(extra)
     if name == "quick":
         if not own_robot:
             return "pickup_quick", []
@@ -41,8 +42,9 @@ def resolve(name: str, robot: str | None) -> tuple[str, list[str]]:
         tasks = [t.to_dict() for t in load_scenario(scenario, extra).tasks]
         first = next(i for i, t in enumerate(tasks) if t["phase"] == "lift")
         tasks[first] = {**tasks[first], "move": 1.0, "feedforward": True}
-        return scenario, [*extra, *override_strings({"tasks": tasks, "controller.feedforward_ramp_s": 0.1})]
-    return robot_scenario(name, robot if own_robot else None)
+        return scenario, [*extra, Change("tasks", tasks), Change("controller.feedforward_ramp_s", 0.1)]
+    scenario, extra = robot_scenario(name, robot if own_robot else None)
+    return scenario, list(extra)
 
 
 def main() -> None:
@@ -53,7 +55,7 @@ def main() -> None:
     p.add_argument("overrides", nargs="*", metavar="KEY=VALUE")
     args = p.parse_args()
     scen, extra = resolve(args.scenario, args.robot)
-    extra = [*extra, f"controller.kind={args.kind}", *args.overrides]
+    extra = [*extra, Change("controller.kind", args.kind), *parse_sets(args.overrides)]
     s = summarize(S.run_scenario(load_scenario(scen, extra)))
     out = {k: s.get(k) for k in ["success", "reason", "zmp_margin_min_m", "object_slip_m", "object_lift_m",
            "object_target_error_m", "max_plate_tilt_deg", "max_base_tilt_deg", "controller", "qp_solver",

@@ -50,7 +50,7 @@ def main(argv: list[str] | None = None) -> int:
     old = _load("old_qp_controller", core / "qp_controller.py")
     old.QpSolver = old_solve.QpSolver  # type: ignore[attr-defined]
     pickup = robot_pickup(args.robot)
-    config = load_scenario(pickup.scenario, [*pickup.overrides, "controller.kind=qp"])
+    config = load_scenario(pickup.scenario, {**pickup.changes, "controller.kind": "qp"})
     dt = config.simulation.timestep
     setups = {}
     for tag, cls in (("old", old.QpController), ("new", this.QpController)):

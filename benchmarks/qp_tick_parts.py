@@ -49,7 +49,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--calls", type=int, default=300)
     args = parser.parse_args(argv)
     pickup = robot_pickup(args.robot)
-    config = load_scenario(pickup.scenario, [*pickup.overrides, "controller.kind=qp"])
+    config = load_scenario(pickup.scenario, {**pickup.changes, "controller.kind": "qp"})
     dt = config.simulation.timestep
     _, _, _, parts, robot = bench_plant(config, 10)
     loop = parts.loop

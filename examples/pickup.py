@@ -9,8 +9,8 @@ from heavylift.scenario.load import load_scenario
 from heavylift.analysis.metrics import summarize
 from heavylift.sim.runner import run_scenario
 
-mass = sys.argv[1] if len(sys.argv) > 1 else "20"
-config = load_scenario("pickup", [f"object.mass={mass}"])
+mass = float(sys.argv[1]) if len(sys.argv) > 1 else 20.0
+config = load_scenario("pickup", {"object.mass": mass})
 result = run_scenario(config)
 summary = summarize(result)
 log = result.log.arrays()  # every 1 ms tick: q, tau, palm targets and poses, CoM, ZMP, mass estimate

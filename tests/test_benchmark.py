@@ -58,7 +58,7 @@ def test_one_robot_alone_has_no_robots_key():
     from heavylift.studies.chart import robot_pickup
 
     pickup = robot_pickup(name)
-    one = measure_loop(rounds=1, per_round=2, scenario=pickup.scenario, overrides=list(pickup.overrides),
+    one = measure_loop(rounds=1, per_round=2, scenario=pickup.scenario, changes=pickup.changes,
                        state_time_s=STATE_S, whole_run=False)
     assert one["robot"] == name and "robots" not in one
     assert one["samples_each"] == 2

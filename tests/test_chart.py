@@ -12,7 +12,6 @@ from heavylift.scenario.load import load_scenario
 from heavylift.exceptions import ConfigError
 from heavylift.reports.chart_plots import ChartTable, write_chart_figures
 from heavylift.studies.sweep import run_config
-from heavylift.studies.sweep_spec import override_strings
 
 
 def threshold_lift(limit: float, calls: list[float]):
@@ -72,7 +71,7 @@ def test_every_cell_of_the_default_chart_is_a_valid_scenario():
 
 
 def _probe(cell: ChartCell, mass: float) -> dict:
-    return run_config(load_scenario("pickup", override_strings(probe_overrides(cell, mass))))[0]
+    return run_config(load_scenario("pickup", probe_overrides(cell, mass)))[0]
 
 
 def test_at_the_table1_point_bpb_lifts_20kg_and_no_com_task_tips():

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from heavylift.cli.commands.compare import compare_configs, default_compare_dir
-from heavylift.cli.commands.run import robot_scenario
+from heavylift.cli.commands.run import robot_change, robot_scenario
 from heavylift.cli.main import main
 from heavylift.exceptions import ConfigError
 from heavylift.scenario.load import load_scenario
@@ -43,12 +43,12 @@ def test_the_circle_on_a_robot_with_its_own_is_that_robots_circle(robot):
         assert config.robot.spec == robot and config.tasks == own.tasks
     assert configs["jt"].tasks != load_scenario("circle").tasks  # not kist19's circle
     assert default_compare_dir(configs["jt"], ["jt", "qp"], swapped) == Path(f"runs/compare-circle_{robot}")
-    assert robot_scenario("circle", robot) == (f"circle_{robot}", [])
+    assert robot_scenario("circle", robot) == (f"circle_{robot}", ())
 
 
 def test_another_scenario_runs_with_the_robot_spec():
     # kist19 has no circle_kist19: the circle itself, with the spec (as before circle_NAME existed)
-    assert robot_scenario("circle", "kist19") == ("circle", ["robot.spec=kist19"])
+    assert robot_scenario("circle", "kist19") == ("circle", (robot_change("kist19"),))
     planners, configs, swapped = compare_configs(_args("pickup_quick", "g1"))
     assert swapped == "g1"
     assert {c.name for c in configs.values()} == {"pickup_quick"}
@@ -64,8 +64,8 @@ def test_a_mapping_file_is_a_robot_spec(tmp_path):
     mapping = tmp_path / "mine.yaml"
     mapping.write_text(shipped_profiles()["g1"].read_text())
     scenario, overrides = robot_scenario("pickup", str(mapping))
-    assert (scenario, overrides) == ("pickup", [f"robot.spec={mapping}"])  # no pickup_mine.yaml shipped
-    assert robot_scenario("pickup", None) == ("pickup", [])
+    assert (scenario, overrides) == ("pickup", (robot_change(str(mapping)),))  # no pickup_mine.yaml shipped
+    assert robot_scenario("pickup", None) == ("pickup", ())
 
 
 @pytest.mark.parametrize("robot", ["nosuch", "nosuch.yaml", ""])

@@ -27,7 +27,7 @@ def test_a_registration_builds_the_planner_make_planner_builds(kind):
 @pytest.mark.parametrize("scenario", ["pickup", "pickup_talos"])
 def test_u_x_is_the_support_front_edge_less_the_margin(scenario):
     config = load_scenario(scenario, ["planner.margin=0.05"])
-    front = support_front_edge(config.to_dict())
+    front = support_front_edge(config)
     assert config.planner.u_x == pytest.approx(front - 0.05)
     if scenario == "pickup":
         assert front == config.plate.radius

@@ -48,12 +48,12 @@ def test_pickup_with_robot_is_the_shipped_robot_pickup(robot):
 
 
 def test_cli_robot_flag_is_the_same_as_set_robot_spec():
-    from heavylift.cli.commands.run import scenario_overrides
+    from heavylift.cli.commands.run import scenario_changes
 
     class Args:
         robot, overrides = "g1", ["object.mass=1.5"]
 
-    config = load_scenario("pickup", scenario_overrides(Args()))
+    config = load_scenario("pickup", scenario_changes(Args()))
     assert config.robot.spec == "g1"
     assert config.object.mass == 1.5  # the user's --set wins over the profile's 2 kg
     assert config.object.size == load_scenario("pickup_g1").object.size  # the rest is G1's

@@ -27,14 +27,14 @@ from heavylift.studies.append_table import Job, RESULTS_FILE, TIMINGS_FILE, read
 from heavylift.studies.executor import ProcessBackend, RayBackend, prepare_out_dir, run_jobs
 from heavylift.scenario.load import load_scenario
 from heavylift.studies.sweep import run_config, run_sweep
-from heavylift.studies.sweep_spec import SweepError, load_sweep, override_strings, point_id, yaml_text
+from heavylift.studies.sweep_spec import SweepError, load_sweep, point_id, yaml_text
 
 from bad_inputs import TINY  # the tiny scenario the probe and the output tests use too
 
 
 def run_point(overrides: dict[str, Any], scenario: str = "pickup") -> dict[str, Any]:
     """The summary of one run of ``scenario`` with ``overrides`` (dotted key → value)."""
-    return run_config(load_scenario(scenario, override_strings(overrides)))[0]
+    return run_config(load_scenario(scenario, overrides))[0]
 
 
 def table_metadata(path: str | Path) -> dict[str, str]:

@@ -19,8 +19,6 @@ from __future__ import annotations
 
 import functools
 import math
-from typing import Any
-
 import numpy as np
 
 from heavylift.exceptions import ConfigError, ModelError, names_a_file
@@ -32,39 +30,32 @@ MAX_LOG_ROWS = 2_000_000
 REACH_SLACK_M = 0.10
 
 
-def log_row_bytes(config: Scenario | dict[str, Any]) -> int:
+def log_row_bytes(config: Scenario) -> int:
     """Bytes of one log row of the scenario's robot (every channel of :data:`heavylift.io.runlog.CHANNELS`
     at its number of mapped joints)."""
     from heavylift.io.runlog import row_bytes
     from heavylift.robots import load_robot_spec
 
-    return row_bytes(len(load_robot_spec(_plain(config)["robot"]["spec"]).joint_names))
+    return row_bytes(len(load_robot_spec(config.robot.spec).joint_names))
 
 
-def _plain(config: Scenario | dict[str, Any]) -> dict[str, Any]:
-    """A resolved :class:`Scenario` as the mapping the checks of a config being loaded read."""
-    return config.to_dict() if isinstance(config, Scenario) else config
-
-
-def task_duration(config: Scenario | dict[str, Any]) -> float:
+def task_duration(config: Scenario) -> float:
     """Simulated time of the task list [s]: moves, holds and circles (an abort may add to it)."""
-    config = _plain(config)
     total = 0.0
-    for seg in config["tasks"]:
-        total += float(seg.get("move", 0.0)) + float(seg.get("hold", 0.0))
-        circle = seg.get("circle")
-        if isinstance(circle, dict):
-            total += (float(circle.get("period", 0.0)) * float(circle.get("turns", 0.0))
-                      + 2 * float(circle.get("ramp", 0.0)))
+    for task in config.tasks:
+        total += float(task.move) + float(task.hold)
+        circle = task.circle
+        if circle is not None:
+            total += float(circle.period) * float(circle.turns) + 2 * float(circle.ramp)
     return total
 
 
-def log_rows(config: Scenario | dict[str, Any]) -> int:
+def log_rows(config: Scenario) -> int:
     """Control ticks (log rows) of the run's plan."""
-    return int(task_duration(config) / _plain(config)["simulation"]["timestep"]) + 1
+    return int(task_duration(config) / config.simulation.timestep) + 1
 
 
-def run_folder_bytes(config: Scenario | dict[str, Any], video: bool = False) -> int:
+def run_folder_bytes(config: Scenario, video: bool = False) -> int:
     """A generous estimate of a run folder's size [bytes]: the log, the plots (and the video)."""
     log = log_rows(config) * (log_row_bytes(config) + 16)
     return int(log + 8 * 2**20 + (task_duration(config) * 0.5 * 2**20 if video else 0))
@@ -110,72 +101,81 @@ def arm_reach(model: str, plate_thickness: float, spec: str = "", hold: str = "p
     return out
 
 
-def support_front_edge(config: dict[str, Any]) -> float:
+def support_front_edge(config: Scenario) -> float:
     """The support region's front edge x [m] (the planners' default u_x before the margin): the
     plate's radius for a robot on a plate, the soles' hull's front edge for ``support.kind: feet``."""
     from heavylift.core.model import layout_for
 
-    layout = layout_for(config["robot"]["spec"], config["robot"]["model"])
+    layout = layout_for(config.robot.spec, config.robot.model)
     if layout.support.kind == "plate":
-        return float(config["plate"]["radius"])
+        return float(config.plate.radius)
     return float(layout.support.front_edge_x)
 
 
-def _targets(config: dict[str, Any]) -> list[tuple[str, str, np.ndarray]]:
+def _box_centre(config: Scenario) -> np.ndarray:
+    obj = config.object
+    return np.array([obj.x, obj.y, obj.z], dtype=float)
+
+
+def _targets(config: Scenario) -> list[tuple[str, str, np.ndarray]]:
     """(field, side, point) of every palm target the task list names, in the world frame [m]."""
-    obj = config["object"]
-    centre = np.array([obj["x"], obj["y"], obj["z"]], dtype=float)
+    centre = _box_centre(config)
     found = []
-    for i, seg in enumerate(config["tasks"]):
-        frame_origin = centre if seg.get("frame", "world") == "object" else np.zeros(3)
+    for i, task in enumerate(config.tasks):
+        frame_origin = centre if task.frame == "object" else np.zeros(3)
         for side in ("left", "right"):
-            if side in seg:
-                found.append((f"tasks[{i}].{side}", side, frame_origin + np.asarray(seg[side], dtype=float)))
-        circle = seg.get("circle")
-        if isinstance(circle, dict) and {"x", "z", "diameter"} <= set(circle):
-            r = float(circle["diameter"]) / 2
-            y = float(circle.get("y", 0.0))
+            target = task.target(side)
+            if target is not None:
+                found.append((f"tasks[{i}].{side}", side, frame_origin + np.asarray(target, dtype=float)))
+        circle = task.circle
+        if circle is not None:
+            r = float(circle.diameter) / 2
+            y = float(circle.y)
             for dx, dz in ((r, 0.0), (-r, 0.0), (0.0, r), (0.0, -r)):
-                point = np.array([float(circle["x"]) + dx, y, float(circle["z"]) + dz])
+                point = np.array([float(circle.x) + dx, y, float(circle.z) + dz])
                 for side, sign in (("left", 1.0), ("right", -1.0)):
                     found.append((f"tasks[{i}].circle", side, point * np.array([1.0, sign, 1.0])))
     return found
 
 
-def check_reach(where: str, config: dict[str, Any]) -> None:
-    """The box and every palm target within the arms' reach (see the module docstring)."""
+def _reach(where: str, config: Scenario) -> dict[str, tuple[tuple[float, float, float], float]]:
+    """:func:`arm_reach` of the scenario's robot and hold; a broken mapping is one line naming the field."""
     from heavylift.exceptions import RobotSpecError, excerpt
 
-    hold = config["grasp"]["hold"]
+    hold, spec, model = config.grasp.hold, config.robot.spec, config.robot.model
     try:
-        reach = arm_reach(config["robot"]["model"], float(config["plate"]["thickness"]), config["robot"]["spec"],
-                          hold)
+        return arm_reach(model, float(config.plate.thickness), spec, hold)
     except RobotSpecError as err:  # the mapping itself is broken: say which field named it
         if hold != "palms" and "forearms:" in str(err):
             raise ConfigError(f"{where}: grasp.hold: forearms needs forearm pads in the robot's mapping "
-                              f"({excerpt(config['robot']['spec'])} has no forearms: section)") from None
+                              f"({excerpt(spec)} has no forearms: section)") from None
         if names_a_file(str(err)):  # the mapping's own line names its file and key: one file, not two
             raise ConfigError(str(err)) from None
-        raise ConfigError(f"{where}: robot.spec ({excerpt(config['robot']['spec'])}): {err}") from None
+        raise ConfigError(f"{where}: robot.spec ({excerpt(spec)}): {err}") from None
     except ModelError:
-        if hold != "palms" and config["robot"]["model"]:
+        if hold != "palms" and model:
             raise ConfigError(f"{where}: grasp.hold: forearms cannot run on robot.model "
-                              f"{excerpt(config['robot']['model'])}: leave robot.model empty") from None
+                              f"{excerpt(model)}: leave robot.model empty") from None
         raise
+
+
+def check_reach(where: str, config: Scenario) -> None:
+    """The box and every palm target within the arms' reach (see the module docstring)."""
+    reach = _reach(where, config)
     if not reach:
         return
-    obj = config["object"]
-    if obj["present"]:
-        centre = np.array([obj["x"], obj["y"], obj["z"]], dtype=float)
-        half = np.asarray(obj["size"], dtype=float) / 2
+    obj = config.object
+    if obj.present:
+        centre = _box_centre(config)
+        half = np.asarray(obj.size, dtype=float) / 2
         far = []
         for root, length in reach.values():
             nearest = np.clip(np.asarray(root), centre - half, centre + half)
             far.append((float(np.linalg.norm(nearest - root)), length))
         distance, length = min(far)
         if distance > length + REACH_SLACK_M:
-            raise ConfigError(f"{where}: object.x, object.y, object.z: the box at ({obj['x']:g}, {obj['y']:g}, "
-                              f"{obj['z']:g}) m is {distance:.2f} m from the arms' first joint, beyond their "
+            raise ConfigError(f"{where}: object.x, object.y, object.z: the box at ({obj.x:g}, {obj.y:g}, "
+                              f"{obj.z:g}) m is {distance:.2f} m from the arms' first joint, beyond their "
                               f"reach of {length:.2f} m")
     for key, side, point in _targets(config):
         if side not in reach:
@@ -188,42 +188,43 @@ def check_reach(where: str, config: dict[str, Any]) -> None:
                               f"reach of {length:.2f} m")
 
 
-def check_physical(where: str, config: dict[str, Any]) -> None:
+def check_physical(where: str, config: Scenario) -> None:
     """Every rule of the module docstring; raises one :class:`ConfigError` line naming the field."""
-    sim, est = config["simulation"], config["estimator"]
-    nyquist = 0.5 / sim["timestep"]
-    if est["cutoff_hz"] >= nyquist:
+    sim, est = config.simulation, config.estimator
+    nyquist = 0.5 / sim.timestep
+    if est.cutoff_hz >= nyquist:
         raise ConfigError(f"{where}: estimator.cutoff_hz must be below half the control rate "
-                          f"({nyquist:g} Hz at simulation.timestep {sim['timestep']:g} s), got {est['cutoff_hz']:g}")
-    first = config["tasks"][0] if config["tasks"] else {}
-    if first.get("move", 0) or "circle" in first or float(first.get("hold", 0.0)) < est["tare_s"] - 1e-9:
-        raise ConfigError(f"{where}: estimator.tare_s ({est['tare_s']:g} s) must fit in the first task segment, "
-                          f"a hold with nothing in the palms (tasks[0] holds {float(first.get('hold', 0.0)):g} s)")
+                          f"({nyquist:g} Hz at simulation.timestep {sim.timestep:g} s), got {est.cutoff_hz:g}")
+    first = config.tasks[0] if config.tasks else None
+    first_hold = float(first.hold) if first is not None else 0.0
+    if first is None or first.move or first.circle is not None or first_hold < est.tare_s - 1e-9:
+        raise ConfigError(f"{where}: estimator.tare_s ({est.tare_s:g} s) must fit in the first task segment, "
+                          f"a hold with nothing in the palms (tasks[0] holds {first_hold:g} s)")
     rows = log_rows(config)
     if not math.isfinite(task_duration(config)) or rows > MAX_LOG_ROWS:
         raise ConfigError(f"{where}: tasks, simulation.timestep: {task_duration(config):g} s of tasks at "
-                          f"{sim['timestep']:g} s a tick is {rows} log rows, more than {MAX_LOG_ROWS} "
+                          f"{sim.timestep:g} s a tick is {rows} log rows, more than {MAX_LOG_ROWS} "
                           f"(about {MAX_LOG_ROWS * log_row_bytes(config) / 2**30:.1f} GiB of log)")
     check_stand_clear(where, config)
     check_reach(where, config)
 
 
-def check_stand_clear(where: str, config: dict[str, Any]) -> None:
+def check_stand_clear(where: str, config: Scenario) -> None:
     """The stand under the box (0.8 x 0.6 of the box's footprint, :func:`heavylift.sim.world.add_object`)
     must stand on the floor clear of the loose plate: a stand through the plate would throw it
     and the robot on it at the first tick."""
-    obj = config["object"]
-    if not obj["present"]:
+    obj = config.object
+    if not obj.present:
         return
     from heavylift.core.model import layout_for
 
-    if layout_for(config["robot"]["spec"], config["robot"]["model"], config["grasp"]["hold"]).support.kind != "plate":
+    if layout_for(config.robot.spec, config.robot.model, config.grasp.hold).support.kind != "plate":
         return
-    half = np.array([0.4 * obj["size"][0], 0.3 * obj["size"][1]])
-    centre = np.array([obj["x"], obj["y"]], dtype=float)
+    half = np.array([0.4 * obj.size[0], 0.3 * obj.size[1]])
+    centre = np.array([obj.x, obj.y], dtype=float)
     nearest = np.clip(np.zeros(2), centre - half, centre + half)  # the stand's point nearest the plate's centre
-    radius = float(config["plate"]["radius"])
+    radius = float(config.plate.radius)
     if float(np.linalg.norm(nearest)) < radius:
-        raise ConfigError(f"{where}: object.x, object.y: the stand under the box at ({obj['x']:g}, {obj['y']:g}) m "
+        raise ConfigError(f"{where}: object.x, object.y: the stand under the box at ({obj.x:g}, {obj.y:g}) m "
                           f"reaches {np.linalg.norm(nearest):.3f} m from the plate's centre, inside its radius of "
                           f"{radius:g} m: move the box out (its stand spans 80 % of object.size in x, 60 % in y)")

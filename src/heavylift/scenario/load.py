@@ -1,8 +1,9 @@
-"""Scenario files: YAML data validated at load against a schema, with ``--set`` overrides.
+"""Scenario files: YAML data validated at load against a schema, with typed changes over them.
 
 The schema is :data:`SCHEMA`: every key a scenario may hold, its type and its valid range, and
 its default. A scenario file gives any subset of it; :func:`load_scenario` merges the file over
-the defaults, applies ``--set KEY=VALUE`` overrides (YAML-typed values), and checks every field,
+the defaults, applies changes (dotted keys to typed values: a program's mapping, or the command
+line's ``--set KEY=VALUE`` read once by :mod:`heavylift.scenario.changes`), and checks every field,
 so a mistake is one line that names the file (or the ``--set`` argument) and the dotted key.
 YAML is read with a bounded safe loader (:mod:`heavylift.io.safe_yaml`): a scenario file is data,
 can never run code, and cannot exhaust the machine.
@@ -11,6 +12,7 @@ can never run code, and cannot exhaust the machine.
 from __future__ import annotations
 
 import copy
+import dataclasses
 import logging
 import math
 import re
@@ -20,7 +22,10 @@ from typing import Any
 
 from heavylift.core.safety.faults import check_faults
 from heavylift.exceptions import ConfigError, check_known_keys, excerpt, names_a_file
-from heavylift.io.safe_yaml import load_yaml, read_yaml_file
+from heavylift.io.safe_yaml import read_yaml_file
+from heavylift.scenario.changes import MAX_OVERRIDE_CHARS as MAX_OVERRIDE_CHARS  # re-exported
+from heavylift.scenario.changes import Change, Changes, as_changes, plain
+from heavylift.scenario.changes import parse_override as parse_override  # re-exported
 from heavylift.scenario.schema import SCHEMA, Field, Scenario, non_negative, number, vector
 from heavylift.scenario.segments import CIRCLE_KEYS, GRIP_COMMANDS, SEGMENT_KEYS
 from heavylift.robots.spec import RobotSpec
@@ -50,9 +55,14 @@ def _as_number(value: Any) -> Any:
     return value
 
 
-def _check_leaf(where: str, key: str, spec: Field, value: Any) -> Any:
+def _at(where: str | None, message: str) -> str:
+    """``message`` prefixed with what it happened in (a file, an argument), if anything names it."""
+    return f"{where}: {message}" if where else message
+
+
+def _check_leaf(where: str | None, key: str, spec: Field, value: Any) -> Any:
     def fail(why: str) -> ConfigError:
-        return ConfigError(f"{where}: {key}: {why}, got {excerpt(value)}")
+        return ConfigError(_at(where, f"{key}: {why}, got {excerpt(value)}"))
 
     if spec.kind == (int, float) or (spec.kind is list and spec.length is not None):
         value = [_as_number(v) for v in value] if isinstance(value, list) else _as_number(value)
@@ -91,15 +101,15 @@ def _check_leaf(where: str, key: str, spec: Field, value: Any) -> Any:
     return value
 
 
-def _validate(where: str, schema: dict[str, Any], data: Any, prefix: str = "") -> dict[str, Any]:
+def _validate(where: str | None, schema: dict[str, Any], data: Any, prefix: str = "") -> dict[str, Any]:
     if not isinstance(data, dict):
-        raise ConfigError(f"{where}: {prefix.rstrip('.') or 'the file'} must be a mapping of keys to values")
+        raise ConfigError(_at(where, f"{prefix.rstrip('.') or 'the file'} must be a mapping of keys to values"))
     out: dict[str, Any] = {}
     for key, value in data.items():
         dotted = f"{prefix}{key}"
         if key not in schema:
             known = ", ".join(sorted(f"{prefix}{k}" for k in schema))
-            raise ConfigError(f"{where}: unknown key '{dotted}' (known here: {known})")
+            raise ConfigError(_at(where, f"unknown key '{dotted}' (known here: {known})"))
         spec = schema[key]
         if isinstance(spec, dict):
             out[key] = _validate(where, spec, value, dotted + ".")
@@ -116,26 +126,6 @@ def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
         else:
             merged[key] = copy.deepcopy(value)
     return merged
-
-
-#: Longest ``--set`` value [characters]: a value, not a document.
-MAX_OVERRIDE_CHARS = 10_000
-
-
-def parse_override(text: str) -> tuple[list[str], Any]:
-    """Split ``KEY=VALUE`` into the dotted key path and the YAML-typed value."""
-    if "=" not in text:
-        raise ConfigError(f"--set {excerpt(text)}: expected KEY=VALUE, e.g. object.mass=25")
-    key, raw = text.split("=", 1)
-    key = key.strip()
-    if not key:
-        raise ConfigError(f"--set {excerpt(text)}: the key is empty")
-    if len(key) > 200 or any(not part for part in key.split(".")):
-        raise ConfigError(f"--set {excerpt(key)}: not a dotted key of the scenario schema (e.g. object.mass)")
-    if len(raw) > MAX_OVERRIDE_CHARS:
-        raise ConfigError(f"--set {key}: the value is longer than {MAX_OVERRIDE_CHARS} characters")
-    value = load_yaml(raw, f"--set {key}") if raw.strip() else ""
-    return key.split("."), value
 
 
 def _nested(path: list[str], value: Any) -> dict[str, Any]:
@@ -191,8 +181,9 @@ def _check_grip_and_friction(where: str, config: dict[str, Any]) -> None:
 
 
 def _check_whole(where: str, config: dict[str, Any]) -> None:
-    """The rules across fields of a merged config, and its physical bounds (:mod:`heavylift.scenario.bounds`)."""
-    from heavylift.scenario.bounds import check_physical
+    """The rules across fields of a merged config, and its physical bounds (:mod:`heavylift.scenario.bounds`,
+    on the typed :class:`Scenario`)."""
+    from heavylift.scenario.bounds import check_physical, support_front_edge
 
     _check_tasks(where, config["tasks"])
     check_faults(where, config["faults"])
@@ -202,11 +193,10 @@ def _check_whole(where: str, config: dict[str, Any]) -> None:
     robot = _check_robot_spec(where, config["robot"]["spec"])  # before the support's front edge needs the robot
     check_faults(where, config["faults"], robot.joint_names, robot.name)  # the joints of this robot
     _check_model_variant(where, config, robot)
+    typed = Scenario.from_dict(config)  # every field checked on its own: the bounds read the typed scenario
     planner_cfg = config["planner"]
     if planner_cfg["u_x"] is None:
-        from heavylift.scenario.bounds import support_front_edge
-
-        front = support_front_edge(config)
+        front = support_front_edge(typed)
         if planner_cfg["margin"] >= front:
             on_plate = front == config["plate"]["radius"]
             raise ConfigError(f"{where}: planner.margin ({planner_cfg['margin']} m) must be smaller than "
@@ -230,7 +220,7 @@ def _check_whole(where: str, config: dict[str, Any]) -> None:
                               f"(|{axis}| <= size/2 = {extent / 2:g} m)")
     if config["plate"]["thickness"] >= config["plate"]["radius"]:
         raise ConfigError(f"{where}: plate.thickness must be smaller than plate.radius")
-    check_physical(where, config)
+    check_physical(where, typed)
 
 
 def _check_model_variant(where: str, config: dict[str, Any], robot: RobotSpec) -> None:
@@ -263,18 +253,18 @@ def _check_robot_spec(where: str, spec: str) -> RobotSpec:
         raise ConfigError(f"{where}: robot.spec ({excerpt(spec)}): {err}") from None
 
 
-def _with_arguments(config: dict[str, Any], where: str, overrides: list[str] | tuple[str, ...],
+def _with_arguments(config: dict[str, Any], where: str, changes: tuple[Change, ...],
                     planner: str | None, seed: int | None) -> tuple[dict[str, Any], list[tuple[str, dict[str, Any]]]]:
-    """``config`` with the --set overrides, --planner and --seed applied, and the config after each."""
+    """``config`` with the changes, --planner and --seed applied, and the config after each."""
     steps: list[tuple[str, dict[str, Any]]] = [(where, config)]  # the config after each argument
-    for text in overrides:
-        keys, value = parse_override(text)
-        config = _merge(config, _validate(f"--set {'.'.join(keys)}", SCHEMA, _nested(keys, value)))
-        if keys == ["faults"]:  # name the override, not the file, when its list is wrong
-            check_faults("--set faults", value)
-        elif keys == ["tasks"]:
-            _check_tasks("--set tasks", value)
-        steps.append((f"--set {text if len(text) <= 80 else text[:79] + '…'}", config))
+    for change in changes:
+        value = plain(change.value)
+        config = _merge(config, _validate(change.value_where, SCHEMA, _nested(change.path, value)))
+        if change.path == ["faults"]:  # name the change, not the file, when its list is wrong
+            check_faults(change.value_where or "faults", value)
+        elif change.path == ["tasks"]:
+            _check_tasks(change.value_where or "tasks", value)
+        steps.append((change.step_where, config))
     if planner is not None:
         config = _merge(config, _validate("--planner", SCHEMA, {"planner": {"kind": planner}}))
         steps.append((f"--planner {planner}", config))
@@ -355,15 +345,19 @@ def _suggestion(source: Path) -> dict[str, Any]:
 
 def load_scenario(
     scenario: str | Path,
-    overrides: list[str] | tuple[str, ...] = (),
+    changes: Changes = (),
     planner: str | None = None,
     seed: int | None = None,
 ) -> Scenario:
     """Resolve a scenario (shipped name or YAML path) into a complete, validated :class:`Scenario`.
 
-    The one place where YAML becomes typed objects: the rest of the code reads the Scenario's
-    attributes (``scenario.planner.u_x``, ``scenario.tasks[0].hold``), never a mapping.
+    ``changes`` go over the file, in order: a mapping of dotted keys to typed values (a sweep's,
+    ``{"object.mass": 25.0}``), or :class:`heavylift.scenario.changes.Change` records (the command
+    line's ``--set``, parsed once by :func:`heavylift.scenario.changes.parse_set`; a string entry is
+    such an argument's text). The one place where YAML becomes typed objects: the rest of the code
+    reads the Scenario's attributes (``scenario.planner.u_x``, ``scenario.tasks[0].hold``), never a mapping.
     """
+    change_list = as_changes(changes)
     shipped = shipped_scenarios()
     path = shipped.get(str(scenario)) or Path(scenario)
     if not path.is_file():
@@ -375,7 +369,7 @@ def load_scenario(
         raise ConfigError(f"{where}: the file is empty (no YAML in it): a scenario names at least one field, "
                           "e.g. 'name: mine'; start from a shipped one (heavylift run pickup writes its config.yaml)")
     file_data = _validate(where, SCHEMA, data)
-    config, steps = _with_arguments(_merge(_defaults(SCHEMA), file_data), where, overrides, planner, seed)
+    config, steps = _with_arguments(_merge(_defaults(SCHEMA), file_data), where, change_list, planner, seed)
     profile = _profile_layer(file_data, config["robot"]["spec"], shipped.get(str(scenario)) == path)
     if profile is not None:  # the run's robot carries pick-up defaults: redo with them in their place
         profile_where, profile_data, swapped = profile
@@ -387,7 +381,7 @@ def load_scenario(
         # a rule across fields broken before any argument: the file's (it fills only what the
         # file leaves out), or the file's and the profile's together when they were swapped in
         config, steps = _with_arguments(base, f"{where} (with {profile_where})" if swapped else where,
-                                        overrides, planner, seed)
+                                        change_list, planner, seed)
     try:
         _check_whole(where, config)
     except ConfigError:
@@ -396,10 +390,11 @@ def load_scenario(
         for culprit, partial in steps:
             _check_whole(culprit, partial)
         raise
-    planner_cfg = config["planner"]
-    if planner_cfg["u_x"] is None:  # the planner keeps planner.margin inside the support (eq. 1's bound)
+    config["source"] = str(path)
+    resolved = Scenario.from_dict(config)
+    if resolved.planner.u_x is None:  # the planner keeps planner.margin inside the support (eq. 1's bound)
         from heavylift.scenario.bounds import support_front_edge
 
-        planner_cfg["u_x"] = support_front_edge(config) - planner_cfg["margin"]
-    config["source"] = str(path)
-    return Scenario.from_dict(config)
+        u_x = support_front_edge(resolved) - resolved.planner.margin
+        resolved = dataclasses.replace(resolved, planner=dataclasses.replace(resolved.planner, u_x=u_x))
+    return resolved

@@ -18,12 +18,14 @@ from __future__ import annotations
 import os
 import platform
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any, Callable
 
 import mujoco
 import numpy as np
 
+from heavylift.scenario.changes import Change, Changes, as_changes
 from heavylift.scenario.load import load_scenario
 from heavylift.scenario.schema import Scenario
 from heavylift.sim.factories import scene_spec
@@ -76,13 +78,13 @@ def _time_calls(fn: Callable[[], Any], n: int, out: list[float]) -> None:
 
 
 def measure_loop(rounds: int = 40, per_round: int = 100, scenario: str = "pickup",
-                 overrides: list[str] | None = None, state_time_s: float = STATE_TIME_S,
+                 changes: Changes = (), state_time_s: float = STATE_TIME_S,
                  whole_run: bool = True) -> dict[str, Any]:
     """Median and p99 [µs] of the bare step, the controller tick and the closed-loop tick
-    (``overrides``: ``--set`` strings, e.g. ``controller.kind=qp``), from the state at
+    (``changes`` to the scenario, e.g. ``{"controller.kind": "qp"}``), from the state at
     ``state_time_s`` [s]; with ``whole_run``, also the wall time of the whole run (else those
     keys are None: tests use that, with a few rounds of a few ticks)."""
-    return measure_config(load_scenario(scenario, overrides or []), scenario, rounds, per_round,
+    return measure_config(load_scenario(scenario, changes), scenario, rounds, per_round,
                           state_time_s, whole_run)
 
 
@@ -200,27 +202,27 @@ def measure_config(config: Scenario, scenario: str, rounds: int = 40, per_round:
     }
 
 
-def robot_configs(overrides: list[str] | None = None) -> dict[str, tuple[str, Scenario]]:
+def robot_configs(changes: Sequence[Change] = ()) -> dict[str, tuple[str, Scenario]]:
     """Every shipped robot profile's own pick-up (:func:`heavylift.studies.chart.robot_pickup`),
-    with ``overrides`` on top: profile name → (scenario name, config)."""
+    with ``changes`` on top: profile name → (scenario name, config)."""
     from heavylift.robots.spec import shipped_profiles
     from heavylift.studies.chart import robot_pickup
 
     out = {}
     for name in shipped_profiles():
         pickup = robot_pickup(name)
-        out[name] = (pickup.scenario, load_scenario(pickup.scenario, [*pickup.overrides, *(overrides or [])]))
+        out[name] = (pickup.scenario, load_scenario(pickup.scenario, [*as_changes(pickup.changes), *changes]))
     return out
 
 
-def bench_report(rounds: int = 40, per_round: int = 100, overrides: list[str] | None = None,
+def bench_report(rounds: int = 40, per_round: int = 100, changes: Sequence[Change] = (),
                  state_time_s: float = STATE_TIME_S, whole_run: bool = True,
                  progress: Callable[[str], None] | None = None) -> dict[str, Any]:
     """The default pick-up's figures (top-level keys) and ``robots``: the same figures of every
     shipped profile on its own pick-up. A robot whose pick-up is the default one, config for
     config (the default robot's), is not measured twice: its entry is the top-level figures."""
-    default = load_scenario("pickup", overrides or [])
-    configs = robot_configs(overrides)  # every config loaded (and checked) before any timing
+    default = load_scenario("pickup", changes)
+    configs = robot_configs(changes)  # every config loaded (and checked) before any timing
     report = measure_config(default, "pickup", rounds, per_round, state_time_s, whole_run)
     robots: dict[str, dict[str, Any]] = {}
     for name, (scenario, config) in configs.items():

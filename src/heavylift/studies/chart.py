@@ -31,9 +31,10 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any
 
 from heavylift.exceptions import ConfigError
@@ -44,7 +45,7 @@ from heavylift.studies.append_table import Job
 from heavylift.io.outputs import check_output_dir, claimed
 from heavylift.studies.executor import Backend, ProcessBackend, prepare_out_dir, run_jobs
 from heavylift.studies.sweep import run_config
-from heavylift.studies.sweep_spec import override_strings, point_id
+from heavylift.studies.sweep_spec import point_id
 
 CHART_FILE = "chart.csv"
 CHART_PLANNERS = ("bpb", "bp", "none")
@@ -135,7 +136,7 @@ class RobotPickup:
     """What a robot is charted and benchmarked from (see the module docstring)."""
 
     scenario: str
-    overrides: tuple[str, ...]  #: ``--set`` strings naming the robot, if its scenario does not
+    changes: Mapping[str, Any]  #: the changes naming the robot (``robot.spec``), if its scenario does not
     box: tuple[float, float, float]  #: the scenario's box [m]
     x: float  #: the scenario's box centre x [m]
     z: float  #: the scenario's box centre height [m]
@@ -152,13 +153,12 @@ def robot_pickup(robot: str, scenario: str | None = None) -> RobotPickup:
     from heavylift.scenario.load import shipped_scenarios
 
     own = f"pickup_{robot}"
-    if scenario is not None:
-        overrides: tuple[str, ...] = (f"robot.spec={robot}",)
-    else:
-        scenario, overrides = (own, ()) if own in shipped_scenarios() else ("pickup", (f"robot.spec={robot}",))
-    config = load_scenario(scenario, list(overrides))
+    changes: Mapping[str, Any] = MappingProxyType({"robot.spec": robot})
+    if scenario is None:
+        scenario, changes = (own, MappingProxyType({})) if own in shipped_scenarios() else ("pickup", changes)
+    config = load_scenario(scenario, changes)
     obj = config.object
-    return RobotPickup(scenario, overrides, tuple(float(v) for v in obj.size), float(obj.x),  # type: ignore[arg-type]
+    return RobotPickup(scenario, changes, tuple(float(v) for v in obj.size), float(obj.x),  # type: ignore[arg-type]
                        float(obj.z), float(config.plate.radius), config.tasks,
                        nominal_robot_mass(config.robot.model, config.robot.spec))
 
@@ -323,13 +323,13 @@ def chart_jobs(cells: Sequence[ChartCell], scenario: str = "pickup", base: dict[
     pickup = robot_pickup(robot, robot_scenario) if robot else None
     if pickup is not None:
         scenario = pickup.scenario
-        base.update(dict(o.split("=", 1) for o in pickup.overrides))
+        base.update(pickup.changes)
         box = pickup.box if box is CHART_BOX else box
     if not resolution > 0 or not mass_max > resolution:
         raise ConfigError(f"chart: need 0 < --resolution < --mass-max, got {resolution} and {mass_max}")
     if "object.size" in base:  # the one probe key a user may choose: checked as --set checks it
         try:
-            load_scenario(scenario, override_strings({"object.size": base["object.size"]}))
+            load_scenario(scenario, {"object.size": base["object.size"]})
         except ConfigError as err:
             raise ConfigError(f"chart: {err}") from None
     box = base.pop("object.size", box)
@@ -342,7 +342,7 @@ def chart_jobs(cells: Sequence[ChartCell], scenario: str = "pickup", base: dict[
     for cell in cells:
         overrides = {**base, **probe_overrides(cell, resolution, box_t, pickup)}
         try:
-            config = load_scenario(scenario, override_strings(overrides))
+            config = load_scenario(scenario, overrides)
         except ConfigError as err:
             raise ConfigError(f"chart cell x={cell.x:g} z={cell.z:g} planner={cell.planner} "
                               f"controller={cell.controller} radius={cell.radius:g}: {err}") from None

@@ -14,6 +14,7 @@ from __future__ import annotations
 import json
 import math
 import statistics
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -22,17 +23,17 @@ from heavylift.scenario.load import load_scenario
 from heavylift.analysis.metrics import summarize
 from heavylift.sim.runner import run_scenario
 
-#: Where in the pick-up the faults strike: (label, scenario, start window [s], overrides).
+#: Where in the pick-up the faults strike: (label, scenario, start window [s], changes).
 #: pickup: approach 1–5 s, grasp 5–8.5 s, lift 8.5–19.5 s (the palms take the weight 9–11.5 s),
 #: hold from 19.5 s. pickup_quick: the box comes up in 1 s from 8.5 s, ε jumps to 1.
-WINDOWS: tuple[tuple[str, str, tuple[float, float], tuple[str, ...]], ...] = (
-    ("pickup: reaching", "pickup", (2.0, 3.5), ()),
-    ("pickup: taking the weight", "pickup", (9.8, 11.2), ()),
-    ("pickup: holding 20 kg", "pickup", (20.0, 21.0), ()),
+WINDOWS: tuple[tuple[str, str, tuple[float, float], Mapping[str, Any]], ...] = (
+    ("pickup: reaching", "pickup", (2.0, 3.5), {}),
+    ("pickup: taking the weight", "pickup", (9.8, 11.2), {}),
+    ("pickup: holding 20 kg", "pickup", (20.0, 21.0), {}),
     # the measured-ZMP watch of the balance guard slows this 1 s lift where its ZMP nears the plate's
     # edge (it aborted the 12 kg version at ~8.75 s), which would move the faults within the load
     # transfer: off here, so that the matrix checks the sensor screens in the quick-lift regime
-    ("pickup_quick: quick lift", "pickup_quick", (8.8, 9.6), ("safety.balance.zmp_watch=false",)),
+    ("pickup_quick: quick lift", "pickup_quick", (8.8, 9.6), {"safety.balance.zmp_watch": False}),
 )
 #: The injected faults: (label, fault mapping without its start).
 FAULTS: tuple[tuple[str, dict[str, Any]], ...] = (
@@ -43,11 +44,11 @@ FAULTS: tuple[tuple[str, dict[str, Any]], ...] = (
     ("encoder NaN", {"sensor": "encoder", "kind": "nan", "joint": "random"}),
     ("encoder jump 0.1 rad", {"sensor": "encoder", "kind": "offset", "joint": "random", "value": 0.1}),
 )
-#: Lifts the robot must refuse or abort: (label, scenario, overrides, expected event kind).
-GUARD_CASES: tuple[tuple[str, str, tuple[str, ...], str], ...] = (
-    ("60 kg box at x 0.6 m", "pickup", ("object.mass=60",), "balance"),
-    ("plate radius 0.125 m, u_x 0.25 m", "pickup", ("plate.radius=0.125", "planner.u_x=0.25"), "balance"),
-    ("grasp too weak for 20 kg (squeeze 8 cm past the faces)", "pickup_weak_grasp", (), "slip"),
+#: Lifts the robot must refuse or abort: (label, scenario, changes, expected event kind).
+GUARD_CASES: tuple[tuple[str, str, Mapping[str, Any], str], ...] = (
+    ("60 kg box at x 0.6 m", "pickup", {"object.mass": 60}, "balance"),
+    ("plate radius 0.125 m, u_x 0.25 m", "pickup", {"plate.radius": 0.125, "planner.u_x": 0.25}, "balance"),
+    ("grasp too weak for 20 kg (squeeze 8 cm past the faces)", "pickup_weak_grasp", {}, "slip"),
 )
 
 
@@ -76,15 +77,14 @@ class CaseResult:
     reason: str | None = None
 
 
-def _fault_override(fault: dict[str, Any], window: tuple[float, float]) -> str:
-    spec = dict(fault, start=[window[0], window[1]])
-    return "faults=" + json.dumps([spec])  # JSON is YAML flow syntax
+def _fault_change(fault: dict[str, Any], window: tuple[float, float]) -> dict[str, Any]:
+    return {"faults": [dict(fault, start=[window[0], window[1]])]}
 
 
-def run_case(window: str, fault: str, scenario: str, overrides: tuple[str, ...], seed: int,
+def run_case(window: str, fault: str, scenario: str, changes: Mapping[str, Any], seed: int,
              expected: str) -> CaseResult:
     """Simulate one case and judge it."""
-    config = load_scenario(scenario, list(overrides), seed=seed)
+    config = load_scenario(scenario, changes, seed=seed)
     summary = summarize(run_scenario(config))
     records = summary["faults"]
     injected = summary["faults_injected"]
@@ -104,18 +104,18 @@ def run_case(window: str, fault: str, scenario: str, overrides: tuple[str, ...],
     )
 
 
-def matrix_cases(seed: int = 0) -> list[tuple[str, str, str, tuple[str, ...], int, str]]:
-    """Every case: (window, fault, scenario, overrides, seed, expected kind)."""
+def matrix_cases(seed: int = 0) -> list[tuple[str, str, str, Mapping[str, Any], int, str]]:
+    """Every case: (window, fault, scenario, changes, seed, expected kind)."""
     from heavylift.core.safety.faults import DETECTED_AS
 
-    cases = []
+    cases: list[tuple[str, str, str, Mapping[str, Any], int, str]] = []
     for i, (window, scenario, span, extra) in enumerate(WINDOWS):
         for j, (label, fault) in enumerate(FAULTS):
             expected = DETECTED_AS[(fault["sensor"], fault["kind"])]
-            cases.append((window, label, scenario, extra + (_fault_override(fault, span),),
+            cases.append((window, label, scenario, {**extra, **_fault_change(fault, span)},
                           seed * 1000 + 10 * i + j, expected))
-    for label, scenario, overrides, expected in GUARD_CASES:
-        cases.append(("balance and slip", label, scenario, overrides, seed, expected))
+    for label, scenario, changes, expected in GUARD_CASES:
+        cases.append(("balance and slip", label, scenario, changes, seed, expected))
     return cases
 
 

@@ -17,7 +17,8 @@ import numpy as np
 
 from heavylift.exceptions import ConfigError, HeavyliftError, excerpt
 from heavylift.io.safe_yaml import read_yaml_file
-from heavylift.scenario.load import load_scenario, parse_override, shipped_scenarios
+from heavylift.scenario.changes import parse_override
+from heavylift.scenario.load import load_scenario, shipped_scenarios
 from heavylift.scenario.schema import SCHEMA, Field, Scenario
 
 SPEC_KEYS = ("scenario", "base", "grid", "random")
@@ -61,7 +62,8 @@ def _check_key(where: str, key: Any) -> Field:
 
 
 def yaml_text(value: Any) -> str:
-    """``value`` as YAML flow text that ``yaml.safe_load`` reads back as the same value."""
+    """``value`` as YAML flow text that ``yaml.safe_load`` reads back as the same value (how a list
+    is written into a results table's cell)."""
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, (int, np.integer)):
@@ -103,11 +105,6 @@ def _yaml_string(text: str) -> str:
         else:
             out.append(f"\\U{code:08x}")
     return '"' + "".join(out) + '"'
-
-
-def override_strings(overrides: dict[str, Any]) -> list[str]:
-    """``{key: value}`` as the ``KEY=VALUE`` strings of ``load_scenario``'s ``--set``."""
-    return [f"{key}={yaml_text(value)}" for key, value in overrides.items()]
 
 
 def _lookup(config: Scenario, key: str) -> Any:
@@ -171,7 +168,7 @@ def scenario_fingerprint(config: Scenario) -> str:
 
 
 def _strip_set_prefix(message: str) -> str:
-    # load_scenario's override messages start with '--set KEY: '; the sweep names the key itself
+    # a base: entry's KEY=VALUE messages start with '--set KEY: '; the sweep names the key itself
     if message.startswith("--set "):
         return message.split(": ", 1)[1] if ": " in message else message
     return message
@@ -179,7 +176,7 @@ def _strip_set_prefix(message: str) -> str:
 
 def _validate_value(where: str, scenario: str, key: str, value: Any) -> None:
     try:
-        load_scenario(scenario, override_strings({key: value}))
+        load_scenario(scenario, {key: value})
     except ConfigError as err:
         raise ConfigError(f"{where}: {key} = {excerpt(value)} is invalid: {_strip_set_prefix(str(err))}") from None
 
@@ -193,7 +190,7 @@ def build_sweep(scenario: str, points: Sequence[dict[str, Any]], base: dict[str,
     """
     base = dict(base or {})
     try:
-        base_config = load_scenario(scenario, override_strings(base))
+        base_config = load_scenario(scenario, base)
     except ConfigError as err:
         raise ConfigError(f"{where}: {_strip_set_prefix(str(err))}") from None
     keys = list(base)
@@ -204,7 +201,7 @@ def build_sweep(scenario: str, points: Sequence[dict[str, Any]], base: dict[str,
     for i, point in enumerate(points):
         overrides = {**base, **point}
         try:
-            config = load_scenario(scenario, override_strings(overrides))
+            config = load_scenario(scenario, overrides)
         except ConfigError as err:
             shown = ", ".join(f"{k}={excerpt(v)}" for k, v in point.items())
             raise ConfigError(f"{where}: point {i} ({shown}): {_strip_set_prefix(str(err))}") from None

@@ -35,7 +35,7 @@ from heavylift.io.outputs import check_output_dir, claimed, write_atomically
 from heavylift.studies.append_table import Job
 from heavylift.studies.executor import Backend, ProcessBackend, prepare_out_dir, run_jobs
 from heavylift.studies.sweep import run_config
-from heavylift.studies.sweep_spec import SweepError, override_strings, point_id
+from heavylift.studies.sweep_spec import SweepError, point_id
 
 PARAMETERS = ("s_x", "k_x", "u_x", "tau")
 
@@ -59,7 +59,7 @@ DEFAULT_PICKUPS: tuple[dict[str, Any], ...] = (
     {"object.mass": 10.0, "object.x": 0.45},  # lighter and nearer
     {"object.mass": 25.0, "object.x": 0.55},  # heavier
 )
-"""The pick-ups every trial runs: overrides of the ``pickup`` scenario."""
+"""The pick-ups every trial runs: changes to the ``pickup`` scenario (dotted keys to values)."""
 
 MIN_MARGIN = 0.02
 """Least ZMP margin inside the plate a trial must keep in every pick-up [m]."""
@@ -118,14 +118,14 @@ def robot_tuning(robot: str) -> RobotTuning:
     from heavylift.studies.chart import robot_pickup
 
     pickup = robot_pickup(robot)
-    config = load_scenario(pickup.scenario, list(pickup.overrides))
+    config = load_scenario(pickup.scenario, pickup.changes)
     p = config.planner
     front = support_of(config).front_edge_x
     x = float(config.object.x)
     space = {"s_x": (0.6 * x, 1.4 * x), "k_x": (0.1 * x, 0.5 * x), "u_x": (0.3 * front, front),
              "tau": DEFAULT_SPACE["tau"]}
     space = {k: (round(lo, 4), round(hi, 4)) for k, (lo, hi) in space.items()}
-    pickups = (dict(o.split("=", 1) for o in pickup.overrides),)
+    pickups = (dict(pickup.changes),)
     assert p.u_x is not None  # resolved by load_scenario
     baseline = {"s_x": float(p.s_x), "k_x": float(p.k_x), "u_x": float(p.u_x), "tau": float(p.tau)}
     return RobotTuning(pickup.scenario, pickups, space, baseline)
@@ -141,7 +141,7 @@ def check_space(space: dict[str, tuple[float, float]], scenario: str = "pickup",
             raise ConfigError(f"tune: --range {k}={lo}:{hi}: needs lo < hi")
         for end in (lo, hi):
             try:
-                load_scenario(scenario, override_strings({**(pickup or {}), f"planner.{k}": end}))
+                load_scenario(scenario, {**(pickup or {}), f"planner.{k}": end})
             except ConfigError as err:
                 raise ConfigError(f"tune: --range {k}: {end} is not a valid planner.{k} ({err})") from None
     unknown = sorted(set(space) - set(PARAMETERS))
@@ -155,7 +155,7 @@ def _jobs(trials: Sequence[Trial], scenario: str, pickups: Sequence[dict[str, An
         for p, pickup in enumerate(pickups):
             overrides = {**pickup, "planner.kind": "bpb", **{f"planner.{k}": v for k, v in trial.params.items()}}
             try:
-                config = load_scenario(scenario, override_strings(overrides))
+                config = load_scenario(scenario, overrides)
             except ConfigError as err:
                 raise ConfigError(f"tune: pick-up {p} ({pickup}): {err}") from None
             columns = {"trial": trial.index, "round": trial.round, "pickup": p, **trial.params}

@@ -24,6 +24,7 @@ def is_bench_json(path: Path) -> bool:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from heavylift.scenario.changes import as_changes, parse_sets
     from heavylift.studies.benchmark import bench_report, measure_loop
     from heavylift.io.outputs import check_output_file, write_atomically
 
@@ -33,14 +34,15 @@ def _run(args: argparse.Namespace) -> int:
         raise ParameterError(f"--sweep-runs must be in [1, {MAX_SWEEP_RUNS}], got {args.sweep_runs}")
     if args.out is not None:  # before a minute of timing, not after it
         check_output_file(args.out, is_bench_json, "a heavylift bench JSON file")
+    changes = parse_sets(args.overrides)  # the --set arguments, read once
     if args.robot:  # that robot's own pick-up (heavylift.studies.chart.robot_pickup), alone
         from heavylift.studies.chart import robot_pickup
 
         pickup = robot_pickup(args.robot)
         result = measure_loop(rounds=args.rounds, scenario=pickup.scenario,
-                              overrides=list(pickup.overrides) + list(args.overrides))
+                              changes=[*as_changes(pickup.changes), *changes])
     else:  # the default pick-up, and every shipped profile's own under "robots"
-        result = bench_report(rounds=args.rounds, overrides=list(args.overrides),
+        result = bench_report(rounds=args.rounds, changes=changes,
                               progress=lambda what: print(f"bench: {what}", file=sys.stderr, flush=True))
     if args.sweep:
         from heavylift.studies.throughput import throughput_report

@@ -76,7 +76,7 @@ def once(name: str, text: str, values: list) -> list:
 
 def _chart(args: argparse.Namespace) -> int:
     from heavylift.studies.chart import CHART_FILE, chart_cells, load_chart
-    from heavylift.scenario.load import parse_override
+    from heavylift.scenario.changes import as_mapping, parse_sets
     from heavylift.scenario.schema import CONTROLLER_KINDS, PLANNER_KINDS
     from heavylift.reports.chart_plots import write_chart_figures
     from heavylift.studies.executor import make_backend
@@ -109,10 +109,7 @@ def _chart(args: argparse.Namespace) -> int:
             raise ConfigError(f"--controllers: unknown controller {c!r} (known: {', '.join(CONTROLLER_KINDS)})")
     if not controllers:
         raise ConfigError("--controllers: name at least one controller")
-    base = {}
-    for text in args.overrides:
-        keys, value = parse_override(text)
-        base[".".join(keys)] = value
+    base = as_mapping(parse_sets(args.overrides))  # the --set arguments, read once
     from heavylift.studies.chart import chart_jobs
     from heavylift.io.outputs import check_output_dir
 
@@ -139,7 +136,7 @@ def _chart(args: argparse.Namespace) -> int:
         from heavylift.scenario.load import load_scenario
         from heavylift.sim.factories import support_of
 
-        support = support_of(load_scenario(pickup.scenario, list(pickup.overrides))).kind
+        support = support_of(load_scenario(pickup.scenario, pickup.changes)).kind
     figures = write_chart_figures(out, rows, robot_mass=pickup.robot_mass if pickup is not None else None,
                                   table1=pickup is None, support=support)
     print(f"{'planner':<8}{'ctrl':<5}{'radius':>7}{'z':>6}{'x':>6}{'max kg':>9}{'/m_rob':>8}  limited by")

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from heavylift.exceptions import ConfigError
+from heavylift.scenario.changes import Change, parse_sets
 from heavylift.scenario.load import load_scenario
 from heavylift.scenario.schema import CONTROLLER_KINDS, PLANNER_KINDS, Scenario
 
@@ -150,13 +151,14 @@ def compare_configs(args: argparse.Namespace) -> tuple[list[str], dict[str, Scen
     planner_names = parse_planners(args.planners)
     controllers = parse_controllers(args.controllers) if args.controllers is not None else [None]
     scenario, robot = robot_scenario(args.scenario, getattr(args, "robot", None))
+    changes = parse_sets(args.overrides)  # the --set arguments, read once
     planners, configs = [], {}
     for p in planner_names:
         for c in controllers:
             name = p if c is None else (c if len(planner_names) == 1 else f"{p}-{c}")
-            extra = [] if c is None else [f"controller.kind={c}"]
+            extra = () if c is None else (Change("controller.kind", c, "--controllers", f"--controllers {c}"),)
             planners.append(name)
-            configs[name] = load_scenario(scenario, [*robot, *args.overrides, *extra], planner=p, seed=args.seed)
+            configs[name] = load_scenario(scenario, [*robot, *changes, *extra], planner=p, seed=args.seed)
     return planners, configs, (args.robot if robot else None)
 
 

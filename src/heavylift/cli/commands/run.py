@@ -6,6 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from heavylift.scenario.changes import Change, parse_sets
 from heavylift.scenario.load import load_scenario, shipped_scenarios
 from heavylift.scenario.schema import PLANNER_KINDS
 
@@ -23,8 +24,13 @@ def add_scenario_arguments(p: argparse.ArgumentParser) -> None:
                         "(the same as --set robot.spec=...)")
 
 
-def robot_scenario(scenario: str, robot: str | None) -> tuple[str, list[str]]:
-    """The scenario and overrides ``--robot NAME|FILE.yaml`` stands for, as ``heavylift chart``
+def robot_change(robot: str) -> Change:
+    """``--robot NAME|FILE.yaml`` as the change it stands for: ``robot.spec``."""
+    return Change("robot.spec", robot, "--robot", f"--robot {robot}")
+
+
+def robot_scenario(scenario: str, robot: str | None) -> tuple[str, tuple[Change, ...]]:
+    """The scenario and changes ``--robot NAME|FILE.yaml`` stands for, as ``heavylift chart``
     reads it: a scenario ``SCENARIO`` becomes the robot's own ``SCENARIO_NAME`` where one is
     shipped (``pickup`` -> ``pickup_g1``, ``circle`` -> ``circle_talos``); any other scenario (or
     a robot without its own version of it) is run with ``robot.spec=NAME``. A robot that is
@@ -33,7 +39,7 @@ def robot_scenario(scenario: str, robot: str | None) -> tuple[str, list[str]]:
     from heavylift.exceptions import ConfigError, RobotSpecError
 
     if robot is None:
-        return scenario, []
+        return scenario, ()
     if not robot.strip():
         raise ConfigError("--robot: empty; name a shipped profile (heavylift robots) or a mapping YAML")
     from heavylift.robots.checks import load_robot_spec
@@ -44,14 +50,14 @@ def robot_scenario(scenario: str, robot: str | None) -> tuple[str, list[str]]:
         raise ConfigError(f"--robot {robot!r}: {err}") from None
     own = f"{scenario}_{robot}"
     if own in shipped_scenarios():
-        return own, []
-    return scenario, [f"robot.spec={robot}"]
+        return own, ()
+    return scenario, (robot_change(robot),)
 
 
-def scenario_overrides(args: argparse.Namespace) -> list[str]:
-    """The --set overrides with --robot in front (a later --set robot.spec wins)."""
+def scenario_changes(args: argparse.Namespace) -> tuple[Change, ...]:
+    """The --set arguments, read once, with --robot in front (a later --set robot.spec wins)."""
     robot = getattr(args, "robot", None)
-    return ([f"robot.spec={robot}"] if robot else []) + list(args.overrides)
+    return ((robot_change(robot),) if robot else ()) + parse_sets(args.overrides)
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -60,7 +66,7 @@ def _run(args: argparse.Namespace) -> int:
 
     if args.out is not None:
         check_output_dir(args.out, "run")
-    config = load_scenario(args.scenario, scenario_overrides(args), planner=args.planner, seed=args.seed)
+    config = load_scenario(args.scenario, scenario_changes(args), planner=args.planner, seed=args.seed)
     out = Path(args.out) if args.out is not None else default_run_dir(config)
     check_output_dir(out, "run")
     if earlier_folder(out):

@@ -193,11 +193,12 @@ def _launch_passive(model: mujoco.MjModel, data: mujoco.MjData) -> Any:
 
 
 def _view(args: argparse.Namespace) -> int:
+    from heavylift.scenario.changes import parse_sets
     from heavylift.scenario.load import load_scenario
     from heavylift.sim.factories import robot_of
     from heavylift.sim.runner import run_scenario
 
-    config = load_scenario(args.scenario, args.overrides, planner=args.planner, seed=args.seed)
+    config = load_scenario(args.scenario, parse_sets(args.overrides), planner=args.planner, seed=args.seed)
     if not 0.01 <= args.speed <= 100:
         raise ParameterError(f"--speed must be in [0.01, 100] simulated seconds per wall second, got {args.speed}")
     pacer = RealTimePacer(speed=args.speed)
