@@ -122,7 +122,7 @@ def test_support_margins_and_reach_of_a_polygon_and_a_plate():
 
 
 def test_a_run_folder_names_its_robot(tmp_path):
-    from heavylift.core.model import run_robot
+    from heavylift.scenario.run_folder import run_layout as run_robot
 
     assert run_robot(tmp_path).name == "kist19"  # no config.yaml: a folder from before robot.spec
     (tmp_path / "config.yaml").write_text("robot: {spec: g1, model: ''}\n", encoding="utf-8")

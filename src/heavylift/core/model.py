@@ -51,20 +51,6 @@ def nominal_robot_mass(model: str = "", robot: str = "") -> float:
     return RobotModel(robot=layout_for(robot, model)).nominal_mass
 
 
-def run_robot(run_dir: str | Path) -> RobotLayout:
-    """The robot of a run folder, from its ``config.yaml``'s ``robot`` section (the default robot
-    when the file or the section is missing: folders written before ``robot.spec`` existed)."""
-    from heavylift.io.safe_yaml import read_yaml_file
-
-    path = Path(run_dir) / "config.yaml"
-    robot: dict[str, str] = {}
-    if path.is_file():
-        config = read_yaml_file(path, "run config")
-        if isinstance(config, dict) and isinstance(config.get("robot"), dict):
-            robot = config["robot"]
-    return layout_for(str(robot.get("spec") or ""), str(robot.get("model") or ""))
-
-
 def layout_for(spec: str | Path = "", model: str = "", hold: str = "palms") -> RobotLayout:
     """The robot a scenario's ``robot.spec`` (a profile name or mapping YAML; ``""``: the default
     robot) and ``robot.model`` (an MJCF variant written for heavylift; ``""``: the mapping's own)

@@ -28,6 +28,7 @@ from heavylift.exceptions import HeavyliftError, RunFolderError
 from heavylift.io.outputs import MARKER_FILE, check_path_text, write_via
 from heavylift.io.results_table import versions
 from heavylift.robots.spec import SIDES
+from heavylift.scenario.run_folder import CONFIG_FILE
 
 FORMATS = ("parquet", "csv")
 LOG_FILE = "log.npz"
@@ -101,14 +102,15 @@ def run_joint_names(run_dir: Path) -> list[str]:
     """The names of the log's joints, in its order, from the run folder's ``scene.xml``."""
     import mujoco
 
-    from heavylift.core.model import actuated_indices, run_robot
+    from heavylift.core.model import actuated_indices
+    from heavylift.scenario.run_folder import run_layout
 
     path = run_dir / SCENE_FILE
     try:
         model = mujoco.MjModel.from_xml_string(path.read_text(encoding="utf-8"))
     except (OSError, ValueError) as err:
         raise RunFolderError(f"{path}: cannot read the run's scene: {' '.join(str(err).split())}") from None
-    qpos = actuated_indices(model, run_robot(run_dir).joint_names)[0]
+    qpos = actuated_indices(model, run_layout(run_dir).joint_names)[0]
     hinge = {int(model.jnt_qposadr[j]): j for j in range(model.njnt)}
     return [str(model.joint(hinge[int(adr)]).name) for adr in qpos]
 
@@ -122,7 +124,7 @@ def check_run_folder(run_dir: Path) -> Path:
 
 
 #: What a run folder is made of: never an export's target.
-RUN_FOLDER_FILES = (LOG_FILE, SCENE_FILE, "config.yaml", "summary.json", "report.html", MARKER_FILE)
+RUN_FOLDER_FILES = (LOG_FILE, SCENE_FILE, CONFIG_FILE, "summary.json", "report.html", MARKER_FILE)
 
 
 def run_folder_file(target: Path, run_dir: Path) -> str | None:

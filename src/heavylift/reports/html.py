@@ -14,13 +14,13 @@ import math
 from pathlib import Path
 from typing import Any
 
+from heavylift.scenario.run_folder import CONFIG_FILE
 from heavylift.reports.summary_rows import ROWS_BY_KIND, row_labels, scenario_kind, support_label
 
 __all__ = ["REPORT_FILE", "write_report", "report_html"]
 
 REPORT_FILE = "report.html"
 SUMMARY_FILE = "summary.json"
-CONFIG_FILE = "config.yaml"
 SNAPSHOTS_FILE = "snapshots.png"
 VIDEO_FILE = "video.mp4"
 

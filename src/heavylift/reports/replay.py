@@ -15,10 +15,11 @@ import numpy as np
 from numpy.typing import NDArray
 
 from heavylift.analysis.support_metrics import support_margins
-from heavylift.core.model import actuated_indices, run_robot
+from heavylift.core.model import actuated_indices
 from heavylift.exceptions import ModelError, RunFolderError
 from heavylift.robots.layout import RobotLayout
 from heavylift.robots.support import SupportRegion
+from heavylift.scenario.run_folder import run_layout
 from heavylift.sim.feet import BASE_FREE, feet_layout
 from heavylift.sim.scene import finger_qpos_addresses
 
@@ -212,7 +213,7 @@ class Replay:
         if len(self.log["t"]) == 0:
             raise RunFolderError(f"{log_path}: the log is empty")
         self.data = mujoco.MjData(self.model)
-        layout = run_robot(self.run_dir)
+        layout = run_layout(self.run_dir)
         self.qpos_idx = actuated_indices(self.model, layout.joint_names)[0]
         try:
             #: what the robot stands on (the plate, or its soles on the floor)

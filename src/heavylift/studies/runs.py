@@ -35,11 +35,11 @@ from heavylift.reports.summary_rows import (  # noqa: F401  (the CLI's rows, re-
     scenario_kind,
     summary_table,
 )
+from heavylift.scenario.run_folder import CONFIG_FILE
 from heavylift.scenario.schema import Scenario
 from heavylift.sim.runner import RunResult, run_scenario
 
 LOG_FILE = "log.npz"
-CONFIG_FILE = "config.yaml"
 SUMMARY_FILE = "summary.json"
 SCENE_FILE = "scene.xml"
 

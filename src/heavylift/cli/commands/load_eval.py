@@ -15,15 +15,12 @@ def evaluate_run_folder(run_dir: str | Path) -> dict[str, Any]:
     from heavylift.analysis.load_eval import evaluate_load
     from heavylift.exceptions import HeavyliftError
     from heavylift.reports.export import read_run_log
-    from heavylift.scenario.load import load_scenario
-    from heavylift.studies.runs import CONFIG_FILE
+    from heavylift.scenario.run_folder import read_run_scenario, run_config_path
 
     run_dir = Path(run_dir)
     log = read_run_log(run_dir)
-    path = run_dir / CONFIG_FILE
-    if not path.is_file():
-        raise HeavyliftError(f"{run_dir}: not a run folder (needs {CONFIG_FILE})")
-    config = load_scenario(path)
+    config = read_run_scenario(run_dir)
+    path = run_config_path(run_dir)
     if not config.object.present:
         raise HeavyliftError(f"{path}: object.present is false: there is no load to estimate")
     missing = [c for c in ("q", "qdot", "ft", "object_pos", "object_quat", "phase", "phases") if c not in log]
