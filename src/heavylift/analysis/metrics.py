@@ -11,6 +11,7 @@ from numpy.typing import NDArray
 from heavylift.analysis.controller_metrics import controller_metrics, mean_or_nan, tick_statistics
 from heavylift.analysis.friction_metrics import friction_summary, is_friction_study
 from heavylift.analysis.load_eval import load_summary
+from heavylift.analysis.run_summary import RunSummary
 from heavylift.analysis.support_metrics import (  # re-exported: a run's support and tipping numbers
     lowpass as lowpass,
     rim_lift_mm as rim_lift_mm,
@@ -165,8 +166,8 @@ def grip_offset(config: Scenario) -> NDArray[np.float64]:
     return mid
 
 
-def summarize(result: RunResult) -> dict[str, Any]:
-    """The summary.json of a run (keys as in the pick-up issue, plus a few more)."""
+def summarize(result: RunResult) -> RunSummary:
+    """The summary of a run (:class:`RunSummary`: the keys of ``summary.json``, declared there)."""
     config = result.config
     log = result.log.arrays()
     t = log["t"]
@@ -273,7 +274,7 @@ def summarize(result: RunResult) -> dict[str, Any]:
     add_controller_summary(summary, result)
     if result.realtime is not None:  # heavylift run --realtime: deadlines and tick latencies
         summary["realtime"] = result.realtime
-    return summary
+    return RunSummary.from_dict(summary)
 
 
 def add_controller_summary(summary: dict[str, Any], result: RunResult) -> None:

@@ -17,6 +17,8 @@ PNG written under a temporary name and renamed.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import math
 from pathlib import Path
 from typing import Any
@@ -104,7 +106,7 @@ def run_title(config: Scenario) -> str:
     return f"scenario '{config.name}', planner {config.planner.kind}"
 
 
-def _fig4(log: dict[str, NDArray[Any]], config: Scenario, summary: dict[str, Any]) -> Figure:
+def _fig4(log: dict[str, NDArray[Any]], config: Scenario, summary: Mapping[str, Any]) -> Figure:
     t = np.asarray(log["t"], dtype=float)
     palm_d = np.asarray(log["palm_target"], dtype=float)[:, 0]
     palm_a = np.asarray(log["palm"], dtype=float)[:, 0]
@@ -152,7 +154,7 @@ def _fig4(log: dict[str, NDArray[Any]], config: Scenario, summary: dict[str, Any
     return fig
 
 
-def _fig5(log: dict[str, NDArray[Any]], config: Scenario, summary: dict[str, Any]) -> Figure:
+def _fig5(log: dict[str, NDArray[Any]], config: Scenario, summary: Mapping[str, Any]) -> Figure:
     t = np.asarray(log["t"], dtype=float)
     value = tau2(log) / TAU2_UNIT
     inside = turns_mask(log, config)
@@ -183,7 +185,7 @@ def _fig5(log: dict[str, NDArray[Any]], config: Scenario, summary: dict[str, Any
 
 
 def write_circle_figures(out_dir: Path, log: dict[str, NDArray[Any]], config: Scenario,
-                         summary: dict[str, Any]) -> list[Path]:
+                         summary: Mapping[str, Any]) -> list[Path]:
     """Write ``fig4_circle_tracking.png`` and ``fig5_consumed_torque.png`` into ``out_dir``.
 
     Args:

@@ -19,6 +19,8 @@ and, when the scenario has a circle segment (paper Sec. 4.2):
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -62,7 +64,7 @@ class ComparedRun:
     planner: str
     log: dict[str, NDArray[Any]]
     config: Scenario
-    summary: dict[str, Any]
+    summary: Mapping[str, Any]
 
 
 def _colour(planner: str, k: int) -> str:

@@ -19,6 +19,8 @@ actual solid, the CoM black (actual) and orange (desired), phase boundaries thin
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import math
 from pathlib import Path
 from typing import Any
@@ -206,7 +208,7 @@ def write_friction_comparison(path: Path, runs: list[tuple[str, dict[str, np.nda
 
 
 def write_experiment_figures(out_dir: Path, log: dict[str, np.ndarray], config: Scenario,
-                             summary: dict[str, Any] | None = None) -> list[Path]:
+                             summary: Mapping[str, Any] | None = None) -> list[Path]:
     """Write ``fig10_palm_com.png`` and ``fig11_com_vs_xobj.png`` into ``out_dir``; returns their paths."""
     out_dir = Path(out_dir)
     held = held_mask(log, config)

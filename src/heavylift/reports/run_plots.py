@@ -26,6 +26,8 @@ so a crash never leaves a half-written file under the final name.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+
 import math
 from pathlib import Path
 from typing import Any
@@ -105,7 +107,7 @@ _SUMMARY_KEYS = (
 )
 
 
-def _summary_lines(summary: dict[str, Any], limit: int = 12) -> list[str]:
+def _summary_lines(summary: Mapping[str, Any], limit: int = 12) -> list[str]:
     lines: list[str] = []
     shown: set[str] = set()
     for key, label in _SUMMARY_KEYS:
@@ -195,7 +197,7 @@ def fig7_palms(log: dict[str, NDArray[Any]], config: Scenario) -> Figure:
     return fig
 
 
-def fig7_zmp_com(log: dict[str, NDArray[Any]], config: Scenario, summary: dict[str, Any]) -> Figure:
+def fig7_zmp_com(log: dict[str, NDArray[Any]], config: Scenario, summary: Mapping[str, Any]) -> Figure:
     t = channel(log, "t", len(log.get("t", [])))
     n = len(t)
     bounds = support_x_bounds(config)
@@ -357,7 +359,7 @@ def fig8_com_vs_xobj(log: dict[str, NDArray[Any]], config: Scenario) -> Figure:
 
 
 def write_run_figures(
-    out_dir: Path, log: dict[str, np.ndarray], config: Scenario, summary: dict
+    out_dir: Path, log: dict[str, np.ndarray], config: Scenario, summary: Mapping[str, Any]
 ) -> list[Path]:
     """Write ``fig7_palms.png``, ``fig7_zmp_com.png`` and ``fig8_com_vs_xobj.png`` into ``out_dir``.
 

@@ -8,7 +8,7 @@ name (:func:`label_of`), so the page and the terminal say the same thing in the 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 from heavylift.analysis.metrics import NEAR_FAR_DIAMETERS
@@ -78,7 +78,7 @@ FEET_LABELS: dict[str, str] = {
 }
 
 
-def support_label(key: str, label: str, summary: dict[str, Any]) -> str:
+def support_label(key: str, label: str, summary: Mapping[str, Any]) -> str:
     """``label`` worded for the run's support kind: :data:`FEET_LABELS` on feet, else unchanged."""
     return FEET_LABELS.get(key, label) if summary.get("support") == "feet" else label
 
@@ -88,7 +88,7 @@ def support_label(key: str, label: str, summary: dict[str, Any]) -> str:
 ROWS_BY_KIND: dict[str, Sequence[SummaryRow]] = {"pickup": SUMMARY_ROWS, "circle": CIRCLE_ROWS}
 
 
-def scenario_kind(summary: dict[str, Any]) -> str:
+def scenario_kind(summary: Mapping[str, Any]) -> str:
     """``circle`` for a run with circle turns (their metrics are in the summary), else ``pickup``."""
     return "circle" if "tau2_mean_Nm2" in summary else "pickup"
 
@@ -97,7 +97,7 @@ def scenario_kind(summary: dict[str, Any]) -> str:
 LABEL_WIDTH = max(len(label) for rows in ROWS_BY_KIND.values() for _, label, _ in rows)
 
 
-def summary_table(summary: dict[str, Any]) -> str:
+def summary_table(summary: Mapping[str, Any]) -> str:
     """A short plain-text table of the summary numbers its scenario kind is judged by."""
     lines = []
     for key, label, fmt in ROWS_BY_KIND[scenario_kind(summary)]:

@@ -185,7 +185,7 @@ def probe_overrides(cell: ChartCell, mass: float, box: Sequence[float] = CHART_B
     }
 
 
-def failure_mode(summary: dict[str, Any]) -> str:
+def failure_mode(summary: Mapping[str, Any]) -> str:
     """Why a probe failed: the plate tipped (or rocked), the arms ran out of torque, the box slipped
     out, or it never came up."""
     if summary.get("tipped") or summary.get("stopped_early"):
@@ -199,7 +199,7 @@ def failure_mode(summary: dict[str, Any]) -> str:
     return NOT_LIFTED
 
 
-def fail_reason(summary: dict[str, Any]) -> str:
+def fail_reason(summary: Mapping[str, Any]) -> str:
     """One line on why a probe failed: the summary's ``reason`` (else the failure mode), with the
     share of ticks that had a command at a torque limit and the least ZMP margin [m]."""
     text = str(summary.get("reason") or failure_mode(summary))

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -15,6 +16,7 @@ import numpy as np
 import yaml
 
 from heavylift.analysis.metrics import summarize, zmp_from_com_log
+from heavylift.analysis.run_summary import RunSummary
 from heavylift.core.model import nominal_robot_mass
 from heavylift.io.outputs import (
     OutputError,
@@ -68,7 +70,7 @@ def earlier_folder(path: Path) -> bool:
 def json_safe(value: Any) -> Any:
     if isinstance(value, float) and not math.isfinite(value):
         return None
-    if isinstance(value, dict):
+    if isinstance(value, Mapping):  # a dict, or a RunSummary (its keys, in summary.json's order)
         return {k: json_safe(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
         return [json_safe(v) for v in value]
@@ -77,7 +79,7 @@ def json_safe(value: Any) -> Any:
     return value
 
 
-def write_run(result: RunResult, out_dir: Path, plots: bool = True, video: bool = False) -> dict[str, Any]:
+def write_run(result: RunResult, out_dir: Path, plots: bool = True, video: bool = False) -> RunSummary:
     """Write ``result`` into ``out_dir`` atomically and return its summary.
 
     ``report.html`` is always written; ``video`` adds ``video.mp4`` and ``snapshots.png``
@@ -123,7 +125,7 @@ def write_run(result: RunResult, out_dir: Path, plots: bool = True, video: bool 
 
 
 def run_to_folder(config: Scenario, out_dir: Path | None = None, progress: bool = False,
-                  plots: bool = True, video: bool = False, realtime: bool = False) -> tuple[dict[str, Any], Path]:
+                  plots: bool = True, video: bool = False, realtime: bool = False) -> tuple[RunSummary, Path]:
     """Simulate ``config`` and write its run folder; returns (summary, folder). ``realtime``: pace
     the loop to the wall clock (:func:`heavylift.sim.runner.run_scenario`)."""
     from heavylift.scenario.bounds import run_folder_bytes

@@ -50,7 +50,7 @@ def run_config(config: Scenario) -> tuple[dict[str, Any], dict[str, Any]]:
     from heavylift.sim.runner import run_scenario
 
     result = run_scenario(config)
-    summary = summarize(result)
+    summary = summarize(result).to_dict()  # a row of the table: the summary's keys, then one more
     summary["torque_sq_mean"] = summary["tau2_mean_run_Nm2"]  # the same mean Στ² over the run, kept by name
     timings = {key: summary.pop(key) for key in TIMING_KEYS if key in summary}
     for key in CLOCK_STATS_KEYS:

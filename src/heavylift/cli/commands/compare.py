@@ -14,10 +14,11 @@ import json
 import math
 import multiprocessing
 import sys
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from heavylift.analysis.run_summary import RunSummary
 from heavylift.exceptions import ConfigError
 from heavylift.scenario.changes import Change, parse_sets
 from heavylift.scenario.load import load_scenario
@@ -82,7 +83,7 @@ def parse_controllers(text: str) -> list[str]:
     return names
 
 
-def _run_one(config: Scenario, out_dir: str) -> dict[str, Any]:
+def _run_one(config: Scenario, out_dir: str) -> RunSummary:
     """One planner's run folder (a top-level function, so spawned workers can import it)."""
     from heavylift.studies.runs import run_to_folder
 
@@ -90,7 +91,7 @@ def _run_one(config: Scenario, out_dir: str) -> dict[str, Any]:
     return summary
 
 
-def ratios(summaries: dict[str, dict[str, Any]], planners: list[str]) -> dict[str, float]:
+def ratios(summaries: Mapping[str, Mapping[str, Any]], planners: list[str]) -> dict[str, float]:
     """Consumed-torque ratios of the first planner to the last (e.g. ``tau2_near_Nm2`` BPB/BP)."""
     if len(planners) < 2:
         return {}
@@ -103,7 +104,7 @@ def ratios(summaries: dict[str, dict[str, Any]], planners: list[str]) -> dict[st
     return out
 
 
-def format_table(summaries: dict[str, dict[str, Any]], planners: list[str]) -> str:
+def format_table(summaries: Mapping[str, Mapping[str, Any]], planners: list[str]) -> str:
     """The key summary numbers, one column per planner."""
     circle = any("tau2_mean_Nm2" in summaries[p] for p in planners)
     rows = [f"  {'':<18}" + "".join(f"{p:>12}" for p in planners)]
