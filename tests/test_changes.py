@@ -17,8 +17,8 @@ def test_a_set_argument_is_read_once_into_a_typed_change_that_names_it():
 def test_a_mapping_applies_the_same_as_the_set_arguments_that_spell_it():
     tasks = [{"phase": "settle", "hold": 1.0}, {"phase": "hold", "hold": 2.0}]
     typed = load_scenario("pickup_quick", {"object.mass": 12.5, "planner.kind": "bp", "tasks": tasks})
-    spelled = load_scenario("pickup_quick", parse_sets(["object.mass=12.5", "planner.kind=bp",
-                                                        "tasks=[{phase: settle, hold: 1.0}, {phase: hold, hold: 2.0}]"]))
+    texts = ["object.mass=12.5", "planner.kind=bp", "tasks=[{phase: settle, hold: 1.0}, {phase: hold, hold: 2.0}]"]
+    spelled = load_scenario("pickup_quick", parse_sets(texts))
     assert typed == spelled
     assert typed.object.mass == 12.5 and typed.planner.kind == "bp" and typed.tasks[1].hold == 2.0
 
