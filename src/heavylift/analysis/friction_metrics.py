@@ -72,7 +72,8 @@ def friction_held(log: dict[str, NDArray[Any]], breakaway_velocity: float, start
     return (t >= start_s) & still & (error > error_floor)
 
 
-def friction_summary(log: dict[str, NDArray[Any]], config: Scenario, start_s: float) -> dict[str, Any]:
+def friction_summary(log: dict[str, NDArray[Any]], config: Scenario, start_s: float,
+                     robot: RobotLayout | None = None) -> dict[str, Any]:
     """The summary numbers of the friction-held sections, beside the whole run's CoM x error.
 
     Keys: ``friction_enabled``, ``friction_compensation``, ``friction_held_time_s`` (total time
@@ -81,7 +82,8 @@ def friction_summary(log: dict[str, NDArray[Any]], config: Scenario, start_s: fl
     """
     t = log["t"].astype(float)
     dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
-    held = friction_held(log, config.friction.stribeck_velocity, start_s, pitch_joints(robot_of_config(config)))
+    joints = pitch_joints(robot if robot is not None else robot_of_config(config))  # robot: the run's own
+    held = friction_held(log, config.friction.stribeck_velocity, start_s, joints)
     error = np.abs(com_x_error(log))
     active = (t >= start_s) & np.isfinite(error)
     held &= np.isfinite(error)

@@ -171,7 +171,8 @@ def summarize(result: RunResult) -> RunSummary:
     config = result.config
     log = result.log.arrays()
     t = log["t"]
-    region = support_of(config)
+    robot = result.robot  # resolved once, when the run's scene was built
+    region = support_of(config, robot)
     radius = config.plate.radius
     tilt = log["plate_tilt"].astype(float)
     max_tilt = float(np.nanmax(tilt)) if len(tilt) else math.nan
@@ -182,7 +183,7 @@ def summarize(result: RunResult) -> RunSummary:
     # the balance guard's view: the F/T ZMP margin low-passed as it filters it (heavylift.core.safety.zmp_watch);
     # one sample of 3 N F/T noise moves the ZMP by ~4 mm
     margin = lowpass(margin_raw, config.simulation.timestep, config.safety.balance.zmp_filter_s)
-    layout = result.scene.spec.layout()
+    layout = robot
     if region.kind == "feet" and layout.built is not None:
         # on feet the logged 'plate' pose is the base's; a sole leaving the floor is the tipping
         rim = sole_lift_mm(log["plate_pos"], log["plate_quat"], feet_layout(layout.built))
@@ -195,7 +196,7 @@ def summarize(result: RunResult) -> RunSummary:
         "scenario": config.name,
         "planner": config.planner.kind,
         "seed": config.seed,
-        "robot": result.scene.spec.layout().name,
+        "robot": robot.name,
         "support": region.kind,
         "success": False,
         "tipped": tipped,
@@ -261,13 +262,13 @@ def summarize(result: RunResult) -> RunSummary:
         summary["success"] = bool(not tipped and not result.stopped_early)
     windows = circle_windows(config, result.phase_starts)
     if windows:
-        summary.update(circle_metrics(log, windows, result.scene.spec.layout().joint_names, near_far_x(config)))
+        summary.update(circle_metrics(log, windows, robot.joint_names, near_far_x(config)))
         # the circle's task is its turns: a run that ended before them (fall, safe state) failed
         summary["circle_complete"] = bool(len(t) and t[-1] >= max(end for _, end in windows) - 1e-9)
         summary["success"] = bool(summary["success"] and summary["circle_complete"])
     if is_friction_study(config) and len(t):  # the Table 2 experiment: CoM lag where friction holds
         start_s = result.phase_starts[min(1, len(result.phase_starts) - 1)][0]
-        summary.update(friction_summary(log, config, start_s=start_s))
+        summary.update(friction_summary(log, config, start_s=start_s, robot=robot))
     summary.update(load_summary(dict(log, phases=np.array(result.log.phases)), config))
     summary.update(controller_metrics(log, result.log.phases))
     add_safety_summary(summary, result, log)

@@ -36,10 +36,11 @@ def robot_of(config: Scenario) -> RobotLayout:
     return layout_for(config.robot.spec, config.robot.model, config.grasp.hold)
 
 
-def support_of(config: Scenario) -> SupportRegion:
+def support_of(config: Scenario, robot: RobotLayout | None = None) -> SupportRegion:
     """The support region of a run: the scenario's plate (a disk of ``plate.radius``) for a robot
-    on a plate, the robot's own soles' hull for ``support.kind: feet``."""
-    layout = robot_of(config)
+    on a plate, the robot's own soles' hull for ``support.kind: feet`` (``robot``: the run's robot,
+    already resolved; default :func:`robot_of` the scenario)."""
+    layout = robot if robot is not None else robot_of(config)
     if layout.support.kind == "plate":
         return SupportRegion("plate", float(config.plate.radius), None, None)
     return layout.support

@@ -21,6 +21,7 @@ from heavylift.core.loop import ControlLoop
 from heavylift.core.model import DEFAULT_SPEC, RobotModel
 from heavylift.core.safety import ABORTING, NORMAL, SafetyMonitor, SafetyOutcome
 from heavylift.core.planning.sequencer import TaskSequencer, palm_orientation
+from heavylift.robots.layout import RobotLayout
 from heavylift.robots.spec import SIDES
 from heavylift.exceptions import ConfigError
 from heavylift.io.runlog import RunLog
@@ -53,6 +54,13 @@ class RunResult:
     #: ``--realtime``: the paced loop's deadlines and tick latencies
     #: (:meth:`heavylift.sim.realtime.DeadlineStats.summary`); None when run as fast as possible
     realtime: dict[str, Any] | None = None
+
+    @property
+    def robot(self) -> RobotLayout:
+        """The robot this run simulated and controlled: the one its scene was built from, resolved
+        once from ``robot.spec`` (:func:`heavylift.sim.factories.robot_of`); what is read of a run
+        afterwards (its summary, its figures) takes the robot from here, not from the name again."""
+        return self.scene.spec.layout()
 
 
 @dataclass
