@@ -23,9 +23,7 @@ from typing import Any
 from heavylift.core.safety.faults import check_faults
 from heavylift.exceptions import ConfigError, check_known_keys, excerpt, names_a_file
 from heavylift.io.safe_yaml import read_yaml_file
-from heavylift.scenario.changes import MAX_OVERRIDE_CHARS as MAX_OVERRIDE_CHARS  # re-exported
 from heavylift.scenario.changes import Change, Changes, as_changes, plain
-from heavylift.scenario.changes import parse_override as parse_override  # re-exported
 from heavylift.scenario.schema import SCHEMA, Field, Scenario, non_negative, number, vector
 from heavylift.scenario.segments import CIRCLE_KEYS, GRIP_COMMANDS, SEGMENT_KEYS
 from heavylift.robots.spec import RobotSpec
