@@ -11,6 +11,7 @@ from numpy.typing import NDArray
 from heavylift.analysis.controller_metrics import controller_metrics, mean_or_nan, tick_statistics
 from heavylift.analysis.friction_metrics import friction_summary, is_friction_study
 from heavylift.analysis.load_eval import load_summary
+from heavylift.analysis.run_summary import RunSummary
 from heavylift.analysis.support_metrics import (  # re-exported: a run's support and tipping numbers
     lowpass as lowpass,
     rim_lift_mm as rim_lift_mm,
@@ -166,12 +167,13 @@ def grip_offset(config: Scenario) -> NDArray[np.float64]:
     return mid
 
 
-def summarize(result: RunResult) -> dict[str, Any]:
-    """The summary.json of a run (keys as in the pick-up issue, plus a few more)."""
+def summarize(result: RunResult) -> RunSummary:
+    """The summary of a run (:class:`RunSummary`: the keys of ``summary.json``, declared there)."""
     config = result.config
     log = result.log.arrays()
     t = log["t"]
-    region = support_of(config)
+    robot = result.robot  # resolved once, when the run's scene was built
+    region = support_of(config, robot)
     radius = config.plate.radius
     tilt = log["plate_tilt"].astype(float)
     max_tilt = float(np.nanmax(tilt)) if len(tilt) else math.nan
@@ -182,7 +184,7 @@ def summarize(result: RunResult) -> dict[str, Any]:
     # the balance guard's view: the F/T ZMP margin low-passed as it filters it (heavylift.core.safety.zmp_watch);
     # one sample of 3 N F/T noise moves the ZMP by ~4 mm
     margin = lowpass(margin_raw, config.simulation.timestep, config.safety.balance.zmp_filter_s)
-    layout = result.scene.spec.layout()
+    layout = robot
     if region.kind == "feet" and layout.built is not None:
         # on feet the logged 'plate' pose is the base's; a sole leaving the floor is the tipping
         rim = sole_lift_mm(log["plate_pos"], log["plate_quat"], feet_layout(layout.built))
@@ -195,7 +197,7 @@ def summarize(result: RunResult) -> dict[str, Any]:
         "scenario": config.name,
         "planner": config.planner.kind,
         "seed": config.seed,
-        "robot": result.scene.spec.layout().name,
+        "robot": robot.name,
         "support": region.kind,
         "success": False,
         "tipped": tipped,
@@ -261,20 +263,20 @@ def summarize(result: RunResult) -> dict[str, Any]:
         summary["success"] = bool(not tipped and not result.stopped_early)
     windows = circle_windows(config, result.phase_starts)
     if windows:
-        summary.update(circle_metrics(log, windows, result.scene.spec.layout().joint_names, near_far_x(config)))
+        summary.update(circle_metrics(log, windows, robot.joint_names, near_far_x(config)))
         # the circle's task is its turns: a run that ended before them (fall, safe state) failed
         summary["circle_complete"] = bool(len(t) and t[-1] >= max(end for _, end in windows) - 1e-9)
         summary["success"] = bool(summary["success"] and summary["circle_complete"])
     if is_friction_study(config) and len(t):  # the Table 2 experiment: CoM lag where friction holds
         start_s = result.phase_starts[min(1, len(result.phase_starts) - 1)][0]
-        summary.update(friction_summary(log, config, start_s=start_s))
+        summary.update(friction_summary(log, config, start_s=start_s, robot=robot))
     summary.update(load_summary(dict(log, phases=np.array(result.log.phases)), config))
     summary.update(controller_metrics(log, result.log.phases))
     add_safety_summary(summary, result, log)
     add_controller_summary(summary, result)
     if result.realtime is not None:  # heavylift run --realtime: deadlines and tick latencies
         summary["realtime"] = result.realtime
-    return summary
+    return RunSummary.from_dict(summary)
 
 
 def add_controller_summary(summary: dict[str, Any], result: RunResult) -> None:

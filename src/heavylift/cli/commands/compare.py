@@ -14,11 +14,13 @@ import json
 import math
 import multiprocessing
 import sys
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from heavylift.analysis.run_summary import RunSummary
 from heavylift.exceptions import ConfigError
+from heavylift.scenario.changes import Change, parse_sets
 from heavylift.scenario.load import load_scenario
 from heavylift.scenario.schema import CONTROLLER_KINDS, PLANNER_KINDS, Scenario
 
@@ -81,7 +83,7 @@ def parse_controllers(text: str) -> list[str]:
     return names
 
 
-def _run_one(config: Scenario, out_dir: str) -> dict[str, Any]:
+def _run_one(config: Scenario, out_dir: str) -> RunSummary:
     """One planner's run folder (a top-level function, so spawned workers can import it)."""
     from heavylift.studies.runs import run_to_folder
 
@@ -89,7 +91,7 @@ def _run_one(config: Scenario, out_dir: str) -> dict[str, Any]:
     return summary
 
 
-def ratios(summaries: dict[str, dict[str, Any]], planners: list[str]) -> dict[str, float]:
+def ratios(summaries: Mapping[str, Mapping[str, Any]], planners: list[str]) -> dict[str, float]:
     """Consumed-torque ratios of the first planner to the last (e.g. ``tau2_near_Nm2`` BPB/BP)."""
     if len(planners) < 2:
         return {}
@@ -102,7 +104,7 @@ def ratios(summaries: dict[str, dict[str, Any]], planners: list[str]) -> dict[st
     return out
 
 
-def format_table(summaries: dict[str, dict[str, Any]], planners: list[str]) -> str:
+def format_table(summaries: Mapping[str, Mapping[str, Any]], planners: list[str]) -> str:
     """The key summary numbers, one column per planner."""
     circle = any("tau2_mean_Nm2" in summaries[p] for p in planners)
     rows = [f"  {'':<18}" + "".join(f"{p:>12}" for p in planners)]
@@ -150,13 +152,14 @@ def compare_configs(args: argparse.Namespace) -> tuple[list[str], dict[str, Scen
     planner_names = parse_planners(args.planners)
     controllers = parse_controllers(args.controllers) if args.controllers is not None else [None]
     scenario, robot = robot_scenario(args.scenario, getattr(args, "robot", None))
+    changes = parse_sets(args.overrides)  # the --set arguments, read once
     planners, configs = [], {}
     for p in planner_names:
         for c in controllers:
             name = p if c is None else (c if len(planner_names) == 1 else f"{p}-{c}")
-            extra = [] if c is None else [f"controller.kind={c}"]
+            extra = () if c is None else (Change("controller.kind", c, "--controllers", f"--controllers {c}"),)
             planners.append(name)
-            configs[name] = load_scenario(scenario, [*robot, *args.overrides, *extra], planner=p, seed=args.seed)
+            configs[name] = load_scenario(scenario, [*robot, *changes, *extra], planner=p, seed=args.seed)
     return planners, configs, (args.robot if robot else None)
 
 
