@@ -45,3 +45,21 @@ def test_its_json_is_the_json_of_the_mapping_it_was_built_from():
              "object_target_m": [0.2, 0.0, 0.6], "faults": [], "reason": None,
              "controller_tick_us": {"median": 30.0, "p99": math.inf}}
     assert json.dumps(json_safe(RunSummary.from_dict(built)), indent=2) == json.dumps(json_safe(built), indent=2)
+
+
+def test_a_controller_declares_its_own_keys_and_they_sit_after_controller(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A registered controller's ``summary_keys`` are summary keys (its file is the one place), written
+    right after ``controller``; the same key without a controller declaring it is refused."""
+    from heavylift.core.control import registry
+
+    class Toy:
+        summary_keys = ("toy_ticks",)
+
+    data = {"controller_tick_us": {"median": 1.0}, "toy_ticks": 7, "controller": "toy", "scenario": "s"}
+    with pytest.raises(KeyError, match="toy_ticks"):
+        RunSummary.from_dict(data)
+    monkeypatch.setitem(registry.CONTROLLERS, "toy", Toy)  # type: ignore[arg-type]
+    record = RunSummary.from_dict(data)
+    keys = list(record)
+    assert keys.index("toy_ticks") == keys.index("controller") + 1 < keys.index("controller_tick_us")
+    assert record["toy_ticks"] == 7 and record.replace(toy_ticks=8)["toy_ticks"] == 8

@@ -6,7 +6,9 @@ declared here once, in the order the file holds them.
 tuning, ``report.html``) read its fields, or its keys: a :class:`RunSummary` is a read-only mapping
 of the keys the run has (a key the run does not have, e.g. ``object_lift_m`` of a run without a
 box, is :data:`ABSENT`, and not in the mapping, nor in the file). A key that is not declared here
-is an error where the summary is made, so the keys a run can have are this module's fields.
+is an error where the summary is made, so the keys a run can have are this module's fields and
+the keys each registered controller declares (its class's ``summary_keys``: a new controller's
+keys live in its own file).
 """
 
 from __future__ import annotations
@@ -15,6 +17,8 @@ import dataclasses
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
+
+from heavylift.core.control.registry import summary_keys as controller_summary_keys
 
 
 class _Absent:
@@ -137,41 +141,59 @@ class RunSummary(Mapping[str, Any]):
     reason: str | None = ABSENT
     # the controller and its clock (heavylift.analysis.metrics.add_controller_summary)
     controller: str = ABSENT
-    qp_solver: str | None = ABSENT
-    qp_solve_failures: int | None = ABSENT
-    qp_solve_us: dict[str, float] | None = ABSENT
+    # here, in the file: each registered controller's own keys (its ``summary_keys``: the QP's
+    # ``qp_solver``, ``qp_solve_failures``, ``qp_solve_us``), declared by the controller's class in
+    # heavylift.core.control.registry, null in a run of another kind (``controller_keys``)
     controller_tick_us: dict[str, float] = ABSENT
     # heavylift run --realtime
     realtime: dict[str, Any] = ABSENT
+    #: the registered controllers' keys and values, in the registry's order (see ``controller``)
+    controller_keys: Mapping[str, Any] = dataclasses.field(default_factory=dict)
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> RunSummary:
         """From a mapping of its keys (any subset); a key not declared here is a ``KeyError``."""
-        unknown = [k for k in data if k not in SUMMARY_KEYS]
+        declared = controller_summary_keys()
+        unknown = [k for k in data if k not in SUMMARY_KEYS and k not in declared]
         if unknown:
-            raise KeyError(f"not a key of the run summary (heavylift.analysis.run_summary): {unknown[0]!r}")
-        return cls(**data)
+            raise KeyError(f"not a key of the run summary (heavylift.analysis.run_summary) nor of a "
+                           f"registered controller: {unknown[0]!r}")
+        own = {k: v for k, v in data.items() if k in SUMMARY_KEYS}
+        return cls(**own, controller_keys={k: data[k] for k in declared if k in data})
 
     def to_dict(self) -> dict[str, Any]:
         """The keys the run has, in ``summary.json``'s order (values as they are: NaN stays NaN)."""
-        return {k: getattr(self, k) for k in SUMMARY_KEYS if getattr(self, k) is not ABSENT}
+        return dict(self._items())
+
+    def _items(self) -> Iterator[tuple[str, Any]]:
+        for key in SUMMARY_KEYS:
+            value = getattr(self, key)
+            if value is not ABSENT:
+                yield key, value
+            if key == "controller":
+                yield from self.controller_keys.items()
 
     def replace(self, **changes: Any) -> RunSummary:
         """A copy with ``changes`` (a key set to :data:`ABSENT` is dropped)."""
-        return dataclasses.replace(self, **changes)
+        own = {k: v for k, v in changes.items() if k in SUMMARY_KEYS}
+        extra = {k: v for k, v in changes.items() if k not in SUMMARY_KEYS}
+        if extra:
+            merged = {**self.controller_keys, **extra}
+            own["controller_keys"] = {k: v for k, v in merged.items() if v is not ABSENT}
+        return dataclasses.replace(self, **own)
 
     def __getitem__(self, key: str) -> Any:
-        value = getattr(self, key, ABSENT) if key in SUMMARY_KEYS else ABSENT
+        value = getattr(self, key, ABSENT) if key in SUMMARY_KEYS else self.controller_keys.get(key, ABSENT)
         if value is ABSENT:
             raise KeyError(key)
         return value
 
     def __iter__(self) -> Iterator[str]:
-        return (k for k in SUMMARY_KEYS if getattr(self, k) is not ABSENT)
+        return (k for k, _ in self._items())
 
     def __len__(self) -> int:
         return sum(1 for _ in self)
 
 
 #: Every key a run summary may have, in ``summary.json``'s order.
-SUMMARY_KEYS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(RunSummary))
+SUMMARY_KEYS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(RunSummary) if f.name != "controller_keys")
