@@ -270,3 +270,37 @@ def test_g1_pickup_with_the_trunk_posture_held_keeps_the_waist_off_its_stops() -
     assert abs(off[0] - off[1]) < 0.005
     assert summary["success"] and summary["object_target_error_m"] < 0.01
     assert summary["object_slip_m"] < 0.002 and summary["qp_solve_failures"] == 0
+
+
+def test_the_grip_rule_sets_the_squeeze_the_qp_feeds_forward() -> None:
+    """``grasp.squeeze: estimate`` with the QP (docs/grasp.md): palms blocked 4 cm short of targets
+    past the box faces (beyond 2·d_0) press with the grip rule's force along their normals, not the
+    springs' K·(excess); the difference (N − s)·b, b = J_lᵀ·n_l + J_rᵀ·n_r, is all that changes
+    in the torque offset and the torque rows' bounds."""
+    springs = pickup_qp_controller([])
+    grip = pickup_qp_controller(["grasp.squeeze=estimate"])
+    q = springs.robot.home_pose()
+    fz = springs.robot.mass * 9.81
+    for ctrl in (springs, grip):
+        ctrl.robot.update(q, np.zeros_like(q))
+        inward = {"left": np.array([0.0, -0.04, 0.0]), "right": np.array([0.0, 0.04, 0.0])}
+        targets = HandTargets(position={s: ctrl.robot.palm_position(s) + inward[s] for s in SIDES},
+                              velocity={s: np.zeros(3) for s in SIDES},
+                              rotation={s: ctrl.robot.palm_rotation(s).copy() for s in SIDES})
+        for _ in range(3):
+            ctrl.step(q, np.zeros_like(q), fz, targets, 0.0)
+    assert np.all(np.isnan(springs.squeeze))
+    demand, capacity, applied = grip.squeeze
+    assert applied == pytest.approx(min(demand, capacity))
+    robot = grip.robot
+    normals = np.einsum("kij,kj->ki", robot.palm_rotations(), grip._pad_normals)
+    pressed = 0.5 * sum(float(grip.palm_force[i] @ normals[i]) for i in range(2))
+    spring = 0.5 * sum(float(springs.palm_force[i] @ normals[i]) for i in range(2))
+    assert pressed == pytest.approx(applied, rel=1e-9)
+    assert abs(spring - applied) > 1.0  # the springs alone would squeeze otherwise
+    jac = robot.jacobian
+    rows = [grip.tasks.position_rows(s) for s in SIDES]
+    unit = jac[rows[0]].T @ normals[0] + jac[rows[1]].T @ normals[1]
+    assert np.allclose(grip.offset - springs.offset, (applied - spring) * unit, atol=1e-9)
+    n = len(q)
+    assert np.allclose(springs.upper[n:2 * n] - grip.upper[n:2 * n], (applied - spring) * unit, atol=1e-9)

@@ -181,9 +181,6 @@ def _check_grip_and_friction(where: str, config: dict[str, Any]) -> None:
         if "grip" in seg and seg["grip"] not in GRIP_COMMANDS:
             raise ConfigError(f"{where}: tasks[{i}].grip must be one of {', '.join(GRIP_COMMANDS)}, "
                               f"got {excerpt(seg['grip'])}")
-    if config["grasp"]["squeeze"] == "estimate" and config["controller"]["kind"] != "jt":
-        raise ConfigError(f"{where}: grasp.squeeze: estimate is eq. 8's (controller.kind: jt); the QP squeezes "
-                          "with its palm springs (grasp.squeeze: springs, docs/grasp.md)")
     friction = config["friction"]
     if friction["coulomb_pct"] > friction["static_pct"]:
         raise ConfigError(f"{where}: friction.coulomb_pct ({friction['coulomb_pct']}) must not exceed "

@@ -44,6 +44,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from heavylift.core.control.grip import squeeze_capacity
 from heavylift.core.control.whole_body import GRAVITY, HandTargets, WholeBodyController
 from heavylift.core.control.qp.problem import FixedBaseDynamics, ZmpRows, support_halfspaces, zmp_of_acceleration
 from heavylift.core.control.qp.solve import NO_BOUND, QpSolver
@@ -322,6 +323,8 @@ class QpController(WholeBodyController):
         self.spring_scale = self._fill_qp(
             self._ws_data, self._ws_index, J, q, qdot, self._error, self._rate, dyn.mass_matrix, dyn.bias,
             robot.com, robot.palm_positions(), self.com_desired, velocity["left"], velocity["right"], self.posture)
+        if self.grip is not None:  # grasp.squeeze: estimate: the grip rule's force in place of the springs'
+            self._drive_grip(par[2])
         flags[3] = 1  # the targets' velocities are known from now on
         flags[4] = self.planner is not None  # and the CoM reference's (when there is one)
         load = self._load
@@ -332,6 +335,52 @@ class QpController(WholeBodyController):
             self._observe_zmp(load)
             upper = self.upper
             upper[2 * n:] -= self._zmp_force_z * (self.zmp.normals @ self.zmp_disturbance)
+
+    def _drive_grip(self, lift_each: float) -> None:
+        """Put the grip rule's squeeze (docs/grasp.md) into the tick's QP in place of the springs'.
+
+        The kernel turned each pad's error beyond d_0 into a spring force f_i fed forward as J_iᵀ·f_i
+        (inside the torque offset, the torque rows and the effort cost). Its squeeze s is the mean
+        inward component f_i·n_i (n_i the pads' normals, facing the box; ``lift_each`` [N], the
+        fed-forward weight on f_i,z, taken out first). As in eq. 8
+        (:meth:`~heavylift.core.control.whole_body.WholeBodyController._grip_squeeze`), once the pads
+        are blocked past d_0 (fully past 2·d_0) the rule's force N takes over: f_i += (N − s)·n_i,
+        and Δτ = (N − s)·b, b = J_lᵀ·n_l + J_rᵀ·n_r, enters the offset, both torque rows and the
+        effort cost's linear term (τ = M_eff·q̈ + offset). N is capped by what the arm joints can
+        add to their static load (g(q) and half the estimated weight at each pad) within their
+        limits (:func:`heavylift.core.control.grip.squeeze_capacity`). The ZMP rows do not change:
+        a squeeze is internal to robot and box."""
+        grip, robot, ws, n = self.grip, self.robot, self.workspace, self._n
+        assert grip is not None
+        normals = np.einsum("kij,kj->ki", robot.palm_rotations(), self._pad_normals)
+        rows = self._pos_rows
+        err = self._error  # eq. 8's task errors, before the kernel's dead band
+        depth = 0.5 * float(err[rows[0]] @ normals[0] + err[rows[1]] @ normals[1])
+        force = ws.force
+        spring = 0.5 * sum(float(force[i] @ normals[i]) - lift_each * float(normals[i, 2]) for i in range(2))
+        band = grip.settings.contact_band
+        blend = min(max((depth - band) / band, 0.0), 1.0)
+        demand = grip.update(self.mass_estimate, blend >= 1.0)
+        jac = robot.jacobian
+        unit = jac[rows[0]].T @ normals[0] + jac[rows[1]].T @ normals[1]
+        share = 0.5 * max(self.mass_estimate, 0.0) * GRAVITY  # each pad's half of the estimated weight [N]
+        static = robot.gravity + share * (jac[rows[0].start + 2] + jac[rows[1].start + 2])
+        arms = self._arm_joints
+        capacity = squeeze_capacity(static[arms], unit[arms], robot.torque_limit[arms], grip.settings.torque_headroom)
+        applied = grip.apply(capacity)
+        squeeze = (1.0 - blend) * spring + blend * applied
+        self.squeeze[0], self.squeeze[1], self.squeeze[2] = demand, capacity, squeeze
+        delta = squeeze - spring
+        if delta == 0.0:
+            return
+        d_tau = delta * unit
+        force += delta * normals
+        ws.spring += d_tau
+        ws.offset += d_tau
+        self.upper[n:2 * n] -= d_tau
+        self.lower[n:2 * n] -= d_tau
+        if self._par[8] > 0:  # the torque cost: f += M_effᵀ·D·Δτ
+            self.f += self.mass_matrix.T @ (ws.tau_w * d_tau)
 
     def _observe_zmp(self, load: NDArray[np.float64]) -> None:
         """Update the ZMP disturbance: measured (F/T) minus what last tick's q̈ predicted [m].
