@@ -5,16 +5,22 @@
 # (talos.yaml's pickup: section).
 name: pickup_talos_heavy
 description: >-
-  PAL TALOS on its own feet lifts a 4 kg box of unknown mass, 0.44 m wide, held between its
-  forearms near the elbows, the squeeze from the mass estimate; BPB planner, two ankle F/T sensors.
+  PAL TALOS on its own feet lifts a 6 kg box of unknown mass, 0.44 m wide, held low and close
+  between its forearms near the elbows, the squeeze from the mass estimate; BPB planner, two ankle
+  F/T sensors, every safety screen on.
 seed: 0
 robot:
   spec: talos
 object:
-  mass: 4.0
+  mass: 6.0
   size: [0.16, 0.44, 0.16]
-  x: 0.30
-  z: 1.22
+  # low and close (docs/robots-compared.md, "Where TALOS's torque goes"): at (0.30, 1.22) m the
+  # elbows rose forward and the arm's own weight held arm_*_2_joint at 20-21 of its 22.32 N·m before
+  # any box; 3 cm nearer and 10 cm lower the upper arms hang nearer vertical (arm_*_2 7 N·m at 6 kg)
+  # and the squeeze's lever about the shoulders' vertical arm_*_1 axis is shorter. Nearer than
+  # x 0.27 m the box's stand meets the knees.
+  x: 0.27
+  z: 1.12
   friction: 0.8
 planner:
   # the box held near the chest: eq. 1's half-way point nearer the body than the palm pick-up's
@@ -31,14 +37,6 @@ controller:
   hand_stiffness: [800, 300, 800, 5, 5, 5]
   hand_damping: [60, 30, 60, 0.3, 0.3, 0.3]
   com_stiffness: [1000, 500, 500]
-safety:
-  # The safety layer's "can I lift it?" check (docs/safety.md) predicts arm_left_2_joint at 22.8-24.2
-  # N·m of its 22.32 at this task's last waypoints (its static pose of eq. 8 for the pads), and sets
-  # the box down; the run itself holds and lifts the 4 kg box with no command at a torque limit
-  # (docs/robots-compared.md, "Payload per hold"). Off here until its pose prediction agrees with
-  # the forearm hold's; every other screen stays on.
-  lift_check:
-    enabled: false
 grasp:
   hold: forearms
   squeeze: estimate
@@ -52,6 +50,9 @@ tasks:
   - {phase: grasp, frame: object, left: [0.0, 0.17, 0.0], right: [0.0, -0.17, 0.0], move: 2.0, hold: 1.5}
   - {phase: lift, raise: 0.08, move: 5.0, hold: 1.0}
   # straight up: a pull towards the chest held the shoulders' arm_*_1_joint at its 44.6 N·m
-  - {phase: lift, frame: object, left: [0.0, 0.17, 0.10], right: [0.0, -0.17, 0.10], move: 5.0,
+  # then eq. 8's feed-forward at the height of the first raise: asked 10 cm, the box rose 5.3 cm and
+  # ended 49.98 mm from the target (tolerance 50 mm), the pads' springs pulling on what they could
+  # not reach
+  - {phase: lift, frame: object, left: [0.0, 0.17, 0.08], right: [0.0, -0.17, 0.08], move: 5.0,
      feedforward: true}
   - {phase: hold, hold: 5.0}
