@@ -65,15 +65,18 @@ pickup:
     # the QP's torque terms (controller.kind: qp; docs/qp.md, "Torque effort and CoM weight"): w_tau
     # * |tau|^2 lets the arms move in their null space to a pose that carries the squeeze with less
     # torque (mean tau^2 on Table 1 97 k -> 67 k N^2m^2); the effort w_e * sum (tau_j/tau_max_j)^2
-    # keeps the 120 N·m shoulder yaws off their limits (at a limit on 11 % of the ticks without it)
+    # keeps the 120 N·m shoulder yaws off their limits (at a limit on 11 % of the ticks without it;
+    # on Table 1 with the CoM weight 10: 10.3 % with 35, 9.9 % with 45, 3.4 % with 60, which spends
+    # 67.6 k N^2m^2 against 66.4 k)
     qp_torque_weight: 2.0e-3
-    qp_effort_weight: 35
+    qp_effort_weight: 45
     # the torque terms give on the trunk's lean first: the CoM weight raised with them (CoM x error
-    # while reaching 13 mm with w_tau alone, 2.0 mm with 10, 1.0 mm with 150; but from 30 up the quick
-    # lift's measured ZMP ran 0.27-0.29 m out, past the 0.25 m plate, with the watch off), the
+    # while reaching 13 mm with w_tau alone, 2.0 mm with 10, 1.35 mm with 20, 1.0 mm with 150; with 20
+    # the quick lift's measured ZMP peaks at 0.232 m of the 0.25 m plate, watch off, as with 10, but
+    # from 30 up it ran 0.27-0.29 m out, past the plate), the
     # palms' weight and gains against the null-space motion (palm error while reaching 3.4-3.7 mm
     # with the default 400 1/s^2, whatever the weight)
-    qp_com_weight: [10, 10, 0.05]
+    qp_com_weight: [20, 20, 0.05]
     qp_palm_weight: 5
     qp_palm_kp: 500
     qp_palm_kd: 45
