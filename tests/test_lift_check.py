@@ -187,21 +187,31 @@ def test_a_box_at_the_feet_is_refused_before_the_robot_moves_and_it_does_not_tip
 
 def test_a_grip_from_the_estimate_is_predicted_with_the_force_the_rule_presses():
     """With ``grasp.squeeze: estimate`` the hold's torques are predicted with the grip rule's
-    N = s·m̂·g/(2μ_grip) (raised by a slip as the rule raises it), not the least squeeze m̂·g/(2μ) the
-    grip half needs; without a rule, with that least squeeze. The squeeze enters linearly, τ − N·lever."""
+    N = s·m̂·g/(2μ_grip) (raised by a slip as the rule raises it) within the arms' capacity at the
+    pose, as the rule caps it — not the least squeeze m̂·g/(2μ) the grip half needs; without a rule,
+    with that least squeeze. The squeeze enters linearly, τ − N·lever."""
     parts = build_control_loop(load_scenario("pickup", ["grasp.squeeze=estimate", "grasp.friction=0.5",
                                                          "grasp.safety_factor=1.4"]))
     ctrl = parts.loop.controller
     check = LiftCheck(ctrl, parts.sequencer, 2.0, 0.05, 1.0, 0.02)
-    need = 20.0 * GRAVITY / 2.0
-    assert check.squeeze_pressed(20.0, need) == pytest.approx(1.4 * 20.0 * GRAVITY / (2 * 0.5))
-    ctrl.grip.factor *= 1.25  # a slip
-    assert check.squeeze_pressed(20.0, need) == pytest.approx(1.75 * 20.0 * GRAVITY / (2 * 0.5))
-    assert check.squeeze_pressed(20.0, math.nan) != check.squeeze_pressed(20.0, math.nan)  # no squeeze: nan
-    plain = LiftCheck(_parts("pickup").loop.controller, _parts("pickup").sequencer, 2.0, 0.05, 1.0, 0.02)
-    assert plain.squeeze_pressed(20.0, need) == need
     model = shadow_model(ctrl.robot)
     model.update(parts.home, np.zeros(model.num_joints))
-    free = check._hold_torques(model, 20.0, np.zeros(2))
-    pressed = check._hold_torques(model, 20.0, np.zeros(2), 100.0)
-    assert np.allclose(free - pressed, 100.0 * squeeze_lever(model))
+    none = np.zeros(2)
+    need = 5.0 * GRAVITY / 2.0
+    assert check.squeeze_pressed(model, 5.0, none, need) == pytest.approx(1.4 * 5.0 * GRAVITY / (2 * 0.5))
+    ctrl.grip.factor *= 1.25  # a slip
+    assert check.squeeze_pressed(model, 5.0, none, need) == pytest.approx(1.75 * 5.0 * GRAVITY / (2 * 0.5))
+    assert math.isnan(check.squeeze_pressed(model, 5.0, none, math.nan))  # no squeeze
+    # a demand past what the arms can press is cut to it: the arm joints then sit at the headroom
+    ctrl.grip.factor = 1000.0
+    pressed = check.squeeze_pressed(model, 5.0, none, need)
+    arms = ctrl._arm_joints
+    tau = check._hold_torques(model, 5.0, none, pressed)
+    headroom = ctrl.grip.settings.torque_headroom
+    assert pressed < 1000.0 * 5.0 * GRAVITY / (2 * 0.5)
+    assert np.max(np.abs(tau[arms]) / model.torque_limit[arms]) == pytest.approx(headroom, rel=1e-6)
+    plain = LiftCheck(_parts("pickup").loop.controller, _parts("pickup").sequencer, 2.0, 0.05, 1.0, 0.02)
+    assert plain.squeeze_pressed(model, 5.0, none, need) == need
+    free = check._hold_torques(model, 5.0, none)
+    squeezed = check._hold_torques(model, 5.0, none, 100.0)
+    assert np.allclose(free - squeezed, 100.0 * squeeze_lever(model))

@@ -19,14 +19,15 @@ load pushes it into has the stop carry that torque.
 
 **Grip.** A box held by squeezing needs a normal force f ≥ m̂·g/(2μ) per palm (μ the friction the
 check assumes of its pads). The torques are predicted with the squeeze the controller will press:
-its grip rule's s·m̂·g/(2μ_grip) when it squeezes from the estimate (``grasp.squeeze: estimate``),
-else that least f. What the arms can press at the current pose is the largest f for
-which the hold's torques plus the squeeze's, τ − f·Σ_i J_v,iᵀ·u_i (u_i the palm's outward normal
-direction, horizontal), stay within the same reduced limits. The squeeze pressed enters the torques
-at the waypoints too. And a load CoM estimated Δx ahead of (or behind) the palms' line loads the
-pads with a moment m̂·g·|Δx| about their normal, which only their torsional friction holds, at
-most 2·μ_t·f: past it the box turns in the palms (or it still rests on its support, which the
-estimate then sees as a CoM far off the palms).
+its grip rule's s·m̂·g/(2μ_grip), capped as the rule caps it by what the arms can press, when it
+squeezes from the estimate (``grasp.squeeze: estimate``), else that least f. What the arms can
+press at the current pose is the largest f for which the hold's torques plus the squeeze's, τ −
+f·Σ_i J_v,iᵀ·u_i (u_i the palm's outward normal direction, horizontal), stay within the same
+reduced limits. The squeeze pressed enters the torques at the waypoints too. And a load CoM
+estimated Δx ahead of (or behind) the palms' line loads the pads with a moment m̂·g·|Δx| about
+their normal, which only their torsional friction holds, at most 2·μ_t·f: past it the box turns in
+the palms (or it still rests on its support, which the estimate then sees as a CoM far off the
+palms).
 
 The weight's split between the palms follows eq. 8's own feed-forward: half each, or the lever
 rule about the estimated load CoM's y when the controller uses it (``load_use.lever_split``).
@@ -46,7 +47,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from heavylift.core.control.whole_body import GRAVITY, WholeBodyController, orientation_error
-from heavylift.core.control.grip import squeeze_bound
+from heavylift.core.control.grip import squeeze_bound, squeeze_capacity
 from heavylift.core.estimation.load_use import lever_share
 from heavylift.core.model import RobotModel, Side
 from heavylift.core.planning.com_planners import compensated_reference
@@ -213,8 +214,7 @@ class LiftCheck:
         if not lever:
             offset[1] = 0.0
         need = m_obj * GRAVITY / (2.0 * self.friction) if squeeze and self.friction > 0 else math.nan
-        pressed = self.squeeze_pressed(m_obj, need)
-        hold_now = self._hold_torques(model, m_obj, offset, pressed)
+        hold_now = self._hold_torques(model, m_obj, offset, self.squeeze_pressed(model, m_obj, offset, need))
         worst = (float(np.max(np.abs(hold_now) / allowed)), int(np.argmax(np.abs(hold_now) / allowed)),
                  hold_now, tuple(float(v) for v in mid))
         available, bound = math.inf, -1
@@ -227,6 +227,7 @@ class LiftCheck:
                 continue
             centre = 0.5 * (left + right)
             pose = self.equilibrium(model, pose, centre + half, centre - half, m_obj, offset)
+            pressed = self.squeeze_pressed(model, m_obj, offset, need)
             tau = on_stops(self._hold_torques(model, m_obj, offset, pressed), pose, model.joint_range)
             ratio = np.abs(tau) / allowed
             if float(ratio.max()) > worst[0]:
@@ -258,17 +259,24 @@ class LiftCheck:
             pitch_need_nm=pitch_need, pitch_max_nm=pitch_max if math.isfinite(pitch_max) else math.nan)
         return self.prediction
 
-    def squeeze_pressed(self, m_obj: float, need: float) -> float:
-        """The squeeze per pad [N] the hold's torques are predicted with: the controller's grip rule's
-        force for ``m_obj`` [kg], N = s·m̂·g/(2μ) with its own μ and s (raised by any slip so far,
-        :class:`heavylift.core.control.grip.GripRule`), when it squeezes from the estimate; else
-        ``need``, the least squeeze friction needs (the palm springs' squeeze is not modelled).
-        The squeeze loads some joints and unloads others (on a forearm hold it lifts the shoulders'
-        abduction), so predicting with less than the arms press is no safe side."""
+    def squeeze_pressed(self, model: RobotModel, m_obj: float, offset: NDArray[np.float64], need: float) -> float:
+        """The squeeze per pad [N] the hold's torques are predicted with at the model's pose: what the
+        controller's grip rule presses when it squeezes from the estimate — N = s·m̂·g/(2μ) for
+        ``m_obj`` [kg] with its own μ and s (raised by any slip so far), within what the arm joints
+        can add to the hold's static torques at their ``grasp.torque_headroom`` of each limit, as the
+        rule caps it (:class:`heavylift.core.control.grip.GripRule`,
+        :func:`heavylift.core.control.grip.squeeze_capacity`); else ``need``, the least squeeze
+        friction needs (the palm springs' squeeze is not modelled). The squeeze loads some joints
+        and unloads others (on a forearm hold it unloads the shoulders' abduction), so predicting
+        with less than the arms press is no safe side."""
         grip = getattr(self.controller, "grip", None)
         if grip is None or not math.isfinite(need):
             return need
-        return float(grip.settings.needed_force(m_obj, grip.factor))
+        arms = self.controller._arm_joints
+        static = self._hold_torques(model, m_obj, offset)
+        cap = squeeze_capacity(static[arms], -squeeze_lever(model)[arms], model.torque_limit[arms],
+                               grip.settings.torque_headroom)
+        return float(min(grip.settings.needed_force(m_obj, grip.factor), cap))
 
     def _hold_torques(self, model: RobotModel, m_obj: float, offset: NDArray[np.float64],
                       squeeze: float = math.nan) -> NDArray[np.float64]:
