@@ -183,3 +183,35 @@ def test_a_box_at_the_feet_is_refused_before_the_robot_moves_and_it_does_not_tip
     tare_end = load_scenario(name).estimator.tare_s
     assert "task refused" in s["reason"] and s["faults"][0]["time_s"] <= tare_end + 0.002
     assert not s["tipped"] and s["rim_lift_max_mm"] < 1.0
+
+
+def test_a_grip_from_the_estimate_is_predicted_with_the_force_the_rule_presses():
+    """With ``grasp.squeeze: estimate`` the hold's torques are predicted with the grip rule's
+    N = s·m̂·g/(2μ_grip) (raised by a slip as the rule raises it) within the arms' capacity at the
+    pose, as the rule caps it — not the least squeeze m̂·g/(2μ) the grip half needs; without a rule,
+    with that least squeeze. The squeeze enters linearly, τ − N·lever."""
+    parts = build_control_loop(load_scenario("pickup", ["grasp.squeeze=estimate", "grasp.friction=0.5",
+                                                         "grasp.safety_factor=1.4"]))
+    ctrl = parts.loop.controller
+    check = LiftCheck(ctrl, parts.sequencer, 2.0, 0.05, 1.0, 0.02)
+    model = shadow_model(ctrl.robot)
+    model.update(parts.home, np.zeros(model.num_joints))
+    none = np.zeros(2)
+    need = 5.0 * GRAVITY / 2.0
+    assert check.squeeze_pressed(model, 5.0, none, need) == pytest.approx(1.4 * 5.0 * GRAVITY / (2 * 0.5))
+    ctrl.grip.factor *= 1.25  # a slip
+    assert check.squeeze_pressed(model, 5.0, none, need) == pytest.approx(1.75 * 5.0 * GRAVITY / (2 * 0.5))
+    assert math.isnan(check.squeeze_pressed(model, 5.0, none, math.nan))  # no squeeze
+    # a demand past what the arms can press is cut to it: the arm joints then sit at the headroom
+    ctrl.grip.factor = 1000.0
+    pressed = check.squeeze_pressed(model, 5.0, none, need)
+    arms = ctrl._arm_joints
+    tau = check._hold_torques(model, 5.0, none, pressed)
+    headroom = ctrl.grip.settings.torque_headroom
+    assert pressed < 1000.0 * 5.0 * GRAVITY / (2 * 0.5)
+    assert np.max(np.abs(tau[arms]) / model.torque_limit[arms]) == pytest.approx(headroom, rel=1e-6)
+    plain = LiftCheck(_parts("pickup").loop.controller, _parts("pickup").sequencer, 2.0, 0.05, 1.0, 0.02)
+    assert plain.squeeze_pressed(model, 5.0, none, need) == need
+    free = check._hold_torques(model, 5.0, none)
+    squeezed = check._hold_torques(model, 5.0, none, 100.0)
+    assert np.allclose(free - squeezed, 100.0 * squeeze_lever(model))
