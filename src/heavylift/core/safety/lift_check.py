@@ -273,7 +273,8 @@ class LiftCheck:
         grip = getattr(self.controller, "grip", None)
         if grip is None or not math.isfinite(need):
             return need
-        arms = self.controller._arm_joints
+        spec = model.layout.spec
+        arms = np.arange(len(spec.arms["left"]) + len(spec.arms["right"]))  # mapped first (the controller's grip)
         static = self._hold_torques(model, m_obj, offset)
         cap = squeeze_capacity(static[arms], -squeeze_lever(model)[arms], model.torque_limit[arms],
                                grip.settings.torque_headroom)
