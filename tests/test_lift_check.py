@@ -9,7 +9,7 @@ import pytest
 
 from heavylift.analysis.metrics import summarize
 from heavylift.core.control.whole_body import GRAVITY
-from heavylift.core.safety.lift_check import LiftCheck, shadow_model, squeeze_lever
+from heavylift.core.safety.lift_check import LiftCheck, pad_torsion, shadow_model, squeeze_lever
 from heavylift.scenario.load import load_scenario
 from heavylift.sim.runner import build_control_loop, run_scenario
 
@@ -29,6 +29,19 @@ def _grasp_pose(name: str):
     _, pos, _ = parts.sequencer.sample(grasp)
     q = check.equilibrium(model, parts.home, pos["left"].copy(), pos["right"].copy(), 0.0, np.zeros(2))
     return parts, check, model, q, grasp, pos
+
+
+def _held_pose(name: str):
+    """As :func:`_grasp_pose`, with the palms on the box's side faces (the box holds them apart short of
+    their grasp targets: the springs squeeze it)."""
+    parts, check, model, _, t, pos = _grasp_pose(name)
+    half = 0.5 * load_scenario(name).object.size[1]
+    faces = {side: pos[side].copy() for side in ("left", "right")}
+    for side in faces:
+        faces[side][1] = math.copysign(half, pos[side][1] - 0.5 * (pos["left"][1] + pos["right"][1]))
+    q = check.equilibrium(model, parts.home, faces["left"], faces["right"], 0.0, np.zeros(2))
+    lift = next(start for start, phase in parts.sequencer.phase_starts() if phase == "lift")
+    return parts, check, model, q, lift, faces
 
 
 @pytest.mark.parametrize("name", ["pickup", "pickup_g1", "pickup_talos"])
@@ -80,7 +93,7 @@ def test_the_squeeze_lever_is_the_virtual_work_of_pressing_the_palms_together():
 
 @pytest.mark.parametrize("name", ["pickup_g1", "pickup_talos"])
 def test_a_light_box_passes_and_a_heavy_one_fails_with_the_joint_and_its_limit(name):
-    parts, check, _, q, t, _ = _grasp_pose(name)
+    parts, check, _, q, t, _ = _held_pose(name)
     light = check.check(t, q, 0.5, np.array([np.nan, np.nan]))
     assert light.passed and light.predicted_nm <= light.allowed_nm
     heavy = LiftCheck(parts.loop.controller, parts.sequencer, 2.0, 0.05, 1.0, 0.02).check(
@@ -89,12 +102,46 @@ def test_a_light_box_passes_and_a_heavy_one_fails_with_the_joint_and_its_limit(n
     if heavy.kind == "torque":
         assert heavy.predicted_nm > heavy.allowed_nm == pytest.approx(0.95 * heavy.limit_nm)
     else:
-        assert heavy.squeeze_need_n == pytest.approx(20.0 * GRAVITY / 2.0) > heavy.squeeze_max_n
+        assert heavy.squeeze_need_n == pytest.approx(20.0 * GRAVITY / 2.0)
+        assert heavy.squeeze_need_n > heavy.squeeze_pressed_n == pytest.approx(
+            min(heavy.squeeze_pressed_n, heavy.squeeze_max_n))
     assert heavy.joint in parts.robot_model.joint_names and heavy.reason().startswith("lift check:")
 
 
+def test_the_springs_press_their_stiffness_times_how_far_the_targets_lie_past_the_palms():
+    """Eq. 8 squeezes with the palm springs alone (grasp.squeeze: springs): at the approach's end the
+    palms stand on their approach targets, 0.14 m either side of the box's centre; the grasp targets
+    lie 0.06 m from it, 0.08 m further in a side, so each palm's y spring (K_y) pulls K_y·0.08 inwards."""
+    parts = _parts("pickup_g1")
+    ctrl = parts.loop.controller
+    assert ctrl.grip is None
+    check = LiftCheck(ctrl, parts.sequencer, 2.0, 0.05, 0.5, 0.02)
+    model = shadow_model(ctrl.robot)
+    starts = dict((phase, t) for t, phase in reversed(parts.sequencer.phase_starts()))
+    _, pos, _ = parts.sequencer.sample(starts["grasp"])  # the approach's end: its targets
+    q = check.equilibrium(model, parts.home, pos["left"].copy(), pos["right"].copy(), 0.0, np.zeros(2))
+    span = model.palm_position("left")[1] - model.palm_position("right")[1]
+    grasp_end = starts["lift"] - 1e-6
+    _, target, _ = parts.sequencer.sample(grasp_end)
+    depth = 0.5 * (span - (target["left"][1] - target["right"][1]))
+    k_y = float(ctrl.tasks.stiffness[ctrl.tasks.position_rows("left")][1])
+    assert depth == pytest.approx(0.08, abs=0.02)
+    model.update(q, np.zeros(len(q)))
+    assert check.pressed_squeeze(model, grasp_end, 2.0) == pytest.approx(k_y * depth, rel=0.05)
+
+
+def test_the_pads_torsion_shrinks_as_their_friction_carries_the_weight():
+    """The elliptic cone (f_t/μ)² + (τ/μ_t)² ≤ N²: all of 2·μ_t·N with no sliding load, none once it
+    takes the whole cone, 2·μ_t·√(N² − s²) between."""
+    assert pad_torsion(0.02, 30.0, 0.0) == pytest.approx(1.2)
+    assert pad_torsion(0.02, 30.0, 30.0) == 0.0 == pad_torsion(0.02, 30.0, 45.0)
+    assert pad_torsion(0.02, 30.0, 18.0) == pytest.approx(2 * 0.02 * 24.0)
+    assert pad_torsion(0.02, 0.0, 0.0) == 0.0
+
+
 def test_a_load_com_off_the_palms_needs_a_moment_the_pads_cannot_hold():
-    parts, check, model, q, t, _ = _grasp_pose("pickup_g1")
+    parts, check, model, q, t, _ = _held_pose("pickup_g1")
+    model.update(q, np.zeros(len(q)))
     mid = 0.5 * (model.palm_position("left") + model.palm_position("right"))  # the palms at q
     centred = check.check(t, q, 2.0, mid[:2].copy())
     off = LiftCheck(parts.loop.controller, parts.sequencer, 2.0, 0.05, 1.0, 0.02).check(
@@ -118,7 +165,10 @@ def test_the_check_is_on_by_default_and_a_typed_key_turns_it_off():
     assert off.monitor.lift is None
 
 
-@pytest.mark.parametrize(("name", "mass"), [("pickup_talos", 4.0)])
+# TALOS's arms cannot finish 4 kg (torque); G1's palm springs press 30 N a side, short of the 43 N the
+# grip's friction bound (μ 0.5) needs for 4.4 kg (without the check the box turned 21° in the palms,
+# slipped out at 16 s and the plate's rim rose 2.4 mm); kist19's chest cannot finish 40 kg (torque)
+@pytest.mark.parametrize(("name", "mass"), [("pickup_talos", 4.0), ("pickup_g1", 5.0), ("pickup", 40.0)])
 def test_a_box_the_arms_cannot_finish_is_set_back_down_before_a_sole_lifts_or_it_slips(name, mass):
     s = _summary(name, f"object.mass={mass}")
     check = s["lift_check"]
@@ -126,7 +176,8 @@ def test_a_box_the_arms_cannot_finish_is_set_back_down_before_a_sole_lifts_or_it
     assert s["aborted"] and not s["success"] and s["reason"].startswith("lift check:")
     assert [f["kind"] for f in s["faults"]] == [f"lift_{check['kind']}"]
     assert not s["tipped"] and s["rim_lift_max_mm"] < 1.0
-    assert check["mass_kg"] < mass  # the estimate, never the true mass
+    # the estimate, never the true mass (TALOS 3.32 of 4 kg, G1 4.37 of 5, kist19 40.22 of 40)
+    assert check["mass_kg"] != mass and math.isclose(check["mass_kg"], mass, rel_tol=0.25)
     if check["kind"] == "torque":
         assert check["predicted_Nm"] > check["allowed_Nm"]
 

@@ -71,14 +71,16 @@ class LiftPrediction:
     squeeze_need_n: float  #: per palm [N] (nan without a squeeze grip)
     squeeze_max_n: float  #: per palm, at the current pose [N]
     pitch_need_nm: float = math.nan  #: moment the pads must hold about their normal [N·m]
-    pitch_max_nm: float = math.nan  #: what their torsional friction holds at the largest squeeze [N·m]
+    pitch_max_nm: float = math.nan  #: what their torsional friction holds at the squeeze pressed [N·m]
+    squeeze_pressed_n: float = math.nan  #: per palm, what the controller presses at the current pose [N]
 
     def as_dict(self) -> dict[str, Any]:
         return {"passed": self.passed, "kind": self.kind, "time_s": self.time_s, "mass_kg": self.mass_kg,
                 "load_com_xy_m": list(self.load_com_xy), "joint": self.joint, "predicted_Nm": self.predicted_nm,
                 "limit_Nm": self.limit_nm, "allowed_Nm": self.allowed_nm, "waypoint_m": list(self.waypoint),
                 "squeeze_need_N": self.squeeze_need_n, "squeeze_max_N": self.squeeze_max_n,
-                "pitch_need_Nm": self.pitch_need_nm, "pitch_max_Nm": self.pitch_max_nm}
+                "pitch_need_Nm": self.pitch_need_nm, "pitch_max_Nm": self.pitch_max_nm,
+                "squeeze_pressed_N": self.squeeze_pressed_n}
 
     def reason(self) -> str:
         """One line for the summary's ``reason``."""
@@ -93,6 +95,11 @@ class LiftPrediction:
                     f"the palms: holding {self.mass_kg:.2f} kg (estimated) there needs {self.pitch_need_nm:.2f} N·m "
                     f"about the pads' normal, their torsional friction holds {self.pitch_max_nm:.2f} N·m: the box "
                     "turns in the palms or still rests on its support; lift aborted, object set back down")
+        if self.squeeze_pressed_n < self.squeeze_max_n:
+            return (f"lift check: holding {self.mass_kg:.2f} kg (estimated) needs a squeeze of "
+                    f"{self.squeeze_need_n:.1f} N per palm, the controller presses {self.squeeze_pressed_n:.1f} N "
+                    f"at this pose (the arms could press {self.squeeze_max_n:.1f} N): the box slips; lift aborted, "
+                    "object set back down")
         return (f"lift check: holding {self.mass_kg:.2f} kg (estimated) needs a squeeze of "
                 f"{self.squeeze_need_n:.1f} N per palm, the arms can press {self.squeeze_max_n:.1f} N at this "
                 f"pose ({self.joint} at its limit less the margin): lift aborted, object set back down")
@@ -117,6 +124,16 @@ def squeeze_lever(model: RobotModel) -> NDArray[np.float64]:
     lever: NDArray[np.float64] = (model.palm_jacobian["left"][:3].T @ out_left
                                   - model.palm_jacobian["right"][:3].T @ out_left)
     return lever
+
+
+def pad_torsion(torsion: float, normal: float, slide: float) -> float:
+    """The moment two pads hold about their normal [N·m], each pressed with ``normal`` [N] while its
+    friction already carries ``slide`` [N] of sliding load, expressed as the normal force that load
+    needs (f_t/μ): on the elliptic friction cone (f_t/μ)² + (τ/μ_t)² ≤ N² the torsion left is
+    μ_t·√(N² − (f_t/μ)²) a pad (``torsion`` μ_t [m]); 0 once the sliding load uses the whole cone."""
+    if not normal > 0:
+        return 0.0
+    return 2.0 * torsion * math.sqrt(max(normal * normal - slide * slide, 0.0))
 
 
 def on_stops(tau: NDArray[np.float64], q: NDArray[np.float64], joint_range: NDArray[np.float64],
@@ -160,6 +177,7 @@ class LiftCheck:
         self._window = np.full(max(2, int(round(settle_s / (dt * self._every)))), np.nan)
         self._n = 0
         self.rotation = {side: np.array(sequencer.rotation[side], dtype=float) for side in SIDES}
+        self.sequencer = sequencer
         self.waypoints = self._plan_waypoints(sequencer)
         self.prediction: LiftPrediction | None = None
         self._model: RobotModel | None = None
@@ -211,12 +229,14 @@ class LiftCheck:
         if not lever:
             offset[1] = 0.0
         need = m_obj * GRAVITY / (2.0 * self.friction) if squeeze and self.friction > 0 else math.nan
+        available, bound = math.inf, -1
+        pressed = need
+        if math.isfinite(need):
+            available, bound = self._squeeze_capacity(model, self._hold_torques(model, m_obj, offset), allowed)
+            pressed = min(self.pressed_squeeze(model, t, m_obj), available)
         hold_now = self._hold_torques(model, m_obj, offset, need)
         worst = (float(np.max(np.abs(hold_now) / allowed)), int(np.argmax(np.abs(hold_now) / allowed)),
                  hold_now, tuple(float(v) for v in mid))
-        available, bound = math.inf, -1
-        if math.isfinite(need):
-            available, bound = self._squeeze_capacity(model, self._hold_torques(model, m_obj, offset), allowed)
         pose = np.array(q, dtype=float)
         half = 0.5 * (model.palm_position("left") - model.palm_position("right"))  # the box holds them apart
         for when, left, right in self.waypoints:
@@ -231,14 +251,14 @@ class LiftCheck:
                 worst = (float(ratio.max()), int(np.argmax(ratio)), tau, (float(here[0]), float(here[1]),
                                                                          float(here[2])))
         pitch_need = m_obj * GRAVITY * abs(float(offset[0]))
-        pitch_max = 2.0 * self.torsion * available if math.isfinite(need) and self.torsion > 0 else math.inf
+        pitch_max = pad_torsion(self.torsion, pressed, need) if math.isfinite(need) and self.torsion > 0 else math.inf
         names = model.joint_names
-        if worst[0] > 1.0:
-            j = worst[1]
-            kind, joint, predicted = "torque", names[j], float(abs(worst[2][j]))
-        elif available < need:
+        if pressed < need:  # the box slips first: the torques that would squeeze it do not arise
             j = bound
             kind, joint, predicted = "grip", names[j], float(abs(hold_now[j]))
+        elif worst[0] > 1.0:
+            j = worst[1]
+            kind, joint, predicted = "torque", names[j], float(abs(worst[2][j]))
         elif pitch_need > pitch_max:
             j = bound
             kind, joint, predicted = "pitch", names[j], float(abs(hold_now[j]))
@@ -252,6 +272,7 @@ class LiftCheck:
             predicted_nm=predicted, limit_nm=float(limit[j]), allowed_nm=float(allowed[j]),
             waypoint=(waypoint[0], waypoint[1], waypoint[2]), squeeze_need_n=need,
             squeeze_max_n=available if math.isfinite(available) else math.nan,
+            squeeze_pressed_n=pressed,
             pitch_need_nm=pitch_need, pitch_max_nm=pitch_max if math.isfinite(pitch_max) else math.nan)
         return self.prediction
 
@@ -273,6 +294,27 @@ class LiftCheck:
         if math.isfinite(squeeze):
             tau -= squeeze * squeeze_lever(model)
         return tau
+
+    def pressed_squeeze(self, model: RobotModel, t: float, m_obj: float) -> float:
+        """The squeeze per palm [N] the controller presses at the model's pose and plan time ``t`` [s]:
+        the grip rule's force for ``m_obj`` [kg] (docs/grasp.md) when it has one, else the palm springs'
+        inward force, K·(target − palm) along the palms' span (eq. 8: the box holds the palms apart
+        short of their targets)."""
+        grip = self.controller.grip
+        if grip is not None:
+            return float(grip.settings.needed_force(m_obj))
+        _, target, _ = self.sequencer.sample(t)
+        stack = self.controller.tasks
+        k = np.array(stack.stiffness, dtype=float)
+        left, right = model.palm_position("left"), model.palm_position("right")
+        span = np.array([left[0] - right[0], left[1] - right[1], 0.0])
+        length = float(np.linalg.norm(span))
+        if length < 1e-9:
+            return 0.0
+        out_left = span / length
+        pull_left = k[stack.position_rows("left")] * (target["left"] - left)
+        pull_right = k[stack.position_rows("right")] * (target["right"] - right)
+        return max(0.5 * float(pull_right @ out_left - pull_left @ out_left), 0.0)
 
     @staticmethod
     def _squeeze_capacity(model: RobotModel, hold: NDArray[np.float64],

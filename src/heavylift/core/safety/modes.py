@@ -125,7 +125,8 @@ class SafetySettings:
         lift_check: whether "can I lift it?" (:mod:`heavylift.core.safety.lift_check`) runs once the
             first raise has the weight on the F/T sensor(s).
         lift_torque_margin: share of each joint's torque limit it leaves to the controller [-].
-        lift_friction: palm-pad friction coefficient it assumes (0: no grip check) [-].
+        lift_friction: palm-pad friction coefficient it assumes (0: no grip check): a lower bound the
+            user knows, as the grip rule's `grasp.friction` (0.5), never the plant's [-].
         lift_torsion_m: the pads' torsional friction length it assumes [m] (0: no pitch check).
         lift_reach_m: before the motion, a palm that eq. 8's static pose leaves farther than this from a
             waypoint of the plan (in x and z) refuses the task [m].
@@ -168,7 +169,7 @@ class SafetySettings:
     slip_persist_s: float = 0.25
     lift_check: bool = True
     lift_torque_margin: float = 0.05
-    lift_friction: float = 1.0
+    lift_friction: float = 0.5
     lift_torsion_m: float = 0.02
     lift_reach_m: float = 0.10
     abort_min_move_s: float = 1.0
