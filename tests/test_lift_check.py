@@ -9,7 +9,7 @@ import pytest
 
 from heavylift.analysis.metrics import summarize
 from heavylift.core.control.whole_body import GRAVITY
-from heavylift.core.safety.lift_check import LiftCheck, pad_torsion, shadow_model, squeeze_lever
+from heavylift.core.safety.lift_check import LiftCheck, shadow_model, squeeze_lever
 from heavylift.scenario.load import load_scenario
 from heavylift.sim.runner import build_control_loop, run_scenario
 
@@ -128,15 +128,6 @@ def test_the_springs_press_their_stiffness_times_how_far_the_targets_lie_past_th
     assert depth == pytest.approx(0.08, abs=0.02)
     model.update(q, np.zeros(len(q)))
     assert check.pressed_squeeze(model, grasp_end, 2.0) == pytest.approx(k_y * depth, rel=0.05)
-
-
-def test_the_pads_torsion_shrinks_as_their_friction_carries_the_weight():
-    """The elliptic cone (f_t/μ)² + (τ/μ_t)² ≤ N²: all of 2·μ_t·N with no sliding load, none once it
-    takes the whole cone, 2·μ_t·√(N² − s²) between."""
-    assert pad_torsion(0.02, 30.0, 0.0) == pytest.approx(1.2)
-    assert pad_torsion(0.02, 30.0, 30.0) == 0.0 == pad_torsion(0.02, 30.0, 45.0)
-    assert pad_torsion(0.02, 30.0, 18.0) == pytest.approx(2 * 0.02 * 24.0)
-    assert pad_torsion(0.02, 0.0, 0.0) == 0.0
 
 
 def test_a_load_com_off_the_palms_needs_a_moment_the_pads_cannot_hold():

@@ -18,19 +18,22 @@ Newton steps on a model of its own (the controller's model and data are never to
 load pushes it into has the stop carry that torque.
 
 **Grip.** A box held by squeezing needs a normal force f ≥ m̂·g/(2μ) per palm (μ the friction the
-controller assumes of its pads). What the arms can press at the current pose is the largest f for
-which the hold's torques plus the squeeze's, τ − f·Σ_i J_v,iᵀ·u_i (u_i the palm's outward normal
-direction, horizontal), stay within the same reduced limits. The squeeze needed enters the torques
-at the waypoints too. And a load CoM estimated Δx ahead of (or behind) the palms' line loads the
-pads with a moment m̂·g·|Δx| about their normal, which only their torsional friction holds, at
-most 2·μ_t·f: past it the box turns in the palms (or it still rests on its support, which the
-estimate then sees as a CoM far off the palms).
+controller assumes of its pads: a lower bound the user knows, never the plant's). What the
+controller presses is the palm springs' inward force K·(target − palm) along the palms' span (the
+box holds them apart short of their targets), or the grip rule's force for m̂ when it has one
+(:mod:`heavylift.core.control.grip`); at most what the arms can press at the current pose, the
+largest f for which the hold's torques plus the squeeze's, τ − f·Σ_i J_v,iᵀ·u_i (u_i the palm's
+outward normal direction, horizontal), stay within the same reduced limits. The squeeze needed
+enters the torques at the waypoints too. And a load CoM estimated Δx ahead of (or behind) the
+palms' line loads the pads with a moment m̂·g·|Δx| about their normal, which only their torsional
+friction holds, at most 2·μ_t·f with f the squeeze pressed: past it the box turns in the palms (or
+it still rests on its support, which the estimate then sees as a CoM far off the palms).
 
 The weight's split between the palms follows eq. 8's own feed-forward: half each, or the lever
 rule about the estimated load CoM's y when the controller uses it (``load_use.lever_split``).
 
 Either failing aborts the lift (the careful abort: the box set back down), with the joint and the
-predicted torque against its limit, or the squeeze needed against the squeeze available. It is
+predicted torque against its limit, or the squeeze needed against the squeeze pressed. It is
 read-only: no arithmetic of the run changes unless it fires.
 """
 
@@ -124,16 +127,6 @@ def squeeze_lever(model: RobotModel) -> NDArray[np.float64]:
     lever: NDArray[np.float64] = (model.palm_jacobian["left"][:3].T @ out_left
                                   - model.palm_jacobian["right"][:3].T @ out_left)
     return lever
-
-
-def pad_torsion(torsion: float, normal: float, slide: float) -> float:
-    """The moment two pads hold about their normal [N·m], each pressed with ``normal`` [N] while its
-    friction already carries ``slide`` [N] of sliding load, expressed as the normal force that load
-    needs (f_t/μ): on the elliptic friction cone (f_t/μ)² + (τ/μ_t)² ≤ N² the torsion left is
-    μ_t·√(N² − (f_t/μ)²) a pad (``torsion`` μ_t [m]); 0 once the sliding load uses the whole cone."""
-    if not normal > 0:
-        return 0.0
-    return 2.0 * torsion * math.sqrt(max(normal * normal - slide * slide, 0.0))
 
 
 def on_stops(tau: NDArray[np.float64], q: NDArray[np.float64], joint_range: NDArray[np.float64],
@@ -251,7 +244,7 @@ class LiftCheck:
                 worst = (float(ratio.max()), int(np.argmax(ratio)), tau, (float(here[0]), float(here[1]),
                                                                          float(here[2])))
         pitch_need = m_obj * GRAVITY * abs(float(offset[0]))
-        pitch_max = pad_torsion(self.torsion, pressed, need) if math.isfinite(need) and self.torsion > 0 else math.inf
+        pitch_max = 2.0 * self.torsion * pressed if math.isfinite(need) and self.torsion > 0 else math.inf
         names = model.joint_names
         if pressed < need:  # the box slips first: the torques that would squeeze it do not arise
             j = bound
