@@ -97,3 +97,73 @@ def test_the_compensators_own_torque_step_while_approaching_is_no_ft_bias(tmp_pa
     biased = summarize(run_scenario(load_scenario(path, ["friction.enabled=false"])))
     assert [f["kind"] for f in biased["faults"]][:1] == ["ft_step"]
     assert 3.0 <= biased["faults"][0]["time_s"] <= 3.0 + 0.011
+
+
+class _Sensor:
+    """The F/T sample counter the screen reads (a fresh sample every tick)."""
+
+    wrench_sequence = 0
+
+
+def _screened_step(decelerate: bool) -> list[str]:
+    """G1's F/T screen fed 80 ticks at rest on its home pose, its waist pitch turning at 0.34 rad/s;
+    from tick 50 the base F_x steps by 45 N and stays. With ``decelerate`` the encoders show why: the
+    waist decelerates (a stop) by exactly the Δq̈ that m·J_c·Δq̈ makes 45 N; without, they show a
+    steady turn (a bias). Returns the fault kinds."""
+    from heavylift.sim.runner import build_control_loop
+
+    parts = build_control_loop(load_scenario("circle_g1"))
+    monitor, robot = parts.monitor, parts.robot_model
+    q = parts.home
+    robot.update(q, np.zeros_like(q))
+    trunk = [robot.joint_names.index(name) for name in robot.layout.built.spec.trunk]
+    j = max(trunk, key=lambda i: abs(robot.com_jacobian[0, i]))  # the trunk's pitch
+    lever = robot.mass * robot.com_jacobian[:, j]  # [N per rad/s²]
+    assert abs(lever[0]) > 1.0  # it moves the CoM in x
+    accel = 45.0 / lever[0]  # the Δq̈ whose reaction is +45 N in x [rad/s²]
+    base = np.array([0.0, 0.0, robot.mass * 9.81, 0.0, 0.0, 0.0])
+    sensor, dt = _Sensor(), monitor._dt
+    qdot = np.zeros_like(q)
+    qdot[j] = 0.34
+    for k in range(80):
+        wrench = base.copy()
+        if k >= 50:
+            wrench[:3] += lever * accel
+            if decelerate:
+                qdot[j] += accel * dt
+        sensor.wrench_sequence = k
+        monitor.screen(k, k * dt, sensor, q, qdot.copy(), wrench)
+    return [f.kind for f in monitor.outcome.faults]
+
+
+def test_a_step_the_encoders_accelerations_explain_is_no_ft_bias():
+    """A joint running onto its stop (G1's waist pitch in circle_g1 with BP stepped F_x by 44 N in one
+    tick, read as a bias before): the encoders saw the trunk decelerate, m·J_c·Δq̈ explains the step."""
+    assert _screened_step(decelerate=True) == []
+
+
+def test_the_same_step_with_the_joints_turning_steadily_is_an_ft_bias():
+    assert _screened_step(decelerate=False) == ["ft_step"]
+
+
+def test_the_force_of_an_acceleration_step_is_the_momentum_rate():
+    """ΔF = m·J_c·Δq̈ equals the torque step's ΔF for the Δq̈ = M⁻¹·Δτ that step causes."""
+    robot = RobotModel()
+    q = robot.home_pose()
+    robot.update(q, np.zeros_like(q))
+    model = ReactionModel(robot)
+    step = np.zeros_like(q)
+    step[JOINT_NAMES.index("waist_pitch")] = 10.0
+    m, d = robot.model, mujoco.MjData(robot.model)
+    d.qpos[:] = robot.data.qpos
+    mujoco.mj_forward(m, d)
+    full = np.zeros((m.nv, m.nv))
+    if hasattr(d, "qM"):
+        mujoco.mj_fullM(m, full, d.qM)
+    else:  # MuJoCo's newer signature mj_fullM(m, d, dst)
+        mujoco.mj_fullM(m, d, full)
+    _, dadr = actuated_indices(m, robot.joint_names)
+    rhs = np.zeros(m.nv)
+    rhs[dadr] = step
+    qdd = np.linalg.solve(full, rhs)[dadr]
+    assert np.allclose(model.force_of_acceleration(qdd), model.force_step(step), rtol=1e-9, atol=1e-9)

@@ -80,6 +80,10 @@ class SensorScreens:
         self._springs = np.zeros(len(self._estimates))  # the controller's palm spring F_z, per tick [N]
         self._load_check: tuple[int, float, float, float, str, float] | None = None
         self._reaction: ReactionModel | None = None  # built at the first jump
+        # the joint accelerations the encoders saw over the last period and the one before [rad/s²]
+        self._qdot_seen: NDArray[np.float64] | None = None
+        self._acc_seen = np.zeros(n)
+        self._acc_before = np.zeros(n)
         self.own_reaction_jumps = 0  #: F/T jumps the robot's own torque steps explained [-]
 
     def fault(self, tick: int, t: float, kind: str, source: str, cause: str) -> None:
@@ -91,10 +95,23 @@ class SensorScreens:
                wrench: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """Check the tick's readings; returns the ones the controller may use."""
         q_use, qdot_use = self._screen_encoders(tick, t, q, qdot)
+        self._observe_acceleration(qdot_use)
         wrench_use = self._screen_ft(tick, t, getattr(robot, "wrench_sequence", None), wrench)
         if self.watch is not None and not self._ft_failed:
             self.watch.measure(wrench_use)
         return q_use, qdot_use, wrench_use
+
+    def _observe_acceleration(self, qdot: NDArray[np.float64]) -> None:
+        """The joint accelerations over the last period, from the encoders' velocities [rad/s²]."""
+        seen = self._qdot_seen
+        if seen is None:
+            self._qdot_seen = np.array(qdot, dtype=float)
+            return
+        before, self._acc_before = self._acc_before, self._acc_seen  # two buffers, turned each tick
+        np.subtract(qdot, seen, out=before)
+        before /= self._dt
+        self._acc_seen = before
+        seen[:] = qdot
 
     def _screen_encoders(self, tick: int, t: float, q: NDArray[np.float64],
                          qdot: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -266,14 +283,20 @@ class SensorScreens:
         The reading of this tick was taken after the torques of the last tick acted: a step of
         those against the ones before (the friction compensator reversing its feed-forward as a
         joint's velocity changes sign, say) moves the sensor by m·J_c·M⁻¹·Δτ, a real wrench and no
-        bias. A bias, injected at this tick, cannot have moved the torques sent before it.
+        bias. Nor is a step the encoders saw in the joints' accelerations (a joint on its stop, an
+        impact, the moments too): :meth:`ReactionModel.wrench_of_acceleration`. A bias, injected at this
+        tick, cannot have moved the torques sent before it, nor the joints.
         """
-        residual = np.array(change, dtype=float)
+        if self._reaction is None:
+            self._reaction = ReactionModel(self.controller.robot)
+        commanded = np.array(change, dtype=float)
         if self._tau_prev is not None and self._tau_before is not None:
-            if self._reaction is None:
-                self._reaction = ReactionModel(self.controller.robot)
-            residual[:3] -= self._reaction.force_step(self._tau_prev - self._tau_before)
-        jumped: NDArray[np.bool_] = np.abs(residual) > self._step_jump
+            commanded[:3] -= self._reaction.force_step(self._tau_prev - self._tau_before)
+        seen = np.array(change, dtype=float)
+        seen -= self._reaction.wrench_of_acceleration(self._acc_seen - self._acc_before,
+                                                      self.controller.robot.base_height)
+        # a jump that either the torque step or the encoders' accelerations explain is the robot's own
+        jumped: NDArray[np.bool_] = (np.abs(commanded) > self._step_jump) & (np.abs(seen) > self._step_jump)
         if not jumped.any():
             self.own_reaction_jumps += 1
         return jumped

@@ -25,3 +25,10 @@ tasks:
   - {phase: lift, raise: 0.08, move: 5.0, hold: 1.0}
   - {phase: lift, left: [0.20, -0.20, 0.60], right: [0.20, 0.20, 0.60], move: 5.0, feedforward: true}
   - {phase: hold, hold: 6.0}
+safety:
+  # this scenario shows the slip detector: "can I lift it?" would set the box down first (its grip
+  # half: the 20 kg box needs 196 N a palm with the friction bound 0.5, the springs 8 cm past the
+  # faces press 79.8 N; `--set safety.lift_check.enabled=true`), so the check is off here; every
+  # other screen stays on
+  lift_check:
+    enabled: false
