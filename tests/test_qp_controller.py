@@ -78,6 +78,7 @@ def test_infeasible_constraints_fall_back_to_eq8_and_are_counted() -> None:
     qdot = np.zeros_like(q)
     targets = _targets(ctrl, q, np.zeros(3))
     fz = ctrl.robot.mass * 9.81
+    ctrl._solve_relaxed = lambda: None  # the relaxed QP fails too: eq. 8's torques
     for _ in range(5):
         tau = ctrl.step(q, qdot, fz, targets, 0.0).copy()
         tau_eq8 = eq8.step(q, qdot, fz, targets, 0.0)
@@ -85,7 +86,29 @@ def test_infeasible_constraints_fall_back_to_eq8_and_are_counted() -> None:
         assert np.array_equal(tau, tau_eq8)
     stats = ctrl.stats()
     assert stats["qp_solve_failures"] == 5 and len(stats["qp_failure_times_s"]) == 5
+    assert stats["qp_relaxed_solves"] == 0
     assert stats["controller"] == "qp" and math.isfinite(stats["qp_solve_us"]["median"])
+
+
+def test_an_infeasible_qp_is_solved_again_without_its_joint_rows_keeping_the_zmp_rows() -> None:
+    """The same frozen joints and 1 mm ZMP region: without the q̈ bounds the QP moves the ZMP into
+    the region (it keeps the ZMP and torque rows) and no eq. 8 tick is needed."""
+    overrides = ["safety.balance.zmp_slow_margin_m=0.249", "safety.balance.zmp_pause_margin_m=0.249",
+                 "controller.qp_joint_velocity=1e-6"]
+    ctrl = pickup_qp_controller(overrides)
+    q = ctrl.robot.home_pose()
+    qdot = np.zeros_like(q)
+    targets = _targets(ctrl, q, np.zeros(3))
+    fz = ctrl.robot.mass * 9.81
+    tau = ctrl.step(q, qdot, fz, targets, 0.0).copy()
+    n = len(q)
+    first = ctrl.solver.solve(ctrl.H, ctrl.f, ctrl.A, ctrl.lower, ctrl.upper)
+    assert first is None  # the tick's own QP is infeasible
+    assert ctrl.last_solved and ctrl.relaxed_solves == 1 and ctrl.solve_failures == 0
+    rows = ctrl.A @ ctrl.qddot
+    assert np.all(rows <= ctrl.upper[n:] + 1e-6) and np.all(rows >= ctrl.lower[n:] - 1e-6)  # ZMP, torques
+    assert np.all(np.abs(tau) <= ctrl.robot.torque_limit + 1e-9)
+    assert ctrl.stats()["qp_relaxed_solves"] == 1
 
 
 def test_zmp_rows_agree_with_the_wrench_zmp() -> None:

@@ -281,7 +281,7 @@ def add_controller_summary(summary: dict[str, Any], result: RunResult) -> None:
     tick's median and p99 [µs] (:func:`heavylift.analysis.controller_metrics.tick_statistics`)."""
     stats = result.controller_stats or {}
     summary["controller"] = result.config.controller.kind
-    for key in ("qp_solver", "qp_solve_failures", "qp_solve_us"):
+    for key in ("qp_solver", "qp_solve_failures", "qp_relaxed_solves", "qp_solve_us"):
         summary[key] = stats.get(key)
     summary["controller_tick_us"] = tick_statistics(result.controller_step_us)
 

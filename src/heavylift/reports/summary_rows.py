@@ -144,7 +144,8 @@ REPORT_ONLY_ROWS: list[tuple[str, str, str]] = [
     ("com_x_err_max_m", "CoM x error after the settle, max [m]", "{:.4f}"),
     ("controller", "whole-body controller", "{}"),
     ("qp_solver", "QP solver", "{}"),
-    ("qp_solve_failures", "QP solve failures", "{}"),
+    ("qp_solve_failures", "QP solve failures (eq. 8's torques that tick)", "{}"),
+    ("qp_relaxed_solves", "QP ticks solved without the joint-range rows", "{}"),
     ("qp_solve_us", "QP solve time [µs]", "{}"),
 ]
 

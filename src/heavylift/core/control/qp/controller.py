@@ -30,7 +30,9 @@ times its gain (docs/qp.md). The estimated object weight is fed forward
 as in eq. 8 (ε·m̂·g, half per palm), and then also as a point mass m̂/2 at each palm in M;
 ``qp_load_feedforward: estimate`` feeds the whole estimate from the start instead.
 
-A failed or infeasible solve uses eq. 8's torques for that tick; it is counted and logged.
+An infeasible solve is solved again without the simple bounds on q̈ (the joint range and speed rows),
+keeping the torque and ZMP rows; if that fails too, eq. 8's torques serve that tick. Both are
+counted in the summary (``qp_relaxed_solves``, ``qp_solve_failures``) and logged.
 """
 
 from __future__ import annotations
@@ -244,8 +246,12 @@ class QpController(WholeBodyController):
         self._load = np.zeros(2)
         self._fill_qp, self._qp_torques = fill_qp_packed, qp_torques_packed
         self._ws_data, self._ws_index = ws.data, ws.index
+        #: ticks eq. 8's torques were used (the QP failed, relaxed too) and when [s]
         self.solve_failures = 0
         self.failure_times: list[float] = []
+        #: ticks solved only with the joint-range rows dropped (:meth:`_solve_relaxed`) and when [s]
+        self.relaxed_solves = 0
+        self.relaxed_times: list[float] = []
         self._solve_us: list[float] = []
 
     # -- the tick -------------------------------------------------------------------------------
@@ -263,10 +269,23 @@ class QpController(WholeBodyController):
         except Exception as err:  # a back-end error is a failed tick, not a crash of the loop
             log.debug("QP solver %s raised %s", self.settings.solver, err)
             x = None
-        self._solve_us.append((time.perf_counter() - start) * 1e6)
         robot, friction = self.robot, self.friction_compensator
-        if x is None or not self._qp_torques(self._ws_data, self._ws_index, x, self._torque_low, robot.torque_limit,
-                                             self.tau_unsaturated, self.tau, friction is None):
+        solved = x is not None and self._qp_torques(self._ws_data, self._ws_index, x, self._torque_low,
+                                                    robot.torque_limit, self.tau_unsaturated, self.tau,
+                                                    friction is None)
+        if not solved:
+            x = self._solve_relaxed()
+            solved = x is not None and self._qp_torques(self._ws_data, self._ws_index, x, self._torque_low,
+                                                        robot.torque_limit, self.tau_unsaturated, self.tau,
+                                                        friction is None)
+            if solved:
+                self.relaxed_solves += 1
+                self.relaxed_times.append((self._tick - 1) * self.dt)
+                if self.relaxed_solves == 1:
+                    log.warning("QP (%s) infeasible at t = %.3f s: solved without the joint-range rows",
+                                self.settings.solver, (self._tick - 1) * self.dt)
+        self._solve_us.append((time.perf_counter() - start) * 1e6)
+        if not solved:
             self.last_solved = False
             self.solve_failures += 1
             t = (self._tick - 1) * self.dt
@@ -286,6 +305,20 @@ class QpController(WholeBodyController):
             tau += friction.torque(qdot, tau, robot, 0.5 * self.mass_estimate * GRAVITY)
             np.minimum(np.maximum(tau, self._torque_low, out=self.tau), robot.torque_limit, out=self.tau)
         return self.tau
+
+    def _solve_relaxed(self) -> NDArray[np.float64] | None:
+        """The tick's QP without its simple bounds on q̈ (the joint range and speed over the horizon),
+        keeping the torque and ZMP rows: what keeps the robot up stays a constraint, the joint rows
+        give way first (the joints' own stops still hold them) [rad/s²]; None if that too fails."""
+        n = self._n
+        lower, upper = self.lower.copy(), self.upper.copy()
+        lower[:n], upper[:n] = NO_BOUND, -NO_BOUND
+        self.solver.reset()
+        try:
+            return self.solver.solve(self.H, self.f, self.A, lower, upper)
+        except Exception as err:  # a back-end error is a failed tick, not a crash of the loop
+            log.debug("QP solver %s raised %s (relaxed)", self.settings.solver, err)
+            return None
 
     def fallback_torques(self) -> NDArray[np.float64]:
         """Eq. 8's saturated torques for this tick [N·m] (into :attr:`tau_fallback`), which a
@@ -366,6 +399,7 @@ class QpController(WholeBodyController):
             "qp_solver": self.settings.solver,
             "qp_solve_failures": self.solve_failures,
             "qp_failure_times_s": list(self.failure_times),
+            "qp_relaxed_solves": self.relaxed_solves,
             "qp_solve_us": {"median": float(np.median(times)) if times.size else math.nan,
                             "p99": float(np.percentile(times, 99)) if times.size else math.nan},
         }
