@@ -25,10 +25,11 @@ box holds them apart short of their targets), or the grip rule's force for m̂ w
 largest f for which the hold's torques plus the squeeze's, τ − f·Σ_i J_v,iᵀ·u_i (u_i the palm's
 outward normal direction, horizontal), stay within the same reduced limits. The squeeze needed
 enters the torques, here and at the waypoints, as the controller will press it: the grip rule's
-s·m̂·g/(2μ_grip), capped as the rule caps it, when it squeezes from the estimate, else that least
-f. And a load CoM estimated Δx ahead of (or behind) the palms' line loads the pads with a moment
-m̂·g·|Δx| about their normal, which only their torsional friction holds, at most 2·μ_t·f with f the squeeze pressed: past it the box turns in the palms (or
-it still rests on its support, which the estimate then sees as a CoM far off the palms).
+s·m̂·g/(2μ_grip), capped as the rule caps it, when it squeezes from the estimate, else that least f.
+And a load CoM estimated Δx ahead of (or behind) the palms' line loads the pads with a moment
+m̂·g·|Δx| about their normal, which only their torsional friction holds, at most 2·μ_t·f with f the
+squeeze pressed: past it the box turns in the palms (or it still rests on its support, which the
+estimate then sees as a CoM far off the palms).
 
 The weight's split between the palms follows eq. 8's own feed-forward: half each, or the lever
 rule about the estimated load CoM's y when the controller uses it (``load_use.lever_split``).
