@@ -77,13 +77,14 @@ def test_the_support_is_the_robots_pickup_support():
         # and G1's circle by the QP's soft palm orientation gains (docs/qp.md, "circle g1")
         # and the QP's effort weight, tuned on the pick-up (docs/qp.md, "Torque effort and CoM weight"),
         # which the circles do not take: their QP runs stay as measured
-        own = {"qp_squeeze_deadband": pickup.controller.qp.squeeze_deadband,
-               "qp_effort_weight": pickup.controller.qp.effort_weight}
+        own = {"squeeze_deadband": pickup.controller.qp.squeeze_deadband,
+               "effort_weight": pickup.controller.qp.effort_weight}
         if robot == "g1":
-            own |= {"qp_palm_rot_kp": pickup.controller.qp.palm_rot_kp,
-                    "qp_palm_rot_kd": pickup.controller.qp.palm_rot_kd}
+            own |= {"palm_rot_kp": pickup.controller.qp.palm_rot_kp,
+                    "palm_rot_kd": pickup.controller.qp.palm_rot_kd}
             assert circle.controller.qp.palm_rot_kp < pickup.controller.qp.palm_rot_kp
-        assert dataclasses.replace(circle.controller, **own) == pickup.controller
+        qp = dataclasses.replace(circle.controller.qp, **own)
+        assert dataclasses.replace(circle.controller, qp=qp) == pickup.controller
 
 
 def test_near_and_far_split_each_circle_at_the_same_fraction_of_its_diameter():
