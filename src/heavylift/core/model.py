@@ -250,6 +250,23 @@ class RobotModel:
         self.com[:] = self._subtree_com
         np.dot(self.com_jacobian, qdot, out=self.com_velocity)
 
+    def body_rotation(self, name: str) -> NDArray[np.float64]:
+        """The rotation (3×3, world frame) of the model's body ``name`` at the last :meth:`update`."""
+        return self.data.xmat[self._body(name)].reshape(3, 3)
+
+    def body_angular_jacobian(self, name: str) -> NDArray[np.float64]:
+        """The angular Jacobian J_ω (3 × n, paper joint order) of body ``name`` at the last
+        :meth:`update` (a new array) [rad/s per rad/s]."""
+        jacr = np.zeros((3, self.model.nv))
+        mujoco.mj_jacBody(self.model, self.data, None, jacr, self._body(name))
+        return jacr.take(self._dadr, axis=1)
+
+    def _body(self, name: str) -> int:
+        bid = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_BODY, name)
+        if bid < 0:
+            raise ModelError(f"{self.path}: robot model has no body named '{name}'")
+        return int(bid)
+
     def palm_positions(self) -> NDArray[np.float64]:
         """Both palm-centre positions, rows left and right (2x3; do not modify) [m]."""
         return self._site_xpos[self._palm_ids]

@@ -10,7 +10,7 @@ real robot has, joint encoders and the base F/T wrench; the CoM reference comes 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar, Sequence
 
 import numpy as np
 from numpy.typing import NDArray
@@ -24,7 +24,7 @@ from heavylift.core.model import RobotModel
 from heavylift.core.control.reference_chain import ReferenceChain, UsesReferenceChain
 from heavylift.core.planning.com_planners import ComPlanner, ZPlanner
 from heavylift.core.tasks.palm import orientation_error as orientation_error  # re-exported: eq. 8's
-from heavylift.core.tasks.stack import ComTask, PalmTask, PostureTask, TaskStack
+from heavylift.core.tasks.stack import ComTask, PalmTask, PostureTask, TaskReferences, TaskStack
 from heavylift.exceptions import ParameterError
 
 if TYPE_CHECKING:
@@ -80,6 +80,13 @@ class HandTargets:
     rotation: dict[str, NDArray[np.float64]] = field(default_factory=dict)
 
 
+def default_tasks(gains: ControllerGains) -> list[PalmTask | ComTask]:
+    """Eq. 8's task list: each hold frame's (palm or forearm pad) spring-damper, then the CoM's."""
+    palm = (tuple(gains.hand_stiffness), tuple(gains.hand_damping))
+    return [PalmTask("left", *palm), PalmTask("right", *palm),
+            ComTask(tuple(gains.com_stiffness), tuple(gains.com_damping))]
+
+
 class WholeBodyController(UsesReferenceChain):
     """Eq. 8 with the CoM reference chain of eqs. 1–7 (:class:`~heavylift.core.control.reference_chain.ReferenceChain`),
     registered as ``controller.kind: jt`` (:mod:`heavylift.core.control.registry`).
@@ -102,6 +109,10 @@ class WholeBodyController(UsesReferenceChain):
         load_use: which uses of it the controller makes (:class:`heavylift.core.estimation.load_use.LoadUse`).
         grip: the squeeze from the mass estimate (:class:`heavylift.core.control.grip.GripRule`); None:
             the palm springs alone squeeze, as in the paper.
+        tasks: the task list (:class:`~heavylift.core.tasks.stack.TaskStack`'s); default
+            :func:`default_tasks`, eq. 8's. It needs the two palm tasks (they carry the feed-forward
+            ε·g_obj) and the CoM task; any other task (e.g. an
+            :class:`~heavylift.core.tasks.orientation.OrientationTask`) adds its rows.
     """
 
     kind: ClassVar[str] = "jt"
@@ -137,6 +148,7 @@ class WholeBodyController(UsesReferenceChain):
         load_estimator: LoadEstimator | None = None,
         load_use: LoadUse | None = None,
         grip: GripRule | None = None,
+        tasks: Sequence[Any] | None = None,
     ) -> None:
         self.robot = robot
         self.grip = grip
@@ -149,31 +161,9 @@ class WholeBodyController(UsesReferenceChain):
         #: This tick's base F/T wrench (F [N], M [N·m]), set by the control loop before ``step``;
         #: eq. 8 reads only its F_z (the ``fz`` argument), the QP controller the whole wrench.
         self.ft_wrench: NDArray[np.float64] | None = None
-        #: eq. 8's Cartesian tasks, stacked once in the rows of the model's Jacobian
-        self.tasks = TaskStack([PalmTask("left", tuple(gains.hand_stiffness), tuple(gains.hand_damping)),
-                                PalmTask("right", tuple(gains.hand_stiffness), tuple(gains.hand_damping)),
-                                ComTask(tuple(gains.com_stiffness), tuple(gains.com_damping))])
-        stack = self.tasks
-        if stack.size != robot.jacobian.shape[0]:
-            raise ParameterError(f"the task stack has {stack.size} rows, "
-                                 f"the robot's Jacobian {robot.jacobian.shape[0]}")
-        self._stiffness, self._damping = stack.stiffness, stack.damping
-        self._error = np.zeros(stack.size)
-        self._rate = np.zeros(stack.size)
-        self._left, self._right = stack.position_rows("left"), stack.position_rows("right")
-        self._com = stack.rows["com"]
-        self._left_z, self._right_z = self._left.start + 2, self._right.start + 2  # each palm's z row
-        # views of the rows, taken once (a slice per use costs as much as the arithmetic on it)
-        err, rate = self._error, self._rate
-        self._err_left, self._err_right, self._err_com = err[self._left], err[self._right], err[self._com]
-        self._rate_left, self._rate_right, self._rate_com = rate[self._left], rate[self._right], rate[self._com]
-        self._force = np.zeros(stack.size)  # K·Δx − D·Δẋ of every task row [N], [N·m]
-        self._force_damping = np.zeros(stack.size)
-        self._force_com = self._force[self._com]
-        self._rot_rows = np.array([stack.rotation_rows("left"), stack.rotation_rows("right")])
-        self._vee_row, self._vee_col = np.array([2, 0, 1]), np.array([1, 2, 0])
-        self._rotation_key: tuple[int, int] | None = None
-        self._rotations = np.zeros((2, 3, 3))
+        #: eq. 8's tasks: a list of task objects, stacked once (palms, CoM, then any added task)
+        self.tasks = TaskStack(default_tasks(gains) if tasks is None else tasks)
+        self._bind_stack()
         self._torque_low = -robot.torque_limit
         self._soft_start_ticks = max(1, int(round(soft_start_s / dt)))
         self._tick = 0
@@ -196,14 +186,23 @@ class WholeBodyController(UsesReferenceChain):
             arms = len(layout.spec.arms["left"]) + len(layout.spec.arms["right"])
             self._arm_joints = np.arange(arms)
 
-    def _desired_rotations(self, targets: HandTargets) -> NDArray[np.float64]:
-        """The two desired palm rotations stacked (2x3x3), rebuilt only when the targets change."""
-        left, right = targets.rotation["left"], targets.rotation["right"]
-        key = (id(left), id(right))
-        if key != self._rotation_key:
-            self._rotations[0], self._rotations[1] = left, right
-            self._rotation_key = key
-        return self._rotations
+    def _bind_stack(self) -> None:
+        """The row views of :attr:`tasks` the tick uses, taken once (a slice per use costs as much
+        as the arithmetic on it)."""
+        stack = self.tasks
+        missing = [name for name in TaskStack.LAYOUT if name not in stack.rows]
+        if missing:
+            raise ParameterError(f"eq. 8 needs the tasks {', '.join(missing)} in its stack")
+        self._stiffness, self._damping = stack.stiffness, stack.damping
+        self._error, self._rate = stack.error, stack.rate
+        self._references = TaskReferences()
+        self._jacobian = self.robot.jacobian
+        self._left, self._right = stack.position_rows("left"), stack.position_rows("right")
+        self._com = stack.rows["com"]
+        self._left_z, self._right_z = self._left.start + 2, self._right.start + 2  # each palm's z row
+        self._force = np.zeros(stack.size)  # K·Δx − D·Δẋ of every task row [N], [N·m]
+        self._force_damping = np.zeros(stack.size)
+        self._force_com = self._force[self._com]
 
     def reset(self) -> None:
         """Forget the smoothing state; the next tick starts the lag at the current reference."""
@@ -247,25 +246,18 @@ class WholeBodyController(UsesReferenceChain):
         m_obj = chain.estimate(q, qdot, ft_force_z, self.ft_wrench if wrench is None else wrench)
         use = chain.load_use
 
-        # All task errors in one vector (self.tasks: left palm 6, right palm 6, CoM 3), so the
-        # spring-dampers are one product with the stacked Jacobian: per-tick cost is NumPy call
-        # overhead, not arithmetic, so fewer, larger operations are what makes the loop fast.
-        err, rate = self._error, self._rate
+        # All task errors in one vector (self.tasks: left palm 6, right palm 6, CoM 3, then any
+        # added task), so the spring-dampers are one product with the stacked Jacobian: per-tick
+        # cost is NumPy call overhead, not arithmetic, so fewer, larger operations keep the loop fast.
         palms = robot.palm_positions()
-        np.subtract(targets.position["left"], palms[0], out=self._err_left)
-        np.subtract(targets.position["right"], palms[1], out=self._err_right)
-        mixed = np.matmul(self._desired_rotations(targets), robot.palm_rotations().transpose(0, 2, 1))
-        mixed -= mixed.transpose(0, 2, 1)
-        err[self._rot_rows] = 0.5 * mixed[:, self._vee_row, self._vee_col]  # ½ vee(R_d Rᵀ − R R_dᵀ)
-        np.dot(robot.jacobian, qdot, out=rate)
-        self._rate_left -= targets.velocity["left"]
-        self._rate_right -= targets.velocity["right"]
-
         estimate = chain.com_reference(palms, m_obj)  # eqs. 1-7
+        refs = self._references
+        refs.targets = targets
+        refs.com_desired = chain.com_desired if chain.planner is not None else None
+        err, rate = self._error, self._rate
+        self._jacobian = self.tasks.update(robot, refs, qdot)  # each task's e and ė in its rows
         com_gain = 0.0
         if chain.planner is not None:
-            np.subtract(chain.com_desired, robot.com, out=self._err_com)
-            self._rate_com[:] = robot.com_velocity  # the CoM damper acts on the CoM velocity itself
             com_gain = 1.0
             if self._tick < self._soft_start_ticks:
                 s = self._tick / self._soft_start_ticks
@@ -295,7 +287,7 @@ class WholeBodyController(UsesReferenceChain):
         """Eq. 8's torques [N·m] from this tick's :meth:`references`: before saturation into
         ``unsaturated``, saturated into ``out`` (returned)."""
         robot = self.robot
-        tau = robot.jacobian.T @ self._force
+        tau = self._jacobian.T @ self._force
         tau += robot.gravity
         tau -= self.gains.joint_damping * qdot
         if self.posture_task.stiffness > 0:
@@ -327,7 +319,7 @@ class WholeBodyController(UsesReferenceChain):
         band = grip.settings.contact_band
         blend = min(max((depth - band) / band, 0.0), 1.0)
         demand = grip.update(self.mass_estimate, blend >= 1.0)
-        jac = robot.jacobian
+        jac = self._jacobian
         unit = jac[left].T @ normals[0] + jac[right].T @ normals[1]
         share = 0.5 * max(self.mass_estimate, 0.0) * GRAVITY  # each pad's half of the estimated weight [N]
         static = robot.gravity + share * (jac[self._left_z] + jac[self._right_z])

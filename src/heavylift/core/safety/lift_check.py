@@ -315,7 +315,7 @@ class LiftCheck:
                 err[stack.rotation_rows(side)] = orientation_error(model.palm_rotation(side), self.rotation[side])
             if com_target is not None:
                 err[com_rows] = com_target - model.com
-            jac = model.jacobian
+            jac = stack.jacobian(model)
             force = jac.T @ (k * err) + k_post * (posture - q)
             # a joint on a stop that the springs push into it stays there (the active set)
             free = ~(((q <= lo) & (force < 0)) | ((q >= hi) & (force > 0)))

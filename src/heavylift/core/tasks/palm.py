@@ -18,20 +18,31 @@ def orientation_error(rotation: NDArray[np.float64], desired: NDArray[np.float64
     return 0.5 * np.cross(rotation.T, desired.T).sum(axis=0)
 
 
+_VEE_ROW, _VEE_COL = np.array([2, 0, 1]), np.array([1, 2, 0])  # vee(S) of a skew S: (S_32, S_13, S_21)
+
+
 @dataclass(frozen=True)
 class PalmTask:
-    """One palm's pose spring-damper of eq. 8: error e = (p_d − p, ½·vee(R_d Rᵀ − R R_dᵀ)),
-    rate ė = J_palm·q̇ − ṗ_d; force K_tp·e − K_td·ė.
+    """One hold frame's pose spring-damper of eq. 8: error e = (p_d − p, ½·vee(R_d Rᵀ − R R_dᵀ)),
+    rate ė = J_palm·q̇ − ṗ_d; force K_tp·e − K_td·ė. The frame is the model's hold frame of
+    ``side``: the palm centre, or the forearm pad with ``grasp.hold: forearms`` (the robot's
+    layout names it; :func:`heavylift.core.model.layout_for`).
 
     Attributes:
         side: ``"left"`` or ``"right"``.
         stiffness: K_tp, position [N/m] x, y, z then orientation [N·m/rad] x, y, z.
         damping: K_td, [N·s/m] ×3 then [N·m·s/rad] ×3.
+        weight: the task's weight in a QP's cost (TSID's; the QP controller sets its palms' from
+            ``controller.qp.palm_weight``) [-].
+        priority: 1, the weighted cost (the only level the controllers solve; TSID's 0 would be a
+            hard equality).
     """
 
     side: str
     stiffness: tuple[float, ...]
     damping: tuple[float, ...]
+    weight: float = 1.0
+    priority: int = 1
     size: ClassVar[int] = 6
     units: ClassVar[tuple[str, ...]] = ("m",) * 3 + ("rad",) * 3
 
@@ -50,6 +61,19 @@ class PalmTask:
     def jacobian(self, robot: Any) -> NDArray[np.float64]:
         """J_palm (6 × n) at this tick's q: the task's rows of the model's stacked Jacobian."""
         return robot.palm_jacobian[self.side]
+
+    def write(self, robot: Any, references: Any, error: NDArray[np.float64], rate: NDArray[np.float64]) -> None:
+        """This tick's error into ``error`` (its 6 rows) [m, rad] and ``rate`` (its rows, holding
+        J_palm·q̇ from the stacked product) made ė = J_palm·q̇ − ṗ_d [m/s, rad/s]; ``references``:
+        :class:`heavylift.core.tasks.stack.TaskReferences` (its ``targets``). The same operations as
+        :meth:`error`'s position, the orientation as ½·vee(R_d Rᵀ − R R_dᵀ) (eq. 8's arithmetic)."""
+        targets = references.targets
+        k = 0 if self.side == "left" else 1
+        np.subtract(targets.position[self.side], robot.palm_positions()[k], out=error[:3])
+        mixed = np.matmul(targets.rotation[self.side], robot.palm_rotations()[k].T)
+        mixed -= mixed.T
+        error[3:] = 0.5 * mixed[_VEE_ROW, _VEE_COL]
+        rate[:3] -= targets.velocity[self.side]
 
     def target_velocity(self, targets: Any) -> NDArray[np.float64]:
         """ṗ_d and a zero angular rate (the targets' rotations are held) [m/s, rad/s]."""

@@ -50,6 +50,7 @@ from heavylift.core.control.qp.problem import FixedBaseDynamics, ZmpRows, suppor
 from heavylift.core.control.qp.solve import NO_BOUND, QpSolver
 from heavylift.core.control.qp.workspace import QpWorkspace
 from heavylift.core.smoothing import FirstOrderLag
+from heavylift.core.tasks.stack import ComTask, PalmTask
 from heavylift.core.estimation.zmp import zmp_from_wrench
 from heavylift.exceptions import ConfigError
 from heavylift.robots.support import SupportRegion
@@ -192,16 +193,13 @@ class QpController(WholeBodyController):
         # every array the compiled tick reads or writes and the controller owns: views into one
         # buffer (heavylift.core.control.qp.workspace), so a tick's compiled call takes 15 arguments, not 39
         self.workspace = ws = QpWorkspace(n, rows, k)
-        # the kernel's packed constants (heavylift.core.control.qp.kernel): rows K_p, K_d, weights; the
-        # springs' and the joints' torque limits
+        # the kernel's packed constants (heavylift.core.control.qp.kernel): rows K_p, K_d, weights (by
+        # a loop over the task list, :meth:`_task_gains`); the springs' and the joints' torque limits
         self._gains = ws.gains
         kp, kd, weights = self._gains
-        for side in sides:
-            kp[stack.position_rows(side)], kd[stack.position_rows(side)] = s.palm_kp, s.palm_kd
-            kp[stack.rotation_rows(side)], kd[stack.rotation_rows(side)] = s.palm_rot_kp, s.palm_rot_kd
-            weights[stack.rows[f"{side}_palm"]] = s.palm_weight
-        kp[self._com_rows], kd[self._com_rows] = s.com_kp, s.com_kd
-        weights[self._com_rows] = s.com_weight if self.planner is not None else 0.0
+        for task in stack.tasks:
+            rows_of = stack.rows[task.name]
+            kp[rows_of], kd[rows_of], weights[rows_of] = self._task_gains(task)
         # eq. 8's translational and rotational hand stiffness, K_tp [N/m] and K_tp,rot [N·m/rad]
         self._palm_stiffness = ws.stiffness
         ws.stiffness[:] = np.asarray(self.gains.hand_stiffness[:6], dtype=float)
@@ -266,6 +264,18 @@ class QpController(WholeBodyController):
         self.failure_times: list[float] = []
         self._solve_us: list[float] = []
 
+    def _task_gains(self, task: Any) -> tuple[Any, Any, Any]:
+        """A task's QP rows' K_p [1/s²], K_d [1/s] and weight: eq. 8's palms and CoM from
+        ``controller.qp.*`` (the palms' position then orientation gains; the CoM's weight 0 without
+        a planner), any other task from its own ``kp``, ``kd`` and ``weight``."""
+        s = self.settings
+        if isinstance(task, PalmTask):
+            return ((s.palm_kp,) * 3 + (s.palm_rot_kp,) * 3, (s.palm_kd,) * 3 + (s.palm_rot_kd,) * 3,
+                    s.palm_weight)
+        if isinstance(task, ComTask):
+            return s.com_kp, s.com_kd, s.com_weight if self.planner is not None else 0.0
+        return task.kp, task.kd, task.weight
+
     # -- the tick -------------------------------------------------------------------------------
     def step(self, q: NDArray[np.float64], qdot: NDArray[np.float64], ft_force_z: float,
              targets: HandTargets, epsilon: float, wrench: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
@@ -322,7 +332,7 @@ class QpController(WholeBodyController):
         q, qdot = robot.q, robot.qdot
         dyn = self.dynamics
         dyn.update(qdot)  # on the model's data, at the q its update just set
-        J = robot.jacobian
+        J = self._jacobian  # the task stack's (eq. 8's tick filled it)
         if not self._jac_started:
             self._jac_prev[:] = J
             self._jac_started = True
