@@ -1,4 +1,4 @@
-"""heavylift.core.tasks.stack: eq. 8's tasks stacked once, in the rows of the model's stacked Jacobian."""
+"""heavylift.core.tasks.stack: a list of task objects stacked once (the model's own Jacobian for eq. 8's list)."""
 
 import numpy as np
 import pytest
@@ -24,14 +24,28 @@ def test_the_stack_lays_the_tasks_out_as_the_models_jacobian():
     assert stack.rotation_rows("right") == [9, 10, 11] and stack.position_rows("right") == slice(6, 9)
 
 
-def test_a_stack_out_of_the_jacobians_order_or_with_wrong_gains_is_refused():
+def test_a_stack_in_another_order_takes_each_task_s_own_rows():
+    """The stack is a list: in another order each task's rows hold its own Jacobian (copied from the
+    model's), not the model's rows at that place; duplicates, wrong gains, other priorities refused."""
     g = ControllerGains()
-    with pytest.raises(ParameterError, match="stacked as"):
-        TaskStack([PalmTask("right", g.hand_stiffness, g.hand_damping),
-                   PalmTask("left", g.hand_stiffness, g.hand_damping), ComTask(g.com_stiffness, g.com_damping)])
+    left = PalmTask("left", g.hand_stiffness, g.hand_damping)
+    right = PalmTask("right", g.hand_stiffness, g.hand_damping)
+    com = ComTask(g.com_stiffness, g.com_damping, weight=4.0)
+    stack = TaskStack([com, right, left])
+    robot = RobotModel()
+    robot.update(robot.home_pose() + 0.1, np.zeros(robot.num_joints))
+    jac = stack.jacobian(robot)
+    assert not stack.is_model_layout and jac is not robot.jacobian
+    assert np.array_equal(jac[stack.rows["com"]], robot.com_jacobian)
+    assert np.array_equal(jac[stack.rows["right_palm"]], robot.palm_jacobian["right"])
+    assert np.array_equal(jac[stack.rows["left_palm"]], robot.palm_jacobian["left"])
+    assert stack.weights.tolist() == [4.0] * 3 + [1.0] * 12  # each row its task's weight (TSID's)
+    with pytest.raises(ParameterError, match="unique"):
+        TaskStack([left, left, com])
     with pytest.raises(ParameterError, match="6 values"):
-        TaskStack([PalmTask("left", (1.0,), g.hand_damping),
-                   PalmTask("right", g.hand_stiffness, g.hand_damping), ComTask(g.com_stiffness, g.com_damping)])
+        TaskStack([PalmTask("left", (1.0,), g.hand_damping), right, com])
+    with pytest.raises(ParameterError, match="priority"):
+        TaskStack([left, right, ComTask(g.com_stiffness, g.com_damping, priority=0)])
 
 
 def test_each_task_s_error_and_jacobian_are_the_rows_eq8_tracks():
@@ -65,5 +79,5 @@ def test_each_task_s_error_and_jacobian_are_the_rows_eq8_tracks():
     assert np.linalg.norm(com.error(robot, ctrl.com_desired)) > 0  # a CoM reference off the CoM: not trivial
     posture = ctrl.posture_task
     np.testing.assert_allclose(posture.torque(q), posture.stiffness * (robot.home_pose() - q))
-    assert set(TASK_CLASSES) == {"palm", "com", "posture"}
-    assert {type(t) for t in stack.tasks} | {type(posture)} == set(TASK_CLASSES.values())
+    assert set(TASK_CLASSES) == {"palm", "com", "orientation", "posture"}
+    assert {type(t) for t in stack.tasks} | {type(posture)} <= set(TASK_CLASSES.values())
