@@ -75,3 +75,41 @@ def test_a_toy_screen_is_one_file_and_one_registry_line(monkeypatch: pytest.Monk
     assert np.all(over[:k][t[:k] > 1.0] < LIMIT_KG * 9.81 + 2.0)
     assert log["safety_mode"][k] == SAFE and np.all(log["safety_mode"][:k] != SAFE)
     assert summary["success"] is False
+
+
+def test_a_toy_task_is_one_file_and_one_registry_line(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The toy task in eq. 8's list: its Jacobian is its error's derivative (finite differences),
+    and eq. 8's torque grows by exactly Jᵀ(K·e − D·ė) of its row, the palm and CoM rows unchanged."""
+    from toy_task import LevelPalmsTask
+
+    from heavylift.core.control.whole_body import ControllerGains, HandTargets, WholeBodyController, default_tasks
+    from heavylift.core.estimation.mass import MassEstimator
+    from heavylift.core.model import RobotModel
+    from heavylift.core.planning.com_planners import BpbPlanner, ZPlanner
+    from heavylift.core.tasks.registry import TASK_CLASSES
+
+    monkeypatch.setitem(TASK_CLASSES, "level_palms", LevelPalmsTask)  # the registry line
+    robot, gains, task = RobotModel(), ControllerGains(), TASK_CLASSES["level_palms"]()
+    rng = np.random.default_rng(11)
+    q = robot.home_pose() + rng.normal(0.0, 0.1, robot.num_joints)
+    qdot = rng.normal(0.0, 0.3, robot.num_joints)
+    robot.update(q + 1e-6 * qdot, qdot)
+    ahead = task.error(robot)
+    robot.update(q, qdot)
+    jac, err = task.jacobian(robot), task.error(robot)
+    assert abs(err[0]) > 1e-3  # the random pose left the palms at different heights
+    np.testing.assert_allclose(jac @ qdot, -(ahead - err) / 1e-6, rtol=1e-4, atol=1e-7)  # J·q̇ = ẋ = −ė
+    targets = HandTargets(position={s: p + 0.02 for s, p in zip(("left", "right"), robot.palm_positions().copy())},
+                          velocity={s: np.zeros(3) for s in ("left", "right")},
+                          rotation={s: np.eye(3) for s in ("left", "right")})
+
+    def tick(tasks: Any) -> np.ndarray:
+        ctrl = WholeBodyController(robot, BpbPlanner(), ZPlanner(), gains, MassEstimator(robot.mass), 0.0,
+                                   tasks=tasks)
+        ctrl.step(q, qdot, robot.mass * 9.81, targets, 0.0)
+        return ctrl.tau_unsaturated.copy()
+
+    plain, with_task = tick(None), tick([*default_tasks(gains), task])
+    robot.update(q, qdot)
+    expected = plain + jac.T @ (np.asarray(task.stiffness) * err - np.asarray(task.damping) * (jac @ qdot))
+    np.testing.assert_allclose(with_task, expected, rtol=1e-10, atol=1e-9)
