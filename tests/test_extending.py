@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from toy_controller import PalmsOnlyController
+from toy_controller import PalmsOnlyController, PalmsOnlySettings
 from toy_planner import HalfwayPlanner
 from toy_screen import LIMIT_KG, OverloadScreen
 
@@ -57,6 +57,29 @@ def test_a_toy_controller_is_one_file_and_one_registry_line(monkeypatch: pytest.
     error = np.linalg.norm(log["palm_model"][k] - log["palm_target"][k], axis=1)
     assert np.all(error < 0.02), error
     assert np.all(np.isfinite(log["mass_estimate"]))  # eq. 8's reference chain ran for it
+
+
+def test_a_toy_controller_s_settings_are_read_from_its_settings_class(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The toy's ``settings_class`` is the one place of its keys: once registered, the scenario has
+    ``controller.palms_only.*`` with their defaults and ranges, and the controller gets them."""
+    from heavylift.sim.runner import build_control_loop
+
+    with pytest.raises(ConfigError, match=r"controller\.palms_only"):  # not a key until registered
+        load_scenario("pickup_quick", ["controller.palms_only.spring_scale=0.5"])
+    monkeypatch.setitem(CONTROLLERS, "palms_only", PalmsOnlyController)  # the registry line
+    default = load_scenario("pickup_quick", ["controller.kind=palms_only"])
+    assert default.controller.settings_of("palms_only") == PalmsOnlySettings()
+    config = load_scenario("pickup_quick", ["controller.kind=palms_only", "controller.palms_only.spring_scale=0.5"])
+    assert config.controller.settings_of("palms_only") == PalmsOnlySettings(spring_scale=0.5)
+    assert config.to_dict()["controller"]["palms_only"] == {"spring_scale": 0.5}  # config.yaml keeps it
+    ctrl = build_control_loop(config).loop.controller
+    assert isinstance(ctrl, PalmsOnlyController)
+    np.testing.assert_allclose(ctrl.tasks.stiffness[:6], 0.5 * np.asarray(config.controller.hand_stiffness))
+    with pytest.raises(ConfigError, match=r"controller\.palms_only\.spring_scale.*\[0, 2\]"):
+        load_scenario("pickup_quick", ["controller.palms_only.spring_scale=3"])
+    monkeypatch.undo()  # unregistered: its keys go with it
+    with pytest.raises(ConfigError, match=r"controller\.palms_only"):
+        load_scenario("pickup_quick", ["controller.palms_only.spring_scale=0.5"])
 
 
 def test_a_toy_screen_is_one_file_and_one_registry_line(monkeypatch: pytest.MonkeyPatch) -> None:

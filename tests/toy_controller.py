@@ -13,6 +13,7 @@ reference are filled as for eq. 8, and it answers what the loop, the log and the
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
@@ -20,8 +21,16 @@ from numpy.typing import NDArray
 
 from heavylift.core.control.protocol import ControllerParts, RunContext
 from heavylift.core.control.reference_chain import ReferenceChain, UsesReferenceChain
+from heavylift.core.control.settings import in_range
 from heavylift.core.control.whole_body import GRAVITY, HandTargets
 from heavylift.core.tasks.stack import ComTask, PalmTask, PostureTask, TaskStack
+
+
+@dataclass(frozen=True)
+class PalmsOnlySettings:
+    """The ``controller.palms_only.*`` keys: each field's default and range, the one place."""
+
+    spring_scale: float = in_range(1.0, 0.0, 2.0)  # the palm springs' K and D times this [-]
 
 
 class PalmsOnlyController(UsesReferenceChain):
@@ -29,18 +38,20 @@ class PalmsOnlyController(UsesReferenceChain):
 
     kind: ClassVar[str] = "palms_only"
     summary_keys: ClassVar[tuple[str, ...]] = ("palms_only_ticks",)
-    settings_class: ClassVar[type | None] = None  # no controller.palms_only section
+    settings_class: ClassVar[type | None] = PalmsOnlySettings  # its controller.palms_only section
 
     @classmethod
-    def build(cls, parts: ControllerParts, settings: Any, context: RunContext) -> PalmsOnlyController:
-        return cls(parts)
+    def build(cls, parts: ControllerParts, settings: PalmsOnlySettings, context: RunContext) -> PalmsOnlyController:
+        return cls(parts, settings)
 
-    def __init__(self, parts: ControllerParts) -> None:
+    def __init__(self, parts: ControllerParts, settings: PalmsOnlySettings = PalmsOnlySettings()) -> None:
+        self.settings = settings
         robot, gains = parts.robot, parts.gains
         self.robot, self.dt = robot, parts.dt
         self.chain = ReferenceChain(robot, parts.planner, parts.z_planner, parts.estimator, parts.smoothing_tau,
                                     parts.mass_compensation, parts.dt, parts.load_estimator)
-        palm = (tuple(gains.hand_stiffness), tuple(gains.hand_damping))
+        scale = settings.spring_scale
+        palm = (tuple(scale * k for k in gains.hand_stiffness), tuple(scale * d for d in gains.hand_damping))
         self.tasks = TaskStack([PalmTask("left", *palm), PalmTask("right", *palm),
                                 ComTask((0.0,) * 3, (0.0,) * 3)])  # the CoM rows, unused
         self.posture_task = PostureTask(gains.posture_stiffness, robot.home_pose())

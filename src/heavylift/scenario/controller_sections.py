@@ -1,79 +1,87 @@
-"""The sections of ``controller.KIND``: each registered controller's own settings
-(:data:`heavylift.core.control.registry.CONTROLLERS`, its ``settings_class``), with every key's range.
+"""The sections of ``controller.KIND``: each registered controller's own settings, derived from its
+``settings_class`` (:data:`heavylift.core.control.registry.CONTROLLERS`), the one place of its keys,
+their defaults and their ranges (:mod:`heavylift.core.control.settings`).
 
-``controller.qp.*`` are the QP's (:class:`~heavylift.core.control.qp.controller.QpSettings`; the
-defaults are that class's, not written again). The keys were flat before (``controller.qp_effort_weight``):
-:func:`nest_flat_keys` still reads those, with one deprecation line naming the file and the new key.
+``controller.qp.*`` are the QP's (:class:`~heavylift.core.control.qp.controller.QpSettings`). The keys
+were flat before (``controller.qp_effort_weight``): :func:`nest_flat_keys` still reads those, with
+one deprecation line naming the file and the new key.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 import sys
-from dataclasses import dataclass
 from typing import Any
 
-from heavylift.core.control.qp.controller import QpSettings
+from heavylift.core.control.qp.controller import QP_SOLVERS as QP_SOLVERS
 from heavylift.core.control.registry import CONTROLLERS
+from heavylift.core.control.settings import RULE
 from heavylift.exceptions import ConfigError
 from heavylift.scenario.fields import Field, between, leaf, number, up_to, vector
 
-QP_SOLVERS = ("daqp", "proxqp", "quadprog")  # dense qpsolvers back-ends (heavylift.core.control.qp.controller)
 
-_QP = QpSettings()
-
-
-@dataclass(frozen=True)
-class QpSection:
-    """``controller.qp``: the QP's weights, gains and constraints (:class:`QpSettings`; its ZMP margin
-    is the balance watch's pause margin, ``safety.balance.zmp_pause_margin_m``, not a key here)."""
-
-    solver: str = leaf(Field(_QP.solver, str, lambda v: v in QP_SOLVERS, f"one of {', '.join(QP_SOLVERS)}"))
-    palm_kp: float = leaf(between(_QP.palm_kp, 0.0, 1e5, " 1/s²"))
-    palm_kd: float = leaf(between(_QP.palm_kd, 0.0, 1e4, " 1/s"))
-    palm_rot_kp: float = leaf(between(_QP.palm_rot_kp, 0.0, 1e5, " 1/s²"))
-    palm_rot_kd: float = leaf(between(_QP.palm_rot_kd, 0.0, 1e4, " 1/s"))
-    com_kp: float = leaf(between(_QP.com_kp, 0.0, 1e5, " 1/s²"))
-    com_kd: float = leaf(between(_QP.com_kd, 0.0, 1e4, " 1/s"))
-    posture_kp: float = leaf(between(_QP.posture_kp, 0.0, 1e5, " 1/s²"))
-    posture_kd: float = leaf(between(_QP.posture_kd, 0.0, 1e4, " 1/s"))
-    palm_weight: float = leaf(between(_QP.palm_weight, 0.0, 1e6))
-    com_weight: tuple[float, ...] = leaf(vector(list(_QP.com_weight), 3, lambda v: min(v) >= 0 and max(v) <= 1e6,
-                                                "all in [0, 1e+06]"))  # x, y, z
-    posture_weight: float = leaf(up_to(_QP.posture_weight, 1e6))
-    # the trunk joints' posture weight is posture_weight times this (heavylift.core.control.qp.controller)
-    trunk_posture_factor: float = leaf(up_to(_QP.trunk_posture_factor, 1e6))
-    torque_weight: float = leaf(between(_QP.torque_weight, 0.0, 1e6, " 1/(N·m)²"))
-    # the effort Σ (τ_j/τ_max,j)²'s weight in the QP's cost (docs/qp.md, "Torque effort and CoM weight")
-    effort_weight: float = leaf(between(_QP.effort_weight, 0.0, 1e6))
-    polygon_sides: int = leaf(Field(_QP.polygon_sides, int, lambda v: 3 <= v <= 256, "in [3, 256]"))
-    horizon_s: float = leaf(up_to(_QP.horizon_s, 10.0, " s"))
-    # 0: the joint range over horizon_s; > 0: braking in time at this deceleration (docs/qp.md)
-    joint_deceleration: float = leaf(between(_QP.joint_deceleration, 0.0, 1e4, " rad/s²"))
-    joint_velocity: float = leaf(up_to(_QP.joint_velocity, 100.0, " rad/s"))
-    squeeze_deadband: float = leaf(between(_QP.squeeze_deadband, 0.0, 1.0, " m"))
-    rotation_deadband: float = leaf(between(_QP.rotation_deadband, 0.0, 3.15, " rad"))
-    load_cutoff_hz: float = leaf(up_to(_QP.load_cutoff_hz, 500.0, " Hz"))
-    zmp_observer_hz: float = leaf(between(_QP.zmp_observer_hz, 0.0, 500.0, " Hz"))  # 0: off
-    zmp_observer_limit: float = leaf(between(_QP.zmp_observer_limit, 0.0, 1.0, " m"))
-    torque_headroom: float = leaf(number(_QP.torque_headroom, lambda v: 0 < v <= 1, "in (0, 1]"))
-    load_feedforward: str = leaf(Field(_QP.load_feedforward, str, lambda v: v in ("estimate", "epsilon"),
-                                       "estimate or epsilon"))
-
-    @property
-    def settings(self) -> QpSettings:
-        """The QP controller's settings (its ZMP margin the class default until the factory sets the watch's)."""
-        return QpSettings(**{f.name: getattr(self, f.name) for f in dataclasses.fields(QpSettings)
-                             if f.name != "zmp_margin"})
+def _leaf_of(f: dataclasses.Field[Any]) -> Field | None:
+    """The scenario leaf of a setting (its default and rule), or None for a field that is no key."""
+    default = f.default if f.default is not dataclasses.MISSING else f.default_factory()  # type: ignore[operator]
+    kind, *args = f.metadata.get(RULE, ("any",))
+    if kind == "not_a_key":
+        return None
+    if kind == "between":
+        return between(default, *args)
+    if kind == "up_to":
+        return up_to(default, *args)
+    if kind == "share":
+        return number(default, lambda v: 0 < v <= 1, "in (0, 1]")
+    if kind == "count":
+        lo, hi = args
+        return Field(default, int, lambda v: lo <= v <= hi, f"in [{lo}, {hi}]")
+    if kind == "one_of":
+        choices, wording = args
+        return Field(default, str, lambda v: v in choices, wording or f"one of {', '.join(choices)}")
+    if kind == "vector":
+        lo, hi = args
+        return vector(list(default), len(default), lambda v: min(v) >= lo and max(v) <= hi,
+                      f"all in [{lo:g}, {hi:g}]")
+    if isinstance(default, (bool, str)):
+        return Field(default, type(default))
+    if isinstance(default, int):
+        return Field(default, int)
+    if isinstance(default, (tuple, list)):
+        return vector(list(default), len(default))
+    return number(default, math.isfinite, "a finite number")
 
 
-#: The section of each registered controller that has settings, by its kind.
-CONTROLLER_SECTIONS: dict[str, type[Any]] = {"qp": QpSection}
+_SECTIONS: dict[type, type] = {}
 
-for _kind, _cls in CONTROLLERS.items():  # a controller with settings needs its section (and bounds) here
-    if (getattr(_cls, "settings_class", None) is None) != (_kind not in CONTROLLER_SECTIONS):
-        raise ImportError(f"controller {_kind!r}: its settings_class and CONTROLLER_SECTIONS disagree "
-                          "(a controller with settings needs a section here, one without none)")
+
+def section_of(settings_class: type) -> type:
+    """The scenario section of a controller's ``settings_class``: a frozen dataclass with one
+    leaf per key (default and range from the settings class) and a ``settings`` property that
+    gives the settings back (a field that is no key keeps the settings class's default)."""
+    if settings_class not in _SECTIONS:
+        leaves = [(f, _leaf_of(f)) for f in dataclasses.fields(settings_class)]
+        keys = [f.name for f, spec in leaves if spec is not None]
+
+        def settings(self: Any) -> Any:
+            return settings_class(**{name: getattr(self, name) for name in keys})
+
+        _SECTIONS[settings_class] = dataclasses.make_dataclass(
+            f"{settings_class.__name__}Section", [(f.name, Any, leaf(spec)) for f, spec in leaves if spec is not None],
+            frozen=True, namespace={"settings": property(settings),
+                                    "__doc__": f"The scenario keys of :class:`{settings_class.__qualname__}`."})
+    return _SECTIONS[settings_class]
+
+
+def controller_sections() -> dict[str, type]:
+    """The section of each registered controller that has settings, by its kind (read when asked)."""
+    return {kind: section_of(cls.settings_class) for kind, cls in CONTROLLERS.items()
+            if getattr(cls, "settings_class", None) is not None}
+
+
+#: The sections of the controllers registered when the scenario schema was built (its fields).
+CONTROLLER_SECTIONS: dict[str, type] = controller_sections()
+QpSection = CONTROLLER_SECTIONS["qp"]
 
 
 def nest_flat_keys(where: str, section: dict[str, Any], prefix: str, said: set[tuple[str, str]]) -> dict[str, Any]:
@@ -84,7 +92,7 @@ def nest_flat_keys(where: str, section: dict[str, Any], prefix: str, said: set[t
     out = dict(section)
     for key in section:
         kind, _, name = key.partition("_")
-        fields = CONTROLLER_SECTIONS.get(kind)
+        fields = controller_sections().get(kind)
         if fields is None or name not in {f.name for f in dataclasses.fields(fields)}:
             continue
         nested = out.get(kind)

@@ -22,7 +22,7 @@ from heavylift.core.safety.faults import check_faults
 from heavylift.exceptions import ConfigError, check_known_keys, excerpt, names_a_file
 from heavylift.io.safe_yaml import load_yaml, read_yaml_file
 from heavylift.scenario.controller_sections import nest_flat_keys
-from heavylift.scenario.schema import SCHEMA, Field, Scenario, non_negative, number, vector
+from heavylift.scenario.schema import SCHEMA, Field, Scenario, non_negative, number, sync_controller_sections, vector
 from heavylift.scenario.segments import CIRCLE_KEYS, GRIP_COMMANDS, SEGMENT_KEYS
 from heavylift.robots.spec import RobotSpec
 
@@ -371,6 +371,7 @@ def load_scenario(
     The one place where YAML becomes typed objects: the rest of the code reads the Scenario's
     attributes (``scenario.planner.u_x``, ``scenario.tasks[0].hold``), never a mapping.
     """
+    sync_controller_sections()  # a controller registered since the schema was built: its keys
     shipped = shipped_scenarios()
     path = shipped.get(str(scenario)) or Path(scenario)
     if not path.is_file():

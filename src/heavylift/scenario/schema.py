@@ -32,8 +32,8 @@ from heavylift.scenario.fields import (  # re-exported: the schema's leaves
     up_to as up_to,
     vector as vector,
 )
+from heavylift.scenario.controller_sections import CONTROLLER_SECTIONS, controller_sections
 from heavylift.scenario.controller_sections import QP_SOLVERS as QP_SOLVERS
-from heavylift.scenario.controller_sections import QpSection
 from heavylift.scenario.planners import PLANNER_KINDS, is_planner_kind, planner_kind
 from heavylift.scenario.safety_sections import (  # re-exported: the safety section and its parts
     SafetyAbort as SafetyAbort,
@@ -157,8 +157,9 @@ class SensorSection:
 
 @dataclass(frozen=True)
 class ControllerSection:
-    """Eq. 8's gains (defaults: :class:`ControllerGains`), the kind, and each controller's own section
-    (``controller.qp``: :class:`~heavylift.scenario.controller_sections.QpSection`)."""
+    """Eq. 8's gains (defaults: :class:`ControllerGains`), the kind, and (in the class the scenario
+    uses, :data:`ControllerSections`) each registered controller's own section, ``controller.KIND``,
+    derived from its ``settings_class`` (:func:`heavylift.scenario.controller_sections.section_of`)."""
 
     hand_stiffness: tuple[float, ...] = leaf(gains(list(_GAINS.hand_stiffness), 1e6))
     hand_damping: tuple[float, ...] = leaf(gains(list(_GAINS.hand_damping), 1e5))
@@ -172,8 +173,6 @@ class ControllerSection:
     # jt: eq. 8 (the paper); qp: the constrained QP whole-body controller (heavylift.core.control.qp.controller)
     kind: str = leaf(Field(DEFAULT_CONTROLLER, str, lambda v: v in CONTROLLERS,
                            f"one of {', '.join(CONTROLLER_KINDS)}"))
-    # each registered controller's own settings (heavylift.scenario.controller_sections): controller.qp.*
-    qp: QpSection = field(default_factory=QpSection)
 
     @property
     def gains(self) -> ControllerGains:
@@ -186,6 +185,19 @@ class ControllerSection:
         if getattr(CONTROLLERS[kind], "settings_class", None) is None:
             return None
         return getattr(self, kind).settings
+
+
+def _controller_class(sections: dict[str, type]) -> type[ControllerSection]:
+    """The controller section with one field per controller that has settings (its ``controller.KIND.*``)."""
+    return dataclasses.make_dataclass(
+        "ControllerSection", [(kind, Any, field(default_factory=section)) for kind, section in sections.items()],
+        bases=(ControllerSection,), frozen=True,
+        namespace={"__doc__": ControllerSection.__doc__, "__module__": __name__})
+
+
+#: The controller section the scenario uses, read from the registry when the schema is built (and
+#: again by :func:`sync_controller_sections` when the registry changed since).
+ControllerSections: type[ControllerSection] = _controller_class(CONTROLLER_SECTIONS)
 
 
 @dataclass(frozen=True)
@@ -264,7 +276,7 @@ class Scenario:
     planner: PlannerSection = field(default_factory=PlannerSection)
     estimator: EstimatorSection = field(default_factory=EstimatorSection)
     sensor: SensorSection = field(default_factory=SensorSection)
-    controller: ControllerSection = field(default_factory=ControllerSection)
+    controller: ControllerSection = field(default_factory=ControllerSections)
     grasp: GraspSection = field(default_factory=GraspSection)
     simulation: SimulationSection = field(default_factory=SimulationSection)
     friction: FrictionSection = field(default_factory=FrictionSection)
@@ -348,4 +360,22 @@ def _schema_of(cls: type[Any]) -> dict[str, Any]:
 
 #: Every field of a scenario, as a tree of :class:`Field` (derived from :class:`Scenario`).
 SCHEMA: dict[str, Any] = _schema_of(Scenario)
+
+_EQ8_KEYS = frozenset(f.name for f in dataclasses.fields(ControllerSection))
+
+
+def sync_controller_sections() -> None:
+    """Follow the controller registry: when a controller with settings was registered (or removed)
+    after the schema was built (a plugin, a test's toy), rebuild the ``controller`` section and
+    its :data:`SCHEMA` subtree (in place) so its ``controller.KIND.*`` keys load and validate.
+    :func:`heavylift.scenario.load.load_scenario` calls it first; a bare ``Scenario()`` keeps the
+    section of import time."""
+    global ControllerSections
+    live = controller_sections()
+    built = {f.name: f.default_factory for f in dataclasses.fields(ControllerSections) if f.name not in _EQ8_KEYS}
+    if live == built:
+        return
+    ControllerSections = _controller_class(live)
+    Scenario.__dataclass_fields__["controller"].default_factory = ControllerSections
+    SCHEMA["controller"] = _schema_of(ControllerSections)
 

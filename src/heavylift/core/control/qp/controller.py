@@ -45,6 +45,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from heavylift.core.control.settings import count_in, in_range, not_a_key, one_of, share, up_to, vector_in
 from heavylift.core.control.whole_body import GRAVITY, HandTargets, WholeBodyController
 from heavylift.core.control.qp.problem import FixedBaseDynamics, ZmpRows, support_halfspaces, zmp_of_acceleration
 from heavylift.core.control.qp.solve import NO_BOUND, QpSolver
@@ -60,11 +61,14 @@ if TYPE_CHECKING:
 
 log = logging.getLogger(__name__)
 
+#: The dense qpsolvers back-ends ``controller.qp.solver`` accepts.
+QP_SOLVERS = ("daqp", "proxqp", "quadprog")
 
 
 @dataclass(frozen=True)
 class QpSettings:
-    """The QP controller's weights, gains and constraints (the ``controller.qp.*`` keys).
+    """The QP controller's weights, gains and constraints (the ``controller.qp.*`` keys: each field's
+    default and range are here, :mod:`heavylift.core.control.settings`; the scenario reads them).
 
     Attributes:
         solver: qpsolvers back-end name.
@@ -109,33 +113,33 @@ class QpSettings:
         load_cutoff_hz: cut-off of the low-pass on the F/T load counted in the ZMP rows [Hz].
     """
 
-    solver: str = "daqp"
-    palm_kp: float = 400.0
-    palm_kd: float = 40.0
-    palm_rot_kp: float = 400.0
-    palm_rot_kd: float = 40.0
-    com_kp: float = 100.0
-    com_kd: float = 20.0
-    posture_kp: float = 25.0
-    posture_kd: float = 10.0
-    palm_weight: float = 1.0
-    com_weight: tuple[float, float, float] = (1.0, 1.0, 0.05)
-    posture_weight: float = 1e-3
-    trunk_posture_factor: float = 1.0
-    torque_weight: float = 0.0
-    effort_weight: float = 0.0
-    zmp_margin: float = 0.015
-    polygon_sides: int = 32
-    horizon_s: float = 0.1
-    joint_deceleration: float = 0.0
-    joint_velocity: float = 4.0
-    squeeze_deadband: float = 0.01
-    rotation_deadband: float = 0.05
-    load_feedforward: str = "epsilon"
-    load_cutoff_hz: float = 30.0
-    torque_headroom: float = 0.9
-    zmp_observer_hz: float = 0.0
-    zmp_observer_limit: float = 0.05
+    solver: str = one_of("daqp", QP_SOLVERS)
+    palm_kp: float = in_range(400.0, 0.0, 1e5, " 1/s²")
+    palm_kd: float = in_range(40.0, 0.0, 1e4, " 1/s")
+    palm_rot_kp: float = in_range(400.0, 0.0, 1e5, " 1/s²")
+    palm_rot_kd: float = in_range(40.0, 0.0, 1e4, " 1/s")
+    com_kp: float = in_range(100.0, 0.0, 1e5, " 1/s²")
+    com_kd: float = in_range(20.0, 0.0, 1e4, " 1/s")
+    posture_kp: float = in_range(25.0, 0.0, 1e5, " 1/s²")
+    posture_kd: float = in_range(10.0, 0.0, 1e4, " 1/s")
+    palm_weight: float = in_range(1.0, 0.0, 1e6)
+    com_weight: tuple[float, float, float] = vector_in((1.0, 1.0, 0.05), 0.0, 1e6)
+    posture_weight: float = up_to(1e-3, 1e6)
+    trunk_posture_factor: float = up_to(1.0, 1e6)
+    torque_weight: float = in_range(0.0, 0.0, 1e6, " 1/(N·m)²")
+    effort_weight: float = in_range(0.0, 0.0, 1e6)
+    polygon_sides: int = count_in(32, 3, 256)
+    horizon_s: float = up_to(0.1, 10.0, " s")
+    joint_deceleration: float = in_range(0.0, 0.0, 1e4, " rad/s²")
+    joint_velocity: float = up_to(4.0, 100.0, " rad/s")
+    squeeze_deadband: float = in_range(0.01, 0.0, 1.0, " m")
+    rotation_deadband: float = in_range(0.05, 0.0, 3.15, " rad")
+    load_cutoff_hz: float = up_to(30.0, 500.0, " Hz")
+    zmp_observer_hz: float = in_range(0.0, 0.0, 500.0, " Hz")
+    zmp_observer_limit: float = in_range(0.05, 0.0, 1.0, " m")
+    torque_headroom: float = share(0.9)
+    load_feedforward: str = one_of("epsilon", ("estimate", "epsilon"), "estimate or epsilon")
+    zmp_margin: float = not_a_key(0.015)  # the balance watch's pause margin, set by build()
 
 
 class QpController(WholeBodyController):
