@@ -25,6 +25,14 @@ orientation), the joints' posture; a small regularisation of q̈ and of the wren
 weight over both soles. The held load enters as f_h = (0, 0, −m̂·g/2) at each hand from a given
 mass estimate m̂ [kg], never the true mass. J̇·q̇ is MuJoCo's (``mj_jacDot``) for the soles and
 hands; for the CoM and the pelvis it is neglected (slow squats; it enters as a tracking error only).
+
+These task rows are still built here (:meth:`FloatingBaseQp._cost`), not from the task objects of
+:mod:`heavylift.core.tasks` that eq. 8 and the fixed-base QP loop over: those evaluate on the
+controller's fixed-base :class:`~heavylift.core.model.RobotModel` (joint columns only, paper
+order), while these need the floating model's nv columns (base 6 first) and its J̇·q̇, and their
+pelvis error is quaternion-based (:meth:`FloatingBaseQp._rotation_error`), not the
+:class:`~heavylift.core.tasks.orientation.OrientationTask`'s ½·Σ r_i × r_d,i. Consuming the task
+list here needs the tasks evaluated on a floating model first (the legs issue).
 """
 
 from __future__ import annotations
