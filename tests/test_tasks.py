@@ -81,3 +81,32 @@ def test_each_task_s_error_and_jacobian_are_the_rows_eq8_tracks():
     np.testing.assert_allclose(posture.torque(q), posture.stiffness * (robot.home_pose() - q))
     assert set(TASK_CLASSES) == {"palm", "com", "orientation", "posture"}
     assert {type(t) for t in stack.tasks} | {type(posture)} <= set(TASK_CLASSES.values())
+
+
+def test_the_palm_pair_writes_the_same_numbers_as_each_palm_task():
+    """The model's two palm tasks written together (PalmPair, one batched product) and one by one
+    (PalmTask.write) give the same error and rate rows, bit for bit, over random poses and targets."""
+    from heavylift.core.control.whole_body import HandTargets
+    from heavylift.core.tasks.palm import PalmPair
+    from heavylift.core.tasks.stack import TaskReferences
+
+    g = ControllerGains()
+    tasks = [PalmTask(side, g.hand_stiffness, g.hand_damping) for side in ("left", "right")]
+    robot = RobotModel()
+    rng = np.random.default_rng(7)
+    for _ in range(50):
+        q = robot.home_pose() + rng.normal(0.0, 0.3, robot.num_joints)
+        qdot = rng.normal(0.0, 0.5, robot.num_joints)
+        robot.update(q, qdot)
+        turn = [np.linalg.qr(rng.normal(size=(3, 3)))[0] for _ in range(2)]
+        targets = HandTargets(position={s: rng.normal(0.0, 0.5, 3) for s in ("left", "right")},
+                              velocity={s: rng.normal(0.0, 0.2, 3) for s in ("left", "right")},
+                              rotation={"left": turn[0], "right": turn[1]})
+        refs = TaskReferences(targets=targets)
+        pair_err, pair_rate = np.zeros(12), robot.jacobian[:12] @ qdot
+        PalmPair(pair_err, pair_rate).write(robot, refs)
+        each_err, each_rate = np.zeros(12), robot.jacobian[:12] @ qdot
+        for k, task in enumerate(tasks):
+            task.write(robot, refs, each_err[6 * k:6 * k + 6], each_rate[6 * k:6 * k + 6])
+        assert np.array_equal(pair_err, each_err) and np.array_equal(pair_rate, each_rate)
+        assert np.linalg.norm(pair_err) > 0.1

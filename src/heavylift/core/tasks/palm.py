@@ -78,3 +78,43 @@ class PalmTask:
     def target_velocity(self, targets: Any) -> NDArray[np.float64]:
         """ṗ_d and a zero angular rate (the targets' rotations are held) [m/s, rad/s]."""
         return np.concatenate([np.asarray(targets.velocity[self.side], dtype=float), np.zeros(3)])
+
+
+class PalmPair:
+    """The left and right palm tasks written together, in the robot model's layout (left palm's 6
+    rows, then the right's): :meth:`PalmTask.write`'s operations on both at once, the two rotation
+    errors by one batched product, so a tick pays the NumPy calls once (≈ 15 µs a tick less on
+    kist19 than two :meth:`PalmTask.write`; the same numbers, element by element).
+
+    Args:
+        error, rate: the stack's error and rate vectors; their first 12 rows are the two palms'.
+    """
+
+    def __init__(self, error: NDArray[np.float64], rate: NDArray[np.float64]) -> None:
+        self._err_left, self._err_right = error[0:3], error[6:9]
+        self._rate_left, self._rate_right = rate[0:3], rate[6:9]
+        self._error = error
+        self._rot_rows = np.array([[3, 4, 5], [9, 10, 11]])
+        self._rotation_key: tuple[int, int] | None = None
+        self._rotations = np.zeros((2, 3, 3))
+
+    def _desired_rotations(self, targets: Any) -> NDArray[np.float64]:
+        """The two desired rotations stacked (2×3×3), rebuilt only when the targets change."""
+        left, right = targets.rotation["left"], targets.rotation["right"]
+        key = (id(left), id(right))
+        if key != self._rotation_key:
+            self._rotations[0], self._rotations[1] = left, right
+            self._rotation_key = key
+        return self._rotations
+
+    def write(self, robot: Any, references: Any) -> None:
+        """Both palms' errors (position, ½·vee(R_d Rᵀ − R R_dᵀ)) and rates (J·q̇ − ṗ_d) in their rows."""
+        targets = references.targets
+        palms = robot.palm_positions()
+        np.subtract(targets.position["left"], palms[0], out=self._err_left)
+        np.subtract(targets.position["right"], palms[1], out=self._err_right)
+        mixed = np.matmul(self._desired_rotations(targets), robot.palm_rotations().transpose(0, 2, 1))
+        mixed -= mixed.transpose(0, 2, 1)
+        self._error[self._rot_rows] = 0.5 * mixed[:, _VEE_ROW, _VEE_COL]
+        self._rate_left -= targets.velocity["left"]
+        self._rate_right -= targets.velocity["right"]

@@ -5,7 +5,9 @@ A :class:`TaskStack` lays its tasks' rows one after the other, in list order, an
 error, one rate and one stacked Jacobian for them all, so that a control tick stays one product
 ``Jᵀ·(K·e − D·ė)`` (eq. 8) or ``Jᵀ·W·J`` (the QP) over the stack. Each tick :meth:`TaskStack.update`
 forms ė's common part J·q̇ in one product and then asks every task, in order, to write its error
-and finish its rate in its own rows (:meth:`~heavylift.core.tasks.palm.PalmTask.write`).
+and finish its rate in its own rows (:meth:`~heavylift.core.tasks.palm.PalmTask.write`; the
+model's two palm tasks together, :class:`~heavylift.core.tasks.palm.PalmPair`, the same operations
+in one batch).
 
 When the stack starts with the robot model's own tasks (left palm 6, right palm 6, CoM 3: the
 rows of :attr:`heavylift.core.model.RobotModel.jacobian`, :data:`LAYOUT_SIZES`), their Jacobian is
@@ -24,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from heavylift.core.tasks.com import ComTask as ComTask
+from heavylift.core.tasks.palm import PalmPair
 from heavylift.core.tasks.palm import PalmTask as PalmTask
 from heavylift.core.tasks.posture import PostureTask as PostureTask
 from heavylift.exceptions import ParameterError
@@ -106,6 +109,9 @@ class TaskStack:
         self.is_model_layout = names == self.LAYOUT
         self._model_prefix = names[:len(self.LAYOUT)] == self.LAYOUT
         self._own = tuple(self._views[len(self.LAYOUT):] if self._model_prefix else self._views)
+        #: the model's two palm tasks written together (one batched product), the rest one by one
+        self._pair = PalmPair(self.error, self.rate) if self._model_prefix else None
+        self._each = self._views[2:] if self._pair is not None else self._views
         self._prefix_rows = model_rows if self._model_prefix else 0
         self._jacobian: NDArray[np.float64] | None = None
 
@@ -113,7 +119,8 @@ class TaskStack:
         """The stacked Jacobian (size × n) at the model's current q: the model's own array when the
         stack is its layout, else a buffer filled task by task (the model's rows copied)."""
         if self.is_model_layout:
-            return np.asarray(robot.jacobian)
+            model_jacobian: NDArray[np.float64] = robot.jacobian
+            return model_jacobian
         if self._jacobian is None:
             self._jacobian = np.zeros((self.size, robot.num_joints))
         jac = self._jacobian
@@ -126,9 +133,11 @@ class TaskStack:
     def update(self, robot: Any, references: TaskReferences, qdot: NDArray[np.float64]) -> NDArray[np.float64]:
         """This tick's :attr:`error` and :attr:`rate`: ė's J·q̇ in one product, then each task in
         order writes its error and finishes its rate; returns the stacked Jacobian."""
-        jac = self.jacobian(robot)
+        jac = robot.jacobian if self.is_model_layout else self.jacobian(robot)
         np.dot(jac, qdot, out=self.rate)
-        for task, error, rate in self._views:
+        if self._pair is not None:  # the model's left and right palm: PalmTask.write on both at once
+            self._pair.write(robot, references)
+        for task, error, rate in self._each:
             task.write(robot, references, error, rate)
         return jac
 
