@@ -25,7 +25,7 @@ from heavylift.exceptions import ConfigError, check_known_keys, excerpt, names_a
 from heavylift.io.safe_yaml import read_yaml_file
 from heavylift.scenario.changes import Change, Changes, as_changes, plain
 from heavylift.scenario.controller_sections import nest_flat_keys
-from heavylift.scenario.schema import SCHEMA, Field, Scenario, non_negative, number, vector
+from heavylift.scenario.schema import SCHEMA, Field, Scenario, non_negative, number, sync_controller_sections, vector
 from heavylift.scenario.segments import CIRCLE_KEYS, GRIP_COMMANDS, SEGMENT_KEYS
 from heavylift.robots.spec import RobotSpec
 
@@ -359,6 +359,7 @@ def load_scenario(
     such an argument's text). The one place where YAML becomes typed objects: the rest of the code
     reads the Scenario's attributes (``scenario.planner.u_x``, ``scenario.tasks[0].hold``), never a mapping.
     """
+    sync_controller_sections()  # a controller registered since the schema was built: its keys
     change_list = as_changes(changes)
     shipped = shipped_scenarios()
     path = shipped.get(str(scenario)) or Path(scenario)
