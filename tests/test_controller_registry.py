@@ -40,7 +40,8 @@ def test_the_factory_builds_each_kind_from_the_registry(kind: str) -> None:
 
 
 def test_the_summary_has_every_registered_kinds_keys_and_the_qp_its_own() -> None:
-    assert summary_keys() == QpController.summary_keys == ("qp_solver", "qp_solve_failures", "qp_solve_us")
+    assert summary_keys() == QpController.summary_keys == ("qp_solver", "qp_solve_failures", "qp_relaxed_solves",
+                                                                 "qp_solve_us")
     assert WholeBodyController.summary_keys == ()
 
 

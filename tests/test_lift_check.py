@@ -127,7 +127,7 @@ def test_the_springs_press_their_stiffness_times_how_far_the_targets_lie_past_th
     k_y = float(ctrl.tasks.stiffness[ctrl.tasks.position_rows("left")][1])
     assert depth == pytest.approx(0.08, abs=0.02)
     model.update(q, np.zeros(len(q)))
-    assert check.pressed_squeeze(model, grasp_end, 2.0) == pytest.approx(k_y * depth, rel=0.05)
+    assert check.pressed_squeeze(model, grasp_end, 2.0, np.zeros(2), math.nan) == pytest.approx(k_y * depth, rel=0.05)
 
 
 def test_a_load_com_off_the_palms_needs_a_moment_the_pads_cannot_hold():
