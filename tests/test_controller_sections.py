@@ -60,3 +60,13 @@ def test_no_shipped_file_uses_a_flat_key() -> None:
     assert len(files) > 10
     offenders = [(f.name, key) for f in files for key in flat if f"{key}:" in f.read_text()]
     assert not offenders
+
+
+def test_a_scenario_with_its_controller_sections_survives_a_trip_to_a_worker_process() -> None:
+    """Sweeps and compare send scenarios to worker processes: the sections built from the registry
+    are found by name when unpickled."""
+    import pickle
+
+    config = load_scenario("pickup_quick", {"controller.kind": "qp", "controller.qp.effort_weight": 7.0})
+    back = pickle.loads(pickle.dumps(config))
+    assert back == config and back.controller.qp.effort_weight == 7.0

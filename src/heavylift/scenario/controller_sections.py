@@ -66,10 +66,12 @@ def section_of(settings_class: type) -> type:
         def settings(self: Any) -> Any:
             return settings_class(**{name: getattr(self, name) for name in keys})
 
-        _SECTIONS[settings_class] = dataclasses.make_dataclass(
-            f"{settings_class.__name__}Section", [(f.name, Any, leaf(spec)) for f, spec in leaves if spec is not None],
-            frozen=True, namespace={"settings": property(settings),
+        name = f"{settings_class.__name__}Section"
+        section = dataclasses.make_dataclass(
+            name, [(f.name, Any, leaf(spec)) for f, spec in leaves if spec is not None],
+            frozen=True, namespace={"settings": property(settings), "__module__": __name__,
                                     "__doc__": f"The scenario keys of :class:`{settings_class.__qualname__}`."})
+        globals()[name] = _SECTIONS[settings_class] = section  # found by name when pickled (workers)
     return _SECTIONS[settings_class]
 
 

@@ -189,8 +189,10 @@ class ControllerSection:
 
 def _controller_class(sections: dict[str, type]) -> type[ControllerSection]:
     """The controller section with one field per controller that has settings (its ``controller.KIND.*``)."""
+    # named as the module attribute that holds it (ControllerSections), so that pickle (a sweep's
+    # or compare's worker processes) finds the class of a scenario's section by name
     return dataclasses.make_dataclass(
-        "ControllerSection", [(kind, Any, field(default_factory=section)) for kind, section in sections.items()],
+        "ControllerSections", [(kind, Any, field(default_factory=section)) for kind, section in sections.items()],
         bases=(ControllerSection,), frozen=True,
         namespace={"__doc__": ControllerSection.__doc__, "__module__": __name__})
 
