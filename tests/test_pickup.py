@@ -112,11 +112,12 @@ def test_without_a_com_task_the_robot_tips():
 def test_a_box_the_fixed_planner_cannot_balance_bpb_lifts():
     """x_t = 0 without mass compensation carries 20 kg (see README) but tips with 40 kg.
 
-    The planners' balance alone: "can I lift it?" (heavylift.core.safety.lift_check) sets the 40 kg
-    box back down, since holding it needs chest_pitch's whole 400 N·m (predicted 408, the lift
-    clips it and leans the waist on its stop)."""
-    fixed = _summary("pickup", "planner.kind=fixed", "object.mass=40", NO_GUARD)
-    bpb = _summary("pickup", "object.mass=40", "safety.lift_check.enabled=false")
+    The planners' balance alone, so "can I lift it?" (heavylift.core.safety.lift_check) is off in
+    both: with its μ of 0.5 (the user's lower bound, not the pads') it sets the 40 kg box back down
+    on grip for either planner (390 N of squeeze needed a palm, 300 N pressed)."""
+    no_check = "safety.lift_check.enabled=false"
+    fixed = _summary("pickup", "planner.kind=fixed", "object.mass=40", NO_GUARD, no_check)
+    bpb = _summary("pickup", "object.mass=40", no_check)
     assert fixed["tipped"] and not fixed["success"]
     assert bpb["success"] and not bpb["tipped"]
 
