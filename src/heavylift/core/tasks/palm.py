@@ -87,7 +87,8 @@ class PalmPair:
     kist19 than two :meth:`PalmTask.write`; the same numbers, element by element).
 
     Args:
-        error, rate: the stack's error and rate vectors; their first 12 rows are the two palms'.
+        error: the stack's error vector; its first 12 rows are the two palms'.
+        rate: the stack's rate vector, laid out as ``error``.
     """
 
     def __init__(self, error: NDArray[np.float64], rate: NDArray[np.float64]) -> None:
