@@ -98,7 +98,7 @@ class BuiltRobot:
 
     @property
     def trunk_slice(self) -> slice:
-        start = len(self.spec.arms["left"]) + len(self.spec.arms["right"])
+        start = self.spec.arm_joint_count
         return slice(start, start + len(self.spec.trunk))
 
     def to_xml(self) -> str:

@@ -162,6 +162,11 @@ class RobotSpec:
         """Number of mapped (actuated) joints."""
         return len(self.joint_names)
 
+    @property
+    def arm_joint_count(self) -> int:
+        """Number of mapped arm joints, both arms: they come first in :attr:`joint_names`."""
+        return len(self.arms["left"]) + len(self.arms["right"])
+
 
 def shipped_profiles() -> dict[str, Path]:
     """Shipped mapping files by name (``robots/*.yaml`` in the package)."""

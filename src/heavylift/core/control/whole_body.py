@@ -183,8 +183,7 @@ class WholeBodyController(UsesReferenceChain):
         if grip is not None:
             layout = robot.layout
             self._pad_normals = np.array([layout.palm_normal["left"], layout.palm_normal["right"]], dtype=float)
-            arms = len(layout.spec.arms["left"]) + len(layout.spec.arms["right"])
-            self._arm_joints = np.arange(arms)
+            self._arm_joints = np.arange(layout.spec.arm_joint_count)
 
     def _bind_stack(self) -> None:
         """The row views of :attr:`tasks` the tick uses, taken once (a slice per use costs as much
