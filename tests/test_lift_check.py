@@ -240,20 +240,20 @@ def test_a_grip_from_the_estimate_is_predicted_with_the_force_the_rule_presses()
     model.update(parts.home, np.zeros(model.num_joints))
     none = np.zeros(2)
     need = 5.0 * GRAVITY / 2.0
-    assert check.squeeze_pressed(model, 5.0, none, need) == pytest.approx(1.4 * 5.0 * GRAVITY / (2 * 0.5))
+    assert check.rule_squeeze(model, 5.0, none, need) == pytest.approx(1.4 * 5.0 * GRAVITY / (2 * 0.5))
     ctrl.grip.factor *= 1.25  # a slip
-    assert check.squeeze_pressed(model, 5.0, none, need) == pytest.approx(1.75 * 5.0 * GRAVITY / (2 * 0.5))
-    assert math.isnan(check.squeeze_pressed(model, 5.0, none, math.nan))  # no squeeze
+    assert check.rule_squeeze(model, 5.0, none, need) == pytest.approx(1.75 * 5.0 * GRAVITY / (2 * 0.5))
+    assert math.isnan(check.rule_squeeze(model, 5.0, none, math.nan))  # no squeeze
     # a demand past what the arms can press is cut to it: the arm joints then sit at the headroom
     ctrl.grip.factor = 1000.0
-    pressed = check.squeeze_pressed(model, 5.0, none, need)
+    pressed = check.rule_squeeze(model, 5.0, none, need)
     arms = ctrl._arm_joints
     tau = check._hold_torques(model, 5.0, none, pressed)
     headroom = ctrl.grip.settings.torque_headroom
     assert pressed < 1000.0 * 5.0 * GRAVITY / (2 * 0.5)
     assert np.max(np.abs(tau[arms]) / model.torque_limit[arms]) == pytest.approx(headroom, rel=1e-6)
     plain = LiftCheck(_parts("pickup").loop.controller, _parts("pickup").sequencer, 2.0, 0.05, 1.0, 0.02)
-    assert plain.squeeze_pressed(model, 5.0, none, need) == need
+    assert plain.rule_squeeze(model, 5.0, none, need) == need
     free = check._hold_torques(model, 5.0, none)
     squeezed = check._hold_torques(model, 5.0, none, 100.0)
     assert np.allclose(free - squeezed, 100.0 * squeeze_lever(model))

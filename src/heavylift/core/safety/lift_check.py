@@ -230,7 +230,7 @@ class LiftCheck:
         if math.isfinite(need):
             available, bound = self._squeeze_capacity(model, self._hold_torques(model, m_obj, offset), allowed)
             pressed = min(self.pressed_squeeze(model, t, m_obj, offset, need), available)
-        hold_now = self._hold_torques(model, m_obj, offset, self.squeeze_pressed(model, m_obj, offset, need))
+        hold_now = self._hold_torques(model, m_obj, offset, self.rule_squeeze(model, m_obj, offset, need))
         worst = (float(np.max(np.abs(hold_now) / allowed)), int(np.argmax(np.abs(hold_now) / allowed)),
                  hold_now, tuple(float(v) for v in mid))
         pose = np.array(q, dtype=float)
@@ -240,7 +240,7 @@ class LiftCheck:
                 continue
             centre = 0.5 * (left + right)
             pose = self.equilibrium(model, pose, centre + half, centre - half, m_obj, offset)
-            squeeze_there = self.squeeze_pressed(model, m_obj, offset, need)
+            squeeze_there = self.rule_squeeze(model, m_obj, offset, need)
             tau = on_stops(self._hold_torques(model, m_obj, offset, squeeze_there), pose, model.joint_range)
             ratio = np.abs(tau) / allowed
             if float(ratio.max()) > worst[0]:
@@ -273,8 +273,9 @@ class LiftCheck:
             pitch_need_nm=pitch_need, pitch_max_nm=pitch_max if math.isfinite(pitch_max) else math.nan)
         return self.prediction
 
-    def squeeze_pressed(self, model: RobotModel, m_obj: float, offset: NDArray[np.float64], need: float) -> float:
-        """The squeeze per pad [N] the hold's torques are predicted with at the model's pose: what the
+    def rule_squeeze(self, model: RobotModel, m_obj: float, offset: NDArray[np.float64], need: float) -> float:
+        """The squeeze per pad [N] the hold's torques are predicted with at the model's pose (beside
+        :meth:`pressed_squeeze`, which the grip half compares with the need): what the
         controller's grip rule presses when it squeezes from the estimate — N = s·m̂·g/(2μ) for
         ``m_obj`` [kg] with its own μ and s (raised by any slip so far), within what the arm joints
         can add to the hold's static torques at their ``grasp.torque_headroom`` of each limit, as the
@@ -286,8 +287,7 @@ class LiftCheck:
         grip = getattr(self.controller, "grip", None)
         if grip is None or not math.isfinite(need):
             return need
-        spec = model.layout.spec
-        arms = np.arange(len(spec.arms["left"]) + len(spec.arms["right"]))  # mapped first (the controller's grip)
+        arms = np.arange(model.layout.spec.arm_joint_count)  # mapped first, as the controller's grip takes them
         static = self._hold_torques(model, m_obj, offset)
         cap = squeeze_capacity(static[arms], -squeeze_lever(model)[arms], model.torque_limit[arms],
                                grip.settings.torque_headroom)
@@ -319,7 +319,7 @@ class LiftCheck:
         inward force, K·(target − palm) along the palms' span (eq. 8: the box holds the palms apart
         short of their targets)."""
         if getattr(self.controller, "grip", None) is not None:
-            return self.squeeze_pressed(model, m_obj, offset, need)
+            return self.rule_squeeze(model, m_obj, offset, need)
         _, target, _ = self.sequencer.sample(t)
         stack = self.controller.tasks
         k = np.array(stack.stiffness, dtype=float)
