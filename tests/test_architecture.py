@@ -156,7 +156,7 @@ def test_the_circle_finder_finds_a_three_module_loop_and_not_a_chain() -> None:
 
 # The core's own floors, lowest first (docs/architecture.md): the paper's parts build on each other in
 # this order, and a module may import its own floor or a lower one. The control loop sits on top.
-CORE_FLOORS = [("checks", "smoothing"), ("tasks",), ("model",), ("estimation",), ("planning",),
+CORE_FLOORS = [("checks", "constants", "smoothing"), ("tasks",), ("model",), ("estimation",), ("planning",),
                ("control",), ("safety",), ("loop", "recorder", "robot_interface")]
 CORE_RANK = {name: i for i, names in enumerate(CORE_FLOORS) for name in names}
 

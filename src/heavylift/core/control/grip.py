@@ -33,8 +33,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from heavylift.exceptions import ParameterError
+from heavylift.core.constants import GRAVITY
 
-GRAVITY = 9.81
 
 
 @dataclass(frozen=True)

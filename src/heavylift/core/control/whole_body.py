@@ -26,11 +26,11 @@ from heavylift.core.planning.com_planners import ComPlanner, ZPlanner
 from heavylift.core.tasks.palm import orientation_error as orientation_error  # re-exported: eq. 8's
 from heavylift.core.tasks.stack import ComTask, PalmTask, PostureTask, TaskReferences, TaskStack
 from heavylift.exceptions import ParameterError
+from heavylift.core.constants import GRAVITY
 
 if TYPE_CHECKING:
     from heavylift.core.control.protocol import ControllerParts, RunContext
 
-GRAVITY = 9.81
 SIDES = ("left", "right")
 
 

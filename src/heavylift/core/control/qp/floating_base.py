@@ -47,9 +47,9 @@ from numpy.typing import NDArray
 from heavylift.core.control.qp.solve import NO_BOUND, QpSolver
 from heavylift.robots.build import BuiltRobot
 from heavylift.robots.spec import SIDES, Side
+from heavylift.core.constants import GRAVITY
 
 Vector = NDArray[np.float64]
-GRAVITY = 9.81
 
 
 @dataclass(frozen=True)

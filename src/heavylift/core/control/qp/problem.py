@@ -27,8 +27,8 @@ from numpy.typing import NDArray
 
 from heavylift.core.model import RobotModel
 from heavylift.robots.support import SupportRegion
+from heavylift.core.constants import GRAVITY
 
-GRAVITY = 9.81
 
 
 class FixedBaseDynamics:
